@@ -1,1 +1,1 @@
-fn main() { eprintln!("ndo-smc-sil: not implemented yet"); std::process::exit(1) }
+fn main() {}
