@@ -8,6 +8,7 @@
 //! it is not wired yet, see [`run`].
 
 pub mod claims;
+pub mod controller;
 pub mod cli;
 pub mod golden;
 pub mod metrics;
