@@ -1,1 +1,24 @@
-//! placeholder
+#![doc = include_str!("../README.md")]
+
+mod config;
+mod dynamics;
+mod error;
+mod geometry;
+mod map;
+mod motor;
+mod noise;
+mod plant;
+mod robot;
+mod sensor;
+mod source_map;
+mod terrain;
+
+pub use config::{PlantConfig, REFERENCE_SEED};
+pub use error::ConfigError;
+pub use map::{GridMap, Polygon, PolygonMap, RegionMap, SectorMap, UniformMap};
+pub use motor::MotorConfig;
+pub use noise::{NOISE_POLE_RATE, NoiseTable, SplitMix64, TerrainNoise};
+pub use plant::{Plant, RobotState, StepInfo};
+pub use robot::{Preset, RobotConfig};
+pub use sensor::{EncoderConfig, SensorConfig, SpeedNoiseConfig};
+pub use terrain::{COULOMB_SMOOTHING_SPEED, GRAVITY, TerrainConfig, TerrainRegion};
