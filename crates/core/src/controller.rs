@@ -1,0 +1,21 @@
+//! The interface shared by the velocity controllers (SMC, SMC-NDO, PI).
+
+use crate::{StepRecord, VelocityInput, Wheels};
+
+/// A wheel-velocity controller: an immutable configuration driving a separate state.
+///
+/// Implemented by [`crate::SmcConfig`] (with or without observer) and [`crate::PiConfig`],
+/// so a harness can run any of them through one generic loop.
+pub trait VelocityController<S> {
+    /// The controller's mutable state.
+    type State;
+
+    /// A fresh state for a robot whose wheels turn at `w0` [rad/s].
+    fn new_state(&self, w0: Wheels<S>) -> Self::State;
+
+    /// Re-seeds `state` as if the controller had just been started at wheel speeds `w` [rad/s].
+    fn reset_state(&self, state: &mut Self::State, w: Wheels<S>);
+
+    /// One control period: reads `input`, advances `state`, returns the torque and telemetry.
+    fn step(&self, state: &mut Self::State, input: &VelocityInput<S>) -> StepRecord<S>;
+}

@@ -1,0 +1,181 @@
+//! Construction errors: which field of which builder input was rejected, and why.
+
+use core::fmt;
+
+/// The input (or derived coefficient) a [`ConfigError`] is about.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub enum Field {
+    /// [`RobotParams::mass`](crate::RobotParams::mass).
+    Mass,
+    /// [`RobotParams::yaw_inertia`](crate::RobotParams::yaw_inertia).
+    YawInertia,
+    /// [`RobotParams::wheel_radius`](crate::RobotParams::wheel_radius).
+    WheelRadius,
+    /// [`RobotParams::track_width`](crate::RobotParams::track_width).
+    TrackWidth,
+    /// [`RobotParams::wheel_inertia`](crate::RobotParams::wheel_inertia).
+    WheelInertia,
+    /// [`RobotParams::viscous_friction`](crate::RobotParams::viscous_friction).
+    ViscousFriction,
+    /// `RobotParams::torque_min.right`.
+    TorqueMinRight,
+    /// `RobotParams::torque_min.left`.
+    TorqueMinLeft,
+    /// `RobotParams::torque_max.right`.
+    TorqueMaxRight,
+    /// `RobotParams::torque_max.left`.
+    TorqueMaxLeft,
+    /// The derived nominal inertia M_n.
+    Inertia,
+    /// The derived inverse inertia M_n⁻¹.
+    InertiaInverse,
+    /// The derived wheel map T or its inverse.
+    WheelMap,
+    /// The control period T_s.
+    Period,
+    /// [`SmcGains::lambda`](crate::SmcGains::lambda).
+    Lambda,
+    /// [`SmcGains::switching_gain`](crate::SmcGains::switching_gain).
+    SwitchingGain,
+    /// [`SmcGains::boundary_layer`](crate::SmcGains::boundary_layer) (or its inverse).
+    BoundaryLayer,
+    /// [`ObserverGains::gain`](crate::ObserverGains::gain) (or a coefficient derived from it).
+    ObserverGain,
+    /// [`PiGains::kp`](crate::PiGains::kp).
+    Kp,
+    /// [`PiGains::ki`](crate::PiGains::ki) (or k_i·T_s).
+    Ki,
+    /// [`KanayamaGains::kx`](crate::KanayamaGains::kx).
+    Kx,
+    /// [`KanayamaGains::ky`](crate::KanayamaGains::ky).
+    Ky,
+    /// [`KanayamaGains::ktheta`](crate::KanayamaGains::ktheta).
+    Ktheta,
+}
+
+impl Field {
+    /// The field's name as written in configuration files.
+    pub const fn name(self) -> &'static str {
+        match self {
+            Field::Mass => "mass",
+            Field::YawInertia => "yaw_inertia",
+            Field::WheelRadius => "wheel_radius",
+            Field::TrackWidth => "track_width",
+            Field::WheelInertia => "wheel_inertia",
+            Field::ViscousFriction => "viscous_friction",
+            Field::TorqueMinRight => "torque_min.right",
+            Field::TorqueMinLeft => "torque_min.left",
+            Field::TorqueMaxRight => "torque_max.right",
+            Field::TorqueMaxLeft => "torque_max.left",
+            Field::Inertia => "inertia (derived M_n)",
+            Field::InertiaInverse => "inertia_inverse (derived M_n^-1)",
+            Field::WheelMap => "wheel_map (derived T, T^-1)",
+            Field::Period => "period_s",
+            Field::Lambda => "lambda",
+            Field::SwitchingGain => "switching_gain",
+            Field::BoundaryLayer => "boundary_layer",
+            Field::ObserverGain => "observer.gain",
+            Field::Kp => "kp",
+            Field::Ki => "ki",
+            Field::Kx => "kx",
+            Field::Ky => "ky",
+            Field::Ktheta => "ktheta",
+        }
+    }
+}
+
+impl fmt::Display for Field {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// Why a builder rejected its input. Every variant names the offending [`Field`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub enum ConfigError {
+    /// NaN or infinite.
+    NonFinite(Field),
+    /// Must be > 0.
+    NonPositive(Field),
+    /// Must be ≥ 0.
+    Negative(Field),
+    /// `torque_min` is not below `torque_max` for this wheel (the field is the minimum).
+    InvertedLimits(Field),
+    /// The observer gain times the period is outside the stable range of the chosen
+    /// discretisation (forward Euler needs 0 < l·T_s < 2).
+    Unstable(Field),
+    /// Outside the scalar type's signal range, or non-zero but below its resolution.
+    Unrepresentable(Field),
+    /// A derived matrix is singular (cannot happen for finite positive parameters
+    /// unless they under- or overflow).
+    Singular(Field),
+}
+
+impl ConfigError {
+    /// The field the error is about.
+    pub const fn field(self) -> Field {
+        match self {
+            ConfigError::NonFinite(f)
+            | ConfigError::NonPositive(f)
+            | ConfigError::Negative(f)
+            | ConfigError::InvertedLimits(f)
+            | ConfigError::Unstable(f)
+            | ConfigError::Unrepresentable(f)
+            | ConfigError::Singular(f) => f,
+        }
+    }
+}
+
+impl fmt::Display for ConfigError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let problem = match self {
+            ConfigError::NonFinite(_) => "must be finite",
+            ConfigError::NonPositive(_) => "must be greater than zero",
+            ConfigError::Negative(_) => "must not be negative",
+            ConfigError::InvertedLimits(_) => "must be below the matching torque_max",
+            ConfigError::Unstable(_) => {
+                "times the period is outside the discretisation's stable range"
+            }
+            ConfigError::Unrepresentable(_) => {
+                "is out of range or below the resolution of the scalar type"
+            }
+            ConfigError::Singular(_) => "is singular",
+        };
+        write!(f, "{}: {problem}", self.field())
+    }
+}
+
+impl core::error::Error for ConfigError {}
+
+/// Checks that `x` is finite and > 0.
+pub(crate) fn positive(x: f32, field: Field) -> Result<f64, ConfigError> {
+    let x = finite(x, field)?;
+    if x > 0.0 {
+        Ok(x)
+    } else {
+        Err(ConfigError::NonPositive(field))
+    }
+}
+
+/// Checks that `x` is finite and ≥ 0.
+pub(crate) fn non_negative(x: f32, field: Field) -> Result<f64, ConfigError> {
+    let x = finite(x, field)?;
+    if x >= 0.0 {
+        Ok(x)
+    } else {
+        Err(ConfigError::Negative(field))
+    }
+}
+
+/// Checks that `x` is finite.
+pub(crate) fn finite(x: f32, field: Field) -> Result<f64, ConfigError> {
+    if x.is_finite() {
+        Ok(f64::from(x))
+    } else {
+        Err(ConfigError::NonFinite(field))
+    }
+}

@@ -1,0 +1,199 @@
+//! Kanayama et al. (1990) outer loop: pose tracking → wheel-speed references (spec §4).
+//!
+//! f32 only. Trig is `libm` (bit-identical on host and target) unless the `micromath`
+//! feature selects its faster approximations (absolute error of order 10⁻³).
+
+use crate::error::positive;
+use crate::scalar::quantise;
+use crate::{ConfigError, Field, NominalModel, Scalar, Wheels};
+
+/// Kanayama gains.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct KanayamaGains {
+    /// Longitudinal gain k_x [1/s], > 0.
+    pub kx: f32,
+    /// Lateral gain k_y [1/m²] (multiplied by v_r, gives rad/s per m), > 0.
+    pub ky: f32,
+    /// Heading gain k_θ [1/m] (multiplied by v_r, gives 1/s), > 0.
+    pub ktheta: f32,
+}
+
+impl KanayamaGains {
+    /// Spec §4: k_x = 3, k_y = 25, k_θ = 10.
+    pub const fn paper() -> Self {
+        Self {
+            kx: 3.0,
+            ky: 25.0,
+            ktheta: 10.0,
+        }
+    }
+}
+
+/// A planar pose.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct Pose {
+    /// x [m].
+    pub x: f32,
+    /// y [m].
+    pub y: f32,
+    /// Heading θ [rad], CCW from +x.
+    pub theta: f32,
+}
+
+/// The reference trajectory at one instant.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct ReferenceState {
+    /// Reference pose (x_r, y_r, θ_r).
+    pub pose: Pose,
+    /// Reference forward speed v_r [m/s] (taken as constant for the derivatives).
+    pub v: f32,
+    /// Reference yaw rate ω_r [rad/s] (taken as constant for the derivatives).
+    pub omega: f32,
+}
+
+/// Tracking error in the robot frame.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct PoseError {
+    /// e_x, along the robot's heading [m].
+    pub x: f32,
+    /// e_y, to the robot's left [m].
+    pub y: f32,
+    /// e_θ = wrap(θ_r − θ) ∈ [−π, π) [rad].
+    pub theta: f32,
+}
+
+/// What the outer loop hands to the velocity controller, plus values for logging.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct WheelReference {
+    /// Wheel-speed references w_d = T⁻¹·[v_d, ω_d] [rad/s].
+    pub w_ref: Wheels<f32>,
+    /// Their derivatives ẇ_d = T⁻¹·[v̇_d, ω̇_d] [rad/s²].
+    pub w_ref_dot: Wheels<f32>,
+    /// Tracking error.
+    pub error: PoseError,
+    /// Commanded forward speed v_d [m/s].
+    pub v_d: f32,
+    /// Commanded yaw rate ω_d [rad/s].
+    pub omega_d: f32,
+}
+
+/// Validated Kanayama outer loop.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct OuterLoop {
+    kx: f32,
+    ky: f32,
+    ktheta: f32,
+    wheel_map: [[f32; 2]; 2],
+    wheel_map_inv: [[f32; 2]; 2],
+}
+
+impl OuterLoop {
+    /// Builds the outer loop for `model`'s wheel map.
+    ///
+    /// # Errors
+    /// A gain that is non-finite, non-positive or above 10⁶; a wheel-map entry above 10⁶.
+    pub fn new(model: &NominalModel, gains: &KanayamaGains) -> Result<Self, ConfigError> {
+        Ok(Self {
+            kx: quantise(positive(gains.kx, Field::Kx)?, Field::Kx)?,
+            ky: quantise(positive(gains.ky, Field::Ky)?, Field::Ky)?,
+            ktheta: quantise(positive(gains.ktheta, Field::Ktheta)?, Field::Ktheta)?,
+            wheel_map: crate::scalar::quantise_matrix(model.wheel_map, Field::WheelMap)?,
+            wheel_map_inv: crate::scalar::quantise_matrix(model.wheel_map_inv, Field::WheelMap)?,
+        })
+    }
+
+    /// One step from the reference, the (true) pose and the measured wheel speeds
+    /// `w_meas` [rad/s] (which give v, ω through T). Inputs are sanitised like the
+    /// velocity laws' (NaN → 0, clamp to ±10⁶), so the output is always finite.
+    pub fn step(
+        &self,
+        reference: &ReferenceState,
+        pose: &Pose,
+        w_meas: Wheels<f32>,
+    ) -> WheelReference {
+        let s = f32::sanitize;
+        let (x_r, y_r, th_r) = (
+            s(reference.pose.x),
+            s(reference.pose.y),
+            s(reference.pose.theta),
+        );
+        let (v_r, w_r) = (s(reference.v), s(reference.omega));
+        let (x, y, th) = (s(pose.x), s(pose.y), s(pose.theta));
+        let w = w_meas.map(s);
+        let [[t00, t01], [t10, t11]] = self.wheel_map;
+        let v = t00 * w.right + t01 * w.left;
+        let omega = t10 * w.right + t11 * w.left;
+
+        let (sin_th, cos_th) = sin_cos(th);
+        let dx = x_r - x;
+        let dy = y_r - y;
+        let e_x = cos_th * dx + sin_th * dy;
+        let e_y = -sin_th * dx + cos_th * dy;
+        let e_th = wrap_angle(th_r - th);
+        let (sin_e, cos_e) = sin_cos(e_th);
+
+        let v_d = v_r * cos_e + self.kx * e_x;
+        let omega_d = w_r + v_r * (self.ky * e_y + self.ktheta * sin_e);
+
+        let e_x_dot = omega * e_y - v + v_r * cos_e;
+        let e_y_dot = -omega * e_x + v_r * sin_e;
+        let e_th_dot = w_r - omega;
+        let v_d_dot = -v_r * sin_e * e_th_dot + self.kx * e_x_dot;
+        let omega_d_dot = v_r * (self.ky * e_y_dot + self.ktheta * cos_e * e_th_dot);
+
+        WheelReference {
+            w_ref: self.wheels_from(v_d, omega_d),
+            w_ref_dot: self.wheels_from(v_d_dot, omega_d_dot),
+            error: PoseError {
+                x: e_x,
+                y: e_y,
+                theta: e_th,
+            },
+            v_d,
+            omega_d,
+        }
+    }
+
+    /// T⁻¹·[v, ω].
+    fn wheels_from(&self, v: f32, omega: f32) -> Wheels<f32> {
+        let [[a, b], [c, d]] = self.wheel_map_inv;
+        Wheels::new(a * v + b * omega, c * v + d * omega)
+    }
+}
+
+/// `angle` wrapped into [−π, π) [rad].
+pub fn wrap_angle(angle: f32) -> f32 {
+    use core::f32::consts::{PI, TAU};
+    let turns = libm::floorf((angle + PI) * (1.0 / TAU));
+    let r = angle - TAU * turns;
+    // Rounding in the two lines above can leave r a hair outside the interval.
+    if r >= PI {
+        r - TAU
+    } else if r < -PI {
+        r + TAU
+    } else {
+        r
+    }
+}
+
+#[cfg(not(feature = "micromath"))]
+fn sin_cos(x: f32) -> (f32, f32) {
+    libm::sincosf(x)
+}
+
+#[cfg(feature = "micromath")]
+fn sin_cos(x: f32) -> (f32, f32) {
+    (micromath::F32Ext::sin(x), micromath::F32Ext::cos(x))
+}

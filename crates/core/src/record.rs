@@ -1,0 +1,20 @@
+//! The per-step output record of a velocity controller.
+
+use crate::Wheels;
+
+/// Everything one control step produced, for actuation and telemetry.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct StepRecord<S> {
+    /// Applied (clamped) torque τ [N m]: send this to the motors.
+    pub torque: Wheels<S>,
+    /// Torque before the clamp [N m].
+    pub torque_unsat: Wheels<S>,
+    /// Sliding variable s = w − w_d [rad/s] (also reported by the PI baseline).
+    pub s: Wheels<S>,
+    /// Disturbance estimate d̂ used in this step [rad/s²]; zero without an observer.
+    pub d_hat: Wheels<S>,
+    /// `true` where the unsaturated torque was outside the wheel's limits.
+    pub saturated: Wheels<bool>,
+}

@@ -1,0 +1,154 @@
+//! The number type the control laws are written over.
+//!
+//! Every law is implemented once, generic over [`Scalar`]; `f32` and (with the
+//! `fixed-point` feature) [`I16F16`](crate::I16F16) implement it.
+//!
+//! # Overflow policy
+//!
+//! | operation | `f32` | `I16F16` |
+//! |---|---|---|
+//! | [`add`](Scalar::add), [`sub`](Scalar::sub) | IEEE, round to nearest | exact, saturates at `MIN`/`MAX` |
+//! | [`mul`](Scalar::mul) | IEEE, round to nearest | 64-bit product rounded toward −∞, saturates |
+//! | [`neg`](Scalar::neg) | exact | exact, `−MIN` saturates to `MAX` |
+//! | [`clamp_to`](Scalar::clamp_to) | never fails; `lo ≤ hi` assumed | same |
+//! | [`sign`](Scalar::sign) | −1, 0, +1 (0 for ±0) | same |
+//! | [`sanitize`](Scalar::sanitize) | NaN → 0, then clamp to ±[`SIGNAL_MAX`](Scalar::SIGNAL_MAX) | identity (every value is in range) |
+//! | [`from_f32`](Scalar::from_f32), [`from_f64`](Scalar::from_f64) | round to nearest | round to nearest (ties even), saturates, NaN → 0 |
+//! | [`to_f32`](Scalar::to_f32) | exact | round to nearest (32 significant bits into 24) |
+//! | [`to_f64`](Scalar::to_f64) | exact | exact |
+//!
+//! With `f32`, the steps bound every input to ±`SIGNAL_MAX` and the builders bound
+//! every coefficient to the same range, so no intermediate can overflow
+//! (10⁶·10⁶·10⁶ ≪ 3.4·10³⁸): the outputs are finite for any input.
+
+#[cfg(feature = "fixed-point")]
+mod fixed_point;
+
+use crate::{ConfigError, Field};
+
+/// A real-number type for the control laws: plain `f32` or saturating fixed point.
+pub trait Scalar: Copy + PartialOrd + PartialEq + Default + core::fmt::Debug {
+    /// 0.
+    const ZERO: Self;
+    /// 1.
+    const ONE: Self;
+    /// Largest value a signal, state or coefficient may take (see the module's overflow policy).
+    const SIGNAL_MAX: Self;
+    /// Smallest value a signal, state or coefficient may take.
+    const SIGNAL_MIN: Self;
+
+    /// Quantises an `f32`: round to nearest; fixed point saturates and maps NaN to 0.
+    fn from_f32(x: f32) -> Self;
+    /// Quantises an `f64` (what the builders use): round to nearest; fixed point saturates,
+    /// NaN → 0.
+    fn from_f64(x: f64) -> Self;
+    /// The value as `f32`.
+    fn to_f32(self) -> f32;
+    /// The value as `f64` (exact for both implementations).
+    fn to_f64(self) -> f64;
+
+    /// `self + rhs` (saturating for fixed point).
+    fn add(self, rhs: Self) -> Self;
+    /// `self − rhs` (saturating for fixed point).
+    fn sub(self, rhs: Self) -> Self;
+    /// `self · rhs` (saturating for fixed point).
+    fn mul(self, rhs: Self) -> Self;
+    /// `−self` (saturating for fixed point).
+    fn neg(self) -> Self;
+
+    /// `self` limited to `[lo, hi]`; callers guarantee `lo ≤ hi`.
+    fn clamp_to(self, lo: Self, hi: Self) -> Self {
+        if self < lo {
+            lo
+        } else if self > hi {
+            hi
+        } else {
+            self
+        }
+    }
+
+    /// −1, 0 or +1 by the sign of `self` (sgn, with sgn(0) = 0).
+    fn sign(self) -> Self {
+        if self > Self::ZERO {
+            Self::ONE
+        } else if self < Self::ZERO {
+            Self::ONE.neg()
+        } else {
+            Self::ZERO
+        }
+    }
+
+    /// Brings an input into the signal range: NaN → 0, then clamps to
+    /// [`SIGNAL_MIN`](Self::SIGNAL_MIN), [`SIGNAL_MAX`](Self::SIGNAL_MAX).
+    fn sanitize(self) -> Self;
+}
+
+impl Scalar for f32 {
+    const ZERO: Self = 0.0;
+    const ONE: Self = 1.0;
+    /// 10⁶: far beyond any wheel speed, torque or gain, small enough that products of
+    /// three such values stay finite.
+    const SIGNAL_MAX: Self = 1.0e6;
+    const SIGNAL_MIN: Self = -1.0e6;
+
+    fn from_f32(x: f32) -> Self {
+        x
+    }
+    #[allow(clippy::cast_possible_truncation)] // round-to-nearest narrowing is the intent
+    fn from_f64(x: f64) -> Self {
+        x as f32
+    }
+    fn to_f32(self) -> f32 {
+        self
+    }
+    fn to_f64(self) -> f64 {
+        f64::from(self)
+    }
+    fn add(self, rhs: Self) -> Self {
+        self + rhs
+    }
+    fn sub(self, rhs: Self) -> Self {
+        self - rhs
+    }
+    fn mul(self, rhs: Self) -> Self {
+        self * rhs
+    }
+    fn neg(self) -> Self {
+        -self
+    }
+    fn sanitize(self) -> Self {
+        if self.is_nan() {
+            0.0
+        } else {
+            self.clamp_to(Self::SIGNAL_MIN, Self::SIGNAL_MAX)
+        }
+    }
+}
+
+/// Quantises a builder-computed coefficient, rejecting what `S` cannot hold: non-finite
+/// values, values outside the signal range, and non-zero values that round to zero.
+pub(crate) fn quantise<S: Scalar>(x: f64, field: Field) -> Result<S, ConfigError> {
+    if !x.is_finite() {
+        return Err(ConfigError::NonFinite(field));
+    }
+    if x > S::SIGNAL_MAX.to_f64() || x < S::SIGNAL_MIN.to_f64() {
+        return Err(ConfigError::Unrepresentable(field));
+    }
+    let q = S::from_f64(x);
+    if x != 0.0 && q == S::ZERO {
+        return Err(ConfigError::Unrepresentable(field));
+    }
+    Ok(q)
+}
+
+/// [`quantise`] for a row-major 2×2 matrix.
+pub(crate) fn quantise_matrix<S: Scalar>(
+    m: [[f64; 2]; 2],
+    field: Field,
+) -> Result<[[S; 2]; 2], ConfigError> {
+    let [[a, b], [c, d]] = m;
+    Ok([
+        [quantise(a, field)?, quantise(b, field)?],
+        [quantise(c, field)?, quantise(d, field)?],
+    ])
+}

@@ -1,0 +1,52 @@
+//! `Scalar` for signed Q16.16 fixed point (`fixed::types::I16F16`).
+//!
+//! Range [−32768, 32768 − 2⁻¹⁶], resolution 2⁻¹⁶ ≈ 1.5·10⁻⁵. All arithmetic saturates;
+//! the product is the exact 64-bit product shifted right by 16 (rounded toward −∞).
+
+use ::fixed::types::I16F16;
+
+use super::Scalar;
+
+impl Scalar for I16F16 {
+    const ZERO: Self = I16F16::ZERO;
+    const ONE: Self = I16F16::ONE;
+    const SIGNAL_MAX: Self = I16F16::MAX;
+    const SIGNAL_MIN: Self = I16F16::MIN;
+
+    fn from_f32(x: f32) -> Self {
+        // `saturating_from_num` panics on NaN, so NaN is mapped first.
+        if x.is_nan() {
+            I16F16::ZERO
+        } else {
+            I16F16::saturating_from_num(x)
+        }
+    }
+    fn from_f64(x: f64) -> Self {
+        if x.is_nan() {
+            I16F16::ZERO
+        } else {
+            I16F16::saturating_from_num(x)
+        }
+    }
+    fn to_f32(self) -> f32 {
+        self.to_num::<f32>()
+    }
+    fn to_f64(self) -> f64 {
+        self.to_num::<f64>()
+    }
+    fn add(self, rhs: Self) -> Self {
+        self.saturating_add(rhs)
+    }
+    fn sub(self, rhs: Self) -> Self {
+        self.saturating_sub(rhs)
+    }
+    fn mul(self, rhs: Self) -> Self {
+        self.saturating_mul(rhs)
+    }
+    fn neg(self) -> Self {
+        self.saturating_neg()
+    }
+    fn sanitize(self) -> Self {
+        self
+    }
+}
