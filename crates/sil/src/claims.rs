@@ -59,7 +59,8 @@ pub fn none_fail(claims: &[Claim]) -> bool {
     claims.iter().all(|c| c.verdict != Verdict::Fails)
 }
 
-/// Formats `v` with three significant digits, switching to exponent form outside [1e-3, 1e5).
+/// Formats `v` rounded to three significant digits,
+/// switching to exponent form outside [1e-3, 1e5).
 pub fn sig(v: f64) -> String {
     if !v.is_finite() {
         return format!("{v}");
@@ -67,10 +68,12 @@ pub fn sig(v: f64) -> String {
     if v == 0.0 {
         return "0".to_string();
     }
-    let mag = v.abs().log10().floor();
+    // Round to three significant digits first, so that 0.0099999 counts as 0.0100.
+    let r: f64 = format!("{v:.2e}").parse().unwrap_or(v);
+    let mag = r.abs().log10().floor();
     if (-3.0..5.0).contains(&mag) {
         let decimals = (2.0 - mag).max(0.0) as usize;
-        format!("{v:.decimals$}")
+        format!("{r:.decimals$}")
     } else {
         format!("{v:.2e}")
     }
@@ -153,7 +156,10 @@ pub fn evaluate(m: &ControllerMetrics) -> Vec<Claim> {
         [SmcNdo],
         |[n]| {
             let ok = n.dev_max < 1e-3;
-            (ok, format!("SMC-NDO dev_max {} {} 1 mm", mm(n.dev_max), lt(ok)))
+            (
+                ok,
+                format!("SMC-NDO dev_max {} {} 1 mm", mm(n.dev_max), lt(ok)),
+            )
         },
     ));
     out.push(claim(
@@ -163,7 +169,10 @@ pub fn evaluate(m: &ControllerMetrics) -> Vec<Claim> {
         [Smc],
         |[s]| {
             let ok = s.dev_max < 20e-3;
-            (ok, format!("SMC dev_max {} {} 20 mm", mm(s.dev_max), lt(ok)))
+            (
+                ok,
+                format!("SMC dev_max {} {} 20 mm", mm(s.dev_max), lt(ok)),
+            )
         },
     ));
     out.push(claim(
@@ -274,10 +283,7 @@ pub fn evaluate(m: &ControllerMetrics) -> Vec<Claim> {
             let (lo, hi) = PID_FWD_DEV_RMS_BAND_M;
             let ok = (lo..=hi).contains(&p.dev_rms);
             let rel = if ok { "in" } else { "outside" };
-            let text = format!(
-                "pid_fwd dev_rms {} m {rel} [{lo}, {hi}] m",
-                sig(p.dev_rms)
-            );
+            let text = format!("pid_fwd dev_rms {} m {rel} [{lo}, {hi}] m", sig(p.dev_rms));
             (ok, text)
         },
     ));

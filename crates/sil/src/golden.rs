@@ -32,19 +32,71 @@ pub struct GoldenSignal {
 /// The tolerances sit several decades above that and well below what any change of
 /// behaviour moves (a 1 % gain change moves τ by ≫ 1e-3 N m in the transient).
 pub const SIGNALS: [GoldenSignal; 13] = [
-    GoldenSignal { name: "x_m", tolerance: 1e-6, get: |t, k| t.x[k] },
-    GoldenSignal { name: "y_m", tolerance: 1e-6, get: |t, k| t.y[k] },
-    GoldenSignal { name: "theta_rad", tolerance: 1e-6, get: |t, k| t.theta[k] },
-    GoldenSignal { name: "w_r_rad_s", tolerance: 1e-4, get: |t, k| t.w[k][0] },
-    GoldenSignal { name: "w_l_rad_s", tolerance: 1e-4, get: |t, k| t.w[k][1] },
-    GoldenSignal { name: "tau_r_nm", tolerance: 1e-3, get: |t, k| t.torque[k][0] },
-    GoldenSignal { name: "tau_l_nm", tolerance: 1e-3, get: |t, k| t.torque[k][1] },
-    GoldenSignal { name: "s_r_rad_s", tolerance: 1e-4, get: |t, k| t.s[k][0] },
-    GoldenSignal { name: "s_l_rad_s", tolerance: 1e-4, get: |t, k| t.s[k][1] },
-    GoldenSignal { name: "d_r_rad_s2", tolerance: 1e-2, get: |t, k| t.d[k][0] },
-    GoldenSignal { name: "d_l_rad_s2", tolerance: 1e-2, get: |t, k| t.d[k][1] },
-    GoldenSignal { name: "d_hat_r_rad_s2", tolerance: 1e-2, get: |t, k| t.d_hat[k][0] },
-    GoldenSignal { name: "d_hat_l_rad_s2", tolerance: 1e-2, get: |t, k| t.d_hat[k][1] },
+    GoldenSignal {
+        name: "x_m",
+        tolerance: 1e-6,
+        get: |t, k| t.x[k],
+    },
+    GoldenSignal {
+        name: "y_m",
+        tolerance: 1e-6,
+        get: |t, k| t.y[k],
+    },
+    GoldenSignal {
+        name: "theta_rad",
+        tolerance: 1e-6,
+        get: |t, k| t.theta[k],
+    },
+    GoldenSignal {
+        name: "w_r_rad_s",
+        tolerance: 1e-4,
+        get: |t, k| t.w[k][0],
+    },
+    GoldenSignal {
+        name: "w_l_rad_s",
+        tolerance: 1e-4,
+        get: |t, k| t.w[k][1],
+    },
+    GoldenSignal {
+        name: "tau_r_nm",
+        tolerance: 1e-3,
+        get: |t, k| t.torque[k][0],
+    },
+    GoldenSignal {
+        name: "tau_l_nm",
+        tolerance: 1e-3,
+        get: |t, k| t.torque[k][1],
+    },
+    GoldenSignal {
+        name: "s_r_rad_s",
+        tolerance: 1e-4,
+        get: |t, k| t.s[k][0],
+    },
+    GoldenSignal {
+        name: "s_l_rad_s",
+        tolerance: 1e-4,
+        get: |t, k| t.s[k][1],
+    },
+    GoldenSignal {
+        name: "d_r_rad_s2",
+        tolerance: 1e-2,
+        get: |t, k| t.d[k][0],
+    },
+    GoldenSignal {
+        name: "d_l_rad_s2",
+        tolerance: 1e-2,
+        get: |t, k| t.d[k][1],
+    },
+    GoldenSignal {
+        name: "d_hat_r_rad_s2",
+        tolerance: 1e-2,
+        get: |t, k| t.d_hat[k][0],
+    },
+    GoldenSignal {
+        name: "d_hat_l_rad_s2",
+        tolerance: 1e-2,
+        get: |t, k| t.d_hat[k][1],
+    },
 ];
 
 /// Why a golden file cannot be read, written or compared.
@@ -154,7 +206,11 @@ impl Golden {
         if got != want {
             return Err(perr(
                 1,
-                format!("header is `{}`, expected `{}`", got.join(","), want.join(",")),
+                format!(
+                    "header is `{}`, expected `{}`",
+                    got.join(","),
+                    want.join(",")
+                ),
             ));
         }
         let mut g = Golden {
@@ -196,11 +252,19 @@ fn header() -> Vec<String> {
 }
 
 fn fmt_value(v: f64) -> String {
-    if v.is_nan() { String::new() } else { v.to_string() }
+    if v.is_nan() {
+        String::new()
+    } else {
+        v.to_string()
+    }
 }
 
 fn parse_value(s: &str) -> Result<f64, std::num::ParseFloatError> {
-    if s.is_empty() { Ok(f64::NAN) } else { s.parse() }
+    if s.is_empty() {
+        Ok(f64::NAN)
+    } else {
+        s.parse()
+    }
 }
 
 /// One signal that moved beyond its tolerance.

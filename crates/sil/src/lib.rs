@@ -8,8 +8,8 @@
 //! it is not wired yet, see [`run`].
 
 pub mod claims;
-pub mod controller;
 pub mod cli;
+pub mod controller;
 pub mod golden;
 pub mod metrics;
 pub mod output;

@@ -46,7 +46,9 @@ pub enum MetricsError {
         value: f64,
     },
     /// The trace has fewer than two samples at or after `window_start_s`.
-    #[error("trace of {len} samples ends before the metrics window (t ≥ {window_start_s} s) holds two samples")]
+    #[error(
+        "trace of {len} samples ends before the metrics window (t ≥ {window_start_s} s) holds two samples"
+    )]
     WindowTooShort {
         /// Trace length [samples].
         len: usize,
@@ -200,10 +202,18 @@ impl Metrics {
 
 fn validate(cfg: &MetricsConfig) -> Result<(), MetricsError> {
     let checks = [
-        ("window_start_s", cfg.window_start_s, cfg.window_start_s >= 0.0),
+        (
+            "window_start_s",
+            cfg.window_start_s,
+            cfg.window_start_s >= 0.0,
+        ),
         ("ndo_start_s", cfg.ndo_start_s, cfg.ndo_start_s >= 0.0),
         ("hf_cutoff_hz", cfg.hf_cutoff_hz, cfg.hf_cutoff_hz >= 0.0),
-        ("boundary_layer", cfg.boundary_layer, cfg.boundary_layer > 0.0),
+        (
+            "boundary_layer",
+            cfg.boundary_layer,
+            cfg.boundary_layer > 0.0,
+        ),
         ("conv_hold_s", cfg.conv_hold_s, cfg.conv_hold_s > 0.0),
     ];
     for (field, value, ok) in checks {

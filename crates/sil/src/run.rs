@@ -1,1 +1,149 @@
-//! todo
+//! The harness run: turns recorded traces into every output file.
+//!
+//! [`write_outputs`] is complete and tested on recorded traces. [`run`] is where the
+//! closed loop (core controller against the plant, scenario loading) will plug in;
+//! **it is not wired yet** and returns [`SilError::ClosedLoopNotWired`].
+
+use crate::claims::{self, Claim};
+use crate::cli::Cli;
+use crate::controller::Controller;
+use crate::golden::GoldenError;
+use crate::metrics::{Metrics, MetricsConfig, MetricsError};
+use crate::output::{OutputError, write_atomic};
+use crate::plots::{self, Figure, PlotError, RegionMap};
+use crate::progress;
+use crate::report::{self, PresetReport, Report};
+use crate::trace::Trace;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+/// Any failure of a harness run.
+#[derive(Debug, thiserror::Error)]
+pub enum SilError {
+    /// The closed loop is the next step of issue #4.
+    #[error(
+        "closed loop not wired yet: the harness can score recorded traces, but running the \
+         controller against the plant lands with the core and plant APIs (issue #4)"
+    )]
+    ClosedLoopNotWired,
+    /// Metrics of one run could not be computed.
+    #[error("metrics of {preset}/{controller}: {source}")]
+    Metrics {
+        /// Preset name.
+        preset: String,
+        /// Controller.
+        controller: Controller,
+        /// Cause.
+        #[source]
+        source: MetricsError,
+    },
+    /// A trace could not be formatted as CSV.
+    #[error("trace {path}: {source}")]
+    TraceCsv {
+        /// Target file.
+        path: PathBuf,
+        /// Cause.
+        #[source]
+        source: csv::Error,
+    },
+    /// Writing an output file failed.
+    #[error(transparent)]
+    Output(#[from] OutputError),
+    /// Drawing a figure failed.
+    #[error(transparent)]
+    Plot(#[from] PlotError),
+    /// Reading, comparing or blessing a golden trace failed.
+    #[error(transparent)]
+    Golden(#[from] GoldenError),
+    /// Formatting metrics.json failed.
+    #[error("metrics.json: {0}")]
+    Json(#[from] serde_json::Error),
+}
+
+/// The traces of every controller run on one robot preset.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct PresetRun {
+    /// Preset name; also the sub-directory of its outputs.
+    pub preset: String,
+    /// One trace per controller.
+    pub traces: BTreeMap<Controller, Trace>,
+}
+
+/// Runs the harness for parsed arguments.
+///
+/// Not finished: until the closed loop lands this always returns
+/// [`SilError::ClosedLoopNotWired`], whatever the arguments.
+pub fn run(_cli: &Cli) -> Result<Report, SilError> {
+    Err(SilError::ClosedLoopNotWired)
+}
+
+/// Writes, under `out`: `<preset>/<controller>.csv` traces, `<preset>/fig*.svg`
+/// figures, `metrics.json` and `report.md`; returns the report for the headline table.
+///
+/// `sections` supplies the agreement/studies/budget parts that the closed loop computes.
+pub fn write_outputs(
+    out: &Path,
+    runs: &[PresetRun],
+    map: &dyn RegionMap,
+    cfg: &MetricsConfig,
+    sections: Report,
+) -> Result<Report, SilError> {
+    let steps: usize = runs.iter().map(|r| r.traces.len() + 1).sum();
+    let bar = progress::bar(steps as u64, "outputs");
+    let mut report = Report {
+        presets: Vec::new(),
+        ..sections
+    };
+    for run in runs {
+        let dir = out.join(&run.preset);
+        let mut metrics = BTreeMap::new();
+        for (&controller, trace) in &run.traces {
+            let m = Metrics::compute(trace, cfg).map_err(|source| SilError::Metrics {
+                preset: run.preset.clone(),
+                controller,
+                source,
+            })?;
+            metrics.insert(controller, m);
+            let path = dir.join(format!("{controller}.csv"));
+            let bytes = trace.to_csv_bytes().map_err(|source| SilError::TraceCsv {
+                path: path.clone(),
+                source,
+            })?;
+            write_atomic(&path, &bytes)?;
+            bar.inc(1);
+        }
+        let traces: Vec<(Controller, &Trace)> = run.traces.iter().map(|(c, t)| (*c, t)).collect();
+        let files = plots::plot_all(&dir, &traces, map)?;
+        bar.inc(1);
+        let figures = Figure::ALL
+            .iter()
+            .filter(|f| files.iter().any(|p| p.ends_with(f.file_name())))
+            .map(|f| {
+                (
+                    f.caption().to_string(),
+                    Path::new(&run.preset).join(f.file_name()),
+                )
+            })
+            .collect();
+        let claims: Vec<Claim> = claims::evaluate(&metrics);
+        report.presets.push(PresetReport {
+            preset: run.preset.clone(),
+            metrics,
+            claims,
+            figures,
+        });
+    }
+    write_atomic(
+        &out.join("metrics.json"),
+        report::metrics_json(&report)?.as_bytes(),
+    )?;
+    write_atomic(
+        &out.join("report.md"),
+        report::render_markdown(&report).as_bytes(),
+    )?;
+    bar.finish_and_clear();
+    Ok(report)
+}
+
+#[cfg(test)]
+mod tests;

@@ -242,7 +242,8 @@ impl Trace {
         self.e_x.push(row.e_x);
         self.e_y.push(row.e_y);
         self.e_theta.push(row.e_theta);
-        self.deviation.push((row.x - row.x_r).hypot(row.y - row.y_r));
+        self.deviation
+            .push((row.x - row.x_r).hypot(row.y - row.y_r));
         self.saturated.push(row.saturated);
     }
 
@@ -269,7 +270,12 @@ impl Trace {
             ] {
                 rec.push(v.to_string());
             }
-            for pair in [self.w[k], self.w_ref[k], self.torque[k], self.torque_unsat[k]] {
+            for pair in [
+                self.w[k],
+                self.w_ref[k],
+                self.torque[k],
+                self.torque_unsat[k],
+            ] {
                 rec.extend(pair.iter().map(f64::to_string));
             }
             rec.extend(self.s[k].iter().map(f64::to_string));

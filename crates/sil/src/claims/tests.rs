@@ -104,27 +104,53 @@ fn each_claim_fails_just_past_its_bound() {
     let fails = |id, edit: &dyn Fn(&mut ControllerMetrics)| {
         assert_eq!(verdict_after(id, edit), Verdict::Fails, "{id}");
     };
-    fails("smc_ndo_dev_rms_tenth_of_smc", &|m| get(m, SmcNdo).dev_rms = 0.09e-3);
-    fails("smc_ndo_dev_max_below_1mm", &|m| get(m, SmcNdo).dev_max = 1e-3);
+    fails("smc_ndo_dev_rms_tenth_of_smc", &|m| {
+        get(m, SmcNdo).dev_rms = 0.09e-3
+    });
+    fails("smc_ndo_dev_max_below_1mm", &|m| {
+        get(m, SmcNdo).dev_max = 1e-3
+    });
     fails("smc_dev_max_below_20mm", &|m| get(m, Smc).dev_max = 20e-3);
-    fails("smc_ndo_t_conv_below_1s", &|m| get(m, SmcNdo).t_conv = Some(1.0));
+    fails("smc_ndo_t_conv_below_1s", &|m| {
+        get(m, SmcNdo).t_conv = Some(1.0)
+    });
     fails("smc_ndo_t_conv_below_1s", &|m| get(m, SmcNdo).t_conv = None);
     fails("smc_t_conv_above_3s", &|m| get(m, Smc).t_conv = Some(3.0));
-    fails("ndo_rms_below_fifth_of_d_rms", &|m| get(m, SmcNdo).ndo_rms = Some(4.0));
-    fails("ndo_rms_below_fifth_of_d_rms", &|m| get(m, SmcNdo).ndo_rms = None);
-    fails("d_peak_between_40_and_70", &|m| get(m, SmcNdo).d_peak = 39.9);
-    fails("d_peak_between_40_and_70", &|m| get(m, SmcNdo).d_peak = 70.1);
+    fails("ndo_rms_below_fifth_of_d_rms", &|m| {
+        get(m, SmcNdo).ndo_rms = Some(4.0)
+    });
+    fails("ndo_rms_below_fifth_of_d_rms", &|m| {
+        get(m, SmcNdo).ndo_rms = None
+    });
+    fails("d_peak_between_40_and_70", &|m| {
+        get(m, SmcNdo).d_peak = 39.9
+    });
+    fails("d_peak_between_40_and_70", &|m| {
+        get(m, SmcNdo).d_peak = 70.1
+    });
     fails("smc_ndo_hf_u_below_smc", &|m| get(m, SmcNdo).hf_u = 0.2);
-    fails("no_saturation_after_transient", &|m| get(m, Pid).sat_frac = 1e-5);
-    fails("no_saturation_after_transient", &|m| get(m, SmcNdo).sat_frac = 1e-5);
-    fails("pid_fwd_steady_deviation_order_0_1m", &|m| get(m, PidFwd).dev_rms = 0.029);
-    fails("pid_fwd_steady_deviation_order_0_1m", &|m| get(m, PidFwd).dev_rms = 0.31);
-    fails("smc_dev_max_below_20mm", &|m| get(m, Smc).dev_max = f64::NAN);
+    fails("no_saturation_after_transient", &|m| {
+        get(m, Pid).sat_frac = 1e-5
+    });
+    fails("no_saturation_after_transient", &|m| {
+        get(m, SmcNdo).sat_frac = 1e-5
+    });
+    fails("pid_fwd_steady_deviation_order_0_1m", &|m| {
+        get(m, PidFwd).dev_rms = 0.029
+    });
+    fails("pid_fwd_steady_deviation_order_0_1m", &|m| {
+        get(m, PidFwd).dev_rms = 0.31
+    });
+    fails("smc_dev_max_below_20mm", &|m| {
+        get(m, Smc).dev_max = f64::NAN
+    });
 }
 
 #[test]
 fn smc_that_never_converges_satisfies_t_conv_above_3s() {
-    let v = verdict_after("smc_t_conv_above_3s", |m| get(m, Controller::Smc).t_conv = None);
+    let v = verdict_after("smc_t_conv_above_3s", |m| {
+        get(m, Controller::Smc).t_conv = None
+    });
     assert_eq!(v, Verdict::Holds);
 }
 
@@ -148,7 +174,10 @@ fn missing_controllers_are_not_evaluated() {
     let smc_claim = by_id(&c, "smc_ndo_hf_u_below_smc");
     assert_eq!(smc_claim.verdict, Verdict::NotEvaluated);
     assert_eq!(smc_claim.evidence, "needs smc (not run)");
-    assert_eq!(by_id(&c, "smc_ndo_dev_max_below_1mm").verdict, Verdict::Holds);
+    assert_eq!(
+        by_id(&c, "smc_ndo_dev_max_below_1mm").verdict,
+        Verdict::Holds
+    );
     assert!(none_fail(&c));
 }
 
@@ -156,8 +185,11 @@ fn missing_controllers_are_not_evaluated() {
 fn sig_keeps_three_significant_digits() {
     assert_eq!(sig(0.012), "0.0120");
     assert_eq!(sig(52.0), "52.0");
-    assert_eq!(sig(1234.5), "1234");
+    assert_eq!(sig(1234.5), "1230");
     assert_eq!(sig(-0.5), "-0.500");
     assert_eq!(sig(2.5e-7), "2.50e-7");
     assert_eq!(sig(0.0), "0");
+    assert_eq!(sig(0.009_999_999), "0.0100");
+    assert_eq!(sig(9.9996), "10.0");
+    assert_eq!(sig(f64::NAN), "NaN");
 }

@@ -42,7 +42,11 @@ fn csv_round_trips_bit_for_bit_including_missing_d_hat() {
     let dir = scratch_dir("golden-roundtrip");
     for observer in [true, false] {
         let tr = run(observer, None);
-        let path = golden_path(&dir, "paper-figures", if observer { "smc_ndo" } else { "smc" });
+        let path = golden_path(
+            &dir,
+            "paper-figures",
+            if observer { "smc_ndo" } else { "smc" },
+        );
         bless(&path, &tr).unwrap();
         let back = read(&path).unwrap();
         let orig = Golden::from_trace(&tr);
@@ -74,7 +78,10 @@ fn diff_names_the_signal_its_first_step_and_peak() {
     assert!((d.max_abs_diff - 2e-3).abs() < 1e-12);
     assert!((d.max_at_t - 2.5).abs() < 1e-12);
     let text = diff.to_string();
-    assert!(text.contains("tau_l_nm moved from step 2010 (t = 2.010 s)"), "{text}");
+    assert!(
+        text.contains("tau_l_nm moved from step 2010 (t = 2.010 s)"),
+        "{text}"
+    );
 }
 
 #[test]
@@ -103,8 +110,8 @@ fn missing_and_malformed_files_get_typed_errors() {
     assert!(matches!(read(&missing), Err(GoldenError::Missing(p)) if p == missing));
 
     let bad = dir.join("bad.csv");
-    let mut text = String::from_utf8(Golden::from_trace(&run(true, None)).to_csv_bytes().unwrap())
-        .unwrap();
+    let mut text =
+        String::from_utf8(Golden::from_trace(&run(true, None)).to_csv_bytes().unwrap()).unwrap();
     text = text.replacen("\n10,", "\n10,zz", 1);
     std::fs::write(&bad, text).unwrap();
     let e = read(&bad).unwrap_err();
@@ -117,5 +124,8 @@ fn missing_and_malformed_files_get_typed_errors() {
     }
 
     std::fs::write(&bad, "k,t_s,x_m\n0,0,4\n").unwrap();
-    assert!(matches!(read(&bad), Err(GoldenError::Parse { line: 1, .. })));
+    assert!(matches!(
+        read(&bad),
+        Err(GoldenError::Parse { line: 1, .. })
+    ));
 }

@@ -33,7 +33,7 @@ fn deviation_metrics_use_the_window_and_the_whole_run() {
             0.5
         } else if k < K0 {
             0.02
-        } else if k % 2 == 0 {
+        } else if k.is_multiple_of(2) {
             0.003
         } else {
             0.004
@@ -55,7 +55,7 @@ fn deviation_metrics_use_the_window_and_the_whole_run() {
 #[test]
 fn iae_sums_abs_error_times_period_over_the_whole_run() {
     let tr = synthetic(TS, N, false, |k, _| TraceRow {
-        e_x: if k % 2 == 0 { 0.2 } else { -0.2 },
+        e_x: if k.is_multiple_of(2) { 0.2 } else { -0.2 },
         e_y: -0.1,
         e_theta: 0.05,
         ..TraceRow::default()
@@ -171,7 +171,7 @@ fn ndo_rms_only_for_observers_and_from_1_s() {
         d: [20.0, -20.0],
         d_hat: if t < 1.0 - 1e-9 {
             [10.0, -30.0]
-        } else if k % 2 == 0 {
+        } else if k.is_multiple_of(2) {
             [20.5, -20.5]
         } else {
             [19.5, -19.5]
@@ -256,6 +256,12 @@ fn errors_name_the_problem() {
         ..MetricsConfig::default()
     };
     let e = Metrics::compute(&step_trace(N, 1.0, None), &cfg).unwrap_err();
-    assert!(matches!(e, MetricsError::Config { field: "boundary_layer", .. }));
+    assert!(matches!(
+        e,
+        MetricsError::Config {
+            field: "boundary_layer",
+            ..
+        }
+    ));
     assert!(e.to_string().contains("boundary_layer"));
 }
