@@ -367,6 +367,11 @@ pub fn compare(run: &Golden, golden: &Golden) -> GoldenDiff {
     diff
 }
 
+/// The committed golden directory, `crates/sil/golden/`.
+pub fn default_golden_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("golden")
+}
+
 /// Where the golden file of one preset and controller lives under `dir`.
 pub fn golden_path(dir: &Path, preset: &str, controller: &str) -> PathBuf {
     dir.join(format!("{preset}-{controller}.csv"))

@@ -129,3 +129,13 @@ fn missing_and_malformed_files_get_typed_errors() {
         Err(GoldenError::Parse { line: 1, .. })
     ));
 }
+
+#[test]
+fn golden_files_are_named_by_preset_and_controller() {
+    let p = golden_path(&default_golden_dir(), "paper-table", "smc_ndo_fixed");
+    assert!(
+        p.ends_with("crates/sil/golden/paper-table-smc_ndo_fixed.csv"),
+        "{}",
+        p.display()
+    );
+}
