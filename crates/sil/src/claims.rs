@@ -15,7 +15,7 @@ pub type ControllerMetrics = BTreeMap<Controller, Metrics>;
 /// its `dev_rms` must lie in `[0.03, 0.3]` m (a factor ≈ 3 either side of 0.1 m).
 pub const PID_FWD_DEV_RMS_BAND_M: (f64, f64) = (0.03, 0.3);
 
-/// Band for the SMC-NDO run's disturbance peak `d_peak` [rad/s²] (spec: 40–70).
+/// Band for the SMC-NDO run's disturbance peak `d_peak` \[rad/s²\] (spec: 40–70).
 pub const D_PEAK_BAND: (f64, f64) = (40.0, 70.0);
 
 /// The outcome of one claim.

@@ -137,7 +137,7 @@ pub enum GoldenError {
 pub struct Golden {
     /// Control-period index k of each row.
     pub steps: Vec<usize>,
-    /// t = k·T_s of each row [s].
+    /// t = k·T_s of each row \[s\].
     pub t: Vec<f64>,
     /// One column per entry of [`SIGNALS`], in that order.
     pub values: Vec<Vec<f64>>,
@@ -276,11 +276,11 @@ pub struct SignalDiff {
     pub tolerance: f64,
     /// First control period k at which |Δ| > tolerance.
     pub first_step: usize,
-    /// t of `first_step` [s].
+    /// t of `first_step` \[s\].
     pub first_t: f64,
     /// Largest |run − golden| over the kept steps (∞ when one side is NaN).
     pub max_abs_diff: f64,
-    /// t at which the largest difference occurs [s].
+    /// t at which the largest difference occurs \[s\].
     pub max_at_t: f64,
 }
 

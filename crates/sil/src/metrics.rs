@@ -9,15 +9,15 @@ use serde::{Deserialize, Serialize};
 /// Where the metric windows start and the thresholds that are not in the trace.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct MetricsConfig {
-    /// Start of the steady-state window [s] (spec: 5 s).
+    /// Start of the steady-state window \[s\] (spec: 5 s).
     pub window_start_s: f64,
-    /// Start of the `ndo_rms` window [s] (spec: 1 s).
+    /// Start of the `ndo_rms` window \[s\] (spec: 1 s).
     pub ndo_start_s: f64,
-    /// `hf_u` counts torque power strictly above this frequency [Hz] (spec: 50 Hz).
+    /// `hf_u` counts torque power strictly above this frequency \[Hz\] (spec: 50 Hz).
     pub hf_cutoff_hz: f64,
-    /// Boundary-layer width Φ for `t_conv` [rad/s] (spec: 0.1).
+    /// Boundary-layer width Φ for `t_conv` \[rad/s\] (spec: 0.1).
     pub boundary_layer: f64,
-    /// How long |s| must stay within Φ for `t_conv` [s] (spec: 1 s).
+    /// How long |s| must stay within Φ for `t_conv` \[s\] (spec: 1 s).
     pub conv_hold_s: f64,
 }
 
@@ -50,9 +50,9 @@ pub enum MetricsError {
         "trace of {len} samples ends before the metrics window (t ≥ {window_start_s} s) holds two samples"
     )]
     WindowTooShort {
-        /// Trace length [samples].
+        /// Trace length \[samples\].
         len: usize,
-        /// Configured window start [s].
+        /// Configured window start \[s\].
         window_start_s: f64,
     },
 }
@@ -64,37 +64,37 @@ pub enum MetricsError {
 /// within Φ for the hold time, `ndo_rms` for controllers without an observer.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Metrics {
-    /// RMS distance to the reference point over the window [m].
+    /// RMS distance to the reference point over the window \[m\].
     pub dev_rms: f64,
-    /// Maximum distance to the reference point over the window [m].
+    /// Maximum distance to the reference point over the window \[m\].
     pub dev_max: f64,
-    /// Maximum distance to the reference point over the whole run [m].
+    /// Maximum distance to the reference point over the whole run \[m\].
     pub dev_max_all: f64,
-    /// Σ|e_x|·T_s over the whole run [m s].
+    /// Σ|e_x|·T_s over the whole run \[m s\].
     pub iae_ex: f64,
-    /// Σ|e_y|·T_s over the whole run [m s].
+    /// Σ|e_y|·T_s over the whole run \[m s\].
     pub iae_ey: f64,
-    /// Σ|e_θ|·T_s over the whole run [rad s].
+    /// Σ|e_θ|·T_s over the whole run \[rad s\].
     pub iae_eth: f64,
-    /// Torque total variation per second over the window, summed over wheels [N m/s].
+    /// Torque total variation per second over the window, summed over wheels \[N m/s\].
     pub tv_u: f64,
-    /// RMS of the torque above the cutoff, RMS-combined over wheels [N m].
+    /// RMS of the torque above the cutoff, RMS-combined over wheels \[N m\].
     pub hf_u: f64,
-    /// RMS of s over the window, both wheels [rad/s].
+    /// RMS of s over the window, both wheels \[rad/s\].
     pub s_rms: f64,
-    /// Earliest t₀ after which |s_i| ≤ Φ for the hold time, both wheels [s].
+    /// Earliest t₀ after which |s_i| ≤ Φ for the hold time, both wheels \[s\].
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub t_conv: Option<f64>,
-    /// RMS(d − d̂) for t ≥ `ndo_start_s`, both wheels [rad/s²]; observer controllers only.
+    /// RMS(d − d̂) for t ≥ `ndo_start_s`, both wheels \[rad/s²\]; observer controllers only.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub ndo_rms: Option<f64>,
-    /// RMS of the true disturbance d over the window, both wheels [rad/s²].
+    /// RMS of the true disturbance d over the window, both wheels \[rad/s²\].
     pub d_rms: f64,
-    /// Maximum |d_i| over the window and both wheels [rad/s²].
+    /// Maximum |d_i| over the window and both wheels \[rad/s²\].
     pub d_peak: f64,
-    /// Σ_k Σ_i τ²·T_s over the whole run [N² m² s].
+    /// Σ_k Σ_i τ²·T_s over the whole run \[N² m² s\].
     pub energy_u2: f64,
-    /// Fraction of (sample, wheel) pairs in the window with the torque at the limit [1].
+    /// Fraction of (sample, wheel) pairs in the window with the torque at the limit \[1\].
     pub sat_frac: f64,
 }
 

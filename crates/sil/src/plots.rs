@@ -11,7 +11,7 @@ use plotters::prelude::*;
 use std::ops::Range;
 use std::path::{Path, PathBuf};
 
-/// Width of the y-label area of time-series panels [px]; equal so stacked panels align.
+/// Width of the y-label area of time-series panels \[px\]; equal so stacked panels align.
 const LABEL_AREA: u32 = 120;
 
 /// Most time buckets per drawn line; each bucket contributes its min and max sample.
@@ -21,7 +21,7 @@ pub const MAX_BUCKETS: usize = 1500;
 ///
 /// The plant's map implements this; [`FnRegionMap`] adapts a closure.
 pub trait RegionMap {
-    /// Region index of position (x, y) [m]; indexes [`RegionMap::region_names`].
+    /// Region index of position (x, y) \[m\]; indexes [`RegionMap::region_names`].
     fn region_at(&self, x: f64, y: f64) -> usize;
     /// Display names, one per region index.
     fn region_names(&self) -> Vec<String>;
@@ -29,7 +29,7 @@ pub trait RegionMap {
 
 /// A [`RegionMap`] from a closure and a list of names.
 pub struct FnRegionMap<F> {
-    /// Maps (x, y) [m] to a region index.
+    /// Maps (x, y) \[m\] to a region index.
     pub region: F,
     /// Display names per region index.
     pub names: Vec<String>,

@@ -21,39 +21,39 @@ pub enum TraceError {
 /// deviation = ‖(x, y) − (x_r, y_r)‖) so that they cannot disagree with the rest.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct TraceRow {
-    /// Robot position x [m].
+    /// Robot position x \[m\].
     pub x: f64,
-    /// Robot position y [m].
+    /// Robot position y \[m\].
     pub y: f64,
-    /// Robot heading θ [rad].
+    /// Robot heading θ \[rad\].
     pub theta: f64,
-    /// Reference position x_r [m].
+    /// Reference position x_r \[m\].
     pub x_r: f64,
-    /// Reference position y_r [m].
+    /// Reference position y_r \[m\].
     pub y_r: f64,
-    /// Reference heading θ_r [rad].
+    /// Reference heading θ_r \[rad\].
     pub theta_r: f64,
-    /// Measured wheel speeds [rad/s], `[R, L]`.
+    /// Measured wheel speeds \[rad/s\], `[R, L]`.
     pub w: [f64; WHEELS],
-    /// Wheel-speed references w_d [rad/s].
+    /// Wheel-speed references w_d \[rad/s\].
     pub w_ref: [f64; WHEELS],
-    /// Applied (clamped) wheel torques [N m].
+    /// Applied (clamped) wheel torques \[N m\].
     pub torque: [f64; WHEELS],
-    /// Wheel torques before clamping [N m].
+    /// Wheel torques before clamping \[N m\].
     pub torque_unsat: [f64; WHEELS],
-    /// Sliding variable s = w − w_d [rad/s] (also logged for PI controllers).
+    /// Sliding variable s = w − w_d \[rad/s\] (also logged for PI controllers).
     pub s: [f64; WHEELS],
-    /// True lumped disturbance at the start of the period [rad/s²].
+    /// True lumped disturbance at the start of the period \[rad/s²\].
     pub d: [f64; WHEELS],
-    /// Observer estimate d̂ [rad/s²]; 0 for controllers without an observer.
+    /// Observer estimate d̂ \[rad/s²\]; 0 for controllers without an observer.
     pub d_hat: [f64; WHEELS],
     /// Terrain region index of the actual position at the start of the period.
     pub region: usize,
-    /// Longitudinal pose error e_x in the robot frame [m].
+    /// Longitudinal pose error e_x in the robot frame \[m\].
     pub e_x: f64,
-    /// Lateral pose error e_y in the robot frame [m].
+    /// Lateral pose error e_y in the robot frame \[m\].
     pub e_y: f64,
-    /// Heading error e_θ, wrapped into [−π, π) [rad].
+    /// Heading error e_θ, wrapped into \[−π, π) [rad\].
     pub e_theta: f64,
     /// Whether each wheel's torque was clamped at the limit this period.
     pub saturated: [bool; WHEELS],
@@ -67,43 +67,43 @@ pub struct TraceRow {
 pub struct Trace {
     period_s: f64,
     has_observer: bool,
-    /// Time of the period start [s].
+    /// Time of the period start \[s\].
     pub t: Vec<f64>,
-    /// Robot position x [m].
+    /// Robot position x \[m\].
     pub x: Vec<f64>,
-    /// Robot position y [m].
+    /// Robot position y \[m\].
     pub y: Vec<f64>,
-    /// Robot heading θ [rad].
+    /// Robot heading θ \[rad\].
     pub theta: Vec<f64>,
-    /// Reference position x_r [m].
+    /// Reference position x_r \[m\].
     pub x_r: Vec<f64>,
-    /// Reference position y_r [m].
+    /// Reference position y_r \[m\].
     pub y_r: Vec<f64>,
-    /// Reference heading θ_r [rad].
+    /// Reference heading θ_r \[rad\].
     pub theta_r: Vec<f64>,
-    /// Measured wheel speeds [rad/s].
+    /// Measured wheel speeds \[rad/s\].
     pub w: Vec<[f64; WHEELS]>,
-    /// Wheel-speed references [rad/s].
+    /// Wheel-speed references \[rad/s\].
     pub w_ref: Vec<[f64; WHEELS]>,
-    /// Applied (clamped) torques [N m].
+    /// Applied (clamped) torques \[N m\].
     pub torque: Vec<[f64; WHEELS]>,
-    /// Torques before clamping [N m].
+    /// Torques before clamping \[N m\].
     pub torque_unsat: Vec<[f64; WHEELS]>,
-    /// Sliding variable s = w − w_d [rad/s].
+    /// Sliding variable s = w − w_d \[rad/s\].
     pub s: Vec<[f64; WHEELS]>,
-    /// True lumped disturbance at the period start [rad/s²].
+    /// True lumped disturbance at the period start \[rad/s²\].
     pub d: Vec<[f64; WHEELS]>,
-    /// Observer estimate d̂ [rad/s²] (0 without an observer).
+    /// Observer estimate d̂ \[rad/s²\] (0 without an observer).
     pub d_hat: Vec<[f64; WHEELS]>,
     /// Terrain region index.
     pub region: Vec<usize>,
-    /// Pose error e_x [m].
+    /// Pose error e_x \[m\].
     pub e_x: Vec<f64>,
-    /// Pose error e_y [m].
+    /// Pose error e_y \[m\].
     pub e_y: Vec<f64>,
-    /// Heading error e_θ [rad].
+    /// Heading error e_θ \[rad\].
     pub e_theta: Vec<f64>,
-    /// Distance from (x, y) to (x_r, y_r) [m].
+    /// Distance from (x, y) to (x_r, y_r) \[m\].
     pub deviation: Vec<f64>,
     /// Torque clamped at the limit, per wheel.
     pub saturated: Vec<[bool; WHEELS]>,
@@ -144,7 +144,7 @@ pub const CSV_HEADER: [&str; 30] = [
 ];
 
 impl Trace {
-    /// An empty trace for a run with control period `period_s` [s].
+    /// An empty trace for a run with control period `period_s` \[s\].
     ///
     /// `has_observer` says whether the controller estimates d̂ (SMC-NDO variants);
     /// metrics that need d̂ are only computed when it is set.
@@ -201,7 +201,7 @@ impl Trace {
         self.saturated.reserve(n);
     }
 
-    /// Control period T_s [s].
+    /// Control period T_s \[s\].
     pub fn period_s(&self) -> f64 {
         self.period_s
     }
