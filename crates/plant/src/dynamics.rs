@@ -104,6 +104,7 @@ impl Dynamics {
     }
 
     /// ṡ at state `s` with inputs `held`.
+    #[inline(always)] // four calls per step: let the optimiser drop unused outputs
     pub(crate) fn rate(&self, s: &State, held: &Held) -> Rate {
         let r = self.radius;
         let w = [s[3], s[4]];
@@ -130,9 +131,8 @@ impl Dynamics {
             r / 2.0 * forward + r / self.track * yaw,
             r / 2.0 * forward - r / self.track * yaw,
         ];
-        let net = [0, 1].map(|i| {
-            torque[i] - self.viscous_friction * w[i] - r * contact[i] - coriolis[i]
-        });
+        let net =
+            [0, 1].map(|i| torque[i] - self.viscous_friction * w[i] - r * contact[i] - coriolis[i]);
         let accel = self.plant_inverse.apply(net);
         Rate {
             ds: [v * cos, v * sin, omega, accel[0], accel[1], w[0], w[1]],
@@ -162,6 +162,7 @@ impl Dynamics {
 }
 
 /// s + h·k.
+#[inline(always)]
 fn offset(s: &State, k: &State, h: f64) -> State {
     let mut out = *s;
     for (o, d) in out.iter_mut().zip(k) {

@@ -52,7 +52,10 @@ pub(crate) fn finite(path: &str, field: &str, value: f64) -> Result<(), ConfigEr
     if value.is_finite() {
         Ok(())
     } else {
-        Err(ConfigError::new(join(path, field), "must be a finite number"))
+        Err(ConfigError::new(
+            join(path, field),
+            "must be a finite number",
+        ))
     }
 }
 

@@ -128,7 +128,11 @@ pub(crate) fn overlaps(a: &[Point], b: &[Point]) -> bool {
             }
         }
     }
-    let a_in_b = interior_probes(a).into_iter().any(|p| strictly_inside(b, p));
-    let b_in_a = interior_probes(b).into_iter().any(|p| strictly_inside(a, p));
+    let a_in_b = interior_probes(a)
+        .into_iter()
+        .any(|p| strictly_inside(b, p));
+    let b_in_a = interior_probes(b)
+        .into_iter()
+        .any(|p| strictly_inside(a, p));
     a_in_b || b_in_a
 }

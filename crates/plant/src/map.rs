@@ -109,10 +109,7 @@ impl SectorMap {
 
     /// Region index at (x, y) [m].
     pub fn region_at(&self, x: f64, y: f64) -> usize {
-        self.regions
-            .get(self.sector_at(x, y))
-            .copied()
-            .unwrap_or(0)
+        self.regions.get(self.sector_at(x, y)).copied().unwrap_or(0)
     }
 
     fn validate_at(&self, path: &str, regions: usize) -> Result<(), ConfigError> {
@@ -207,7 +204,10 @@ fn validate_polygon(path: &str, vertices: &[Point]) -> Result<(), ConfigError> {
         return Err(ConfigError::new(field, "encloses no area (empty region)"));
     }
     if !geometry::is_simple(vertices) {
-        return Err(ConfigError::new(field, "edges intersect (not a simple polygon)"));
+        return Err(ConfigError::new(
+            field,
+            "edges intersect (not a simple polygon)",
+        ));
     }
     Ok(())
 }
@@ -251,7 +251,10 @@ impl GridMap {
         let cells = join(path, "cells");
         let width = self.cells.first().map_or(0, Vec::len);
         if width == 0 {
-            return Err(ConfigError::new(cells, "needs at least one cell (empty grid)"));
+            return Err(ConfigError::new(
+                cells,
+                "needs at least one cell (empty grid)",
+            ));
         }
         for (i, row) in self.cells.iter().enumerate() {
             if row.len() != width {

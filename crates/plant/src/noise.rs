@@ -75,9 +75,9 @@ impl TerrainNoise {
     pub fn unit_variance_gain(alpha: f64) -> f64 {
         let one_minus = 1.0 - alpha;
         let one_minus_sq = 1.0 - alpha * alpha;
-        let variance_per_unit_gain = one_minus * one_minus * one_minus * one_minus
-            * (1.0 + alpha * alpha)
-            / (one_minus_sq * one_minus_sq * one_minus_sq);
+        let variance_per_unit_gain =
+            one_minus * one_minus * one_minus * one_minus * (1.0 + alpha * alpha)
+                / (one_minus_sq * one_minus_sq * one_minus_sq);
         1.0 / libm::sqrt(variance_per_unit_gain)
     }
 
@@ -96,9 +96,9 @@ impl TerrainNoise {
     pub fn next(&mut self) -> [f64; 2] {
         let white = self.rng.normal_pair();
         let a = self.alpha;
-        for i in 0..2 {
-            self.first[i] = a * self.first[i] + (1.0 - a) * self.gain * white[i];
-            self.second[i] = a * self.second[i] + (1.0 - a) * self.first[i];
+        for ((first, second), g) in self.first.iter_mut().zip(&mut self.second).zip(white) {
+            *first = a * *first + (1.0 - a) * self.gain * g;
+            *second = a * *second + (1.0 - a) * *first;
         }
         self.second
     }

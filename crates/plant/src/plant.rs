@@ -224,9 +224,9 @@ impl Plant {
             .dynamics
             .advance(&mut s, &held, self.period, self.substeps);
 
-        let model = self.nominal_inverse.apply([0, 1].map(|i| {
-            first.torque[i] - self.viscous_friction * w[i]
-        }));
+        let model = self
+            .nominal_inverse
+            .apply([0, 1].map(|i| first.torque[i] - self.viscous_friction * w[i]));
         let disturbance = [first.ds[3] - model[0], first.ds[4] - model[1]];
 
         self.state = RobotState {

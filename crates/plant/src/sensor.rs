@@ -36,13 +36,13 @@ pub struct SpeedNoiseConfig {
 impl SensorConfig {
     /// Checks every field; `path` is the table's own path (e.g. `sensor`).
     pub fn validate_at(&self, path: &str) -> Result<(), ConfigError> {
-        if let Some(encoder) = &self.encoder {
-            if encoder.counts_per_rev == 0 {
-                return Err(ConfigError::new(
-                    join(path, "encoder.counts_per_rev"),
-                    "must be > 0",
-                ));
-            }
+        if let Some(encoder) = &self.encoder
+            && encoder.counts_per_rev == 0
+        {
+            return Err(ConfigError::new(
+                join(path, "encoder.counts_per_rev"),
+                "must be > 0",
+            ));
         }
         if let Some(noise) = &self.speed_noise {
             non_negative(&join(path, "speed_noise"), "std_dev", noise.std_dev)?;

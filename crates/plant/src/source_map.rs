@@ -68,7 +68,11 @@ impl<'a> Node<'a> {
 /// 1-based line of byte offset `offset` in `source`.
 pub(crate) fn line_of(source: &str, offset: usize) -> usize {
     let end = offset.min(source.len());
-    source.as_bytes()[..end].iter().filter(|&&b| b == b'\n').count() + 1
+    source.as_bytes()[..end]
+        .iter()
+        .filter(|&&b| b == b'\n')
+        .count()
+        + 1
 }
 
 /// The line of the deepest item along `path` in `source`, if any of it exists.

@@ -103,26 +103,66 @@ fn negative_mass() {
 
 #[test]
 fn zero_wheel_radius() {
-    rejects("[robot]\n\nwheel_radius = 0.0\n", "robot.wheel_radius", 3, "must be > 0");
+    rejects(
+        "[robot]\n\nwheel_radius = 0.0\n",
+        "robot.wheel_radius",
+        3,
+        "must be > 0",
+    );
 }
 
 #[test]
 fn non_finite_numbers() {
-    rejects("[robot]\nyaw_inertia = nan\n", "robot.yaw_inertia", 2, "finite");
-    rejects("[robot]\ncom_offset = inf\n", "robot.com_offset", 2, "finite");
-    rejects("[motor]\nresistance = -inf\n", "motor.resistance", 2, "finite");
+    rejects(
+        "[robot]\nyaw_inertia = nan\n",
+        "robot.yaw_inertia",
+        2,
+        "finite",
+    );
+    rejects(
+        "[robot]\ncom_offset = inf\n",
+        "robot.com_offset",
+        2,
+        "finite",
+    );
+    rejects(
+        "[motor]\nresistance = -inf\n",
+        "motor.resistance",
+        2,
+        "finite",
+    );
 }
 
 #[test]
 fn negative_friction_and_factors() {
-    rejects("[robot]\nviscous_friction = -0.1\n", "robot.viscous_friction", 2, ">= 0");
-    rejects("[robot]\nmass_factor = 0.0\n", "robot.mass_factor", 2, "> 0");
-    rejects("[robot]\ntorque_limit = 0.0\n", "robot.torque_limit", 2, "> 0");
+    rejects(
+        "[robot]\nviscous_friction = -0.1\n",
+        "robot.viscous_friction",
+        2,
+        ">= 0",
+    );
+    rejects(
+        "[robot]\nmass_factor = 0.0\n",
+        "robot.mass_factor",
+        2,
+        "> 0",
+    );
+    rejects(
+        "[robot]\ntorque_limit = 0.0\n",
+        "robot.torque_limit",
+        2,
+        "> 0",
+    );
 }
 
 #[test]
 fn unknown_fields() {
-    rejects("[robot]\nmass = 15.0\nmasss = 1.0\n", "robot.masss", 3, "unknown field `masss`");
+    rejects(
+        "[robot]\nmass = 15.0\nmasss = 1.0\n",
+        "robot.masss",
+        3,
+        "unknown field `masss`",
+    );
     rejects("colour = \"red\"\n", "colour", 1, "unknown field `colour`");
     rejects(
         "[terrain.map.sectors]\ncentre = [0.0, 0.0]\n",
@@ -130,12 +170,22 @@ fn unknown_fields() {
         2,
         "unknown field `centre`",
     );
-    rejects("[sensor.encoder]\ncounts_per_rev = 1\nlines = 2\n", "sensor.encoder.lines", 3, "lines");
+    rejects(
+        "[sensor.encoder]\ncounts_per_rev = 1\nlines = 2\n",
+        "sensor.encoder.lines",
+        3,
+        "lines",
+    );
 }
 
 #[test]
 fn unknown_map_layout_and_preset() {
-    rejects("[terrain.map.hexagons]\nsize = 1.0\n", "terrain.map", 1, "hexagons");
+    rejects(
+        "[terrain.map.hexagons]\nsize = 1.0\n",
+        "terrain.map",
+        1,
+        "hexagons",
+    );
     rejects("[robot]\npreset = \"paper\"\n", "robot.preset", 2, "paper");
 }
 
@@ -187,7 +237,11 @@ fn overlap_cases_without_edge_crossings() {
     let corner_touch = "[[2,2],[3,2],[3,3]]";
     assert!(error(&case(square, nested)).message.contains("overlaps"));
     assert!(error(&case(nested, square)).message.contains("overlaps"));
-    assert!(error(&case(square, same_reversed)).message.contains("overlaps"));
+    assert!(
+        error(&case(square, same_reversed))
+            .message
+            .contains("overlaps")
+    );
     PlantConfig::from_toml_str(&case(square, neighbour)).unwrap();
     PlantConfig::from_toml_str(&case(square, corner_touch)).unwrap();
 }
@@ -205,12 +259,22 @@ fn empty_and_degenerate_polygons() {
     rejects(&polygon("[[0,0],[1,1]]"), path, 16, "at least 3");
     rejects(&polygon("[[0,0],[1,1],[2,2]]"), path, 16, "no area");
     rejects(&polygon("[[0,0],[4,0],[0,2],[1,3]]"), path, 16, "simple");
-    rejects(&polygon("[[0,0],[1,0],[nan,1]]"), &format!("{path}[2]"), 16, "finite");
+    rejects(
+        &polygon("[[0,0],[1,0],[nan,1]]"),
+        &format!("{path}[2]"),
+        16,
+        "finite",
+    );
 }
 
 #[test]
 fn empty_region_list() {
-    rejects("[terrain]\nregions = []\n", "terrain.regions", 2, "at least one region");
+    rejects(
+        "[terrain]\nregions = []\n",
+        "terrain.regions",
+        2,
+        "at least one region",
+    );
 }
 
 #[test]
@@ -230,12 +294,22 @@ fn region_index_out_of_range() {
     let toml = format!("{TWO_REGIONS}[terrain.map.uniform]\nregion = 5\n");
     rejects(&toml, "terrain.map.uniform.region", 13, "out of range");
     // The default map has three sectors: two regions alone leave sector 2 without one.
-    rejects(TWO_REGIONS, "terrain.map.sectors.regions[2]", 2, "out of range");
+    rejects(
+        TWO_REGIONS,
+        "terrain.map.sectors.regions[2]",
+        2,
+        "out of range",
+    );
 }
 
 #[test]
 fn empty_sector_list_and_bad_start_angle() {
-    rejects("[terrain.map.sectors]\nregions = []\n", "terrain.map.sectors.regions", 2, "at least one");
+    rejects(
+        "[terrain.map.sectors]\nregions = []\n",
+        "terrain.map.sectors.regions",
+        2,
+        "at least one",
+    );
     rejects(
         "[terrain.map.sectors]\nstart_angle_deg = 360.0\n",
         "terrain.map.sectors.start_angle_deg",
@@ -275,18 +349,40 @@ fn grid_errors() {
 
 #[test]
 fn sensor_and_motor_errors() {
-    rejects("[sensor.encoder]\ncounts_per_rev = 0\n", "sensor.encoder.counts_per_rev", 2, "> 0");
-    rejects("[sensor.speed_noise]\nstd_dev = -1.0\nseed = 1\n", "sensor.speed_noise.std_dev", 2, ">= 0");
-    rejects("[motor]\ngear_efficiency = 1.5\n", "motor.gear_efficiency", 2, "<= 1");
-    rejects("[motor]\nsupply_voltage = 0.0\n", "motor.supply_voltage", 2, "> 0");
+    rejects(
+        "[sensor.encoder]\ncounts_per_rev = 0\n",
+        "sensor.encoder.counts_per_rev",
+        2,
+        "> 0",
+    );
+    rejects(
+        "[sensor.speed_noise]\nstd_dev = -1.0\nseed = 1\n",
+        "sensor.speed_noise.std_dev",
+        2,
+        ">= 0",
+    );
+    rejects(
+        "[motor]\ngear_efficiency = 1.5\n",
+        "motor.gear_efficiency",
+        2,
+        "<= 1",
+    );
+    rejects(
+        "[motor]\nsupply_voltage = 0.0\n",
+        "motor.supply_voltage",
+        2,
+        "> 0",
+    );
 }
 
 #[test]
 fn validate_without_a_file_has_no_line() {
-    let mut config = PlantConfig::default();
-    config.terrain = TerrainConfig {
-        regions: Vec::new(),
-        ..TerrainConfig::default()
+    let config = PlantConfig {
+        terrain: TerrainConfig {
+            regions: Vec::new(),
+            ..TerrainConfig::default()
+        },
+        ..PlantConfig::default()
     };
     let e = config.validate().unwrap_err();
     assert_eq!((e.path.as_str(), e.line), ("terrain.regions", None));
@@ -304,7 +400,10 @@ fn plant_rejects_bad_period_and_initial_state() {
         theta: f64::INFINITY,
         ..ok
     };
-    assert_eq!(Plant::new(&config, 1e-3, 10, bad).unwrap_err().path, "initial.theta");
+    assert_eq!(
+        Plant::new(&config, 1e-3, 10, bad).unwrap_err().path,
+        "initial.theta"
+    );
     let mut invalid = config.clone();
     invalid.robot.track_width = -0.05;
     let e = Plant::new(&invalid, 1e-3, 10, ok).unwrap_err();

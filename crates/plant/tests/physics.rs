@@ -50,7 +50,11 @@ fn no_terrain_no_torque_no_friction_keeps_wheel_speeds_constant() {
     }
     assert_eq!(plant.state().w, [7.0, 7.0]);
     // Straight along +y at v = r·w = 0.35 m/s for 1 s.
-    assert!((plant.state().y - 2.35).abs() < 1e-12, "{}", plant.state().y);
+    assert!(
+        (plant.state().y - 2.35).abs() < 1e-12,
+        "{}",
+        plant.state().y
+    );
 }
 
 #[test]
@@ -83,7 +87,11 @@ fn pure_forward_torque_drives_straight_with_the_forward_inertia() {
     assert_eq!(s.theta, FRAC_PI_2);
     assert!((s.x - 4.0).abs() < 1e-12, "drifted sideways: {}", s.x);
     let distance = 0.05 * tau * t * t / (2.0 * inertia);
-    assert!((s.y - 2.0 - distance).abs() < 1e-9, "{} vs {distance}", s.y - 2.0);
+    assert!(
+        (s.y - 2.0 - distance).abs() < 1e-9,
+        "{} vs {distance}",
+        s.y - 2.0
+    );
 }
 
 #[test]
@@ -156,9 +164,9 @@ fn contact_force_and_region_follow_the_spec_at_the_start_point() {
     let normal = 1.1 * 15.0 * 9.81 / 2.0;
     let v = 0.05 * 16.0;
     let n0 = [4.733257378815389e-05, -1.7053019966844853e-04];
-    for i in 0..2 {
-        let f = 0.08 * normal * (v / 0.01_f64).tanh() + 1.0 * v + 12.0 * n0[i];
-        assert!((info.contact_force[i] - f).abs() < 1e-11, "{i}: {info:?}");
+    for (force, n) in info.contact_force.iter().zip(n0) {
+        let f = 0.08 * normal * (v / 0.01_f64).tanh() + 1.0 * v + 12.0 * n;
+        assert!((force - f).abs() < 1e-11, "{info:?}");
     }
 }
 

@@ -14,7 +14,10 @@ fn at(deg: f64, radius: f64) -> (f64, f64) {
 #[test]
 fn default_terrain_is_the_spec_three_sectors() {
     let terrain = TerrainConfig::default();
-    assert_eq!(terrain.region_names(), ["very rough", "slightly rough", "flat"]);
+    assert_eq!(
+        terrain.region_names(),
+        ["very rough", "slightly rough", "flat"]
+    );
     let r = &terrain.regions;
     assert_eq!((r[0].mu_rr, r[0].c_v, r[0].sigma_f), (0.08, 1.0, 12.0));
     assert_eq!((r[1].mu_rr, r[1].c_v, r[1].sigma_f), (0.04, 0.5, 4.0));
@@ -72,7 +75,11 @@ fn angle_wrap_just_below_the_positive_x_axis_is_flat() {
         ..SectorMap::default()
     };
     assert_eq!(origin.sector_at(1.0, -1e-300), 2);
-    assert_eq!(origin.sector_at(1.0, -0.0), 0, "atan2(−0, 1) = −0 is not below 0");
+    assert_eq!(
+        origin.sector_at(1.0, -0.0),
+        0,
+        "atan2(−0, 1) = −0 is not below 0"
+    );
     // On −x, atan2 is +π for y = +0 and −π for y = −0: both reduce to 180°.
     assert_eq!(origin.sector_at(-1.0, 0.0), 1);
     assert_eq!(origin.sector_at(-1.0, -0.0), 1);
@@ -96,7 +103,12 @@ fn rotated_sector_map() {
 fn square(region: usize, x0: f64, y0: f64, side: f64) -> Polygon {
     Polygon {
         region,
-        vertices: vec![[x0, y0], [x0 + side, y0], [x0 + side, y0 + side], [x0, y0 + side]],
+        vertices: vec![
+            [x0, y0],
+            [x0 + side, y0],
+            [x0 + side, y0 + side],
+            [x0, y0 + side],
+        ],
     }
 }
 
@@ -104,7 +116,14 @@ fn square(region: usize, x0: f64, y0: f64, side: f64) -> Polygon {
 fn polygon_map_lookup_with_shared_edge_and_concave_shape() {
     let l_shape = Polygon {
         region: 2,
-        vertices: vec![[2.0, 0.0], [4.0, 0.0], [4.0, 2.0], [3.0, 2.0], [3.0, 1.0], [2.0, 1.0]],
+        vertices: vec![
+            [2.0, 0.0],
+            [4.0, 0.0],
+            [4.0, 2.0],
+            [3.0, 2.0],
+            [3.0, 1.0],
+            [2.0, 1.0],
+        ],
     };
     let map = PolygonMap {
         outside: 0,
@@ -117,12 +136,16 @@ fn polygon_map_lookup_with_shared_edge_and_concave_shape() {
     assert_eq!(map.region_at(-0.1, 1.0), 0);
     // A point on the shared edge x = 2 belongs to exactly one polygon.
     let on_edge = [0.5, 0.75].map(|y| {
-        let hits = map
-            .polygons
+        map.polygons
             .iter()
-            .filter(|p| PolygonMap { outside: 0, polygons: vec![(*p).clone()] }.region_at(2.0, y) != 0)
-            .count();
-        hits
+            .filter(|p| {
+                let alone = PolygonMap {
+                    outside: 0,
+                    polygons: vec![(*p).clone()],
+                };
+                alone.region_at(2.0, y) != 0
+            })
+            .count()
     });
     assert_eq!(on_edge, [1, 1]);
 }

@@ -1,0 +1,110 @@
+//! Sensors: ideal reading, encoder quantisation and lag, white speed noise.
+
+use ndo_smc_plant::{
+    EncoderConfig, Plant, PlantConfig, RobotConfig, RobotState, SensorConfig, SpeedNoiseConfig,
+    TerrainConfig,
+};
+use std::f64::consts::TAU;
+
+const T_S: f64 = 1e-3;
+
+fn config(sensor: SensorConfig) -> PlantConfig {
+    PlantConfig {
+        robot: RobotConfig {
+            viscous_friction: 0.0,
+            ..RobotConfig::default()
+        },
+        terrain: TerrainConfig::none(),
+        sensor,
+        ..PlantConfig::default()
+    }
+}
+
+fn moving(w: [f64; 2]) -> RobotState {
+    RobotState {
+        w,
+        ..RobotState::default()
+    }
+}
+
+#[test]
+fn ideal_sensor_reads_the_true_speed() {
+    let mut plant = Plant::new(&PlantConfig::default(), T_S, 100, moving([3.0, -2.0])).unwrap();
+    for _ in 0..100 {
+        assert_eq!(plant.measure(), plant.state().w);
+        plant.step([0.5, 0.2]);
+    }
+}
+
+#[test]
+fn encoder_reads_count_differences_per_period() {
+    let cpr = 2048;
+    let sensor = SensorConfig {
+        encoder: Some(EncoderConfig {
+            counts_per_rev: cpr,
+        }),
+        speed_noise: None,
+    };
+    let w = [10.0, 3.3];
+    let mut plant = Plant::new(&config(sensor), T_S, 1000, moving(w)).unwrap();
+    // No earlier count in the first period.
+    assert_eq!(plant.measure(), [0.0, 0.0]);
+    let quantum = TAU / (f64::from(cpr) * T_S);
+    let mut sum = [0.0; 2];
+    for k in 0..1000 {
+        plant.step([0.0, 0.0]);
+        let m = plant.measure();
+        assert_eq!(m, plant.measure(), "repeated reads differ");
+        for i in 0..2 {
+            // Each reading is a whole number of counts, within one count of the truth.
+            let counts = m[i] / quantum;
+            assert!((counts - counts.round()).abs() < 1e-6, "k {k}: {counts}");
+            assert!((m[i] - w[i]).abs() <= quantum + 1e-9, "k {k}: {m:?}");
+            sum[i] += m[i] * T_S;
+        }
+    }
+    // Count differences telescope: their sum is the travelled angle to one count.
+    let angles = plant.wheel_angles();
+    for i in 0..2 {
+        assert!((angles[i] - w[i]).abs() < 1e-9, "angle {}", angles[i]);
+        assert!(
+            (sum[i] - angles[i]).abs() <= TAU / f64::from(cpr),
+            "{sum:?}"
+        );
+    }
+}
+
+#[test]
+fn white_speed_noise_has_its_standard_deviation_and_its_own_seed() {
+    let noisy = |seed| SensorConfig {
+        encoder: None,
+        speed_noise: Some(SpeedNoiseConfig {
+            std_dev: 0.005,
+            seed,
+        }),
+    };
+    let steps = 100_000;
+    let mut plant = Plant::new(&config(noisy(1)), T_S, steps, moving([4.0, 4.0])).unwrap();
+    let mut other = Plant::new(&config(noisy(2)), T_S, steps, moving([4.0, 4.0])).unwrap();
+    let (mut sum, mut sum_sq, mut lag1) = (0.0, 0.0, 0.0);
+    let mut previous = 0.0;
+    for _ in 0..steps {
+        let e = plant.measure()[0] - plant.state().w[0];
+        assert_eq!(plant.measure()[0] - plant.state().w[0], e);
+        assert_ne!(other.measure()[0] - other.state().w[0], e);
+        sum += e;
+        sum_sq += e * e;
+        lag1 += e * previous;
+        previous = e;
+        plant.step([0.0, 0.0]);
+        other.step([0.0, 0.0]);
+    }
+    let n = steps as f64;
+    let std = (sum_sq / n - (sum / n).powi(2)).sqrt();
+    assert!((std - 0.005).abs() < 0.0001, "std {std}");
+    assert!((sum / n).abs() < 0.0001);
+    // White: no correlation between consecutive periods.
+    assert!((lag1 / n / (std * std)).abs() < 0.02);
+    // The terrain and the robot's motion do not depend on the sensor noise.
+    assert_eq!(plant.state(), other.state());
+}
