@@ -52,6 +52,9 @@ pub(crate) fn segments_touch(p1: Point, p2: Point, q1: Point, q2: Point) -> bool
 /// sharing an edge never both claim a point.
 pub(crate) fn contains(vertices: &[Point], p: Point) -> bool {
     let n = vertices.len();
+    if n < 3 {
+        return false; // unvalidated maps: a degenerate polygon contains nothing
+    }
     let mut inside = false;
     let mut j = n - 1;
     for i in 0..n {

@@ -151,6 +151,30 @@ fn polygon_map_lookup_with_shared_edge_and_concave_shape() {
 }
 
 #[test]
+fn unvalidated_degenerate_maps_do_not_panic() {
+    let polygons = PolygonMap {
+        outside: 4,
+        polygons: vec![Polygon {
+            region: 1,
+            vertices: vec![],
+        }],
+    };
+    assert_eq!(polygons.region_at(0.0, 0.0), 4);
+    let grid = GridMap {
+        origin: [0.0, 0.0],
+        cell_size: [0.0, 1.0],
+        cells: vec![],
+        outside: 2,
+    };
+    assert_eq!(grid.region_at(1.0, 0.5), 2);
+    let sectors = SectorMap {
+        regions: vec![],
+        ..SectorMap::default()
+    };
+    assert_eq!(sectors.region_at(5.0, 5.0), 0);
+}
+
+#[test]
 fn grid_map_lookup_including_off_grid_and_nan() {
     let grid = GridMap {
         origin: [-1.0, 0.0],
