@@ -1,0 +1,126 @@
+//! Processor-in-the-loop image for QEMU: `mps2-an386` (Cortex-M4F) or `microbit`
+//! (Cortex-M0), chosen by the build target.
+//!
+//! HAL-free: cortex-m-rt for start-up, semihosting for the command line, host
+//! files and the exit code. The command line selects the mode:
+//!
+//! - `<image> replay <input> <output>`: reads [`Input`](ndo_smc_pil_kernel::Input)
+//!   records, runs the step on each between the probe markers, writes
+//!   [`Output`](ndo_smc_pil_kernel::Output) records.
+//! - `<image> calibrate`: runs blocks of known numbers of `nop`s between the probe
+//!   markers, for the instruction-count plugin's calibration.
+//! - `<image> systick`: the same blocks timed with SysTick (for comparison).
+//! - `<image> fault`: executes an undefined instruction, to show that a HardFault
+//!   ends the run with failure instead of hanging.
+//! - `<image>` alone: a short self test (what `cargo run` does).
+//!
+//! Every run ends with a semihosting exit: 0 on success, 1 on any error, panic or
+//! fault. Paths must not contain spaces (the command line is split on spaces).
+
+#![no_std]
+#![no_main]
+
+mod calibrate;
+mod faults;
+mod probe;
+mod replay;
+mod semihost;
+
+#[cfg(feature = "panic-never")]
+use panic_never as _;
+#[cfg(not(feature = "panic-never"))]
+use panic_semihosting as _;
+
+// Linked, not used yet: the PLACEHOLDER step gives way to the `ndo-smc` step.
+use ndo_smc as _;
+
+use cortex_m_rt::entry;
+use semihost::Console;
+use ufmt::uwriteln;
+
+/// The board this image was built for (from build.rs).
+const BOARD: &str = env!("PIL_BOARD");
+
+#[entry]
+fn main() -> ! {
+    let mut console = Console::open();
+    let mut line = [0u8; 2 * semihost::MAX_PATH + 64];
+    let ok = match semihost::cmdline(&mut line) {
+        Ok(line) => run(line, &mut console),
+        Err(e) => {
+            let _ = uwriteln!(console, "ndo-smc-pil: {}", e.as_str());
+            false
+        }
+    };
+    #[cfg(feature = "deliberate-panic")]
+    deliberate_panic();
+    semihost::exit(ok)
+}
+
+/// Dispatches on the words after the image path; returns whether the mode succeeded.
+fn run(line: &str, console: &mut Console) -> bool {
+    let mut words = words(line).skip(1);
+    match (words.next(), words.next(), words.next(), words.next()) {
+        (Some("replay"), Some(input), Some(output), None) => match replay::run(input, output) {
+            Ok(n) => {
+                let _ = uwriteln!(console, "ndo-smc-pil: {} replayed {} records", BOARD, n);
+                true
+            }
+            Err(e) => {
+                let _ = uwriteln!(console, "ndo-smc-pil: replay failed: {}", e.as_str());
+                false
+            }
+        },
+        (Some("calibrate"), None, None, None) => {
+            calibrate::nop_blocks();
+            true
+        }
+        (Some("systick"), None, None, None) => {
+            calibrate::systick(console);
+            true
+        }
+        (Some("fault"), None, None, None) => cortex_m::asm::udf(),
+        (None, None, None, None) => {
+            let ok = replay::self_test();
+            calibrate::nop_blocks();
+            let verdict = if ok { "ok" } else { "FAILED" };
+            let _ = uwriteln!(console, "ndo-smc-pil: self test {} on {}", verdict, BOARD);
+            ok
+        }
+        _ => {
+            let _ = uwriteln!(
+                console,
+                "ndo-smc-pil: usage: <image> [replay <input> <output> | calibrate | systick | fault]"
+            );
+            false
+        }
+    }
+}
+
+/// The space-separated words of `line`. Built on `split_once`, whose slicing is
+/// unchecked: `str::split` keeps a bounds-check panic the `panic-never` build rejects.
+fn words(line: &str) -> impl Iterator<Item = &str> {
+    let mut rest = Some(line);
+    core::iter::from_fn(move || {
+        loop {
+            let (word, tail) = match rest?.split_once(' ') {
+                Some((word, tail)) => (word, Some(tail)),
+                None => (rest?, None),
+            };
+            rest = tail;
+            if !word.is_empty() {
+                return Some(word);
+            }
+        }
+    })
+}
+
+/// One panic the optimiser cannot remove (an out-of-bounds index it cannot see
+/// through), to show that the `panic-never` link check fails when a panic remains.
+#[cfg(feature = "deliberate-panic")]
+fn deliberate_panic() {
+    let table = [1u8, 2, 3];
+    #[allow(clippy::indexing_slicing)]
+    let x = table[core::hint::black_box(3usize)];
+    core::hint::black_box(x);
+}
