@@ -3,6 +3,7 @@
 //! Kept dependency-free on purpose: it only sequences `cargo`, `rustup` and
 //! the project's own binaries, and reports what ran.
 
+mod firmware;
 mod steps;
 
 use std::process::ExitCode;
@@ -15,6 +16,8 @@ commands:
                   thumb builds of the core (what CI runs)
   sil [args]      run the software-in-the-loop job (args go to ndo-smc-sil;
                   `cargo xtask sil --help` lists them)
+  pil             processor-in-the-loop on QEMU: firmware images, trace replay
+                  against the host build, instruction counts, panic-freedom link check
   help            this text
 ";
 
@@ -25,6 +28,7 @@ fn main() -> ExitCode {
     match command.as_deref() {
         Some("test") => steps::run_plan("test", &steps::test_plan()),
         Some("sil") => steps::run_plan("sil", &[steps::sil(&rest)]),
+        Some("pil") => firmware::pil(&rest),
         Some("help") | Some("--help") | Some("-h") | None => {
             print!("{USAGE}");
             ExitCode::SUCCESS
