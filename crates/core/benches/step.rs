@@ -1,1 +1,64 @@
-fn main() {}
+//! One two-wheel SMC-NDO step (f32 and I16F16) and one outer-loop step.
+#![allow(missing_docs)]
+
+use std::hint::black_box;
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use ndo_smc::{
+    KanayamaGains, NominalModel, ObserverGains, OuterLoop, Pose, ReferenceState, RobotParams,
+    Scalar, SmcConfig, SmcGains, SmcState, VelocityInput, Wheels,
+};
+
+fn smc_ndo_step<S: Scalar>(c: &mut Criterion, name: &str) {
+    let model = NominalModel::new(&RobotParams::paper_figures()).expect("paper preset is valid");
+    let cfg = SmcConfig::<S>::new(
+        &model,
+        &SmcGains::paper(),
+        Some(&ObserverGains::paper()),
+        1e-3,
+    )
+    .expect("paper gains are valid");
+    let q = |r: f32, l: f32| Wheels::new(S::from_f32(r), S::from_f32(l));
+    let mut state = SmcState::new(&cfg, q(16.0, 15.8));
+    let input = VelocityInput {
+        w: q(16.0, 15.8),
+        w_ref: q(16.2, 15.75),
+        w_ref_dot: q(1.5, -0.7),
+    };
+    c.bench_function(name, |b| {
+        b.iter(|| cfg.step(black_box(&mut state), black_box(&input)))
+    });
+}
+
+fn outer_loop_step(c: &mut Criterion) {
+    let model = NominalModel::new(&RobotParams::paper_figures()).expect("paper preset is valid");
+    let outer = OuterLoop::new(&model, &KanayamaGains::paper()).expect("paper gains are valid");
+    let reference = ReferenceState {
+        pose: Pose {
+            x: 3.9,
+            y: 2.6,
+            theta: 2.1,
+        },
+        v: 0.8,
+        omega: 0.4,
+    };
+    let pose = Pose {
+        x: 3.91,
+        y: 2.59,
+        theta: 2.09,
+    };
+    let w = Wheels::new(16.2, 15.8);
+    c.bench_function("outer_loop_step", |b| {
+        b.iter(|| outer.step(black_box(&reference), black_box(&pose), black_box(w)))
+    });
+}
+
+fn benches(c: &mut Criterion) {
+    smc_ndo_step::<f32>(c, "smc_ndo_step_f32");
+    #[cfg(feature = "fixed-point")]
+    smc_ndo_step::<ndo_smc::I16F16>(c, "smc_ndo_step_i16f16");
+    outer_loop_step(c);
+}
+
+criterion_group!(core_steps, benches);
+criterion_main!(core_steps);

@@ -36,11 +36,11 @@ impl KanayamaGains {
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub struct Pose {
-    /// x [m].
+    /// x \[m\].
     pub x: f32,
-    /// y [m].
+    /// y \[m\].
     pub y: f32,
-    /// Heading θ [rad], CCW from +x.
+    /// Heading θ \[rad\], CCW from +x.
     pub theta: f32,
 }
 
@@ -62,11 +62,11 @@ pub struct ReferenceState {
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub struct PoseError {
-    /// e_x, along the robot's heading [m].
+    /// e_x, along the robot's heading \[m\].
     pub x: f32,
-    /// e_y, to the robot's left [m].
+    /// e_y, to the robot's left \[m\].
     pub y: f32,
-    /// e_θ = wrap(θ_r − θ) ∈ [−π, π) [rad].
+    /// e_θ = wrap(θ_r − θ) ∈ [−π, π) \[rad\].
     pub theta: f32,
 }
 
@@ -173,7 +173,7 @@ impl OuterLoop {
     }
 }
 
-/// `angle` wrapped into [−π, π) [rad].
+/// `angle` wrapped into [−π, π) \[rad\].
 pub fn wrap_angle(angle: f32) -> f32 {
     use core::f32::consts::{PI, TAU};
     let turns = libm::floorf((angle + PI) * (1.0 / TAU));

@@ -49,5 +49,5 @@ pub use wheels::Wheels;
 #[cfg(feature = "fixed-point")]
 pub use ::fixed::types::I16F16;
 
-/// The paper's control period T_s = 1 ms [s].
+/// The paper's control period T_s = 1 ms \[s\].
 pub const PAPER_PERIOD_S: f32 = 1.0e-3;

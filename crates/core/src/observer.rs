@@ -62,7 +62,7 @@ pub struct NdoConfig<S> {
 }
 
 impl<S: Scalar> NdoConfig<S> {
-    /// Builds the observer for `model` at control period `period_s` [s].
+    /// Builds the observer for `model` at control period `period_s` \[s\].
     ///
     /// β is quantised first; 1 − β is then formed exactly in `S`, and c from that
     /// quantised 1 − β, so that c·T_s = 1 − β holds to the resolution of c (a mismatch

@@ -7,13 +7,13 @@ use crate::Wheels;
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub struct RobotParams {
-    /// Total mass m [kg], > 0.
+    /// Total mass m \[kg\], > 0.
     pub mass: f32,
     /// Yaw moment of inertia about the centre I [kg m²], > 0.
     pub yaw_inertia: f32,
-    /// Wheel radius r [m], > 0.
+    /// Wheel radius r \[m\], > 0.
     pub wheel_radius: f32,
-    /// Track width b, contact point to contact point [m], > 0.
+    /// Track width b, contact point to contact point \[m\], > 0.
     pub track_width: f32,
     /// Reflected inertia of each wheel with motor and gearbox I_w [kg m²], ≥ 0.
     pub wheel_inertia: f32,

@@ -23,10 +23,10 @@ use crate::{
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub enum InertiaMode {
-    /// Turning mode (wheels opposite): J_yaw = M_n[0,0] − M_n[0,1]; the `pid` baseline.
+    /// Turning mode (wheels opposite): `J_yaw = M_n[0,0] − M_n[0,1]`; the `pid` baseline.
     #[default]
     Yaw,
-    /// Forward mode (wheels together): J_fwd = M_n[0,0] + M_n[0,1]; the `pid_fwd` baseline.
+    /// Forward mode (wheels together): `J_fwd = M_n[0,0] + M_n[0,1]`; the `pid_fwd` baseline.
     Forward,
 }
 
@@ -74,7 +74,7 @@ pub struct PiConfig<S> {
 }
 
 impl<S: Scalar> PiConfig<S> {
-    /// Builds the PI baseline with `model`'s torque limits at period `period_s` [s].
+    /// Builds the PI baseline with `model`'s torque limits at period `period_s` \[s\].
     ///
     /// # Errors
     /// Non-finite or negative k_p, k_i; non-positive period; k_p, k_i·T_s or a limit that

@@ -68,7 +68,7 @@ pub struct SmcConfig<S> {
 }
 
 impl<S: Scalar> SmcConfig<S> {
-    /// Builds SMC (`observer = None`) or SMC-NDO for `model` at period `period_s` [s].
+    /// Builds SMC (`observer = None`) or SMC-NDO for `model` at period `period_s` \[s\].
     ///
     /// # Errors
     /// Non-finite or negative λ or K, non-positive Φ or period, any observer error

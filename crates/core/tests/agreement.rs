@@ -1,11 +1,15 @@
 //! f32 and I16F16 run the same generic law; on random inputs they agree within a bound
 //! derived from the fixed-point quantisation (u = 2⁻¹⁶) and f32 rounding.
 #![cfg(feature = "fixed-point")]
+// The two wheels are compared index by index across several parallel arrays.
+#![allow(clippy::needless_range_loop)]
 
 mod common;
 
 use common::*;
-use ndo_smc::{I16F16, PiConfig, PiGains, PiState, Scalar, SmcState, VelocityInput, Wheels, InertiaMode};
+use ndo_smc::{
+    I16F16, InertiaMode, PiConfig, PiGains, PiState, Scalar, SmcState, VelocityInput, Wheels,
+};
 use proptest::prelude::*;
 
 const U: f64 = 1.0 / 65536.0;
@@ -124,13 +128,30 @@ fn closed_loop_trajectories_agree() {
     for k in 0..500 {
         let r = [0.02 * k as f64, 0.01 * k as f64];
         let rd = [20.0, 10.0];
-        let rec_x = cx.step(&mut sx, &VelocityInput { w: wheels_from(wx), w_ref: wheels_from(r), w_ref_dot: wheels_from(rd) });
-        let rec_f = cf.step(&mut sf, &VelocityInput { w: wheels_from(wf), w_ref: wheels_from(r), w_ref_dot: wheels_from(rd) });
+        let rec_x = cx.step(
+            &mut sx,
+            &VelocityInput {
+                w: wheels_from(wx),
+                w_ref: wheels_from(r),
+                w_ref_dot: wheels_from(rd),
+            },
+        );
+        let rec_f = cf.step(
+            &mut sf,
+            &VelocityInput {
+                w: wheels_from(wf),
+                w_ref: wheels_from(r),
+                w_ref_dot: wheels_from(rd),
+            },
+        );
         wx = plant_step(wx, wheels_f64(rec_x.torque), d, f64::from(TS));
         wf = plant_step(wf, wheels_f64(rec_f.torque), d, f64::from(TS));
         worst = worst.max((wx[0] - wf[0]).abs()).max((wx[1] - wf[1]).abs());
     }
     assert!(worst < 1e-3, "max |Δw| = {worst}");
     // Both actually track (a diverged pair could also "agree").
-    assert!((wf[0] - 9.98).abs() < 0.05 && (wf[1] - 4.99).abs() < 0.05, "{wf:?}");
+    assert!(
+        (wf[0] - 9.98).abs() < 0.05 && (wf[1] - 4.99).abs() < 0.05,
+        "{wf:?}"
+    );
 }

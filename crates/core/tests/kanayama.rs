@@ -11,7 +11,11 @@ use proptest::prelude::*;
 use core::f32::consts::{FRAC_PI_2, PI, TAU};
 
 /// micromath's trig is approximate (~1e-3); libm's is accurate to an ulp.
-const TRIG_TOL: f32 = if cfg!(feature = "micromath") { 0.05 } else { 1e-4 };
+const TRIG_TOL: f32 = if cfg!(feature = "micromath") {
+    0.05
+} else {
+    1e-4
+};
 
 fn outer() -> OuterLoop {
     OuterLoop::new(&model(), &KanayamaGains::paper()).unwrap()
@@ -28,12 +32,37 @@ fn on_the_path_at_rest() {
     // ė_x = ω e_y − v + v_r cos 0 = 0.8; ė_y = 0; ė_θ = ω_r − ω = 0.4.
     // v̇_d = −v_r·0·0.4 + k_x·0.8 = 2.4; ω̇_d = v_r(k_y·0 + k_θ·1·0.4) = 3.2.
     // T⁻¹ = [[20, 0.5], [20, −0.5]]: w_d = (16.2, 15.8), ẇ_d = (49.6, 46.4).
-    let r = ReferenceState { pose: Pose { x: 4.0, y: 2.0, theta: FRAC_PI_2 }, v: 0.8, omega: 0.4 };
-    let out = outer().step(&r, &Pose { x: 4.0, y: 2.0, theta: FRAC_PI_2 }, Wheels::splat(0.0));
-    assert!(out.error.x.abs() < 1e-6 && out.error.y.abs() < 1e-6 && out.error.theta == 0.0, "{out:?}");
-    assert!((out.v_d - 0.8).abs() < 1e-6 && (out.omega_d - 0.4).abs() < 1e-6, "{out:?}");
+    let r = ReferenceState {
+        pose: Pose {
+            x: 4.0,
+            y: 2.0,
+            theta: FRAC_PI_2,
+        },
+        v: 0.8,
+        omega: 0.4,
+    };
+    let out = outer().step(
+        &r,
+        &Pose {
+            x: 4.0,
+            y: 2.0,
+            theta: FRAC_PI_2,
+        },
+        Wheels::splat(0.0),
+    );
+    assert!(
+        out.error.x.abs() < 1e-6 && out.error.y.abs() < 1e-6 && out.error.theta == 0.0,
+        "{out:?}"
+    );
+    assert!(
+        (out.v_d - 0.8).abs() < 1e-6 && (out.omega_d - 0.4).abs() < 1e-6,
+        "{out:?}"
+    );
     assert!(close(out.w_ref, [16.2, 15.8], 1e-4), "{out:?}");
-    assert!(close(out.w_ref_dot, [49.6, 46.4], TRIG_TOL * 10.0), "{out:?}");
+    assert!(
+        close(out.w_ref_dot, [49.6, 46.4], TRIG_TOL * 10.0),
+        "{out:?}"
+    );
 }
 
 #[test]
@@ -44,13 +73,30 @@ fn off_the_path_and_moving() {
     // ė_x = 1·2 − 0.075 + 0 = 1.925; ė_y = −1·1 + 1·1 = 0; ė_θ = 0.5 − 1 = −0.5.
     // v̇_d = −1·1·(−0.5) + 3·1.925 = 6.275; ω̇_d = 1·(25·0 + 10·0·(−0.5)) = 0.
     // w_d = (20·3 + 0.5·60.5, 20·3 − 0.5·60.5) = (90.25, 29.75); ẇ_d = (125.5, 125.5).
-    let r = ReferenceState { pose: Pose { x: 1.0, y: 2.0, theta: FRAC_PI_2 }, v: 1.0, omega: 0.5 };
+    let r = ReferenceState {
+        pose: Pose {
+            x: 1.0,
+            y: 2.0,
+            theta: FRAC_PI_2,
+        },
+        v: 1.0,
+        omega: 0.5,
+    };
     let out = outer().step(&r, &Pose::default(), Wheels::new(2.0, 1.0));
     assert!((out.error.x - 1.0).abs() < 1e-6 && (out.error.y - 2.0).abs() < 1e-6);
     assert!((out.error.theta - FRAC_PI_2).abs() < 1e-6);
-    assert!((out.v_d - 3.0).abs() < TRIG_TOL && (out.omega_d - 60.5).abs() < TRIG_TOL * 10.0, "{out:?}");
-    assert!(close(out.w_ref, [90.25, 29.75], TRIG_TOL * 100.0), "{out:?}");
-    assert!(close(out.w_ref_dot, [125.5, 125.5], TRIG_TOL * 100.0), "{out:?}");
+    assert!(
+        (out.v_d - 3.0).abs() < TRIG_TOL && (out.omega_d - 60.5).abs() < TRIG_TOL * 10.0,
+        "{out:?}"
+    );
+    assert!(
+        close(out.w_ref, [90.25, 29.75], TRIG_TOL * 100.0),
+        "{out:?}"
+    );
+    assert!(
+        close(out.w_ref_dot, [125.5, 125.5], TRIG_TOL * 100.0),
+        "{out:?}"
+    );
 }
 
 #[test]
@@ -70,10 +116,22 @@ fn heading_error_is_wrapped() {
 fn gain_errors_name_the_field() {
     let new = |g| OuterLoop::new(&model(), &g).map(|_| ());
     let p = KanayamaGains::paper();
-    assert_eq!(new(KanayamaGains { kx: 0.0, ..p }), Err(ConfigError::NonPositive(Field::Kx)));
-    assert_eq!(new(KanayamaGains { ky: f32::NAN, ..p }), Err(ConfigError::NonFinite(Field::Ky)));
-    assert_eq!(new(KanayamaGains { ktheta: -1.0, ..p }), Err(ConfigError::NonPositive(Field::Ktheta)));
-    assert_eq!(new(KanayamaGains { kx: 2.0e6, ..p }), Err(ConfigError::Unrepresentable(Field::Kx)));
+    assert_eq!(
+        new(KanayamaGains { kx: 0.0, ..p }),
+        Err(ConfigError::NonPositive(Field::Kx))
+    );
+    assert_eq!(
+        new(KanayamaGains { ky: f32::NAN, ..p }),
+        Err(ConfigError::NonFinite(Field::Ky))
+    );
+    assert_eq!(
+        new(KanayamaGains { ktheta: -1.0, ..p }),
+        Err(ConfigError::NonPositive(Field::Ktheta))
+    );
+    assert_eq!(
+        new(KanayamaGains { kx: 2.0e6, ..p }),
+        Err(ConfigError::Unrepresentable(Field::Kx))
+    );
 }
 
 proptest! {

@@ -14,7 +14,11 @@ fn paper_figures_inertia_matches_closed_form() {
     for i in 0..2 {
         for j in 0..2 {
             // Parameters are f32 (0.27f32 = 0.27000001…): input rounding ≈ 1e-8 here.
-            assert!((got[i][j] - expected[i][j]).abs() < 1e-7, "M[{i}][{j}] = {}", got[i][j]);
+            assert!(
+                (got[i][j] - expected[i][j]).abs() < 1e-7,
+                "M[{i}][{j}] = {}",
+                got[i][j]
+            );
         }
     }
     // det = 0.286875² − 0.260625² = 0.5475·0.02625 = 0.014371875; M⁻¹ row sum = 1/(a+o) = 1/0.02625.
@@ -33,7 +37,9 @@ fn paper_figures_inertia_matches_closed_form() {
 #[test]
 fn paper_table_inertia_matches_closed_form() {
     // r = 0.03: m(r/2)² = 15·0.000225 = 0.003375; I(r/b)² = 0.27·0.36 = 0.0972.
-    let m = NominalModel::new(&RobotParams::paper_table()).unwrap().inertia_f64();
+    let m = NominalModel::new(&RobotParams::paper_table())
+        .unwrap()
+        .inertia_f64();
     assert!((m[0][0] - (0.003375 + 0.0972 + 0.0075)).abs() < 1e-7);
     assert!((m[0][1] - (0.003375 - 0.0972)).abs() < 1e-7);
     assert!((m[1][0] - m[0][1]).abs() < 1e-15);
@@ -51,15 +57,42 @@ fn builder_errors_name_the_field() {
     assert_eq!(rejected(|p| p.mass = f32::NAN), NonFinite(Field::Mass));
     assert_eq!(rejected(|p| p.mass = 0.0), NonPositive(Field::Mass));
     assert_eq!(rejected(|p| p.mass = -15.0), NonPositive(Field::Mass));
-    assert_eq!(rejected(|p| p.yaw_inertia = 0.0), NonPositive(Field::YawInertia));
-    assert_eq!(rejected(|p| p.wheel_radius = -0.05), NonPositive(Field::WheelRadius));
-    assert_eq!(rejected(|p| p.track_width = f32::INFINITY), NonFinite(Field::TrackWidth));
-    assert_eq!(rejected(|p| p.wheel_inertia = -1e-3), Negative(Field::WheelInertia));
-    assert_eq!(rejected(|p| p.viscous_friction = -0.1), Negative(Field::ViscousFriction));
-    assert_eq!(rejected(|p| p.torque_min.right = 3.0), InvertedLimits(Field::TorqueMinRight));
-    assert_eq!(rejected(|p| p.torque_min.left = 4.0), InvertedLimits(Field::TorqueMinLeft));
-    assert_eq!(rejected(|p| p.torque_max.left = f32::NAN), NonFinite(Field::TorqueMaxLeft));
-    assert_eq!(rejected(|p| p.torque_min.right = f32::NEG_INFINITY), NonFinite(Field::TorqueMinRight));
+    assert_eq!(
+        rejected(|p| p.yaw_inertia = 0.0),
+        NonPositive(Field::YawInertia)
+    );
+    assert_eq!(
+        rejected(|p| p.wheel_radius = -0.05),
+        NonPositive(Field::WheelRadius)
+    );
+    assert_eq!(
+        rejected(|p| p.track_width = f32::INFINITY),
+        NonFinite(Field::TrackWidth)
+    );
+    assert_eq!(
+        rejected(|p| p.wheel_inertia = -1e-3),
+        Negative(Field::WheelInertia)
+    );
+    assert_eq!(
+        rejected(|p| p.viscous_friction = -0.1),
+        Negative(Field::ViscousFriction)
+    );
+    assert_eq!(
+        rejected(|p| p.torque_min.right = 3.0),
+        InvertedLimits(Field::TorqueMinRight)
+    );
+    assert_eq!(
+        rejected(|p| p.torque_min.left = 4.0),
+        InvertedLimits(Field::TorqueMinLeft)
+    );
+    assert_eq!(
+        rejected(|p| p.torque_max.left = f32::NAN),
+        NonFinite(Field::TorqueMaxLeft)
+    );
+    assert_eq!(
+        rejected(|p| p.torque_min.right = f32::NEG_INFINITY),
+        NonFinite(Field::TorqueMinRight)
+    );
     // Zero is allowed where it is physical.
     let mut p = RobotParams::paper_figures();
     p.wheel_inertia = 0.0;
@@ -79,24 +112,36 @@ fn errors_display_the_field_name() {
 }
 
 fn params() -> impl Strategy<Value = RobotParams> {
-    (1.0f32..100.0, 0.01f32..5.0, 0.01f32..0.3, 0.02f32..1.0, 0.0f32..0.05, 0.0f32..0.1).prop_map(
-        |(mass, yaw_inertia, wheel_radius, track_width, wheel_inertia, viscous_friction)| RobotParams {
-            mass,
-            yaw_inertia,
-            wheel_radius,
-            track_width,
-            wheel_inertia,
-            viscous_friction,
-            ..RobotParams::paper_figures()
-        },
+    (
+        1.0f32..100.0,
+        0.01f32..5.0,
+        0.01f32..0.3,
+        0.02f32..1.0,
+        0.0f32..0.05,
+        0.0f32..0.1,
     )
+        .prop_map(
+            |(mass, yaw_inertia, wheel_radius, track_width, wheel_inertia, viscous_friction)| {
+                RobotParams {
+                    mass,
+                    yaw_inertia,
+                    wheel_radius,
+                    track_width,
+                    wheel_inertia,
+                    viscous_friction,
+                    ..RobotParams::paper_figures()
+                }
+            },
+        )
 }
 
 fn product(a: [[f32; 2]; 2], b: [[f32; 2]; 2]) -> [[f64; 2]; 2] {
     let mut p = [[0.0f64; 2]; 2];
     for i in 0..2 {
         for j in 0..2 {
-            p[i][j] = (0..2).map(|k| f64::from(a[i][k]) * f64::from(b[k][j])).sum();
+            p[i][j] = (0..2)
+                .map(|k| f64::from(a[i][k]) * f64::from(b[k][j]))
+                .sum();
         }
     }
     p

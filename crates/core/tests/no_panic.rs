@@ -8,8 +8,8 @@ mod common;
 
 use common::*;
 use ndo_smc::{
-    InertiaMode, KanayamaGains, OuterLoop, PiConfig, PiGains, PiState, Pose, ReferenceState,
-    SmcGains, SwitchingLaw, VelocityController, VelocityInput, Wheels,
+    InertiaMode, KanayamaGains, OuterLoop, PiConfig, PiGains, Pose, ReferenceState,
+    VelocityController, VelocityInput, Wheels,
 };
 use proptest::prelude::*;
 
@@ -17,10 +17,20 @@ fn f32_wheels() -> impl Strategy<Value = Wheels<f32>> {
     (proptest::num::f32::ANY, proptest::num::f32::ANY).prop_map(|(r, l)| Wheels::new(r, l))
 }
 
-fn drive<C: VelocityController<f32>>(c: &C, inputs: &[(Wheels<f32>, Wheels<f32>, Wheels<f32>)]) -> Result<(), TestCaseError> {
+fn drive<C: VelocityController<f32>>(
+    c: &C,
+    inputs: &[(Wheels<f32>, Wheels<f32>, Wheels<f32>)],
+) -> Result<(), TestCaseError> {
     let mut st = c.new_state(inputs[0].0);
     for &(w, w_ref, w_ref_dot) in inputs {
-        let rec = c.step(&mut st, &VelocityInput { w, w_ref, w_ref_dot });
+        let rec = c.step(
+            &mut st,
+            &VelocityInput {
+                w,
+                w_ref,
+                w_ref_dot,
+            },
+        );
         prop_assert!(rec.torque.right.abs() <= 3.0 && rec.torque.left.abs() <= 3.0);
         c.reset_state(&mut st, w);
     }
@@ -47,7 +57,9 @@ proptest! {
 #[cfg(feature = "fixed-point")]
 mod fixed {
     use super::*;
-    use ndo_smc::{I16F16, ObserverGains, Scalar, SmcConfig, SmcState};
+    use ndo_smc::{
+        I16F16, ObserverGains, PiState, Scalar, SmcConfig, SmcGains, SmcState, SwitchingLaw,
+    };
 
     fn fx() -> impl Strategy<Value = I16F16> {
         prop_oneof![

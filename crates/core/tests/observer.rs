@@ -20,7 +20,10 @@ fn exact_coefficients() {
 
 #[test]
 fn forward_euler_coefficients_and_stability_range() {
-    let euler = |gain| ObserverGains { gain, discretisation: Discretisation::ForwardEuler };
+    let euler = |gain| ObserverGains {
+        gain,
+        discretisation: Discretisation::ForwardEuler,
+    };
     // β = 1 − l·T_s = 0.95, c = l = 50.
     let o: NdoConfig<f32> = NdoConfig::new(&model(), &euler(50.0), TS).unwrap();
     assert!((o.beta() - 0.95).abs() < 1e-7);
@@ -32,25 +35,43 @@ fn forward_euler_coefficients_and_stability_range() {
         Err(ConfigError::Unstable(Field::ObserverGain))
     );
     // The exact discretisation is stable for any l·T_s > 0.
-    let exact = ObserverGains { gain: 1.0e5, discretisation: Discretisation::Exact };
+    let exact = ObserverGains {
+        gain: 1.0e5,
+        discretisation: Discretisation::Exact,
+    };
     assert!(NdoConfig::<f32>::new(&model(), &exact, TS).is_ok());
 }
 
 #[test]
 fn observer_errors_name_the_field() {
-    let g = |gain| ObserverGains { gain, discretisation: Discretisation::Exact };
+    let g = |gain| ObserverGains {
+        gain,
+        discretisation: Discretisation::Exact,
+    };
     let new = |gain, ts| NdoConfig::<f32>::new(&model(), &g(gain), ts);
-    assert_eq!(new(0.0, TS), Err(ConfigError::NonPositive(Field::ObserverGain)));
-    assert_eq!(new(f32::NAN, TS), Err(ConfigError::NonFinite(Field::ObserverGain)));
+    assert_eq!(
+        new(0.0, TS),
+        Err(ConfigError::NonPositive(Field::ObserverGain))
+    );
+    assert_eq!(
+        new(f32::NAN, TS),
+        Err(ConfigError::NonFinite(Field::ObserverGain))
+    );
     assert_eq!(new(50.0, 0.0), Err(ConfigError::NonPositive(Field::Period)));
-    assert_eq!(new(50.0, f32::INFINITY), Err(ConfigError::NonFinite(Field::Period)));
+    assert_eq!(
+        new(50.0, f32::INFINITY),
+        Err(ConfigError::NonFinite(Field::Period))
+    );
 }
 
 #[cfg(feature = "fixed-point")]
 #[test]
 fn observer_gain_below_fixed_resolution_is_rejected() {
     // l·T_s = 1e-6: 1 − β ≈ 1e-6 < 2⁻¹⁷, so β rounds to 1 and the observer could never move.
-    let g = ObserverGains { gain: 1.0e-3, discretisation: Discretisation::Exact };
+    let g = ObserverGains {
+        gain: 1.0e-3,
+        discretisation: Discretisation::Exact,
+    };
     assert_eq!(
         NdoConfig::<ndo_smc::I16F16>::new(&model(), &g, TS),
         Err(ConfigError::Unrepresentable(Field::ObserverGain))
@@ -75,11 +96,17 @@ fn one_update_matches_the_estimate_recursion() {
     let g = mv(minv, [1.5, -0.25]);
     let expect = [
         beta * 2.0 - (1.0 - beta) * (f[0] + g[0]),
-        beta * -1.0 - (1.0 - beta) * (f[1] + g[1]),
+        -beta - (1.0 - beta) * (f[1] + g[1]),
     ];
     // f32 rounding on z ≈ c·w ≈ 500: a few ulp(512) = 6e-5 each.
-    assert!((f64::from(next.right) - expect[0]).abs() < 5e-4, "{next:?} vs {expect:?}");
-    assert!((f64::from(next.left) - expect[1]).abs() < 5e-4, "{next:?} vs {expect:?}");
+    assert!(
+        (f64::from(next.right) - expect[0]).abs() < 5e-4,
+        "{next:?} vs {expect:?}"
+    );
+    assert!(
+        (f64::from(next.left) - expect[1]).abs() < 5e-4,
+        "{next:?} vs {expect:?}"
+    );
 }
 
 #[test]
@@ -88,7 +115,11 @@ fn observer_is_fed_the_applied_not_the_unsaturated_torque() {
     let cfg = smc_ndo::<f32>();
     let w = Wheels::new(0.0f32, 0.0);
     let mut st = SmcState::new(&cfg, w);
-    let input = VelocityInput { w, w_ref: Wheels::new(20.0, -20.0), w_ref_dot: Wheels::splat(0.0) };
+    let input = VelocityInput {
+        w,
+        w_ref: Wheels::new(20.0, -20.0),
+        w_ref_dot: Wheels::splat(0.0),
+    };
     let rec = cfg.step(&mut st, &input);
     assert_eq!(rec.saturated, Wheels::new(true, true));
     assert_eq!(rec.torque, Wheels::new(3.0, -3.0));
@@ -96,8 +127,14 @@ fn observer_is_fed_the_applied_not_the_unsaturated_torque() {
     let beta = (-0.05f64).exp();
     let g = mv(minv_closed_form(), [3.0, -3.0]);
     let next = st.estimate(&cfg, w);
-    assert!((f64::from(next.right) + (1.0 - beta) * g[0]).abs() < 1e-4, "{next:?}");
-    assert!((f64::from(next.left) + (1.0 - beta) * g[1]).abs() < 1e-4, "{next:?}");
+    assert!(
+        (f64::from(next.right) + (1.0 - beta) * g[0]).abs() < 1e-4,
+        "{next:?}"
+    );
+    assert!(
+        (f64::from(next.left) + (1.0 - beta) * g[1]).abs() < 1e-4,
+        "{next:?}"
+    );
 }
 
 #[test]
@@ -109,13 +146,29 @@ fn reset_reseeds_a_zero_estimate() {
     st.reset(&cfg, w);
     // z = −c·w exactly, so d̂ = z + c·w is exactly zero at that w …
     assert_eq!(st.estimate(&cfg, w), Wheels::splat(0.0));
-    assert_eq!(st.z(), Wheels::new(-cfg.observer().unwrap().c() * 12.0, -cfg.observer().unwrap().c() * 11.0));
+    assert_eq!(
+        st.z(),
+        Wheels::new(
+            -cfg.observer().unwrap().c() * 12.0,
+            -cfg.observer().unwrap().c() * 11.0
+        )
+    );
     // … and c·Δw elsewhere.
     let c = cfg.observer().unwrap().c();
     let other = st.estimate(&cfg, Wheels::new(13.0, 11.0));
-    assert!((other.right - c).abs() < 1e-3 && other.left == 0.0, "{other:?}");
+    assert!(
+        (other.right - c).abs() < 1e-3 && other.left == 0.0,
+        "{other:?}"
+    );
     // The first step after a reset reports d̂ = 0.
-    let rec = cfg.step(&mut st, &VelocityInput { w, w_ref: w, w_ref_dot: Wheels::splat(0.0) });
+    let rec = cfg.step(
+        &mut st,
+        &VelocityInput {
+            w,
+            w_ref: w,
+            w_ref_dot: Wheels::splat(0.0),
+        },
+    );
     assert_eq!(rec.d_hat, Wheels::splat(0.0));
 }
 
@@ -136,7 +189,9 @@ fn convergence_error<S: Scalar>(d: [f64; 2], w0: [f64; 2], w_ref: [f64; 2]) -> f
         d_hat = wheels_f64(rec.d_hat);
         w = plant_step(w, wheels_f64(rec.torque), d, f64::from(TS));
     }
-    ((d_hat[0] - d[0]) / d[0]).abs().max(((d_hat[1] - d[1]) / d[1]).abs())
+    ((d_hat[0] - d[0]) / d[0])
+        .abs()
+        .max(((d_hat[1] - d[1]) / d[1]).abs())
 }
 
 fn disturbance() -> impl Strategy<Value = f64> {
@@ -181,7 +236,11 @@ fn estimate_has_not_converged_after_one_time_constant() {
     let mut st = SmcState::new(&cfg, Wheels::splat(0.0));
     let mut rec = None;
     for _ in 0..=20 {
-        let input = VelocityInput { w: wheels_from(w), w_ref: Wheels::splat(0.0), w_ref_dot: Wheels::splat(0.0) };
+        let input = VelocityInput {
+            w: wheels_from(w),
+            w_ref: Wheels::splat(0.0),
+            w_ref_dot: Wheels::splat(0.0),
+        };
         let r = cfg.step(&mut st, &input);
         w = plant_step(w, wheels_f64(r.torque), d, f64::from(TS));
         rec = Some(r);

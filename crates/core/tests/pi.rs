@@ -15,16 +15,31 @@ fn spec_tunings() {
     // k_p = 0.65625, k_i = 4.1015625.
     let pid = PiGains::tuned_on_mode(&model(), InertiaMode::Yaw, 25.0);
     let fwd = PiGains::tuned_on_mode(&model(), InertiaMode::Forward, 25.0);
-    assert!((pid.kp - 13.6875).abs() < 1e-5 && (pid.ki - 85.546_875).abs() < 1e-4, "{pid:?}");
-    assert!((fwd.kp - 0.65625).abs() < 1e-5 && (fwd.ki - 4.101_562_5).abs() < 1e-5, "{fwd:?}");
+    assert!(
+        (pid.kp - 13.6875).abs() < 1e-5 && (pid.ki - 85.546_875).abs() < 1e-4,
+        "{pid:?}"
+    );
+    assert!(
+        (fwd.kp - 0.65625).abs() < 1e-5 && (fwd.ki - 4.101_562_5).abs() < 1e-5,
+        "{fwd:?}"
+    );
 }
 
 fn pid() -> PiConfig<f32> {
-    PiConfig::new(&model(), &PiGains::tuned_on_mode(&model(), InertiaMode::Yaw, 25.0), TS).unwrap()
+    PiConfig::new(
+        &model(),
+        &PiGains::tuned_on_mode(&model(), InertiaMode::Yaw, 25.0),
+        TS,
+    )
+    .unwrap()
 }
 
 fn input(w: [f32; 2], w_ref: [f32; 2]) -> VelocityInput<f32> {
-    VelocityInput { w: w.into(), w_ref: w_ref.into(), w_ref_dot: Wheels::splat(0.0) }
+    VelocityInput {
+        w: w.into(),
+        w_ref: w_ref.into(),
+        w_ref_dot: Wheels::splat(0.0),
+    }
 }
 
 fn close(a: Wheels<f32>, e: [f64; 2], tol: f64) -> bool {
@@ -38,8 +53,14 @@ fn unsaturated_step_integrates() {
     let cfg = pid();
     let mut st = PiState::new();
     let rec = cfg.step(&mut st, &input([0.0, 0.0], [0.1, -0.2]));
-    assert!(close(st.integral(), [0.008_554_687_5, -0.017_109_375], 1e-7), "{st:?}");
-    assert!(close(rec.torque, [1.377_304_687_5, -2.754_609_375], 1e-6), "{rec:?}");
+    assert!(
+        close(st.integral(), [0.008_554_687_5, -0.017_109_375], 1e-7),
+        "{st:?}"
+    );
+    assert!(
+        close(rec.torque, [1.377_304_687_5, -2.754_609_375], 1e-6),
+        "{rec:?}"
+    );
     assert_eq!(rec.saturated, Wheels::new(false, false));
     assert!(close(rec.s, [-0.1, 0.2], 1e-7));
     assert_eq!(rec.d_hat, Wheels::splat(0.0));
@@ -64,8 +85,14 @@ fn integration_resumes_when_the_error_drives_out_of_saturation() {
     let cfg = pid();
     let mut st = PiState::with_integral(Wheels::new(5.0, -5.0));
     let rec = cfg.step(&mut st, &input([0.1, -0.1], [0.0, 0.0]));
-    assert!(close(st.integral(), [4.991_445_312_5, -4.991_445_312_5], 1e-6), "{st:?}");
-    assert!(close(rec.torque_unsat, [3.622_695_312_5, -3.622_695_312_5], 1e-6), "{rec:?}");
+    assert!(
+        close(st.integral(), [4.991_445_312_5, -4.991_445_312_5], 1e-6),
+        "{st:?}"
+    );
+    assert!(
+        close(rec.torque_unsat, [3.622_695_312_5, -3.622_695_312_5], 1e-6),
+        "{rec:?}"
+    );
     assert_eq!(rec.torque, Wheels::new(3.0, -3.0));
     assert_eq!(rec.saturated, Wheels::new(true, true));
 }
@@ -82,8 +109,14 @@ fn reset_clears_the_integral() {
 fn pi_errors_name_the_field() {
     let new = |kp, ki, ts| PiConfig::<f32>::new(&model(), &PiGains { kp, ki }, ts).map(|_| ());
     assert_eq!(new(-1.0, 1.0, TS), Err(ConfigError::Negative(Field::Kp)));
-    assert_eq!(new(1.0, f32::NAN, TS), Err(ConfigError::NonFinite(Field::Ki)));
-    assert_eq!(new(1.0, 1.0, 0.0), Err(ConfigError::NonPositive(Field::Period)));
+    assert_eq!(
+        new(1.0, f32::NAN, TS),
+        Err(ConfigError::NonFinite(Field::Ki))
+    );
+    assert_eq!(
+        new(1.0, 1.0, 0.0),
+        Err(ConfigError::NonPositive(Field::Period))
+    );
     let nan_bw = PiGains::tuned_on_mode(&model(), InertiaMode::Yaw, f32::NAN);
     assert_eq!(
         PiConfig::<f32>::new(&model(), &nan_bw, TS).map(|_| ()),
@@ -105,12 +138,29 @@ fn retuning_ki_is_bumpless() {
         last = cfg.step(&mut st, &input([w[0] as f32, w[1] as f32], [10.0, 10.0]));
         w = plant_step(w, wheels_f64(last.torque), d, f64::from(TS));
     }
-    assert!(last.s.right.abs() < 1e-4 && last.s.left.abs() < 1e-4, "{last:?}");
+    assert!(
+        last.s.right.abs() < 1e-4 && last.s.left.abs() < 1e-4,
+        "{last:?}"
+    );
     let g = PiGains::tuned_on_mode(&model(), InertiaMode::Yaw, 25.0);
-    let retuned = PiConfig::new(&model(), &PiGains { kp: 2.0 * g.kp, ki: 3.0 * g.ki }, TS).unwrap();
+    let retuned = PiConfig::new(
+        &model(),
+        &PiGains {
+            kp: 2.0 * g.kp,
+            ki: 3.0 * g.ki,
+        },
+        TS,
+    )
+    .unwrap();
     let next = retuned.step(&mut st, &input([w[0] as f32, w[1] as f32], [10.0, 10.0]));
-    assert!((next.torque.right - last.torque.right).abs() < 2e-3, "{next:?} vs {last:?}");
-    assert!((next.torque.left - last.torque.left).abs() < 2e-3, "{next:?} vs {last:?}");
+    assert!(
+        (next.torque.right - last.torque.right).abs() < 2e-3,
+        "{next:?} vs {last:?}"
+    );
+    assert!(
+        (next.torque.left - last.torque.left).abs() < 2e-3,
+        "{next:?} vs {last:?}"
+    );
     // The torque is far from zero, so a state holding ∫e would have jumped by 2·τ.
     assert!(last.torque.right.abs() > 0.5, "{last:?}");
 }

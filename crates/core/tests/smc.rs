@@ -28,7 +28,10 @@ fn unsaturated_step_by_hand() {
     };
     let rec = cfg.step(&mut SmcState::new(&cfg, input.w), &input);
     assert!(close(rec.s, [-0.01, 0.0], 1e-6), "{rec:?}");
-    assert!(close(rec.torque, [0.557_281_25, -0.400_843_75], 2e-5), "{rec:?}");
+    assert!(
+        close(rec.torque, [0.557_281_25, -0.400_843_75], 2e-5),
+        "{rec:?}"
+    );
     assert_eq!(rec.torque, rec.torque_unsat);
     assert_eq!(rec.saturated, Wheels::new(false, false));
     assert_eq!(rec.d_hat, Wheels::splat(0.0));
@@ -49,7 +52,10 @@ fn observer_estimate_enters_the_law() {
     let mut st = SmcState::with_estimate(&cfg, input.w, Wheels::new(2.0, -1.0));
     let rec = cfg.step(&mut st, &input);
     assert!(close(rec.d_hat, [2.0, -1.0], 1e-4), "{rec:?}");
-    assert!(close(rec.torque, [-0.277_093_75, 0.407_281_25], 1e-4), "{rec:?}");
+    assert!(
+        close(rec.torque, [-0.277_093_75, 0.407_281_25], 1e-4),
+        "{rec:?}"
+    );
 }
 
 #[test]
@@ -65,7 +71,10 @@ fn saturated_step_by_hand() {
         w_ref_dot: Wheels::new(1.0, -1.0),
     };
     let rec = cfg.step(&mut SmcState::new(&cfg, input.w), &input);
-    assert!(close(rec.torque_unsat, [6.456_406_25, -6.546_718_75], 1e-4), "{rec:?}");
+    assert!(
+        close(rec.torque_unsat, [6.456_406_25, -6.546_718_75], 1e-4),
+        "{rec:?}"
+    );
     assert_eq!(rec.torque, Wheels::new(3.0, -3.0));
     assert_eq!(rec.saturated, Wheels::new(true, true));
 }
@@ -76,7 +85,10 @@ fn sign_law_uses_the_full_switching_gain() {
     // a = (0.5 + 0.25 + 12, 0.2) = (12.75, 0.2);
     // τ = (0.286875·12.75 − 0.260625·0.2 + 0.05, −0.260625·12.75 + 0.286875·0.2 + 0.05)
     //   = (3.6576563 − 0.052125 + 0.05, −3.3229688 + 0.057375 + 0.05) = (3.6555313, −3.2155938).
-    let gains = SmcGains { law: SwitchingLaw::Sign, ..SmcGains::paper() };
+    let gains = SmcGains {
+        law: SwitchingLaw::Sign,
+        ..SmcGains::paper()
+    };
     let cfg = SmcConfig::<f32>::new(&model(), &gains, None, TS).unwrap();
     let input = VelocityInput {
         w: Wheels::new(10.0, 10.0),
@@ -84,7 +96,10 @@ fn sign_law_uses_the_full_switching_gain() {
         w_ref_dot: Wheels::new(0.5, 0.2),
     };
     let rec = cfg.step(&mut SmcState::new(&cfg, input.w), &input);
-    assert!(close(rec.torque_unsat, [3.655_531_25, -3.215_593_75], 1e-4), "{rec:?}");
+    assert!(
+        close(rec.torque_unsat, [3.655_531_25, -3.215_593_75], 1e-4),
+        "{rec:?}"
+    );
 }
 
 #[test]
@@ -94,17 +109,77 @@ fn smc_errors_name_the_field() {
     };
     let p = SmcGains::paper();
     use ConfigError::*;
-    assert_eq!(new(SmcGains { lambda: f32::NAN, ..p }, None, TS), Err(NonFinite(Field::Lambda)));
-    assert_eq!(new(SmcGains { lambda: -1.0, ..p }, None, TS), Err(Negative(Field::Lambda)));
-    assert_eq!(new(SmcGains { switching_gain: -1.0, ..p }, None, TS), Err(Negative(Field::SwitchingGain)));
-    assert_eq!(new(SmcGains { boundary_layer: 0.0, ..p }, None, TS), Err(NonPositive(Field::BoundaryLayer)));
-    assert_eq!(new(SmcGains { boundary_layer: -0.1, ..p }, None, TS), Err(NonPositive(Field::BoundaryLayer)));
+    assert_eq!(
+        new(
+            SmcGains {
+                lambda: f32::NAN,
+                ..p
+            },
+            None,
+            TS
+        ),
+        Err(NonFinite(Field::Lambda))
+    );
+    assert_eq!(
+        new(SmcGains { lambda: -1.0, ..p }, None, TS),
+        Err(Negative(Field::Lambda))
+    );
+    assert_eq!(
+        new(
+            SmcGains {
+                switching_gain: -1.0,
+                ..p
+            },
+            None,
+            TS
+        ),
+        Err(Negative(Field::SwitchingGain))
+    );
+    assert_eq!(
+        new(
+            SmcGains {
+                boundary_layer: 0.0,
+                ..p
+            },
+            None,
+            TS
+        ),
+        Err(NonPositive(Field::BoundaryLayer))
+    );
+    assert_eq!(
+        new(
+            SmcGains {
+                boundary_layer: -0.1,
+                ..p
+            },
+            None,
+            TS
+        ),
+        Err(NonPositive(Field::BoundaryLayer))
+    );
     assert_eq!(new(p, None, 0.0), Err(NonPositive(Field::Period)));
     assert_eq!(new(p, None, f32::NAN), Err(NonFinite(Field::Period)));
-    let bad_obs = ObserverGains { gain: -5.0, ..ObserverGains::paper() };
-    assert_eq!(new(p, Some(bad_obs), TS), Err(NonPositive(Field::ObserverGain)));
+    let bad_obs = ObserverGains {
+        gain: -5.0,
+        ..ObserverGains::paper()
+    };
+    assert_eq!(
+        new(p, Some(bad_obs), TS),
+        Err(NonPositive(Field::ObserverGain))
+    );
     // Zero gains are valid (λ = 0: pure switching; K = 0: linear only).
-    assert_eq!(new(SmcGains { lambda: 0.0, switching_gain: 0.0, ..p }, None, TS), Ok(()));
+    assert_eq!(
+        new(
+            SmcGains {
+                lambda: 0.0,
+                switching_gain: 0.0,
+                ..p
+            },
+            None,
+            TS
+        ),
+        Ok(())
+    );
 }
 
 #[cfg(feature = "fixed-point")]
@@ -114,12 +189,30 @@ fn fixed_point_range_limits_are_reported() {
     let new = |g: SmcGains| SmcConfig::<I16F16>::new(&model(), &g, None, TS).map(|_| ());
     let p = SmcGains::paper();
     // 1/Φ = 10⁵ exceeds I16F16's 32768; f32 takes it.
-    let narrow = SmcGains { boundary_layer: 1.0e-5, ..p };
-    assert_eq!(new(narrow), Err(ConfigError::Unrepresentable(Field::BoundaryLayer)));
+    let narrow = SmcGains {
+        boundary_layer: 1.0e-5,
+        ..p
+    };
+    assert_eq!(
+        new(narrow),
+        Err(ConfigError::Unrepresentable(Field::BoundaryLayer))
+    );
     assert!(SmcConfig::<f32>::new(&model(), &narrow, None, TS).is_ok());
     // λ at the range end: 32767 fits, 32768 does not (MAX = 32768 − 2⁻¹⁶).
-    assert_eq!(new(SmcGains { lambda: 32767.0, ..p }), Ok(()));
-    assert_eq!(new(SmcGains { lambda: 32768.0, ..p }), Err(ConfigError::Unrepresentable(Field::Lambda)));
+    assert_eq!(
+        new(SmcGains {
+            lambda: 32767.0,
+            ..p
+        }),
+        Ok(())
+    );
+    assert_eq!(
+        new(SmcGains {
+            lambda: 32768.0,
+            ..p
+        }),
+        Err(ConfigError::Unrepresentable(Field::Lambda))
+    );
     // b_w = 10⁻⁶ is below the resolution 2⁻¹⁶ ≈ 1.5·10⁻⁵: rejected rather than silently zeroed.
     let mut rp = RobotParams::paper_figures();
     rp.viscous_friction = 1.0e-6;
@@ -187,12 +280,20 @@ proptest! {
 }
 
 /// Runs SMC-NDO on the plant with a constant disturbance until the estimate has settled.
-fn settled(cfg: &SmcConfig<f32>, d: [f64; 2], w_ref: [f64; 2]) -> (SmcState<f32>, [f64; 2], StepRecord<f32>) {
+fn settled(
+    cfg: &SmcConfig<f32>,
+    d: [f64; 2],
+    w_ref: [f64; 2],
+) -> (SmcState<f32>, [f64; 2], StepRecord<f32>) {
     let mut w = w_ref;
     let mut st = SmcState::new(cfg, wheels_from(w));
     let mut last = StepRecord::default();
     for _ in 0..1000 {
-        let input = VelocityInput { w: wheels_from(w), w_ref: wheels_from(w_ref), w_ref_dot: Wheels::splat(0.0) };
+        let input = VelocityInput {
+            w: wheels_from(w),
+            w_ref: wheels_from(w_ref),
+            w_ref_dot: Wheels::splat(0.0),
+        };
         last = cfg.step(&mut st, &input);
         w = plant_step(w, wheels_f64(last.torque), d, f64::from(TS));
     }
@@ -205,18 +306,42 @@ fn retuning_the_law_keeps_the_estimate_bumpless() {
     let w_ref = [15.0, 14.0];
     let a = smc_ndo::<f32>();
     let (mut st, w, last) = settled(&a, d, w_ref);
-    assert!((f64::from(last.d_hat.right) - d[0]).abs() < 0.05, "{last:?}");
-    let b_gains = SmcGains { lambda: 40.0, switching_gain: 6.0, boundary_layer: 0.2, law: SwitchingLaw::BoundaryLayer };
+    assert!(
+        (f64::from(last.d_hat.right) - d[0]).abs() < 0.05,
+        "{last:?}"
+    );
+    let b_gains = SmcGains {
+        lambda: 40.0,
+        switching_gain: 6.0,
+        boundary_layer: 0.2,
+        law: SwitchingLaw::BoundaryLayer,
+    };
     let b = SmcConfig::<f32>::new(&model(), &b_gains, Some(&ObserverGains::paper()), TS).unwrap();
-    let input = VelocityInput { w: wheels_from(w), w_ref: wheels_from(w_ref), w_ref_dot: Wheels::splat(0.0) };
+    let input = VelocityInput {
+        w: wheels_from(w),
+        w_ref: wheels_from(w_ref),
+        w_ref_dot: Wheels::splat(0.0),
+    };
     let fresh = b.step(&mut SmcState::new(&b, input.w), &input);
     let swapped = b.step(&mut st, &input);
     // The kept state carries d̂ across the swap; a fresh state would drop it to 0 and
     // the torque would jump by ≈ M_n·d (M_n·d = (1.83, −0.91) N m here; the compensation stays within ±3 N m).
-    assert!((f64::from(swapped.d_hat.right) - d[0]).abs() < 0.05, "{swapped:?}");
-    assert!((swapped.torque.right - last.torque.right).abs() < 0.01, "{swapped:?} vs {last:?}");
-    assert!((swapped.torque.left - last.torque.left).abs() < 0.01, "{swapped:?} vs {last:?}");
-    assert!((fresh.torque.right - last.torque.right).abs() > 1.0, "{fresh:?}");
+    assert!(
+        (f64::from(swapped.d_hat.right) - d[0]).abs() < 0.05,
+        "{swapped:?}"
+    );
+    assert!(
+        (swapped.torque.right - last.torque.right).abs() < 0.01,
+        "{swapped:?} vs {last:?}"
+    );
+    assert!(
+        (swapped.torque.left - last.torque.left).abs() < 0.01,
+        "{swapped:?} vs {last:?}"
+    );
+    assert!(
+        (fresh.torque.right - last.torque.right).abs() > 1.0,
+        "{fresh:?}"
+    );
 }
 
 #[test]
@@ -225,16 +350,35 @@ fn retuning_the_observer_gain_needs_the_retune_helper() {
     let w_ref = [15.0, 14.0];
     let a = smc_ndo::<f32>();
     let (st, w, last) = settled(&a, d, w_ref);
-    let b = SmcConfig::<f32>::new(&model(), &SmcGains::paper(), Some(&ObserverGains { gain: 100.0, ..ObserverGains::paper() }), TS).unwrap();
-    let input = VelocityInput { w: wheels_from(w), w_ref: wheels_from(w_ref), w_ref_dot: Wheels::splat(0.0) };
+    let b = SmcConfig::<f32>::new(
+        &model(),
+        &SmcGains::paper(),
+        Some(&ObserverGains {
+            gain: 100.0,
+            ..ObserverGains::paper()
+        }),
+        TS,
+    )
+    .unwrap();
+    let input = VelocityInput {
+        w: wheels_from(w),
+        w_ref: wheels_from(w_ref),
+        w_ref_dot: Wheels::splat(0.0),
+    };
     // Swapping alone shifts d̂ by (c_b − c_a)·w ≈ (95.2 − 48.8)·15 ≈ 700 rad/s².
     let mut plain = st;
     let jumped = b.step(&mut plain, &input);
-    assert!((f64::from(jumped.d_hat.right) - d[0]).abs() > 100.0, "{jumped:?}");
+    assert!(
+        (f64::from(jumped.d_hat.right) - d[0]).abs() > 100.0,
+        "{jumped:?}"
+    );
     // `retune` re-bases z so that d̂ is continuous.
     let mut rebased = st;
     rebased.retune(&a, &b, input.w);
     let smooth = b.step(&mut rebased, &input);
-    assert!((f64::from(smooth.d_hat.right) - d[0]).abs() < 0.05, "{smooth:?}");
+    assert!(
+        (f64::from(smooth.d_hat.right) - d[0]).abs() < 0.05,
+        "{smooth:?}"
+    );
     assert!((smooth.torque.right - last.torque.right).abs() < 0.01);
 }

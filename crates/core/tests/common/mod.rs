@@ -10,7 +10,13 @@ pub fn model() -> NominalModel {
 }
 
 pub fn smc_ndo<S: Scalar>() -> SmcConfig<S> {
-    SmcConfig::new(&model(), &SmcGains::paper(), Some(&ObserverGains::paper()), TS).unwrap()
+    SmcConfig::new(
+        &model(),
+        &SmcGains::paper(),
+        Some(&ObserverGains::paper()),
+        TS,
+    )
+    .unwrap()
 }
 
 pub fn smc<S: Scalar>() -> SmcConfig<S> {
@@ -32,7 +38,10 @@ pub fn minv_closed_form() -> [[f64; 2]; 2] {
 }
 
 pub fn mv(m: [[f64; 2]; 2], v: [f64; 2]) -> [f64; 2] {
-    [m[0][0] * v[0] + m[0][1] * v[1], m[1][0] * v[0] + m[1][1] * v[1]]
+    [
+        m[0][0] * v[0] + m[0][1] * v[1],
+        m[1][0] * v[0] + m[1][1] * v[1],
+    ]
 }
 
 /// The test plant ẇ = M_n⁻¹(τ − b_w·w) + d, one RK4 step of `ts` with τ, d held.
