@@ -9,14 +9,19 @@
 
 pub mod claims;
 pub mod cli;
+pub mod closed_loop;
 pub mod controller;
 pub mod golden;
+mod job;
+pub mod law;
 pub mod metrics;
 pub mod output;
+pub mod plan;
 pub mod plots;
 pub mod progress;
 pub mod report;
 pub mod run;
+pub mod scenario;
 pub mod trace;
 
 #[cfg(test)]

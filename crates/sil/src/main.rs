@@ -7,9 +7,20 @@ use std::process::ExitCode;
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match run::run(&cli) {
-        Ok(r) => {
-            print!("{}", report::headline_table(&r));
-            ExitCode::SUCCESS
+        Ok(outcome) => {
+            print!("{}", report::headline_table(&outcome.report));
+            for f in &outcome.failures {
+                eprintln!("ndo-smc-sil: {f}");
+            }
+            if cli.check && !outcome.failures.is_empty() {
+                eprintln!(
+                    "ndo-smc-sil: --check: {} failure(s)",
+                    outcome.failures.len()
+                );
+                ExitCode::FAILURE
+            } else {
+                ExitCode::SUCCESS
+            }
         }
         Err(e) => {
             eprintln!("ndo-smc-sil: error: {e}");

@@ -44,6 +44,19 @@ impl<F: Fn(f64, f64) -> usize> RegionMap for FnRegionMap<F> {
     }
 }
 
+/// The plant's terrain map, as the figures draw it.
+impl RegionMap for ndo_smc_plant::TerrainConfig {
+    fn region_at(&self, x: f64, y: f64) -> usize {
+        ndo_smc_plant::TerrainConfig::region_at(self, x, y)
+    }
+    fn region_names(&self) -> Vec<String> {
+        ndo_smc_plant::TerrainConfig::region_names(self)
+            .into_iter()
+            .map(str::to_string)
+            .collect()
+    }
+}
+
 /// Why a figure could not be produced.
 #[derive(Debug, thiserror::Error)]
 pub enum PlotError {

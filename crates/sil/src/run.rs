@@ -1,11 +1,8 @@
-//! The harness run: turns recorded traces into every output file.
-//!
-//! [`write_outputs`] is complete and tested on recorded traces. [`run`] is where the
-//! closed loop (core controller against the plant, scenario loading) will plug in;
-//! **it is not wired yet** and returns [`SilError::ClosedLoopNotWired`].
+//! The harness run: scenario → closed-loop runs → checks and studies → every output file.
 
 use crate::claims::{self, Claim};
 use crate::cli::Cli;
+use crate::closed_loop::LoopError;
 use crate::controller::Controller;
 use crate::golden::GoldenError;
 use crate::metrics::{Metrics, MetricsConfig, MetricsError};
@@ -13,6 +10,7 @@ use crate::output::{OutputError, write_atomic};
 use crate::plots::{self, Figure, PlotError, RegionMap};
 use crate::progress;
 use crate::report::{self, PresetReport, Report};
+use crate::scenario::{OutputsSection, ScenarioError};
 use crate::trace::Trace;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -20,12 +18,18 @@ use std::path::{Path, PathBuf};
 /// Any failure of a harness run.
 #[derive(Debug, thiserror::Error)]
 pub enum SilError {
-    /// The closed loop is the next step of issue #4.
+    /// The scenario (or the selection from the command line) is invalid.
+    #[error("scenario: {0}")]
+    Scenario(#[from] ScenarioError),
+    /// A closed-loop run could not start.
+    #[error(transparent)]
+    Loop(#[from] LoopError),
+    /// `--bless` was asked for a scenario other than the reference one.
     #[error(
-        "closed loop not wired yet: the harness can score recorded traces, but running the \
-         controller against the plant lands with the core and plant APIs (issue #4)"
+        "--bless rewrites the committed golden traces of the reference scenario; \
+         it cannot be used with --scenario"
     )]
-    ClosedLoopNotWired,
+    BlessUserScenario,
     /// Metrics of one run could not be computed.
     #[error("metrics of {preset}/{controller}: {source}")]
     Metrics {
@@ -69,12 +73,18 @@ pub struct PresetRun {
     pub traces: BTreeMap<Controller, Trace>,
 }
 
-/// Runs the harness for parsed arguments.
-///
-/// Not finished: until the closed loop lands this always returns
-/// [`SilError::ClosedLoopNotWired`], whatever the arguments.
-pub fn run(_cli: &Cli) -> Result<Report, SilError> {
-    Err(SilError::ClosedLoopNotWired)
+/// What a harness run found: the report, and every claim or check that failed.
+#[derive(Debug, Clone)]
+pub struct Outcome {
+    /// The report (also written as report.md / metrics.json).
+    pub report: Report,
+    /// One line per failed claim or agreement check; empty when all hold.
+    pub failures: Vec<String>,
+}
+
+/// Runs the harness for parsed arguments: everything `cargo xtask sil` does.
+pub fn run(cli: &Cli) -> Result<Outcome, SilError> {
+    crate::job::run(cli)
 }
 
 /// Writes, under `out`: `<preset>/<controller>.csv` traces, `<preset>/fig*.svg`
@@ -86,6 +96,7 @@ pub fn write_outputs(
     runs: &[PresetRun],
     map: &dyn RegionMap,
     cfg: &MetricsConfig,
+    outputs: &OutputsSection,
     sections: Report,
 ) -> Result<Report, SilError> {
     let steps: usize = runs.iter().map(|r| r.traces.len() + 1).sum();
@@ -104,16 +115,22 @@ pub fn write_outputs(
                 source,
             })?;
             metrics.insert(controller, m);
-            let path = dir.join(format!("{controller}.csv"));
-            let bytes = trace.to_csv_bytes().map_err(|source| SilError::TraceCsv {
-                path: path.clone(),
-                source,
-            })?;
-            write_atomic(&path, &bytes)?;
+            if outputs.traces {
+                let path = dir.join(format!("{controller}.csv"));
+                let bytes = trace.to_csv_bytes().map_err(|source| SilError::TraceCsv {
+                    path: path.clone(),
+                    source,
+                })?;
+                write_atomic(&path, &bytes)?;
+            }
             bar.inc(1);
         }
         let traces: Vec<(Controller, &Trace)> = run.traces.iter().map(|(c, t)| (*c, t)).collect();
-        let files = plots::plot_all(&dir, &traces, map)?;
+        let files = if outputs.figures {
+            plots::plot_all(&dir, &traces, map)?
+        } else {
+            Vec::new()
+        };
         bar.inc(1);
         let figures = Figure::ALL
             .iter()

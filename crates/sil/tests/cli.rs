@@ -10,15 +10,29 @@ fn sil(args: &[&str]) -> std::process::Output {
 }
 
 #[test]
-fn without_the_closed_loop_it_says_so_and_fails() {
-    let out = sil(&["--out", "unused-dir", "--no-studies"]);
-    assert!(!out.status.success());
+fn a_bad_scenario_is_rejected_with_path_and_line_before_anything_runs() {
+    let dir = std::env::temp_dir().join(format!("ndo-smc-sil-cli-bad-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("bad.toml");
+    std::fs::write(
+        &file,
+        "presets = [\"paper-figures\"]\n\n[smc]\nlambda = -1.0\n",
+    )
+    .unwrap();
+    let out_dir = dir.join("out");
+    let out = sil(&[
+        "--scenario",
+        file.to_str().unwrap(),
+        "--out",
+        out_dir.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(1));
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(err.contains("closed loop not wired yet"), "{err}");
     assert!(
-        !std::path::Path::new("unused-dir").exists(),
-        "nothing written"
+        err.contains("smc.lambda (line 4): must not be negative"),
+        "{err}"
     );
+    assert!(!out_dir.exists(), "nothing written");
 }
 
 #[test]

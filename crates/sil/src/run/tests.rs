@@ -1,10 +1,9 @@
-//! `write_outputs` on synthetic traces writes every file, and `run` says it is not wired.
+//! `write_outputs` on synthetic traces writes every file.
 
 use super::*;
 use crate::plots::FnRegionMap;
 use crate::test_util::{scratch_dir, synthetic};
 use crate::trace::TraceRow;
-use clap::Parser;
 
 fn trace(observer: bool, offset: f64) -> Trace {
     synthetic(1e-3, 6000, observer, |k, t| TraceRow {
@@ -38,6 +37,7 @@ fn writes_traces_figures_metrics_and_report() {
         &runs,
         &map,
         &MetricsConfig::default(),
+        &OutputsSection::default(),
         Report::default(),
     )
     .unwrap();
@@ -83,16 +83,9 @@ fn short_trace_is_a_named_metrics_error() {
         &runs,
         &map,
         &MetricsConfig::default(),
+        &OutputsSection::default(),
         Report::default(),
     )
     .unwrap_err();
     assert!(e.to_string().starts_with("metrics of p/pid:"), "{e}");
-}
-
-#[test]
-fn run_reports_the_missing_closed_loop() {
-    let cli = Cli::parse_from(["ndo-smc-sil"]);
-    let e = run(&cli).unwrap_err();
-    assert!(matches!(e, SilError::ClosedLoopNotWired));
-    assert!(e.to_string().contains("closed loop not wired yet"));
 }

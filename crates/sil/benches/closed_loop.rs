@@ -1,0 +1,69 @@
+//! One closed-loop period (Kanayama outer loop + SMC-NDO + RK4 plant + trace row) and
+//! whole reference runs.
+#![allow(missing_docs)]
+
+use criterion::{BatchSize, Criterion, Throughput, criterion_group, criterion_main};
+use ndo_smc_sil::closed_loop::{LoopRun, simulate};
+use ndo_smc_sil::controller::Controller;
+use ndo_smc_sil::plan::Plan;
+use ndo_smc_sil::scenario::Scenario;
+use std::hint::black_box;
+
+/// Periods per measured batch: enough that the fresh-run setup is outside the timing.
+const BATCH: u64 = 1000;
+
+fn plan(controllers: &[Controller]) -> Plan {
+    let scenario = Scenario::reference().expect("reference scenario is valid");
+    Plan::new(&scenario, &["paper-figures".to_string()], controllers).expect("valid selection")
+}
+
+fn closed_loop_step(c: &mut Criterion) {
+    let plan = plan(&[Controller::SmcNdo]);
+    let preset = &plan.presets[0];
+    let factory = preset.laws[0].1;
+    let mut group = c.benchmark_group("closed_loop_step");
+    group.throughput(Throughput::Elements(BATCH));
+    group.bench_function("smc_ndo_f32_x1000", |b| {
+        b.iter_batched(
+            || {
+                (
+                    LoopRun::new(&preset.setup, true).expect("valid setup"),
+                    factory.instantiate(),
+                )
+            },
+            |(mut run, mut law)| {
+                for _ in 0..BATCH {
+                    black_box(run.step(law.as_mut()));
+                }
+                run
+            },
+            BatchSize::LargeInput,
+        )
+    });
+    group.finish();
+}
+
+fn reference_runs(c: &mut Criterion) {
+    let mut group = c.benchmark_group("reference_run");
+    group.sample_size(10);
+    let one = plan(&[Controller::SmcNdo]);
+    let preset = &one.presets[0];
+    group.bench_function("smc_ndo_40s", |b| {
+        b.iter(|| {
+            simulate(&preset.setup, preset.laws[0].1.instantiate().as_mut(), true)
+                .expect("valid setup")
+        })
+    });
+    let scenario = Scenario::reference().expect("reference scenario is valid");
+    let all = Plan::new(&scenario, &[], &[]).expect("valid selection");
+    group.bench_function("all_10_runs_parallel", |b| {
+        b.iter(|| all.run_parallel().expect("valid setup"))
+    });
+    group.bench_function("all_10_runs_sequential", |b| {
+        b.iter(|| all.run_sequential().expect("valid setup"))
+    });
+    group.finish();
+}
+
+criterion_group!(benches, closed_loop_step, reference_runs);
+criterion_main!(benches);

@@ -1,0 +1,191 @@
+//! A validated scenario turned into runnable jobs: per preset a loop setup and one
+//! controller factory per selected controller.
+
+use crate::closed_loop::{LoopError, LoopSetup, simulate};
+use crate::controller::Controller;
+use crate::law::{LawFactory, nominal_params};
+use crate::run::PresetRun;
+use crate::scenario::{LawConfig, Scenario, ScenarioError};
+use crate::trace::Trace;
+use ndo_smc::NominalModel;
+use ndo_smc_plant::{NoiseTable, SpeedNoiseConfig};
+use rayon::prelude::*;
+use std::collections::BTreeMap;
+
+/// One preset of a plan.
+#[derive(Debug, Clone)]
+pub struct PresetPlan {
+    /// Preset name.
+    pub name: String,
+    /// Plant, noise, period, reference and X₀.
+    pub setup: LoopSetup,
+    /// The controllers' nominal model (the plant's nominal parameters).
+    pub model: NominalModel,
+    /// The selected controllers, validated.
+    pub laws: Vec<(Controller, LawFactory)>,
+}
+
+/// Everything a harness run simulates.
+#[derive(Debug, Clone)]
+pub struct Plan {
+    /// The scenario the plan was made from.
+    pub scenario: Scenario,
+    /// The selected presets, in scenario order.
+    pub presets: Vec<PresetPlan>,
+}
+
+fn selection_error(path: &str, message: String) -> ScenarioError {
+    ScenarioError::new(path, message)
+}
+
+impl Plan {
+    /// The plan for the presets and controllers selected (empty selection: all of the
+    /// scenario's). One terrain-noise table is made and shared by every run.
+    ///
+    /// # Errors
+    /// A selected preset or controller that the scenario does not list (path `presets`
+    /// or `controllers`), or a configuration the core rejects (validated scenarios pass).
+    pub fn new(
+        scenario: &Scenario,
+        presets: &[String],
+        controllers: &[Controller],
+    ) -> Result<Self, ScenarioError> {
+        for p in presets {
+            if !scenario.presets.contains(p) {
+                return Err(selection_error(
+                    "presets",
+                    format!(
+                        "--preset {p}: the scenario runs {}",
+                        scenario.presets.join(", ")
+                    ),
+                ));
+            }
+        }
+        for c in controllers {
+            if !scenario.controllers.contains(c) {
+                return Err(selection_error(
+                    "controllers",
+                    format!("--controller {c}: the scenario does not run it"),
+                ));
+            }
+        }
+        let chosen_presets: Vec<&String> = scenario
+            .presets
+            .iter()
+            .filter(|p| presets.is_empty() || presets.contains(p))
+            .collect();
+        let chosen_controllers: Vec<Controller> = scenario
+            .controllers
+            .iter()
+            .copied()
+            .filter(|c| controllers.is_empty() || controllers.contains(c))
+            .collect();
+        let steps = scenario.run.steps();
+        let noise = NoiseTable::new(scenario.plant.seed, scenario.run.period_s, steps);
+        let mut out = Vec::new();
+        for name in chosen_presets {
+            let plant = scenario
+                .plant_config(name)
+                .ok_or_else(|| selection_error("presets", format!("unknown preset `{name}`")))?;
+            let model = NominalModel::new(&nominal_params(&plant.robot))
+                .map_err(|e| ScenarioError::new(format!("robots.{name}"), e.to_string()))?;
+            let mut laws = Vec::new();
+            for &c in &chosen_controllers {
+                let f = Self::factory(scenario, &model, &scenario.law_config(c))
+                    .map_err(|e| ScenarioError::new(c.name(), e.to_string()))?;
+                laws.push((c, f));
+            }
+            out.push(PresetPlan {
+                name: name.clone(),
+                setup: LoopSetup {
+                    plant,
+                    noise: noise.clone(),
+                    period_s: scenario.run.period_s,
+                    steps,
+                    reference: scenario.reference,
+                    initial: scenario.initial.robot_state(),
+                },
+                model,
+                laws,
+            });
+        }
+        Ok(Self {
+            scenario: scenario.clone(),
+            presets: out,
+        })
+    }
+
+    /// A validated controller from `law` for `model` with the scenario's outer loop and period.
+    pub fn factory(
+        scenario: &Scenario,
+        model: &NominalModel,
+        law: &LawConfig,
+    ) -> Result<LawFactory, ndo_smc::ConfigError> {
+        #[allow(clippy::cast_possible_truncation)] // the controllers' period is f32
+        let period = scenario.run.period_s as f32;
+        LawFactory::new(law, model, &scenario.outer_loop.gains(), period)
+    }
+
+    /// The same plan with white wheel-speed noise of σ `std_dev` \[rad/s\] from `seed`.
+    pub fn with_speed_noise(&self, std_dev: f64, seed: u64) -> Self {
+        let mut p = self.clone();
+        for preset in &mut p.presets {
+            preset.setup.plant.sensor.speed_noise = Some(SpeedNoiseConfig { std_dev, seed });
+        }
+        p
+    }
+
+    /// Every (preset index, controller) job, in report order.
+    pub fn jobs(&self) -> Vec<(usize, usize)> {
+        self.presets
+            .iter()
+            .enumerate()
+            .flat_map(|(i, p)| (0..p.laws.len()).map(move |j| (i, j)))
+            .collect()
+    }
+
+    /// Runs job (preset index, controller index).
+    pub fn run_job(&self, (i, j): (usize, usize)) -> Result<Trace, LoopError> {
+        let p = &self.presets[i];
+        let (c, f) = &p.laws[j];
+        simulate(&p.setup, f.instantiate().as_mut(), c.has_observer())
+    }
+
+    fn collect(
+        &self,
+        traces: Vec<((usize, usize), Result<Trace, LoopError>)>,
+    ) -> Result<Vec<PresetRun>, LoopError> {
+        let mut runs: Vec<PresetRun> = self
+            .presets
+            .iter()
+            .map(|p| PresetRun {
+                preset: p.name.clone(),
+                traces: BTreeMap::new(),
+            })
+            .collect();
+        for ((i, j), t) in traces {
+            runs[i].traces.insert(self.presets[i].laws[j].0, t?);
+        }
+        Ok(runs)
+    }
+
+    /// Runs every job on the rayon pool.
+    pub fn run_parallel(&self) -> Result<Vec<PresetRun>, LoopError> {
+        let traces = self
+            .jobs()
+            .into_par_iter()
+            .map(|job| (job, self.run_job(job)))
+            .collect();
+        self.collect(traces)
+    }
+
+    /// Runs every job one after the other on this thread.
+    pub fn run_sequential(&self) -> Result<Vec<PresetRun>, LoopError> {
+        let traces = self
+            .jobs()
+            .into_iter()
+            .map(|job| (job, self.run_job(job)))
+            .collect();
+        self.collect(traces)
+    }
+}

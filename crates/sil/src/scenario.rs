@@ -1,0 +1,509 @@
+//! Scenarios: what a harness run simulates, loaded from TOML and validated before anything runs.
+//!
+//! The reference scenario of the spec ships as `scenarios/paper.toml` and is embedded in
+//! the binary ([`REFERENCE_TOML`]), so `ndo-smc-sil` works from any directory. Every
+//! section has the spec's values as its default, so a user's scenario need only name
+//! what it changes. Errors name the field path and the line: `smc.lambda (line 31): …`.
+//! The format is described in `docs/sil.md`.
+
+mod gains;
+mod source_map;
+mod validate;
+
+pub use gains::{
+    Discretisation, InertiaMode, LawConfig, NdoSection, ObserverSection, PiSection, SmcSection,
+    SwitchingLaw,
+};
+
+use crate::controller::Controller;
+use ndo_smc_plant::{
+    MotorConfig, PlantConfig, Preset, REFERENCE_SEED, RobotConfig, RobotState, SensorConfig,
+    TerrainConfig,
+};
+use serde::Deserialize;
+use std::collections::BTreeMap;
+use std::fmt;
+use std::path::{Path, PathBuf};
+
+/// The reference scenario file (`scenarios/paper.toml`), embedded at build time.
+pub const REFERENCE_TOML: &str = include_str!("../../../scenarios/paper.toml");
+
+/// A scenario field that was rejected: which one, where, and why.
+///
+/// Displays as `file: path (line N): message`; the parts that are unknown are left out.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct ScenarioError {
+    /// The scenario file, when it came from one.
+    pub file: Option<PathBuf>,
+    /// Dotted field path with `[i]` for list items, e.g. `plant.terrain.regions[0].mu_rr`.
+    pub path: String,
+    /// 1-based line in the TOML source, when known.
+    pub line: Option<usize>,
+    /// What is wrong.
+    pub message: String,
+}
+
+impl ScenarioError {
+    /// An error at `path` with no file or line yet.
+    pub fn new(path: impl Into<String>, message: impl Into<String>) -> Self {
+        Self {
+            file: None,
+            path: path.into(),
+            line: None,
+            message: message.into(),
+        }
+    }
+}
+
+impl fmt::Display for ScenarioError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if let Some(file) = &self.file {
+            write!(f, "{}: ", file.display())?;
+        }
+        let path = if self.path.is_empty() {
+            "(document)"
+        } else {
+            &self.path
+        };
+        match self.line {
+            Some(line) => write!(f, "{path} (line {line}): {}", self.message),
+            None => write!(f, "{path}: {}", self.message),
+        }
+    }
+}
+
+impl std::error::Error for ScenarioError {}
+
+/// Run length and control period.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct RunSection {
+    /// Simulated time \[s\]; a whole number of periods (spec: 40 s).
+    pub duration_s: f64,
+    /// Control period T_s of both loops \[s\] (spec: 1 ms).
+    pub period_s: f64,
+}
+
+impl Default for RunSection {
+    fn default() -> Self {
+        Self {
+            duration_s: 40.0,
+            period_s: 1e-3,
+        }
+    }
+}
+
+impl RunSection {
+    /// Number of control periods, duration / period rounded (validated to be whole).
+    pub fn steps(&self) -> usize {
+        (self.duration_s / self.period_s).round() as usize
+    }
+}
+
+/// The circular reference trajectory, started at angle 0 on the circle.
+///
+/// x_r = c_x + R cos(Ω t), y_r = c_y + R sin(Ω t), θ_r = Ω t + sgn(Ω)·π/2,
+/// v_r = R |Ω|, ω_r = Ω (spec §4 with c = (2, 2), R = 2 m, Ω = 0.4 rad/s).
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct CircleReference {
+    /// Centre (c_x, c_y) \[m\].
+    pub center: [f64; 2],
+    /// Radius R \[m\], > 0.
+    pub radius: f64,
+    /// Angular rate Ω \[rad/s\], ≠ 0 (positive: counter-clockwise).
+    pub angular_rate: f64,
+}
+
+impl Default for CircleReference {
+    fn default() -> Self {
+        Self {
+            center: [2.0, 2.0],
+            radius: 2.0,
+            angular_rate: 0.4,
+        }
+    }
+}
+
+/// The reference at one instant, in `f64` (the loop converts it to `f32` for the controller).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ReferencePoint {
+    /// x_r \[m\].
+    pub x: f64,
+    /// y_r \[m\].
+    pub y: f64,
+    /// θ_r \[rad\] (not wrapped).
+    pub theta: f64,
+    /// v_r \[m/s\].
+    pub v: f64,
+    /// ω_r \[rad/s\].
+    pub omega: f64,
+}
+
+impl CircleReference {
+    /// The reference at time `t` \[s\] (libm trig: the same bits on every machine).
+    pub fn at(&self, t: f64) -> ReferencePoint {
+        let phase = self.angular_rate * t;
+        let heading_offset = if self.angular_rate >= 0.0 {
+            std::f64::consts::FRAC_PI_2
+        } else {
+            -std::f64::consts::FRAC_PI_2
+        };
+        ReferencePoint {
+            x: self.center[0] + self.radius * libm::cos(phase),
+            y: self.center[1] + self.radius * libm::sin(phase),
+            theta: phase + heading_offset,
+            v: self.radius * self.angular_rate.abs(),
+            omega: self.angular_rate,
+        }
+    }
+}
+
+/// The robot's state at t = 0.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct InitialState {
+    /// x \[m\].
+    pub x: f64,
+    /// y \[m\].
+    pub y: f64,
+    /// θ \[rad\].
+    pub theta: f64,
+    /// Wheel speeds \[w_R, w_L\] \[rad/s\].
+    pub w: [f64; 2],
+}
+
+impl Default for InitialState {
+    /// X₀ = \[4, 2, π/2, 0, 0\] (spec §4): on the path, at rest.
+    fn default() -> Self {
+        Self {
+            x: 4.0,
+            y: 2.0,
+            theta: std::f64::consts::FRAC_PI_2,
+            w: [0.0, 0.0],
+        }
+    }
+}
+
+impl InitialState {
+    /// As the plant's state type.
+    pub fn robot_state(&self) -> RobotState {
+        RobotState {
+            x: self.x,
+            y: self.y,
+            theta: self.theta,
+            w: self.w,
+        }
+    }
+}
+
+/// Kanayama outer-loop gains (spec §4: k_x = 3, k_y = 25, k_θ = 10).
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct OuterLoopSection {
+    /// k_x \[1/s\].
+    pub kx: f32,
+    /// k_y \[1/m²\].
+    pub ky: f32,
+    /// k_θ \[1/m\].
+    pub ktheta: f32,
+}
+
+impl Default for OuterLoopSection {
+    fn default() -> Self {
+        Self {
+            kx: 3.0,
+            ky: 25.0,
+            ktheta: 10.0,
+        }
+    }
+}
+
+impl OuterLoopSection {
+    /// As the core's gain type.
+    pub fn gains(&self) -> ndo_smc::KanayamaGains {
+        ndo_smc::KanayamaGains {
+            kx: self.kx,
+            ky: self.ky,
+            ktheta: self.ktheta,
+        }
+    }
+}
+
+/// The plant's own sections, with the field names of [`PlantConfig`] (the robot comes
+/// from the preset being run).
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PlantSection {
+    /// Terrain regions and floor map (default: spec §3's three sectors).
+    pub terrain: TerrainConfig,
+    /// Wheel-speed sensors (default: ideal).
+    pub sensor: SensorConfig,
+    /// DC motor per wheel; absent: torque input (spec).
+    pub motor: Option<MotorConfig>,
+    /// Terrain-noise seed (spec: 20250930).
+    pub seed: u64,
+}
+
+impl Default for PlantSection {
+    fn default() -> Self {
+        let p = PlantConfig::default();
+        Self {
+            terrain: p.terrain,
+            sensor: p.sensor,
+            motor: p.motor,
+            seed: REFERENCE_SEED,
+        }
+    }
+}
+
+/// Which output files a run writes (metrics.json and report.md are always written).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct OutputsSection {
+    /// One CSV trace per preset and controller.
+    pub traces: bool,
+    /// The SVG figures.
+    pub figures: bool,
+    /// Binary controller inputs/outputs for the firmware's trace replay (`docs/sil.md`).
+    pub replay: bool,
+}
+
+impl Default for OutputsSection {
+    fn default() -> Self {
+        Self {
+            traces: true,
+            figures: true,
+            replay: true,
+        }
+    }
+}
+
+/// The cycle-time budget of one control step (outer loop + velocity law).
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct BudgetSection {
+    /// Target CPU clock \[Hz\] (STM32F405: 168 MHz).
+    pub cpu_clock_hz: f64,
+    /// Share of the control period the step may use, in (0, 1].
+    pub step_share: f64,
+    /// Cortex-M instruction counts written by the firmware job, read if present
+    /// (relative paths are relative to the working directory).
+    pub counts_file: PathBuf,
+}
+
+impl Default for BudgetSection {
+    fn default() -> Self {
+        Self {
+            cpu_clock_hz: 168e6,
+            step_share: 0.25,
+            counts_file: PathBuf::from("target/budget/counts.json"),
+        }
+    }
+}
+
+/// The robustness sweep of study 3.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SweepSection {
+    /// Seed of the parameter draws; run i uses terrain seed `seed + i`.
+    pub seed: u64,
+    /// Plant mass / nominal mass, drawn uniformly from \[lo, hi\].
+    pub mass_factor: [f64; 2],
+    /// Plant yaw inertia / nominal, drawn uniformly from \[lo, hi\].
+    pub inertia_factor: [f64; 2],
+    /// White wheel-speed noise σ \[rad/s\], drawn uniformly from \[lo, hi\].
+    pub noise_std_dev: [f64; 2],
+    /// A run "stays under the limit" when its dev_max (t ≥ 5 s) is below this \[m\].
+    pub dev_max_limit: f64,
+}
+
+impl Default for SweepSection {
+    fn default() -> Self {
+        Self {
+            seed: 2025,
+            mass_factor: [0.8, 1.3],
+            inertia_factor: [0.8, 1.3],
+            noise_std_dev: [0.0, 0.01],
+            dev_max_limit: 5e-3,
+        }
+    }
+}
+
+/// The studies beyond the paper.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct StudiesSection {
+    /// Study 1 (and 2 "with noise"): white wheel-speed noise σ \[rad/s\].
+    pub noise_std_dev: f64,
+    /// Seed of that noise's own stream.
+    pub noise_seed: u64,
+    /// Study 2: the dev_rms to reach \[m\] (spec: 0.25 mm).
+    pub target_dev_rms: f64,
+    /// Study 2: the bisection searches the switching gain in \[0, this\] \[rad/s²\].
+    pub max_switching_gain: f32,
+    /// Study 3.
+    pub sweep: SweepSection,
+}
+
+impl Default for StudiesSection {
+    fn default() -> Self {
+        Self {
+            noise_std_dev: 0.005,
+            noise_seed: 1,
+            target_dev_rms: 0.25e-3,
+            max_switching_gain: 200.0,
+            sweep: SweepSection::default(),
+        }
+    }
+}
+
+/// A whole scenario. `Default` is the reference scenario of the spec; in TOML every
+/// field may be left out and then takes that value.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Scenario {
+    /// Robot presets to run, in order: names of `[robots.NAME]` tables or built-in
+    /// presets (`paper-figures`, `paper-table`).
+    pub presets: Vec<String>,
+    /// Controllers to run, in report order.
+    pub controllers: Vec<Controller>,
+    /// Run length and period.
+    pub run: RunSection,
+    /// Reference trajectory.
+    pub reference: CircleReference,
+    /// Initial state X₀.
+    pub initial: InitialState,
+    /// Outer-loop gains.
+    pub outer_loop: OuterLoopSection,
+    /// Plain SMC gains.
+    pub smc: SmcSection,
+    /// SMC-NDO gains (f32).
+    pub smc_ndo: NdoSection,
+    /// SMC-NDO gains (Q16.16 fixed point).
+    pub smc_ndo_fixed: NdoSection,
+    /// `pid` tuning.
+    pub pid: PiSection,
+    /// `pid_fwd` tuning.
+    pub pid_fwd: PiSection,
+    /// Robots defined here, by name (`[robots.heavy] preset = "paper-figures"`, `mass = 20`).
+    pub robots: BTreeMap<String, RobotConfig>,
+    /// The plant's terrain, sensors, motor and noise seed.
+    pub plant: PlantSection,
+    /// Output files.
+    pub outputs: OutputsSection,
+    /// Cycle-time budget.
+    pub budget: BudgetSection,
+    /// Studies.
+    pub studies: StudiesSection,
+}
+
+impl Default for Scenario {
+    /// The reference scenario of spec §2–5.
+    fn default() -> Self {
+        Self {
+            presets: vec!["paper-figures".into(), "paper-table".into()],
+            controllers: Controller::ALL.to_vec(),
+            run: RunSection::default(),
+            reference: CircleReference::default(),
+            initial: InitialState::default(),
+            outer_loop: OuterLoopSection::default(),
+            smc: SmcSection::default(),
+            smc_ndo: NdoSection::default(),
+            smc_ndo_fixed: NdoSection::default(),
+            pid: PiSection::yaw(),
+            pid_fwd: PiSection::forward(),
+            robots: BTreeMap::new(),
+            plant: PlantSection::default(),
+            outputs: OutputsSection::default(),
+            budget: BudgetSection::default(),
+            studies: StudiesSection::default(),
+        }
+    }
+}
+
+/// The built-in preset named `name`, if any.
+pub fn builtin_preset(name: &str) -> Option<Preset> {
+    match name {
+        "paper-figures" => Some(Preset::PaperFigures),
+        "paper-table" => Some(Preset::PaperTable),
+        _ => None,
+    }
+}
+
+impl Scenario {
+    /// The embedded reference scenario (parsed and validated; cannot fail in a tested build).
+    pub fn reference() -> Result<Self, ScenarioError> {
+        Self::from_toml_str(REFERENCE_TOML)
+    }
+
+    /// Parses and validates a TOML scenario; errors carry the field path and line.
+    pub fn from_toml_str(source: &str) -> Result<Self, ScenarioError> {
+        let deserializer = toml::Deserializer::new(source);
+        let scenario: Self = serde_path_to_error::deserialize(deserializer).map_err(|e| {
+            let path = e.path().to_string();
+            let inner = e.into_inner();
+            let mut err = ScenarioError::new(
+                if path == "." { String::new() } else { path },
+                inner.message().trim(),
+            );
+            err.line = inner.span().map(|s| source_map::line_of(source, s.start));
+            err
+        })?;
+        scenario.validate().map_err(|mut e| {
+            e.line = source_map::line_of_path(source, &e.path);
+            e
+        })?;
+        Ok(scenario)
+    }
+
+    /// Reads, parses and validates a scenario file; errors name the file too.
+    pub fn from_file(file: &Path) -> Result<Self, ScenarioError> {
+        let with_file = |mut e: ScenarioError| {
+            e.file = Some(file.to_path_buf());
+            e
+        };
+        let source = std::fs::read_to_string(file)
+            .map_err(|e| with_file(ScenarioError::new("", format!("cannot read: {e}"))))?;
+        Self::from_toml_str(&source).map_err(with_file)
+    }
+
+    /// The robot of preset `name`: its `[robots.NAME]` table, else the built-in preset.
+    pub fn robot(&self, name: &str) -> Option<RobotConfig> {
+        self.robots
+            .get(name)
+            .cloned()
+            .or_else(|| builtin_preset(name).map(RobotConfig::preset))
+    }
+
+    /// The full plant configuration of preset `name`.
+    pub fn plant_config(&self, name: &str) -> Option<PlantConfig> {
+        Some(PlantConfig {
+            robot: self.robot(name)?,
+            terrain: self.plant.terrain.clone(),
+            sensor: self.plant.sensor.clone(),
+            motor: self.plant.motor.clone(),
+            seed: self.plant.seed,
+        })
+    }
+
+    /// The gains section of `controller`.
+    pub fn law_config(&self, controller: Controller) -> LawConfig {
+        match controller {
+            Controller::Pid => LawConfig::Pi(self.pid),
+            Controller::PidFwd => LawConfig::Pi(self.pid_fwd),
+            Controller::Smc => LawConfig::Smc(self.smc),
+            Controller::SmcNdo => LawConfig::Ndo {
+                gains: self.smc_ndo,
+                fixed_point: false,
+            },
+            Controller::SmcNdoFixed => LawConfig::Ndo {
+                gains: self.smc_ndo_fixed,
+                fixed_point: true,
+            },
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,242 @@
+//! Checks a parsed scenario completely, before anything runs; errors name the field path.
+
+use super::{Scenario, ScenarioError};
+use crate::controller::Controller;
+use crate::law::{LawFactory, nominal_params};
+use crate::metrics::MetricsConfig;
+use ndo_smc::{ConfigError, Field, NominalModel};
+
+type Check = Result<(), ScenarioError>;
+
+fn err(path: impl Into<String>, message: impl Into<String>) -> ScenarioError {
+    ScenarioError::new(path, message)
+}
+
+fn finite(path: &str, v: f64) -> Check {
+    if v.is_finite() {
+        Ok(())
+    } else {
+        Err(err(path, "must be a finite number"))
+    }
+}
+
+fn positive(path: &str, v: f64) -> Check {
+    finite(path, v)?;
+    if v > 0.0 {
+        Ok(())
+    } else {
+        Err(err(path, "must be > 0"))
+    }
+}
+
+fn non_negative(path: &str, v: f64) -> Check {
+    finite(path, v)?;
+    if v >= 0.0 {
+        Ok(())
+    } else {
+        Err(err(path, "must be >= 0"))
+    }
+}
+
+fn range(path: &str, [lo, hi]: [f64; 2], min: f64) -> Check {
+    finite(&format!("{path}[0]"), lo)?;
+    finite(&format!("{path}[1]"), hi)?;
+    if lo < min {
+        return Err(err(format!("{path}[0]"), format!("must be >= {min}")));
+    }
+    if lo > hi {
+        return Err(err(path, "lower bound above upper bound"));
+    }
+    Ok(())
+}
+
+/// Where a core builder's field lives in the scenario, for controller `section`.
+fn core_field_path(field: Field, section: &str, preset: &str) -> String {
+    let robot = |f: &str| format!("robots.{preset}.{f}");
+    match field {
+        Field::Mass => robot("mass"),
+        Field::YawInertia => robot("yaw_inertia"),
+        Field::WheelRadius => robot("wheel_radius"),
+        Field::TrackWidth => robot("track_width"),
+        Field::WheelInertia => robot("wheel_inertia"),
+        Field::ViscousFriction => robot("viscous_friction"),
+        Field::TorqueMinRight
+        | Field::TorqueMinLeft
+        | Field::TorqueMaxRight
+        | Field::TorqueMaxLeft => robot("torque_limit"),
+        Field::Inertia | Field::InertiaInverse | Field::WheelMap => robots_table(preset),
+        Field::Period => "run.period_s".into(),
+        Field::Lambda => format!("{section}.lambda"),
+        Field::SwitchingGain => format!("{section}.switching_gain"),
+        Field::BoundaryLayer => format!("{section}.boundary_layer"),
+        Field::ObserverGain => format!("{section}.observer.gain"),
+        Field::Kp | Field::Ki => format!("{section}.bandwidth"),
+        Field::Kx => "outer_loop.kx".into(),
+        Field::Ky => "outer_loop.ky".into(),
+        Field::Ktheta => "outer_loop.ktheta".into(),
+    }
+}
+
+fn robots_table(preset: &str) -> String {
+    format!("robots.{preset}")
+}
+
+fn core_error(e: ConfigError, section: &str, preset: &str) -> ScenarioError {
+    let full = e.to_string();
+    let prefix = format!("{}: ", e.field().name());
+    let message = full.strip_prefix(&prefix).unwrap_or(&full).to_string();
+    let detail = if matches!(
+        e.field(),
+        Field::Inertia | Field::InertiaInverse | Field::WheelMap
+    ) {
+        format!("{message} ({})", e.field().name())
+    } else {
+        message
+    };
+    err(
+        core_field_path(e.field(), section, preset),
+        format!("{detail} (robot preset `{preset}`)"),
+    )
+}
+
+impl Scenario {
+    /// Checks every field; the error names the first offending one by its path.
+    pub fn validate(&self) -> Result<(), ScenarioError> {
+        self.validate_selection()?;
+        self.validate_run()?;
+        self.validate_presets()?;
+        self.validate_extras()
+    }
+
+    fn validate_selection(&self) -> Check {
+        if self.presets.is_empty() {
+            return Err(err("presets", "must name at least one robot preset"));
+        }
+        for (i, p) in self.presets.iter().enumerate() {
+            if self.robot(p).is_none() {
+                return Err(err(
+                    format!("presets[{i}]"),
+                    format!(
+                        "unknown preset `{p}`: define [robots.{p}] or use paper-figures / paper-table"
+                    ),
+                ));
+            }
+            if self.presets[..i].contains(p) {
+                return Err(err(
+                    format!("presets[{i}]"),
+                    format!("`{p}` is listed twice"),
+                ));
+            }
+        }
+        if self.controllers.is_empty() {
+            return Err(err("controllers", "must name at least one controller"));
+        }
+        for (i, c) in self.controllers.iter().enumerate() {
+            if self.controllers[..i].contains(c) {
+                return Err(err(
+                    format!("controllers[{i}]"),
+                    format!("`{c}` is listed twice"),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    fn validate_run(&self) -> Check {
+        let run = &self.run;
+        positive("run.period_s", run.period_s)?;
+        positive("run.duration_s", run.duration_s)?;
+        let steps = run.duration_s / run.period_s;
+        if (steps - steps.round()).abs() > 1e-6 || steps > 1e9 {
+            return Err(err(
+                "run.duration_s",
+                format!(
+                    "must be a whole number of periods (got {steps} periods of {} s)",
+                    run.period_s
+                ),
+            ));
+        }
+        let window = MetricsConfig::default().window_start_s;
+        if run.duration_s < window + 2.0 * run.period_s {
+            return Err(err(
+                "run.duration_s",
+                format!("must reach past the {window} s metrics window by two periods"),
+            ));
+        }
+        let r = &self.reference;
+        finite("reference.center[0]", r.center[0])?;
+        finite("reference.center[1]", r.center[1])?;
+        positive("reference.radius", r.radius)?;
+        finite("reference.angular_rate", r.angular_rate)?;
+        if r.angular_rate == 0.0 {
+            return Err(err("reference.angular_rate", "must not be 0"));
+        }
+        let x0 = &self.initial;
+        finite("initial.x", x0.x)?;
+        finite("initial.y", x0.y)?;
+        finite("initial.theta", x0.theta)?;
+        finite("initial.w[0]", x0.w[0])?;
+        finite("initial.w[1]", x0.w[1])
+    }
+
+    fn validate_presets(&self) -> Check {
+        for preset in &self.presets {
+            let Some(plant) = self.plant_config(preset) else {
+                continue; // cannot happen: checked by validate_selection
+            };
+            plant.validate().map_err(|e| {
+                let path = match e.path.strip_prefix("robot") {
+                    Some(rest) if rest.is_empty() || rest.starts_with('.') => {
+                        format!("{}{rest}", robots_table(preset))
+                    }
+                    _ => format!("plant.{}", e.path),
+                };
+                err(path, e.message)
+            })?;
+            let model = NominalModel::new(&nominal_params(&plant.robot))
+                .map_err(|e| core_error(e, "", preset))?;
+            for c in Controller::ALL {
+                LawFactory::new(
+                    &self.law_config(c),
+                    &model,
+                    &self.outer_loop.gains(),
+                    self.run.period_s as f32,
+                )
+                .map_err(|e| core_error(e, c.name(), preset))?;
+            }
+        }
+        Ok(())
+    }
+
+    fn validate_extras(&self) -> Check {
+        let b = &self.budget;
+        positive("budget.cpu_clock_hz", b.cpu_clock_hz)?;
+        positive("budget.step_share", b.step_share)?;
+        if b.step_share > 1.0 {
+            return Err(err(
+                "budget.step_share",
+                "must be <= 1 (a share of the period)",
+            ));
+        }
+        let s = &self.studies;
+        non_negative("studies.noise_std_dev", s.noise_std_dev)?;
+        positive("studies.target_dev_rms", s.target_dev_rms)?;
+        positive(
+            "studies.max_switching_gain",
+            f64::from(s.max_switching_gain),
+        )?;
+        let w = &s.sweep;
+        range(
+            "studies.sweep.mass_factor",
+            w.mass_factor,
+            f64::MIN_POSITIVE,
+        )?;
+        range(
+            "studies.sweep.inertia_factor",
+            w.inertia_factor,
+            f64::MIN_POSITIVE,
+        )?;
+        range("studies.sweep.noise_std_dev", w.noise_std_dev, 0.0)?;
+        positive("studies.sweep.dev_max_limit", w.dev_max_limit)
+    }
+}
