@@ -1,12 +1,22 @@
 //! `ndo-smc-sil` end to end: load the scenario, run every controller, check, study, write.
 
-use crate::claims::Verdict;
+use crate::agreement::{self, Check};
+use crate::budget;
+use crate::claims::{ControllerMetrics, Verdict};
 use crate::cli::Cli;
-use crate::metrics::MetricsConfig;
+use crate::controller::Controller;
+use crate::golden::{self, GoldenError};
+use crate::metrics::{Metrics, MetricsConfig};
+use crate::output::write_atomic;
 use crate::plan::Plan;
+use crate::replay;
 use crate::report::Report;
-use crate::run::{Outcome, SilError, write_outputs};
+use crate::run::{Outcome, PresetRun, SilError, write_outputs};
 use crate::scenario::Scenario;
+use crate::studies;
+use std::collections::BTreeMap;
+use std::fmt::Write;
+use std::time::Instant;
 
 /// See [`crate::run::run`].
 pub(crate) fn run(cli: &Cli) -> Result<Outcome, SilError> {
@@ -18,15 +28,54 @@ pub(crate) fn run(cli: &Cli) -> Result<Outcome, SilError> {
         return Err(SilError::BlessUserScenario);
     }
     let plan = Plan::new(&scenario, &cli.presets, &cli.controllers)?;
-    let runs = plan.run_parallel()?;
     let cfg = MetricsConfig::default();
+
+    let started = Instant::now();
+    let runs = plan.run_parallel()?;
+    let parallel_s = started.elapsed().as_secs_f64();
+    let metrics = metrics_of(&runs, &cfg)?;
+
+    let mut checks = fixed_point_checks(&runs, &metrics);
+    checks.extend(golden_checks(&runs, cli.bless, cli.scenario.is_none())?);
+    let started = Instant::now();
+    let sequential = plan.run_sequential()?;
+    let sequential_s = started.elapsed().as_secs_f64();
+    checks.extend(scheduling_checks(&runs, &sequential));
+
+    let mut agreement = agreement::markdown(&checks);
+    let _ = writeln!(
+        agreement,
+        "\nGolden traces: every 10th period of the first 5 s, per-signal absolute tolerances \
+         (`docs/sil.md`); `cargo xtask sil --bless` rewrites them. Simulation time of the {} \
+         runs: {:.3} s on the rayon pool, {:.3} s in sequence.",
+        plan.jobs().len(),
+        parallel_s,
+        sequential_s
+    );
+
+    let studies = if cli.no_studies {
+        "_Skipped (`--no-studies`)._".to_string()
+    } else {
+        run_studies(&plan, &metrics, cli.runs as usize, &cfg)?
+    };
+
+    let cycle_budget = cycle_budget(&plan)?;
+    if scenario.outputs.replay {
+        write_replay(cli, &plan)?;
+    }
+
     let report = write_outputs(
         &cli.out,
         &runs,
         &scenario.plant.terrain,
         &cfg,
         &scenario.outputs,
-        Report::default(),
+        Report {
+            agreement: Some(agreement),
+            studies: Some(studies),
+            cycle_budget: Some(cycle_budget),
+            ..Report::default()
+        },
     )?;
     let mut failures = Vec::new();
     for p in &report.presets {
@@ -39,5 +88,206 @@ pub(crate) fn run(cli: &Cli) -> Result<Outcome, SilError> {
             }
         }
     }
+    for c in checks.iter().filter(|c| !c.passed) {
+        failures.push(format!("check {} fails: {}", c.name, c.detail));
+    }
     Ok(Outcome { report, failures })
+}
+
+fn metrics_of(
+    runs: &[PresetRun],
+    cfg: &MetricsConfig,
+) -> Result<BTreeMap<String, ControllerMetrics>, SilError> {
+    let mut out = BTreeMap::new();
+    for run in runs {
+        let mut m = ControllerMetrics::new();
+        for (c, t) in &run.traces {
+            let x = Metrics::compute(t, cfg).map_err(|source| SilError::Metrics {
+                preset: run.preset.clone(),
+                controller: *c,
+                source,
+            })?;
+            m.insert(*c, x);
+        }
+        out.insert(run.preset.clone(), m);
+    }
+    Ok(out)
+}
+
+fn fixed_point_checks(
+    runs: &[PresetRun],
+    metrics: &BTreeMap<String, ControllerMetrics>,
+) -> Vec<Check> {
+    let mut checks = Vec::new();
+    for run in runs {
+        let (Some(a), Some(b)) = (
+            run.traces.get(&Controller::SmcNdo),
+            run.traces.get(&Controller::SmcNdoFixed),
+        ) else {
+            continue;
+        };
+        let m = &metrics[&run.preset];
+        let agr = agreement::fixed_vs_f32(
+            a,
+            b,
+            m[&Controller::SmcNdo].dev_rms,
+            m[&Controller::SmcNdoFixed].dev_rms,
+        );
+        checks.push(Check {
+            name: format!("`{}`: smc_ndo (f32) vs smc_ndo_fixed (Q16.16)", run.preset),
+            passed: agr.passed(),
+            detail: agr.detail(),
+        });
+    }
+    checks
+}
+
+fn golden_checks(runs: &[PresetRun], bless: bool, reference: bool) -> Result<Vec<Check>, SilError> {
+    let mut checks = Vec::new();
+    if !reference {
+        return Ok(checks);
+    }
+    let dir = golden::default_golden_dir();
+    for run in runs {
+        for (c, trace) in &run.traces {
+            let path = golden::golden_path(&dir, &run.preset, c.name());
+            let name = format!("`{}`/`{c}` vs golden trace", run.preset);
+            if bless {
+                golden::bless(&path, trace)?;
+                checks.push(Check {
+                    name,
+                    passed: true,
+                    detail: format!("blessed: {} rewritten", path.display()),
+                });
+                continue;
+            }
+            let check = match golden::check(&path, trace) {
+                Ok(diff) => Check {
+                    name,
+                    passed: diff.is_clean(),
+                    detail: diff.to_string(),
+                },
+                Err(e @ GoldenError::Missing(_)) => Check {
+                    name,
+                    passed: false,
+                    detail: e.to_string(),
+                },
+                Err(e) => return Err(e.into()),
+            };
+            checks.push(check);
+        }
+    }
+    Ok(checks)
+}
+
+fn scheduling_checks(parallel: &[PresetRun], sequential: &[PresetRun]) -> Vec<Check> {
+    let mut differences = Vec::new();
+    let mut count = 0;
+    for (p, s) in parallel.iter().zip(sequential) {
+        for (c, t) in &p.traces {
+            count += 1;
+            match s.traces.get(c) {
+                Some(u) => {
+                    if let Some(d) = agreement::first_difference(t, u) {
+                        differences.push(format!("{}/{c}: {d}", p.preset));
+                    }
+                }
+                None => differences.push(format!("{}/{c}: missing in sequence", p.preset)),
+            }
+        }
+    }
+    vec![Check {
+        name: "parallel (rayon) = sequential runs, bit for bit".to_string(),
+        passed: differences.is_empty(),
+        detail: if differences.is_empty() {
+            format!("all {count} traces bit-identical in every column")
+        } else {
+            differences.join("; ")
+        },
+    }]
+}
+
+fn run_studies(
+    plan: &Plan,
+    clean: &BTreeMap<String, ControllerMetrics>,
+    runs: usize,
+    cfg: &MetricsConfig,
+) -> Result<String, SilError> {
+    let s = &plan.scenario.studies;
+    let mut md = String::new();
+    let noisy = studies::noise_study(plan, s.noise_std_dev, s.noise_seed, cfg)?;
+    md.push_str(&studies::noise_markdown(s.noise_std_dev, clean, &noisy));
+    let searches = studies::equal_accuracy(
+        plan,
+        s.target_dev_rms,
+        s.max_switching_gain,
+        (s.noise_std_dev, s.noise_seed),
+        cfg,
+    )?;
+    md.push_str(&studies::equal_accuracy_markdown(
+        s.target_dev_rms,
+        s.max_switching_gain,
+        &searches,
+    ));
+    let (draws, summaries) = studies::sweep(plan, runs, cfg)?;
+    if let Some(p) = plan.presets.first() {
+        md.push_str(&studies::sweep_markdown(
+            &p.name, &s.sweep, &draws, &summaries,
+        ));
+    }
+    Ok(md)
+}
+
+fn cycle_budget(plan: &Plan) -> Result<String, SilError> {
+    let mut host = Vec::new();
+    if let Some(p) = plan.presets.first() {
+        for (c, f) in &p.laws {
+            host.push(budget::time_control_steps(&p.setup, f, *c)?);
+        }
+    }
+    let b = &plan.scenario.budget;
+    Ok(budget::markdown(
+        b,
+        plan.scenario.run.period_s,
+        &host,
+        &budget::read_counts(&b.counts_file),
+    ))
+}
+
+/// `<out>/replay/<preset>-<controller>.bin` for every run, plus `index.json`.
+fn write_replay(cli: &Cli, plan: &Plan) -> Result<(), SilError> {
+    let dir = cli.out.join("replay");
+    let mut index = serde_json::Map::new();
+    for p in &plan.presets {
+        for (c, f) in &p.laws {
+            let (_, records) = replay::record_controller_inputs(
+                &p.setup,
+                f.instantiate().as_mut(),
+                c.has_observer(),
+            )?;
+            let file = format!("{}-{c}.bin", p.name);
+            write_atomic(&dir.join(&file), &replay::encode(&records))?;
+            index.insert(
+                file,
+                serde_json::json!({
+                    "preset": p.name,
+                    "controller": c.name(),
+                    "records": records.len(),
+                    "record_bytes": replay::RECORD_BYTES,
+                    "period_s": p.setup.period_s,
+                }),
+            );
+        }
+    }
+    let json = serde_json::to_string_pretty(&serde_json::json!({
+        "format": "ndo-smc-sil replay v1: headerless little-endian f32 records, fields as in docs/sil.md",
+        "fields": replay::INPUT_FIELDS
+            .iter()
+            .chain(replay::OUTPUT_FIELDS.iter())
+            .chain(["sat_r", "sat_l"].iter())
+            .collect::<Vec<_>>(),
+        "files": index,
+    }))?;
+    write_atomic(&dir.join("index.json"), json.as_bytes())?;
+    Ok(())
 }

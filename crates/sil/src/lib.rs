@@ -7,6 +7,8 @@
 //! The closed loop (core controller against the plant) plugs in on top of these;
 //! it is not wired yet, see [`run`].
 
+pub mod agreement;
+pub mod budget;
 pub mod claims;
 pub mod cli;
 pub mod closed_loop;
@@ -19,9 +21,11 @@ pub mod output;
 pub mod plan;
 pub mod plots;
 pub mod progress;
+pub mod replay;
 pub mod report;
 pub mod run;
 pub mod scenario;
+pub mod studies;
 pub mod trace;
 
 #[cfg(test)]
