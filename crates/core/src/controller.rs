@@ -1,6 +1,6 @@
 //! The interface shared by the velocity controllers (SMC, SMC-NDO, PI).
 
-use crate::{StepRecord, VelocityInput, Wheels};
+use crate::{InputFault, StepRecord, VelocityInput, Wheels};
 
 /// A wheel-velocity controller: an immutable configuration driving a separate state.
 ///
@@ -18,4 +18,11 @@ pub trait VelocityController<S> {
 
     /// One control period: reads `input`, advances `state`, returns the torque and telemetry.
     fn step(&self, state: &mut Self::State, input: &VelocityInput<S>) -> StepRecord<S>;
+
+    /// The inputs the last [`step`](Self::step) on `state` rejected (it then returned its
+    /// safe output). The default is for controllers that check nothing: never a fault.
+    fn fault(&self, state: &Self::State) -> InputFault {
+        let _ = state;
+        InputFault::NONE
+    }
 }

@@ -2,10 +2,18 @@
 //!
 //! f32 only. Trig is `libm` (bit-identical on host and target) unless the `micromath`
 //! feature selects its faster approximations (absolute error of order 10⁻³).
+//!
+//! An input that is NaN, ±∞ or beyond the configured [`PoseLimits`] makes the step
+//! command a stop (every field of [`WheelReference`] 0: the velocity law brakes to
+//! w_d = 0 with its valid wheel feedback); [`OuterLoop::step_flagged`] also returns which
+//! inputs were rejected (`docs/hardening.md`).
 
 use crate::error::positive;
+use crate::limits::limit;
 use crate::scalar::quantise;
-use crate::{ConfigError, Field, NominalModel, Scalar, Wheels};
+use crate::{
+    ConfigError, Field, InputFault, LimitError, LimitField, NominalModel, PoseLimits, Wheels,
+};
 
 /// Kanayama gains.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -97,10 +105,12 @@ pub struct OuterLoop {
     ktheta: f32,
     wheel_map: [[f32; 2]; 2],
     wheel_map_inv: [[f32; 2]; 2],
+    limits: PoseLimits,
 }
 
 impl OuterLoop {
-    /// Builds the outer loop for `model`'s wheel map.
+    /// Builds the outer loop for `model`'s wheel map, with the [`PoseLimits::DEFAULT`]
+    /// input ranges (see [`Self::with_limits`]).
     ///
     /// # Errors
     /// A gain that is non-finite, non-positive or above 10⁶; a wheel-map entry above 10⁶.
@@ -111,27 +121,84 @@ impl OuterLoop {
             ktheta: quantise(positive(gains.ktheta, Field::Ktheta)?, Field::Ktheta)?,
             wheel_map: crate::scalar::quantise_matrix(model.wheel_map, Field::WheelMap)?,
             wheel_map_inv: crate::scalar::quantise_matrix(model.wheel_map_inv, Field::WheelMap)?,
+            limits: PoseLimits::DEFAULT,
         })
     }
 
+    /// The same outer loop with the plausible input ranges `limits`.
+    ///
+    /// # Errors
+    /// A limit that is non-finite, not positive or not below 10⁶ ([`LimitError`] names it).
+    pub fn with_limits(mut self, limits: &PoseLimits) -> Result<Self, LimitError> {
+        self.limits = PoseLimits {
+            position: limit(limits.position, LimitField::Position)?,
+            heading: limit(limits.heading, LimitField::Heading)?,
+            speed: limit(limits.speed, LimitField::Speed)?,
+            yaw_rate: limit(limits.yaw_rate, LimitField::YawRate)?,
+            wheel_speed: limit(limits.wheel_speed, LimitField::PoseWheelSpeed)?,
+        };
+        Ok(self)
+    }
+
+    /// The plausible input ranges.
+    pub fn limits(&self) -> PoseLimits {
+        self.limits
+    }
+
+    /// The inputs of a step that would be rejected (NaN, ±∞ or beyond the limits).
+    pub fn check(&self, reference: &ReferenceState, pose: &Pose, w: Wheels<f32>) -> InputFault {
+        let l = &self.limits;
+        let pose_ok = |p: &Pose| {
+            f32_within(p.x, l.position)
+                & f32_within(p.y, l.position)
+                & f32_within(p.theta, l.heading)
+        };
+        InputFault::when(!pose_ok(pose), InputFault::POSE)
+            | InputFault::when(!pose_ok(&reference.pose), InputFault::REFERENCE_POSE)
+            | InputFault::when(
+                !(f32_within(reference.v, l.speed) & f32_within(reference.omega, l.yaw_rate)),
+                InputFault::REFERENCE_SPEED,
+            )
+            | InputFault::when(
+                !crate::limits::pair_within(w, l.wheel_speed),
+                InputFault::MEASURED_SPEED,
+            )
+    }
+
     /// One step from the reference, the (true) pose and the measured wheel speeds
-    /// `w_meas` [rad/s] (which give v, ω through T). Inputs are sanitised like the
-    /// velocity laws' (NaN → 0, clamp to ±10⁶), so the output is always finite.
+    /// `w_meas` [rad/s] (which give v, ω through T). The output is always finite: an
+    /// input that is NaN, ±∞ or beyond the limits gives the stop command (every field
+    /// 0); [`Self::step_flagged`] says which.
     pub fn step(
         &self,
         reference: &ReferenceState,
         pose: &Pose,
         w_meas: Wheels<f32>,
     ) -> WheelReference {
-        let s = f32::sanitize;
-        let (x_r, y_r, th_r) = (
-            s(reference.pose.x),
-            s(reference.pose.y),
-            s(reference.pose.theta),
-        );
-        let (v_r, w_r) = (s(reference.v), s(reference.omega));
-        let (x, y, th) = (s(pose.x), s(pose.y), s(pose.theta));
-        let w = w_meas.map(s);
+        self.step_flagged(reference, pose, w_meas).0
+    }
+
+    /// [`Self::step`] together with the inputs it rejected ([`InputFault::NONE`] when the
+    /// output is the control law, otherwise the output is the stop command).
+    pub fn step_flagged(
+        &self,
+        reference: &ReferenceState,
+        pose: &Pose,
+        w_meas: Wheels<f32>,
+    ) -> (WheelReference, InputFault) {
+        let fault = self.check(reference, pose, w_meas);
+        if !fault.is_empty() {
+            return (WheelReference::default(), fault);
+        }
+        (self.law(reference, pose, w_meas), fault)
+    }
+
+    /// The Kanayama law on inputs within the limits.
+    fn law(&self, reference: &ReferenceState, pose: &Pose, w_meas: Wheels<f32>) -> WheelReference {
+        let (x_r, y_r, th_r) = (reference.pose.x, reference.pose.y, reference.pose.theta);
+        let (v_r, w_r) = (reference.v, reference.omega);
+        let (x, y, th) = (pose.x, pose.y, pose.theta);
+        let w = w_meas;
         let [[t00, t01], [t10, t11]] = self.wheel_map;
         let v = t00 * w.right + t01 * w.left;
         let omega = t10 * w.right + t11 * w.left;
@@ -171,6 +238,11 @@ impl OuterLoop {
         let [[a, b], [c, d]] = self.wheel_map_inv;
         Wheels::new(a * v + b * omega, c * v + d * omega)
     }
+}
+
+/// `|x| ≤ limit`, false for NaN.
+fn f32_within(x: f32, limit: f32) -> bool {
+    libm::fabsf(x) <= limit
 }
 
 /// `angle` wrapped into [−π, π) \[rad\].

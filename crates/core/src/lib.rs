@@ -18,8 +18,10 @@
 
 mod controller;
 mod error;
+mod fault;
 mod input;
 mod kanayama;
+mod limits;
 mod matrix;
 mod model;
 mod observer;
@@ -32,10 +34,12 @@ mod wheels;
 
 pub use controller::VelocityController;
 pub use error::{ConfigError, Field};
+pub use fault::InputFault;
 pub use input::VelocityInput;
 pub use kanayama::{
     KanayamaGains, OuterLoop, Pose, PoseError, ReferenceState, WheelReference, wrap_angle,
 };
+pub use limits::{InputLimits, LimitError, LimitField, PoseLimits};
 pub use model::NominalModel;
 pub use observer::{Discretisation, NdoConfig, ObserverGains};
 pub use params::RobotParams;

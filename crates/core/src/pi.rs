@@ -10,12 +10,19 @@
 //! 4. τ_unsat = k_p·e + u_I (the accepted integral), τ = clamp(τ_unsat).
 //!
 //! Storing k_i·∫e rather than ∫e makes a retune of k_i bumpless.
+//!
+//! A step whose w or w_d is NaN, ±∞ or beyond the configured [`InputLimits`] outputs
+//! zero torque (clamped into the limits) and leaves the integral alone
+//! (`docs/hardening.md`). ẇ_d is not read.
 
 use crate::error::{non_negative, positive};
+use crate::limits::VelocityLimits;
 use crate::matrix::sub;
 use crate::scalar::quantise;
+use crate::smc::safe_torque;
 use crate::{
-    ConfigError, Field, NominalModel, Scalar, StepRecord, VelocityController, VelocityInput, Wheels,
+    ConfigError, Field, InputFault, InputLimits, LimitError, NominalModel, Scalar, StepRecord,
+    VelocityController, VelocityInput, Wheels,
 };
 
 /// The inertia a PI tuning is matched to.
@@ -71,10 +78,13 @@ pub struct PiConfig<S> {
     ki_ts: S,
     torque_min: Wheels<S>,
     torque_max: Wheels<S>,
+    safe_torque: Wheels<S>,
+    limits: VelocityLimits<S>,
 }
 
 impl<S: Scalar> PiConfig<S> {
-    /// Builds the PI baseline with `model`'s torque limits at period `period_s` \[s\].
+    /// Builds the PI baseline with `model`'s torque limits at period `period_s` \[s\],
+    /// with the [`InputLimits::DEFAULT`] input ranges (see [`Self::with_input_limits`]).
     ///
     /// # Errors
     /// Non-finite or negative k_p, k_i; non-positive period; k_p, k_i·T_s or a limit that
@@ -84,25 +94,54 @@ impl<S: Scalar> PiConfig<S> {
         let kp = non_negative(gains.kp, Field::Kp)?;
         let ki = non_negative(gains.ki, Field::Ki)?;
         let p = model.params();
+        let torque_min = Wheels::new(
+            quantise(f64::from(p.torque_min.right), Field::TorqueMinRight)?,
+            quantise(f64::from(p.torque_min.left), Field::TorqueMinLeft)?,
+        );
+        let torque_max = Wheels::new(
+            quantise(f64::from(p.torque_max.right), Field::TorqueMaxRight)?,
+            quantise(f64::from(p.torque_max.left), Field::TorqueMaxLeft)?,
+        );
         Ok(Self {
             kp: quantise(kp, Field::Kp)?,
             ki_ts: quantise(ki * ts, Field::Ki)?,
-            torque_min: Wheels::new(
-                quantise(f64::from(p.torque_min.right), Field::TorqueMinRight)?,
-                quantise(f64::from(p.torque_min.left), Field::TorqueMinLeft)?,
-            ),
-            torque_max: Wheels::new(
-                quantise(f64::from(p.torque_max.right), Field::TorqueMaxRight)?,
-                quantise(f64::from(p.torque_max.left), Field::TorqueMaxLeft)?,
-            ),
+            torque_min,
+            torque_max,
+            safe_torque: safe_torque(torque_min, torque_max),
+            limits: VelocityLimits::default_limits(),
         })
+    }
+
+    /// The same configuration with the plausible input ranges `limits` (w and w_d are
+    /// checked; `wheel_accel_ref` is validated but not used).
+    ///
+    /// # Errors
+    /// A limit that is non-finite, not positive, below `S`'s resolution or not below
+    /// its largest value ([`LimitError`] names it).
+    pub fn with_input_limits(mut self, limits: &InputLimits) -> Result<Self, LimitError> {
+        self.limits = VelocityLimits::new(limits)?;
+        Ok(self)
     }
 
     /// One control period (see the module doc for the order of operations).
     /// The record has s = w − w_d and d̂ = 0.
+    ///
+    /// If w or w_d is NaN, ±∞ or beyond its limit: zero torque (clamped into the limits)
+    /// in `torque` and `torque_unsat`, s = 0, no saturation flag, the integral unchanged,
+    /// and [`PiState::fault`] names the rejected inputs.
     pub fn step(&self, state: &mut PiState<S>, input: &VelocityInput<S>) -> StepRecord<S> {
-        let w = input.w.map(S::sanitize);
-        let w_ref = input.w_ref.map(S::sanitize);
+        let fault = self.limits.check(input, false);
+        state.fault = fault;
+        if !fault.is_empty() {
+            return StepRecord {
+                torque: self.safe_torque,
+                torque_unsat: self.safe_torque,
+                s: Wheels::splat(S::ZERO),
+                d_hat: Wheels::splat(S::ZERO),
+                saturated: Wheels::splat(false),
+            };
+        }
+        let (w, w_ref) = (input.w, input.w_ref);
         let e = sub(w_ref, w);
         let r = self.wheel(
             &mut state.integral.right,
@@ -142,14 +181,26 @@ impl<S: Scalar> PiConfig<S> {
     pub fn torque_limits(&self) -> (Wheels<S>, Wheels<S>) {
         (self.torque_min, self.torque_max)
     }
+
+    /// The torque a step outputs on a rejected input: 0 clamped into the limits [N m].
+    pub fn safe_torque(&self) -> Wheels<S> {
+        self.safe_torque
+    }
+
+    /// The plausible input ranges, as quantised in `S`.
+    pub fn input_limits(&self) -> InputLimits {
+        self.limits.to_input_limits()
+    }
 }
 
-/// Mutable PI state: the integral term u_I = k_i·∫e dt per wheel [N m].
+/// Mutable PI state: the integral term u_I = k_i·∫e dt per wheel [N m] and the fault
+/// flags of the last step.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize))]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub struct PiState<S> {
     integral: Wheels<S>,
+    fault: InputFault,
 }
 
 impl<S: Scalar> PiState<S> {
@@ -163,6 +214,7 @@ impl<S: Scalar> PiState<S> {
     pub fn with_integral(integral: Wheels<S>) -> Self {
         Self {
             integral: integral.map(S::sanitize),
+            fault: InputFault::NONE,
         }
     }
 
@@ -174,6 +226,11 @@ impl<S: Scalar> PiState<S> {
     /// The integral term u_I [N m].
     pub fn integral(&self) -> Wheels<S> {
         self.integral
+    }
+
+    /// The inputs the last step rejected ([`InputFault::NONE`] if it ran the law).
+    pub fn fault(&self) -> InputFault {
+        self.fault
     }
 }
 
@@ -190,5 +247,9 @@ impl<S: Scalar> VelocityController<S> for PiConfig<S> {
 
     fn step(&self, state: &mut PiState<S>, input: &VelocityInput<S>) -> StepRecord<S> {
         PiConfig::step(self, state, input)
+    }
+
+    fn fault(&self, state: &PiState<S>) -> InputFault {
+        state.fault()
     }
 }

@@ -18,3 +18,18 @@ pub struct StepRecord<S> {
     /// `true` where the unsaturated torque was outside the wheel's limits.
     pub saturated: Wheels<bool>,
 }
+
+impl<S> StepRecord<S> {
+    /// The same record with every number converted by `f` (e.g. `S::to_f32` for
+    /// telemetry), the saturation flags kept. Lets callers convert without naming the
+    /// fields, so new fields do not break them.
+    pub fn map<T>(self, mut f: impl FnMut(S) -> T) -> StepRecord<T> {
+        StepRecord {
+            torque: self.torque.map(&mut f),
+            torque_unsat: self.torque_unsat.map(&mut f),
+            s: self.s.map(&mut f),
+            d_hat: self.d_hat.map(&mut f),
+            saturated: self.saturated,
+        }
+    }
+}

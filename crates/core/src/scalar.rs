@@ -12,14 +12,21 @@
 //! | [`neg`](Scalar::neg) | exact | exact, `−MIN` saturates to `MAX` |
 //! | [`clamp_to`](Scalar::clamp_to) | never fails; `lo ≤ hi` assumed | same |
 //! | [`sign`](Scalar::sign) | −1, 0, +1 (0 for ±0) | same |
+//! | [`within`](Scalar::within) | \|x\| ≤ limit; `false` for NaN | −limit ≤ x ≤ limit |
 //! | [`sanitize`](Scalar::sanitize) | NaN → 0, then clamp to ±[`SIGNAL_MAX`](Scalar::SIGNAL_MAX) | identity (every value is in range) |
-//! | [`from_f32`](Scalar::from_f32), [`from_f64`](Scalar::from_f64) | round to nearest | round to nearest (ties even), saturates, NaN → 0 |
+//! | [`from_f32`](Scalar::from_f32), [`from_f64`](Scalar::from_f64) | round to nearest | round to nearest (ties even), saturates (±∞ → `MAX`/`MIN`), NaN → `MIN` |
 //! | [`to_f32`](Scalar::to_f32) | exact | round to nearest (32 significant bits into 24) |
 //! | [`to_f64`](Scalar::to_f64) | exact | exact |
 //!
-//! With `f32`, the steps bound every input to ±`SIGNAL_MAX` and the builders bound
-//! every coefficient to the same range, so no intermediate can overflow
+//! With `f32`, the steps run their law only on inputs within limits below `SIGNAL_MAX`
+//! (others are rejected, see `docs/hardening.md`) and the builders bound every
+//! coefficient to the same range, so no intermediate can overflow
 //! (10⁶·10⁶·10⁶ ≪ 3.4·10³⁸): the outputs are finite for any input.
+//!
+//! Fixed point has no NaN, so quantising one must give a value the steps reject:
+//! NaN becomes `MIN`, whose magnitude is above every limit a builder accepts (limits
+//! must lie strictly below `MAX`), as are the saturated images of ±∞ and of anything
+//! beyond the range. A step therefore flags the same inputs in `f32` and in `I16F16`.
 
 #[cfg(feature = "fixed-point")]
 mod fixed_point;
@@ -37,10 +44,10 @@ pub trait Scalar: Copy + PartialOrd + PartialEq + Default + core::fmt::Debug {
     /// Smallest value a signal, state or coefficient may take.
     const SIGNAL_MIN: Self;
 
-    /// Quantises an `f32`: round to nearest; fixed point saturates and maps NaN to 0.
+    /// Quantises an `f32`: round to nearest; fixed point saturates (±∞ → `MAX`/`MIN`)
+    /// and maps NaN to `MIN`, which every step's range check rejects.
     fn from_f32(x: f32) -> Self;
-    /// Quantises an `f64` (what the builders use): round to nearest; fixed point saturates,
-    /// NaN → 0.
+    /// Quantises an `f64` (what the builders use): as [`from_f32`](Self::from_f32).
     fn from_f64(x: f64) -> Self;
     /// The value as `f32`.
     fn to_f32(self) -> f32;
@@ -76,6 +83,12 @@ pub trait Scalar: Copy + PartialOrd + PartialEq + Default + core::fmt::Debug {
         } else {
             Self::ZERO
         }
+    }
+
+    /// `−limit ≤ self ≤ limit` (callers guarantee `limit ≥ 0`); `false` for NaN. Evaluated
+    /// without short-circuit, so it compiles to compares, not branches.
+    fn within(self, limit: Self) -> bool {
+        (self >= limit.neg()) & (self <= limit)
     }
 
     /// Brings an input into the signal range: NaN → 0, then clamps to
@@ -115,6 +128,10 @@ impl Scalar for f32 {
     }
     fn neg(self) -> Self {
         -self
+    }
+    fn within(self, limit: Self) -> bool {
+        // One compare instead of two; NaN compares false.
+        libm::fabsf(self) <= limit
     }
     fn sanitize(self) -> Self {
         if self.is_nan() {

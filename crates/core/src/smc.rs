@@ -3,13 +3,19 @@
 //! s = w − w_d [rad/s];
 //! τ = clamp(M_n·(ẇ_d − λ·s − K·sat(s/Φ) − d̂) + b_w·w, τ_min, τ_max) [N m].
 //! Plain SMC is this same code with the observer off (d̂ ≡ 0).
+//!
+//! Inputs outside the configured [`InputLimits`] (or NaN, ±∞) make the step return its
+//! safe output instead — zero torque, clamped into the limits — and leave the observer
+//! alone; the first good step after such faults continues from the last good estimate d̂
+//! (`docs/hardening.md`).
 
 use crate::error::{non_negative, positive};
+use crate::limits::VelocityLimits;
 use crate::matrix::{add, mat_vec, scale, sub};
 use crate::scalar::{quantise, quantise_matrix};
 use crate::{
-    ConfigError, Field, NdoConfig, NominalModel, ObserverGains, Scalar, StepRecord,
-    VelocityController, VelocityInput, Wheels,
+    ConfigError, Field, InputFault, InputLimits, LimitError, NdoConfig, NominalModel,
+    ObserverGains, Scalar, StepRecord, VelocityController, VelocityInput, Wheels,
 };
 
 /// The switching term of the sliding-mode law.
@@ -64,11 +70,15 @@ pub struct SmcConfig<S> {
     law: SwitchingLaw,
     torque_min: Wheels<S>,
     torque_max: Wheels<S>,
+    /// Zero torque clamped into the limits: the output on a rejected input [N m].
+    safe_torque: Wheels<S>,
+    limits: VelocityLimits<S>,
     observer: Option<NdoConfig<S>>,
 }
 
 impl<S: Scalar> SmcConfig<S> {
-    /// Builds SMC (`observer = None`) or SMC-NDO for `model` at period `period_s` \[s\].
+    /// Builds SMC (`observer = None`) or SMC-NDO for `model` at period `period_s` \[s\],
+    /// with the [`InputLimits::DEFAULT`] input ranges (see [`Self::with_input_limits`]).
     ///
     /// # Errors
     /// Non-finite or negative λ or K, non-positive Φ or period, any observer error
@@ -89,6 +99,14 @@ impl<S: Scalar> SmcConfig<S> {
             Some(o) => Some(NdoConfig::new(model, o, period_s)?),
             None => None,
         };
+        let torque_min = Wheels::new(
+            quantise(f64::from(p.torque_min.right), Field::TorqueMinRight)?,
+            quantise(f64::from(p.torque_min.left), Field::TorqueMinLeft)?,
+        );
+        let torque_max = Wheels::new(
+            quantise(f64::from(p.torque_max.right), Field::TorqueMaxRight)?,
+            quantise(f64::from(p.torque_max.left), Field::TorqueMaxLeft)?,
+        );
         Ok(Self {
             inertia: quantise_matrix(model.inertia, Field::Inertia)?,
             viscous: quantise(f64::from(p.viscous_friction), Field::ViscousFriction)?,
@@ -96,30 +114,60 @@ impl<S: Scalar> SmcConfig<S> {
             switching_gain: quantise(k, Field::SwitchingGain)?,
             inv_boundary: quantise(1.0 / phi, Field::BoundaryLayer)?,
             law: gains.law,
-            torque_min: Wheels::new(
-                quantise(f64::from(p.torque_min.right), Field::TorqueMinRight)?,
-                quantise(f64::from(p.torque_min.left), Field::TorqueMinLeft)?,
-            ),
-            torque_max: Wheels::new(
-                quantise(f64::from(p.torque_max.right), Field::TorqueMaxRight)?,
-                quantise(f64::from(p.torque_max.left), Field::TorqueMaxLeft)?,
-            ),
+            torque_min,
+            torque_max,
+            safe_torque: safe_torque(torque_min, torque_max),
+            limits: VelocityLimits::default_limits(),
             observer,
         })
     }
 
-    /// One control period. Never fails: inputs are sanitised, every store saturates,
-    /// the torque is clamped. The observer (if any) is fed the clamped torque.
+    /// The same configuration with the plausible input ranges `limits`: a step whose
+    /// w, w_d or ẇ_d lies beyond them is rejected (safe output, flagged).
+    ///
+    /// # Errors
+    /// A limit that is non-finite, not positive, below `S`'s resolution or not below
+    /// its largest value ([`LimitError`] names it).
+    pub fn with_input_limits(mut self, limits: &InputLimits) -> Result<Self, LimitError> {
+        self.limits = VelocityLimits::new(limits)?;
+        Ok(self)
+    }
+
+    /// One control period. Never fails or panics.
+    ///
+    /// Inputs within the limits: the law of the module doc, every store saturating, the
+    /// torque clamped, the observer (if any) fed the clamped torque. Any input NaN, ±∞
+    /// or beyond its limit: zero torque (clamped into the limits) in `torque` and
+    /// `torque_unsat`, s = 0, d̂ = the held estimate, no saturation flag; the observer
+    /// state is left unchanged and [`SmcState::fault`] names the rejected inputs. The
+    /// first good step after a fault re-seeds the observer from the held d̂, so it
+    /// neither resets nor absorbs the time it could not see.
     pub fn step(&self, state: &mut SmcState<S>, input: &VelocityInput<S>) -> StepRecord<S> {
-        let w = input.w.map(S::sanitize);
-        let w_ref = input.w_ref.map(S::sanitize);
-        let w_ref_dot = input.w_ref_dot.map(S::sanitize);
+        let fault = self.limits.check(input, true);
+        state.fault = fault;
+        if !fault.is_empty() {
+            state.resume = true;
+            return StepRecord {
+                torque: self.safe_torque,
+                torque_unsat: self.safe_torque,
+                s: Wheels::splat(S::ZERO),
+                d_hat: state.d_hold,
+                saturated: Wheels::splat(false),
+            };
+        }
+        let VelocityInput {
+            w,
+            w_ref,
+            w_ref_dot,
+        } = *input;
 
         let s = sub(w, w_ref);
         let switching = s.map(|s| self.switch(s));
-        let d_hat = match &self.observer {
-            Some(o) => o.estimate(state.z, w),
-            None => Wheels::splat(S::ZERO),
+        let (d_hat, z) = match &self.observer {
+            // After a fault: continue from the held estimate, z = d̂_hold − c·w.
+            Some(o) if state.resume => (state.d_hold, o.seed(w, state.d_hold)),
+            Some(o) => (o.estimate(state.z, w), state.z),
+            None => (Wheels::splat(S::ZERO), state.z),
         };
         // ẇ_d − λ·s − K·sat(s/Φ) − d̂, left to right.
         let accel = sub(
@@ -139,8 +187,10 @@ impl<S: Scalar> SmcConfig<S> {
                 .clamp_to(self.torque_min.left, self.torque_max.left),
         );
         if let Some(o) = &self.observer {
-            state.z = o.update(state.z, w, torque);
+            state.z = o.update(z, w, torque);
         }
+        state.d_hold = d_hat;
+        state.resume = false;
         StepRecord {
             torque,
             torque_unsat,
@@ -171,15 +221,39 @@ impl<S: Scalar> SmcConfig<S> {
     pub fn torque_limits(&self) -> (Wheels<S>, Wheels<S>) {
         (self.torque_min, self.torque_max)
     }
+
+    /// The torque a step outputs on a rejected input: 0 clamped into the limits [N m].
+    pub fn safe_torque(&self) -> Wheels<S> {
+        self.safe_torque
+    }
+
+    /// The plausible input ranges, as quantised in `S`.
+    pub fn input_limits(&self) -> InputLimits {
+        self.limits.to_input_limits()
+    }
+}
+
+/// Zero torque clamped into `[lo, hi]` per wheel (0 unless a wheel's limits exclude it).
+pub(crate) fn safe_torque<S: Scalar>(lo: Wheels<S>, hi: Wheels<S>) -> Wheels<S> {
+    Wheels::new(
+        S::ZERO.clamp_to(lo.right, hi.right),
+        S::ZERO.clamp_to(lo.left, hi.left),
+    )
 }
 
 /// Mutable state of the sliding-mode controller: the observer's z per wheel [rad/s²]
-/// (unused, and kept at zero, without an observer).
+/// (unused, and kept at zero, without an observer), the last good estimate d̂ and the
+/// fault flags of the last step.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize))]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub struct SmcState<S> {
     z: Wheels<S>,
+    /// d̂ of the last good step [rad/s²], held across rejected inputs.
+    d_hold: Wheels<S>,
+    /// The next good step must re-seed z from `d_hold` (a fault came in between).
+    resume: bool,
+    fault: InputFault,
 }
 
 impl<S: Scalar> SmcState<S> {
@@ -190,11 +264,16 @@ impl<S: Scalar> SmcState<S> {
 
     /// A state whose next estimate at wheel speeds `w` is `d_hat` [rad/s²] (a warm start).
     pub fn with_estimate(config: &SmcConfig<S>, w: Wheels<S>, d_hat: Wheels<S>) -> Self {
-        let z = match config.observer() {
-            Some(o) => o.seed(w.map(S::sanitize), d_hat.map(S::sanitize)),
-            None => Wheels::splat(S::ZERO),
-        };
-        Self { z }
+        let d_hat = d_hat.map(S::sanitize);
+        match config.observer() {
+            Some(o) => Self {
+                z: o.seed(w.map(S::sanitize), d_hat),
+                d_hold: d_hat,
+                resume: false,
+                fault: InputFault::NONE,
+            },
+            None => Self::default(),
+        }
     }
 
     /// Re-seeds the observer so that the next estimate at `w` is d̂ = 0.
@@ -205,14 +284,20 @@ impl<S: Scalar> SmcState<S> {
     /// Moves the state from config `from` to config `to` keeping the next estimate at
     /// `w` unchanged, for retunes that change the observer gain (its c). Retunes of λ, K,
     /// Φ, the law or the limits need nothing: swap the config and keep the state.
+    /// A pending fault recovery (and the held d̂) carries over.
     pub fn retune(&mut self, from: &SmcConfig<S>, to: &SmcConfig<S>, w: Wheels<S>) {
         let d_hat = self.estimate(from, w);
+        let (resume, fault) = (self.resume, self.fault);
         *self = Self::with_estimate(to, w, d_hat);
+        self.resume = resume & to.observer().is_some();
+        self.fault = fault;
     }
 
-    /// The estimate d̂ = z + c·w [rad/s²] this state gives at `w` (zero without observer).
+    /// The estimate d̂ [rad/s²] the next good step at `w` [rad/s] would use: z + c·w, or
+    /// the held estimate while recovering from a fault (zero without observer).
     pub fn estimate(&self, config: &SmcConfig<S>, w: Wheels<S>) -> Wheels<S> {
         match config.observer() {
+            Some(_) if self.resume => self.d_hold,
             Some(o) => o.estimate(self.z, w.map(S::sanitize)),
             None => Wheels::splat(S::ZERO),
         }
@@ -221,6 +306,11 @@ impl<S: Scalar> SmcState<S> {
     /// The observer state z [rad/s²].
     pub fn z(&self) -> Wheels<S> {
         self.z
+    }
+
+    /// The inputs the last step rejected ([`InputFault::NONE`] if it ran the law).
+    pub fn fault(&self) -> InputFault {
+        self.fault
     }
 }
 
@@ -237,5 +327,9 @@ impl<S: Scalar> VelocityController<S> for SmcConfig<S> {
 
     fn step(&self, state: &mut SmcState<S>, input: &VelocityInput<S>) -> StepRecord<S> {
         SmcConfig::step(self, state, input)
+    }
+
+    fn fault(&self, state: &SmcState<S>) -> InputFault {
+        state.fault()
     }
 }

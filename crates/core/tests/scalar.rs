@@ -65,13 +65,15 @@ mod fixed {
     }
 
     #[test]
-    fn quantisation_rounds_to_nearest_saturates_and_maps_nan_to_zero() {
+    fn quantisation_rounds_to_nearest_saturates_and_maps_nan_to_min() {
         assert_eq!(I16F16::from_f32(40000.0), I16F16::MAX);
         assert_eq!(I16F16::from_f32(-40000.0), I16F16::MIN);
         assert_eq!(I16F16::from_f32(f32::INFINITY), I16F16::MAX);
         assert_eq!(I16F16::from_f32(f32::NEG_INFINITY), I16F16::MIN);
-        assert_eq!(I16F16::from_f32(f32::NAN), I16F16::ZERO);
-        assert_eq!(I16F16::from_f64(f64::NAN), I16F16::ZERO);
+        // NaN must not pass a range check as a plausible 0: it becomes MIN.
+        assert_eq!(I16F16::from_f32(f32::NAN), I16F16::MIN);
+        assert_eq!(I16F16::from_f64(f64::NAN), I16F16::MIN);
+        assert_eq!(I16F16::from_f32(-f32::NAN), I16F16::MIN);
         assert_eq!(I16F16::from_f32(-32768.0), I16F16::MIN);
         let lsb = 1.0 / 65536.0;
         assert_eq!(I16F16::from_f64(0.4 * lsb), I16F16::ZERO);

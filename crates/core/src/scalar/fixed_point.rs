@@ -2,6 +2,7 @@
 //!
 //! Range [−32768, 32768 − 2⁻¹⁶], resolution 2⁻¹⁶ ≈ 1.5·10⁻⁵. All arithmetic saturates;
 //! the product is the exact 64-bit product shifted right by 16 (rounded toward −∞).
+//! Quantising NaN gives `MIN` (see the parent module's overflow policy).
 
 use ::fixed::types::I16F16;
 
@@ -14,16 +15,17 @@ impl Scalar for I16F16 {
     const SIGNAL_MIN: Self = I16F16::MIN;
 
     fn from_f32(x: f32) -> Self {
-        // `saturating_from_num` panics on NaN, so NaN is mapped first.
+        // `saturating_from_num` panics on NaN, so NaN is mapped first, to the one value
+        // whose magnitude no limit admits (a NaN must not pass as a plausible 0).
         if x.is_nan() {
-            I16F16::ZERO
+            I16F16::MIN
         } else {
             I16F16::saturating_from_num(x)
         }
     }
     fn from_f64(x: f64) -> Self {
         if x.is_nan() {
-            I16F16::ZERO
+            I16F16::MIN
         } else {
             I16F16::saturating_from_num(x)
         }
