@@ -1,0 +1,309 @@
+//! The control tick: encoders → safety → velocity law → motor map → bridges.
+
+use ndo_smc::{NominalModel, Scalar, SmcConfig, SmcState, VelocityInput, Wheels};
+
+use crate::encoder::{SpeedScale, count_delta};
+use crate::error::{in_unit_range, positive};
+use crate::reference::{ReferenceLimits, ReferenceState};
+use crate::safety::SafetyLimits;
+use crate::{
+    AppError, AppField, AppParams, Command, DriveOutput, Fault, Hardware, Mode, MotorMap,
+    SafeOutput, TickRecord,
+};
+
+/// Shortest control period: 100 µs (10 kHz) [s].
+pub const MIN_PERIOD_S: f32 = 1.0e-4;
+/// Longest control period: 100 ms (10 Hz) [s].
+pub const MAX_PERIOD_S: f32 = 0.1;
+/// Longest command timeout [s]: well inside the 2³¹ µs half-range of the clock.
+pub const MAX_COMMAND_TIMEOUT_S: f32 = 1000.0;
+/// Largest count change per period the over-speed limit may allow [counts]: half the
+/// 16-bit range, so that a wheel trips before its count difference can alias.
+pub const MAX_COUNTS_PER_PERIOD: f32 = 16_384.0;
+
+/// Validated configuration of the whole drive (immutable in the loop). `S` is the
+/// velocity law's scalar: `f32` (default) or, with `fixed-point`, `I16F16`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AppConfig<S = f32> {
+    smc: SmcConfig<S>,
+    speed: SpeedScale,
+    motor: MotorMap,
+    motor_sign: Wheels<f32>,
+    reference: ReferenceLimits,
+    safety: SafetyLimits,
+    safe_output: SafeOutput,
+    period_s: f32,
+}
+
+/// Mutable state of the drive.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AppState<S = f32> {
+    mode: Mode,
+    counts: Wheels<u16>,
+    last_now_us: u32,
+    controller: SmcState<S>,
+    reference: ReferenceState,
+    stale_periods: Wheels<u32>,
+    last_duty: Wheels<f32>,
+    rejected_commands: u32,
+}
+
+impl<S: Scalar> AppConfig<S> {
+    /// Validates every parameter and derives the coefficients.
+    ///
+    /// # Errors
+    /// [`AppError`] naming the first offending field: the velocity law's own errors
+    /// (robot, gains, observer, period) as [`AppError::Controller`]; the period outside
+    /// [[`MIN_PERIOD_S`], [`MAX_PERIOD_S`]]; any motor, encoder or safety field that is
+    /// not finite, not positive or outside its documented range.
+    pub fn new(p: &AppParams) -> Result<Self, AppError> {
+        let period = positive(p.period_s, AppField::Period)?;
+        if !(f64::from(MIN_PERIOD_S)..=f64::from(MAX_PERIOD_S)).contains(&period) {
+            return Err(AppError::OutOfRange(AppField::Period));
+        }
+        let model = NominalModel::new(&p.robot)?;
+        let smc = SmcConfig::new(&model, &p.gains, p.observer.as_ref(), p.period_s)?;
+        let motor = MotorMap::new(&p.motor)?;
+        let gear_ratio = f64::from(p.motor.gear_ratio);
+        let speed = SpeedScale::new(&p.encoder, gear_ratio, period)?;
+
+        let s = &p.safety;
+        let timeout = positive(s.command_timeout_s, AppField::CommandTimeout)?;
+        if timeout < 2.0 * period || timeout > f64::from(MAX_COMMAND_TIMEOUT_S) {
+            return Err(AppError::OutOfRange(AppField::CommandTimeout));
+        }
+        let decel = positive(s.timeout_decel, AppField::TimeoutDecel)?;
+        let limit = positive(s.reference_limit, AppField::ReferenceLimit)?;
+        positive(s.reference_rate_limit, AppField::ReferenceRateLimit)?;
+        let over_speed = positive(s.over_speed, AppField::OverSpeed)?;
+        let counts_at_over_speed = over_speed / f64::from(speed.resolution());
+        if over_speed <= limit || counts_at_over_speed > f64::from(MAX_COUNTS_PER_PERIOD) {
+            return Err(AppError::OutOfRange(AppField::OverSpeed));
+        }
+        in_unit_range(s.stale_duty, motor.max_duty(), AppField::StaleDuty)?;
+        let stale_periods = positive(s.stale_time_s, AppField::StaleTime)? / period;
+        if !(2.0..=f64::from(u32::MAX)).contains(&stale_periods) {
+            return Err(AppError::OutOfRange(AppField::StaleTime));
+        }
+        #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)] // range checked
+        let (timeout_us, stale_ticks) = (
+            libm::round(timeout * 1.0e6) as u32,
+            libm::round(stale_periods) as u32,
+        );
+        #[allow(clippy::cast_possible_truncation)] // rounding to f32 is the intent
+        let decel_step = (decel * period) as f32;
+        let sign = |invert: bool| if invert { -1.0 } else { 1.0 };
+        Ok(Self {
+            smc,
+            speed,
+            motor,
+            motor_sign: p.motor.invert.map(sign),
+            reference: ReferenceLimits {
+                limit: s.reference_limit,
+                rate_limit: s.reference_rate_limit,
+                timeout_us,
+                decel: s.timeout_decel,
+                decel_step,
+            },
+            safety: SafetyLimits {
+                over_speed: s.over_speed,
+                stale_duty: s.stale_duty,
+                stale_ticks,
+            },
+            safe_output: s.safe_output,
+            period_s: p.period_s,
+        })
+    }
+
+    /// One control period: read the encoders and the clock, take `command` (if one
+    /// arrived since the last tick), check for faults, run the velocity law and write
+    /// the bridges. Never fails and never panics; writes the outputs exactly once.
+    pub fn tick<H: Hardware>(
+        &self,
+        state: &mut AppState<S>,
+        hw: &mut H,
+        command: Option<Command>,
+    ) -> TickRecord {
+        let counts = hw.read_encoders();
+        let now = hw.now_us();
+        let delta = counts.zip_with(state.counts, count_delta);
+        let w = self.speed.speed(delta);
+        let period_us = now.wrapping_sub(state.last_now_us);
+        state.counts = counts;
+        state.last_now_us = now;
+
+        if let Some(command) = command {
+            self.take(state, command, w, now);
+        }
+        if state.mode == Mode::Running {
+            let stale = self
+                .safety
+                .stale(&mut state.stale_periods, delta, state.last_duty);
+            if let Some(fault) = self.safety.over_speed(w).or(stale) {
+                state.mode = Mode::Faulted(fault);
+            }
+        }
+        let (w_ref, w_ref_dot) = state.reference.update(&self.reference, now);
+
+        let mut record = TickRecord {
+            mode: state.mode,
+            period_us,
+            w,
+            w_ref,
+            w_ref_dot,
+            s: Wheels::splat(0.0),
+            d_hat: Wheels::splat(0.0),
+            torque: Wheels::splat(0.0),
+            torque_applied: Wheels::splat(0.0),
+            duty: Wheels::splat(0.0),
+            duty_saturated: Wheels::splat(false),
+            command_timed_out: state.reference.timed_out(),
+            output: self.safe(),
+        };
+        if state.mode == Mode::Running {
+            self.drive(state, &mut record);
+        }
+        state.last_duty = record.duty;
+        hw.write_outputs(record.output);
+        record
+    }
+
+    /// The velocity law, the motor map and the observer's saturation feedback.
+    fn drive(&self, state: &mut AppState<S>, record: &mut TickRecord) {
+        let w = record.w.map(S::from_f32);
+        let input = VelocityInput {
+            w,
+            w_ref: record.w_ref.map(S::from_f32),
+            w_ref_dot: record.w_ref_dot.map(S::from_f32),
+        };
+        let z = state.controller.z();
+        let step = self.smc.step(&mut state.controller, &input);
+        let torque = step.torque.map(S::to_f32);
+        let act = torque.zip_with(record.w, |t, w| self.motor.actuate(t, w));
+        let saturated = act.map(|a| a.saturated);
+
+        // The core fed its observer the law's clamped torque; where the duty limit cut
+        // it, the motor delivered less. Redo the observer update with the delivered
+        // torque, or the estimate absorbs the shortfall as a "disturbance".
+        if let Some(observer) = self.smc.observer()
+            && (saturated.right || saturated.left)
+        {
+            let applied = step.torque.zip_with(act, |law, a| {
+                if a.saturated {
+                    S::from_f32(a.torque)
+                } else {
+                    law
+                }
+            });
+            let z_next = observer.update(z, w, applied);
+            // `with_estimate` sets z = d̂ − c·w; at w = 0 that is z = z_next exactly.
+            state.controller = SmcState::with_estimate(&self.smc, Wheels::splat(S::ZERO), z_next);
+        }
+
+        let duty = act.map(|a| a.duty);
+        record.s = step.s.map(S::to_f32);
+        record.d_hat = step.d_hat.map(S::to_f32);
+        record.torque = torque;
+        record.torque_applied = act.map(|a| a.torque);
+        record.duty = duty;
+        record.duty_saturated = saturated;
+        record.output = DriveOutput::Run(duty.zip_with(self.motor_sign, |d, s| d * s));
+    }
+
+    /// Applies a command received since the last tick.
+    fn take(&self, state: &mut AppState<S>, command: Command, w: Wheels<f32>, now: u32) {
+        match command {
+            Command::Reference { w_ref, w_ref_dot } => {
+                let taken = state.mode == Mode::Running
+                    && state
+                        .reference
+                        .command(&self.reference, w_ref, w_ref_dot, now);
+                if !taken {
+                    state.rejected_commands = state.rejected_commands.saturating_add(1);
+                }
+            }
+            Command::Arm => {
+                if state.mode == Mode::Running {
+                    return;
+                }
+                state.mode = match self.safety.over_speed(w) {
+                    Some(fault) => Mode::Faulted(fault),
+                    None => {
+                        state.controller = SmcState::new(&self.smc, w.map(S::from_f32));
+                        state.reference = ReferenceState::at_rest();
+                        state.stale_periods = Wheels::splat(0);
+                        Mode::Running
+                    }
+                };
+            }
+            Command::Disarm => state.mode = Mode::Disarmed,
+        }
+    }
+
+    fn safe(&self) -> DriveOutput {
+        match self.safe_output {
+            SafeOutput::Brake => DriveOutput::Brake,
+            SafeOutput::Coast => DriveOutput::Coast,
+        }
+    }
+
+    /// The velocity law's configuration.
+    pub fn controller(&self) -> &SmcConfig<S> {
+        &self.smc
+    }
+
+    /// The motor map.
+    pub fn motor(&self) -> &MotorMap {
+        &self.motor
+    }
+
+    /// The encoder speed scale.
+    pub fn speed_scale(&self) -> &SpeedScale {
+        &self.speed
+    }
+
+    /// The control period T_s [s].
+    pub fn period_s(&self) -> f32 {
+        self.period_s
+    }
+}
+
+impl<S: Scalar> AppState<S> {
+    /// A disarmed drive whose encoders currently read `counts` at clock `now_us` [µs]
+    /// (read both from the hardware just before the first tick).
+    pub fn new(config: &AppConfig<S>, counts: Wheels<u16>, now_us: u32) -> Self {
+        Self {
+            mode: Mode::Disarmed,
+            counts,
+            last_now_us: now_us,
+            controller: SmcState::new(&config.smc, Wheels::splat(S::ZERO)),
+            reference: ReferenceState::at_rest(),
+            stale_periods: Wheels::splat(0),
+            last_duty: Wheels::splat(0.0),
+            rejected_commands: 0,
+        }
+    }
+
+    /// The current mode.
+    pub fn mode(&self) -> Mode {
+        self.mode
+    }
+
+    /// The latched fault, if any.
+    pub fn fault(&self) -> Option<Fault> {
+        match self.mode {
+            Mode::Faulted(f) => Some(f),
+            _ => None,
+        }
+    }
+
+    /// The velocity law's state (observer z).
+    pub fn controller(&self) -> &SmcState<S> {
+        &self.controller
+    }
+
+    /// References ignored: not running, or not finite (saturating count).
+    pub fn rejected_commands(&self) -> u32 {
+        self.rejected_commands
+    }
+}

@@ -1,0 +1,161 @@
+//! Physical parameters of the drive, in SI units: the builder input of [`crate::AppConfig`].
+
+use ndo_smc::{ObserverGains, RobotParams, SmcGains, Wheels};
+
+/// Everything [`crate::AppConfig::new`] validates.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct AppParams {
+    /// Control period T_s [s]: 1 ms (1 kHz) by default, at least 100 µs (10 kHz).
+    pub period_s: f32,
+    /// The robot as the controller's nominal model sees it (mass, inertia, geometry,
+    /// torque limits at the wheel).
+    pub robot: RobotParams,
+    /// Sliding-mode gains.
+    pub gains: SmcGains,
+    /// Disturbance observer; `None` runs plain SMC (d̂ ≡ 0).
+    pub observer: Option<ObserverGains>,
+    /// DC motors, gearboxes and H-bridges.
+    pub motor: MotorParams,
+    /// Quadrature encoders.
+    pub encoder: EncoderParams,
+    /// Command timeout and fault detection.
+    pub safety: SafetyParams,
+}
+
+impl Default for AppParams {
+    /// The paper's robot and gains (SMC-NDO, 1 kHz) on the default motor, encoder and
+    /// safety parameters.
+    fn default() -> Self {
+        Self {
+            period_s: ndo_smc::PAPER_PERIOD_S,
+            robot: RobotParams::paper_figures(),
+            gains: SmcGains::paper(),
+            observer: Some(ObserverGains::paper()),
+            motor: MotorParams::default(),
+            encoder: EncoderParams::default(),
+            safety: SafetyParams::default(),
+        }
+    }
+}
+
+/// One brushed DC motor with gearbox per wheel, driven by an H-bridge from the supply.
+///
+/// Quasi-static armature (inductance neglected): i = (V − k_e·N·w)/R, wheel torque
+/// τ = η·N·k_t·i, with w the wheel speed [rad/s] and V = duty·V_s the bridge voltage.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct MotorParams {
+    /// Torque constant k_t [N m/A] (motor shaft), > 0.
+    pub torque_constant: f32,
+    /// Back-EMF constant k_e [V s/rad] (motor shaft), > 0.
+    pub back_emf_constant: f32,
+    /// Armature resistance R [Ω], > 0.
+    pub resistance: f32,
+    /// Gear ratio N = motor speed / wheel speed [–], > 0.
+    pub gear_ratio: f32,
+    /// Gearbox efficiency η [–], in (0, 1].
+    pub gear_efficiency: f32,
+    /// Bridge supply voltage V_s [V], > 0.
+    pub supply_voltage: f32,
+    /// Largest duty magnitude the bridge is driven with [–], in (0, 1].
+    pub max_duty: f32,
+    /// Per wheel: `true` if a positive duty turns the wheel backwards (mirrored mounting).
+    pub invert: Wheels<bool>,
+}
+
+impl Default for MotorParams {
+    /// The plant's default motor (`docs/plant.md`): R = 1 Ω, k_t = k_e = 0.05, N = 20,
+    /// η = 1, V_s = 24 V, so 1 N m per volt and 1 N m s/rad of back-EMF damping at the
+    /// wheel; full duty range; left motor mirrored.
+    fn default() -> Self {
+        Self {
+            torque_constant: 0.05,
+            back_emf_constant: 0.05,
+            resistance: 1.0,
+            gear_ratio: 20.0,
+            gear_efficiency: 1.0,
+            supply_voltage: 24.0,
+            max_duty: 1.0,
+            invert: Wheels::new(false, true),
+        }
+    }
+}
+
+/// Incremental quadrature encoder on each motor shaft, read through a 16-bit counter.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct EncoderParams {
+    /// Counts per motor revolution, quadrature edges included (4 × lines) [counts], > 0.
+    pub counts_per_rev: u32,
+    /// Per wheel: `true` if the count decreases when the wheel turns forwards.
+    pub invert: Wheels<bool>,
+}
+
+impl Default for EncoderParams {
+    /// 2048 lines (8192 counts per motor revolution), left encoder mirrored: with N = 20
+    /// a speed resolution of 2π/(8192·20·T_s) = 0.038 rad/s at 1 kHz.
+    fn default() -> Self {
+        Self {
+            counts_per_rev: 8192,
+            invert: Wheels::new(false, true),
+        }
+    }
+}
+
+/// What the bridges do while the drive is not running.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub enum SafeOutput {
+    /// Both low sides on: the motor is shorted and brakes dynamically.
+    #[default]
+    Brake,
+    /// All switches off: the motor coasts.
+    Coast,
+}
+
+/// Command timeout and fault detection.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct SafetyParams {
+    /// No valid reference for this long starts the ramp to zero [s], > 0.
+    pub command_timeout_s: f32,
+    /// Deceleration of the reference ramp to zero after a timeout [rad/s²], > 0.
+    pub timeout_decel: f32,
+    /// Commanded wheel speeds are clamped to ± this [rad/s], > 0.
+    pub reference_limit: f32,
+    /// Commanded ẇ_d is clamped to ± this [rad/s²], > 0.
+    pub reference_rate_limit: f32,
+    /// A measured wheel speed above this latches an over-speed fault [rad/s]; above
+    /// `reference_limit`, and low enough that one period's counts fit half the 16-bit
+    /// counter range (so a fast wheel cannot alias to a slow one before it trips).
+    pub over_speed: f32,
+    /// Duty magnitude at or above which an unchanged encoder count is suspicious [–],
+    /// in (0, `motor.max_duty`].
+    pub stale_duty: f32,
+    /// The encoder count unchanged for this long at `stale_duty` or more latches an
+    /// encoder-stale fault [s]; at least two periods.
+    pub stale_time_s: f32,
+    /// What the bridges do while not running (disarmed or faulted).
+    pub safe_output: SafeOutput,
+}
+
+impl Default for SafetyParams {
+    /// 100 ms timeout, 20 rad/s² ramp (16 rad/s stops in 0.8 s), 25 rad/s reference
+    /// limit, 200 rad/s² rate limit, 40 rad/s over-speed, stale after 50 ms at ≥ 10 %
+    /// duty, brake when safe. (With the default motor the 3 N m torque limit at
+    /// standstill needs 3 V = 12.5 % duty, so a blocked wheel or a dead encoder under
+    /// full torque trips; a wheel starting from rest moves a count within ~2 ms.)
+    fn default() -> Self {
+        Self {
+            command_timeout_s: 0.1,
+            timeout_decel: 20.0,
+            reference_limit: 25.0,
+            reference_rate_limit: 200.0,
+            over_speed: 40.0,
+            stale_duty: 0.1,
+            stale_time_s: 0.05,
+            safe_output: SafeOutput::Brake,
+        }
+    }
+}

@@ -1,0 +1,52 @@
+//! What one control tick did, for telemetry.
+
+use ndo_smc::Wheels;
+
+use crate::{DriveOutput, Fault};
+
+/// The drive's operating mode.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub enum Mode {
+    /// Safe output; waiting for `Arm` (the mode after power-up and after `Disarm`).
+    #[default]
+    Disarmed,
+    /// The velocity loop drives the bridges.
+    Running,
+    /// Safe output, latched until `Arm`.
+    Faulted(Fault),
+}
+
+/// One control tick, every signal in SI units and wheel coordinates (`[right, left]`,
+/// positive = forwards). Not running, the controller signals are zero.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct TickRecord {
+    /// Mode after this tick.
+    pub mode: Mode,
+    /// Time between this tick's clock read and the previous one [µs].
+    pub period_us: u32,
+    /// Measured wheel speeds w [rad/s].
+    pub w: Wheels<f32>,
+    /// Reference w_d [rad/s].
+    pub w_ref: Wheels<f32>,
+    /// Reference derivative ẇ_d [rad/s²].
+    pub w_ref_dot: Wheels<f32>,
+    /// Sliding variable s = w − w_d [rad/s].
+    pub s: Wheels<f32>,
+    /// Disturbance estimate used this tick d̂ [rad/s²].
+    pub d_hat: Wheels<f32>,
+    /// The velocity law's torque, after its own clamp [N m].
+    pub torque: Wheels<f32>,
+    /// The torque the motors deliver at the commanded duty [N m] (what the observer is
+    /// fed); below `torque` where the duty saturated.
+    pub torque_applied: Wheels<f32>,
+    /// Duty in wheel coordinates [–].
+    pub duty: Wheels<f32>,
+    /// Where the duty limit cut the requested torque.
+    pub duty_saturated: Wheels<bool>,
+    /// `true` while the reference is ramping (or resting) at zero after a timeout.
+    pub command_timed_out: bool,
+    /// What was written to the bridges.
+    pub output: DriveOutput,
+}

@@ -1,0 +1,229 @@
+//! Arming, the safe state, over-speed and stale-encoder latches, command rejection.
+
+// Tests index, unwrap and panic freely: a panic is a test failure.
+#![allow(
+    clippy::indexing_slicing,
+    clippy::needless_range_loop,
+    clippy::panic,
+    clippy::unwrap_used
+)]
+
+mod common;
+
+use common::Bench;
+use ndo_smc_app::{
+    AppConfig, AppParams, AppState, Command, DriveOutput, Fault, Mode, SafeOutput, SafetyParams,
+    Side, Wheels,
+};
+
+const TICK_US: u32 = 1000;
+
+fn setup(params: &AppParams) -> (AppConfig<f32>, AppState<f32>, Bench) {
+    let config = AppConfig::<f32>::new(params).unwrap();
+    let hw = Bench::new();
+    let state = AppState::new(&config, hw.counts, hw.now);
+    (config, state, hw)
+}
+
+fn reference(w: f32) -> Command {
+    Command::Reference {
+        w_ref: Wheels::splat(w),
+        w_ref_dot: Wheels::splat(0.0),
+    }
+}
+
+/// One tick after moving the encoders by `d` counts.
+fn tick(
+    config: &AppConfig<f32>,
+    state: &mut AppState<f32>,
+    hw: &mut Bench,
+    d: Wheels<i32>,
+    command: Option<Command>,
+) -> ndo_smc_app::TickRecord {
+    hw.advance(d, TICK_US);
+    config.tick(state, hw, command)
+}
+
+const STILL: Wheels<i32> = Wheels::new(0, 0);
+
+#[test]
+fn starts_disarmed_in_the_safe_state_and_arms_and_disarms() {
+    let (config, mut state, mut hw) = setup(&AppParams::default());
+    let r = tick(&config, &mut state, &mut hw, STILL, None);
+    assert_eq!(r.mode, Mode::Disarmed);
+    assert_eq!(hw.output, Some(DriveOutput::Brake));
+    let r = tick(&config, &mut state, &mut hw, STILL, Some(Command::Arm));
+    assert_eq!(r.mode, Mode::Running);
+    assert!(matches!(hw.output, Some(DriveOutput::Run(_))));
+    let r = tick(&config, &mut state, &mut hw, STILL, Some(Command::Disarm));
+    assert_eq!(r.mode, Mode::Disarmed);
+    assert_eq!(hw.output, Some(DriveOutput::Brake));
+    assert_eq!(hw.writes, 3, "exactly one write per tick");
+}
+
+#[test]
+fn coast_can_be_the_safe_state() {
+    let mut p = AppParams::default();
+    p.safety.safe_output = SafeOutput::Coast;
+    let (config, mut state, mut hw) = setup(&p);
+    tick(&config, &mut state, &mut hw, STILL, None);
+    assert_eq!(hw.output, Some(DriveOutput::Coast));
+}
+
+#[test]
+fn references_are_ignored_unless_running_or_if_not_finite() {
+    let (config, mut state, mut hw) = setup(&AppParams::default());
+    let r = tick(&config, &mut state, &mut hw, STILL, Some(reference(5.0)));
+    assert_eq!(r.w_ref, Wheels::splat(0.0));
+    assert_eq!(state.rejected_commands(), 1);
+    tick(&config, &mut state, &mut hw, STILL, Some(Command::Arm));
+    // The reference sent while disarmed did not survive the arm.
+    let r = tick(&config, &mut state, &mut hw, STILL, None);
+    assert_eq!(r.w_ref, Wheels::splat(0.0));
+    let nan = Command::Reference {
+        w_ref: Wheels::new(1.0, f32::NAN),
+        w_ref_dot: Wheels::splat(0.0),
+    };
+    let r = tick(&config, &mut state, &mut hw, STILL, Some(nan));
+    assert_eq!(r.w_ref, Wheels::splat(0.0));
+    assert_eq!(state.rejected_commands(), 2);
+    let r = tick(&config, &mut state, &mut hw, STILL, Some(reference(5.0)));
+    assert_eq!(r.w_ref, Wheels::splat(5.0));
+    // Clamped to safety.reference_limit = 25 rad/s.
+    let r = tick(&config, &mut state, &mut hw, STILL, Some(reference(100.0)));
+    assert_eq!(r.w_ref, Wheels::splat(25.0));
+}
+
+/// 40 rad/s at 0.0383495 rad/s per count is 1043.0 counts per tick.
+#[test]
+fn over_speed_latches_until_rearmed_at_a_safe_speed() {
+    let (config, mut state, mut hw) = setup(&AppParams::default());
+    tick(&config, &mut state, &mut hw, STILL, Some(Command::Arm));
+    let r = tick(&config, &mut state, &mut hw, Wheels::new(1040, 0), None);
+    assert_eq!(r.mode, Mode::Running, "39.9 rad/s is allowed");
+    let r = tick(&config, &mut state, &mut hw, Wheels::new(1046, 0), None);
+    assert_eq!(r.mode, Mode::Faulted(Fault::OverSpeed(Side::Right)));
+    assert_eq!(hw.output, Some(DriveOutput::Brake));
+    // Latched: slowing down does not clear it, references are ignored.
+    let r = tick(&config, &mut state, &mut hw, STILL, Some(reference(1.0)));
+    assert_eq!(r.mode, Mode::Faulted(Fault::OverSpeed(Side::Right)));
+    assert_eq!(hw.output, Some(DriveOutput::Brake));
+    // Re-arming while a wheel (here the left, backwards) is over speed is refused…
+    let r = tick(
+        &config,
+        &mut state,
+        &mut hw,
+        Wheels::new(0, 2000),
+        Some(Command::Arm),
+    );
+    assert_eq!(r.mode, Mode::Faulted(Fault::OverSpeed(Side::Left)));
+    assert_eq!(hw.output, Some(DriveOutput::Brake));
+    // …and accepted once both are below the limit.
+    let r = tick(
+        &config,
+        &mut state,
+        &mut hw,
+        Wheels::new(5, -5),
+        Some(Command::Arm),
+    );
+    assert_eq!(r.mode, Mode::Running);
+    assert!(matches!(hw.output, Some(DriveOutput::Run(_))));
+}
+
+/// Reference 10 rad/s from rest: the law asks for its 3 N m limit, i.e. 3 V = 12.5 %
+/// duty ≥ stale_duty = 10 %, while the encoders stay frozen. stale_time 50 ms at 1 kHz
+/// is 50 periods.
+#[test]
+fn a_frozen_encoder_under_drive_latches_after_the_stale_time() {
+    let (config, mut state, mut hw) = setup(&AppParams::default());
+    tick(&config, &mut state, &mut hw, STILL, Some(Command::Arm));
+    // First driving tick: the previous period was driven at duty 0, so it does not count.
+    let r = tick(&config, &mut state, &mut hw, STILL, Some(reference(10.0)));
+    assert!((r.duty.right - 0.125).abs() < 1e-6, "{r:?}");
+    for k in 1..50 {
+        let r = tick(&config, &mut state, &mut hw, STILL, Some(reference(10.0)));
+        assert_eq!(r.mode, Mode::Running, "tripped early, at period {k}");
+    }
+    let r = tick(&config, &mut state, &mut hw, STILL, Some(reference(10.0)));
+    assert_eq!(r.mode, Mode::Faulted(Fault::EncoderStale(Side::Right)));
+    assert_eq!(hw.output, Some(DriveOutput::Brake));
+    // Latched even when the counts move again.
+    let r = tick(&config, &mut state, &mut hw, Wheels::new(3, 3), None);
+    assert_eq!(r.mode, Mode::Faulted(Fault::EncoderStale(Side::Right)));
+    let r = tick(&config, &mut state, &mut hw, STILL, Some(Command::Arm));
+    assert_eq!(r.mode, Mode::Running);
+}
+
+#[test]
+fn a_moving_encoder_or_a_low_duty_never_counts_as_stale() {
+    let (config, mut state, mut hw) = setup(&AppParams::default());
+    tick(&config, &mut state, &mut hw, STILL, Some(Command::Arm));
+    // A count every 40 ms at full drive: the counter restarts before reaching 50.
+    for k in 0..400 {
+        let d = if k % 40 == 0 {
+            Wheels::new(1, 1)
+        } else {
+            STILL
+        };
+        let r = tick(&config, &mut state, &mut hw, d, Some(reference(10.0)));
+        assert_eq!(r.mode, Mode::Running, "period {k}");
+    }
+    // Frozen, but holding zero speed needs no duty.
+    let (config, mut state, mut hw) = setup(&AppParams::default());
+    tick(&config, &mut state, &mut hw, STILL, Some(Command::Arm));
+    for _ in 0..400 {
+        let r = tick(&config, &mut state, &mut hw, STILL, Some(reference(0.0)));
+        assert_eq!(r.mode, Mode::Running);
+    }
+}
+
+#[test]
+fn only_the_frozen_wheel_is_reported() {
+    let (config, mut state, mut hw) = setup(&AppParams::default());
+    tick(&config, &mut state, &mut hw, STILL, Some(Command::Arm));
+    let mut last = None;
+    for _ in 0..60 {
+        let r = tick(
+            &config,
+            &mut state,
+            &mut hw,
+            Wheels::new(1, 0),
+            Some(reference(10.0)),
+        );
+        last = Some(r.mode);
+    }
+    assert_eq!(last, Some(Mode::Faulted(Fault::EncoderStale(Side::Left))));
+}
+
+#[test]
+fn stale_time_is_counted_in_periods_of_the_configured_rate() {
+    // 10 kHz: 50 ms is 500 periods.
+    let p = AppParams {
+        period_s: 1.0e-4,
+        safety: SafetyParams {
+            stale_time_s: 0.05,
+            ..SafetyParams::default()
+        },
+        ..AppParams::default()
+    };
+    let config = AppConfig::<f32>::new(&p).unwrap();
+    let mut hw = Bench::new();
+    let mut state = AppState::new(&config, hw.counts, hw.now);
+    let mut step = |cmd| {
+        hw.advance(STILL, 100);
+        config.tick(&mut state, &mut hw, cmd)
+    };
+    step(Some(Command::Arm));
+    step(Some(reference(10.0)));
+    for k in 1..500 {
+        assert_eq!(
+            step(Some(reference(10.0))).mode,
+            Mode::Running,
+            "period {k}"
+        );
+    }
+    assert_eq!(
+        step(Some(reference(10.0))).mode,
+        Mode::Faulted(Fault::EncoderStale(Side::Right))
+    );
+}
