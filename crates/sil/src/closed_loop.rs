@@ -167,3 +167,6 @@ pub fn simulate(
 ) -> Result<Trace, LoopError> {
     simulate_with(setup, law, has_observer, |_, _| {})
 }
+
+#[cfg(test)]
+mod tests;

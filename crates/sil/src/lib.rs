@@ -1,11 +1,13 @@
 //! Software-in-the-loop harness for the `ndo-smc` wheel-velocity controllers.
 //!
-//! This crate holds everything that works on recorded runs: the [`trace::Trace`]
-//! format, the metrics of the reference scenario ([`metrics`]), the paper's claims
-//! ([`claims`]), golden-trace regression checks ([`golden`]), figures ([`plots`]),
-//! the Markdown report ([`report`]) and atomic file output ([`output`]).
-//! The closed loop (core controller against the plant) plugs in on top of these;
-//! it is not wired yet, see [`run`].
+//! A [`scenario::Scenario`] (TOML, validated up front) becomes a [`plan::Plan`] of
+//! closed-loop runs ([`closed_loop`]) of controllers behind the [`law::ControlLaw`] trait
+//! against the plant. Each run is a [`trace::Trace`], scored with the metrics of the
+//! reference scenario ([`metrics`]) and the paper's claims ([`claims`]), checked against
+//! the other implementations and golden traces ([`agreement`], [`golden`]), extended by
+//! [`studies`] and a cycle-time [`budget`], and written as figures ([`plots`]), replay
+//! files for the firmware ([`replay`]) and a Markdown report ([`report`]), atomically
+//! ([`output`]). [`run::run`] does all of it; `docs/sil.md` describes every format.
 
 pub mod agreement;
 pub mod budget;

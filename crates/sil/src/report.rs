@@ -20,8 +20,8 @@ pub struct PresetReport {
     pub figures: Vec<(String, PathBuf)>,
 }
 
-/// The whole report. Sections the closed loop has not produced yet are `None` and
-/// render as a visible placeholder.
+/// The whole report. Sections that were not produced (a caller that only scores
+/// recorded traces) are `None` and render as a visible placeholder.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Report {
     /// One entry per preset, in run order.
@@ -35,8 +35,7 @@ pub struct Report {
 }
 
 /// Text shown for a section that nothing has filled yet.
-pub const PLACEHOLDER: &str =
-    "_Not produced yet: the closed loop is not wired into the harness (issue #4)._";
+pub const PLACEHOLDER: &str = "_Not produced by this run._";
 
 /// A metric column of the Markdown table: header with display unit, value in that unit.
 struct Column {

@@ -6,5 +6,151 @@ use super::*;
 #[test]
 fn shipped_reference_file_is_the_spec_scenario() {
     // Default is written from the spec independently of scenarios/paper.toml.
-    assert_eq!(Scenario::reference().unwrap(), Scenario::default());
+    let s = Scenario::reference().unwrap();
+    assert_eq!(s, Scenario::default());
+    assert_eq!(s.run.steps(), 40_000);
+    assert_eq!(s.initial.theta, std::f64::consts::FRAC_PI_2);
+    assert_eq!(s.plant.seed, 20_250_930);
+    assert_eq!(
+        s.plant_config("paper-table").unwrap().robot.wheel_radius,
+        0.03
+    );
+    assert_eq!(
+        s.plant_config("paper-figures").unwrap(),
+        PlantConfig::default()
+    );
+}
+
+#[test]
+fn reference_circle_matches_spec_4() {
+    let r = CircleReference::default();
+    let p0 = r.at(0.0);
+    assert_eq!((p0.x, p0.y, p0.v, p0.omega), (4.0, 2.0, 0.8, 0.4));
+    assert_eq!(p0.theta, std::f64::consts::FRAC_PI_2);
+    // A quarter turn later (Ω t = π/2): the top of the circle, heading −x.
+    let q = r.at(std::f64::consts::FRAC_PI_2 / 0.4);
+    assert!((q.x - 2.0).abs() < 1e-12 && (q.y - 4.0).abs() < 1e-12);
+    assert!((q.theta - std::f64::consts::PI).abs() < 1e-12);
+    // Clockwise: the tangent at (4, 2) points to −y, and the speed stays positive.
+    let cw = CircleReference {
+        angular_rate: -0.4,
+        ..r
+    }
+    .at(0.0);
+    assert_eq!((cw.theta, cw.v), (-std::f64::consts::FRAC_PI_2, 0.8));
+}
+
+fn err(src: &str) -> String {
+    Scenario::from_toml_str(src).unwrap_err().to_string()
+}
+
+#[test]
+fn parse_errors_name_path_and_line() {
+    assert_eq!(
+        err("presets = [\"paper-figures\"]\nwindow = 3\n"),
+        "window (line 2): unknown field `window`, expected one of `presets`, `controllers`, \
+         `run`, `reference`, `initial`, `outer_loop`, `smc`, `smc_ndo`, `smc_ndo_fixed`, `pid`, \
+         `pid_fwd`, `robots`, `plant`, `outputs`, `budget`, `studies`"
+    );
+    assert!(
+        err("[run]\nperiod_s = \"fast\"\n").starts_with("run.period_s (line 2): invalid type"),
+        "{}",
+        err("[run]\nperiod_s = \"fast\"\n")
+    );
+    assert!(
+        err("[smc]\nlaw = \"tanh\"\n").starts_with("smc.law (line 2): unknown variant `tanh`"),
+        "{}",
+        err("[smc]\nlaw = \"tanh\"\n")
+    );
+    assert!(err("[plant.terrain.map.hexagons]\nx = 1\n").starts_with("plant.terrain.map"));
+}
+
+#[test]
+fn value_errors_name_path_and_line() {
+    let cases = [
+        (
+            "presets = [\"paper-figures\", \"moon\"]\n",
+            "presets[1] (line 1): unknown preset `moon`",
+        ),
+        (
+            "controllers = [\"smc\", \"smc\"]\n",
+            "controllers[1] (line 1): `smc` is listed twice",
+        ),
+        (
+            "[run]\nduration_s = 4.0\n",
+            "run.duration_s (line 2): must reach past the 5 s metrics window",
+        ),
+        (
+            "\n[run]\nperiod_s = 0.0\n",
+            "run.period_s (line 3): must be > 0",
+        ),
+        (
+            "[smc]\nlambda = -1.0\n",
+            "smc.lambda (line 2): must not be negative (robot preset `paper-figures`)",
+        ),
+        (
+            "[pid_fwd]\nmode = \"forward\"\nbandwidth = -25.0\n",
+            "pid_fwd.bandwidth (line 3): must not be negative",
+        ),
+        (
+            "[smc_ndo_fixed.observer]\ngain = 50.0\ndiscretisation = \"forward-euler\"\n[run]\nperiod_s = 0.05\nduration_s = 40.0\n",
+            "smc_ndo_fixed.observer.gain (line 2): times the period is outside",
+        ),
+        (
+            "[outer_loop]\nky = 0.0\n",
+            "outer_loop.ky (line 2): must be greater than zero",
+        ),
+        (
+            "[reference]\nangular_rate = 0.0\n",
+            "reference.angular_rate (line 2): must not be 0",
+        ),
+        (
+            "[budget]\nstep_share = 1.5\n",
+            "budget.step_share (line 2): must be <= 1",
+        ),
+        (
+            "[studies.sweep]\nmass_factor = [1.3, 0.8]\n",
+            "studies.sweep.mass_factor (line 2): lower bound above upper bound",
+        ),
+        (
+            "[plant.sensor.speed_noise]\nstd_dev = -1.0\nseed = 3\n",
+            "plant.sensor.speed_noise.std_dev (line 2): must be >= 0",
+        ),
+        (
+            "presets = [\"tiny\"]\n[robots.tiny]\npreset = \"paper-table\"\ntrack_width = -0.1\n",
+            "robots.tiny.track_width (line 4): must be > 0",
+        ),
+    ];
+    for (src, want) in cases {
+        let got = err(src);
+        assert!(got.starts_with(want), "{src:?}\n got: {got}\nwant: {want}");
+    }
+}
+
+#[test]
+fn a_user_robot_is_the_model_and_the_plant() {
+    let s = Scenario::from_toml_str(
+        "presets = [\"heavy\"]\ncontrollers = [\"smc_ndo\"]\n[robots.heavy]\npreset = \"paper-table\"\nmass = 20.0\n",
+    )
+    .unwrap();
+    let p = s.plant_config("heavy").unwrap();
+    assert_eq!((p.robot.mass, p.robot.wheel_radius), (20.0, 0.03));
+    assert_eq!(p.robot.mass_factor, 1.1);
+    assert_eq!(crate::law::nominal_params(&p.robot).mass, 20.0);
+    assert!(
+        s.plant_config("paper-figures").is_some(),
+        "built-ins stay available"
+    );
+    assert!(s.plant_config("moon").is_none());
+}
+
+#[test]
+fn missing_file_is_an_error_naming_it() {
+    let e = Scenario::from_file(Path::new("/nonexistent/s.toml")).unwrap_err();
+    assert_eq!(e.file.as_deref(), Some(Path::new("/nonexistent/s.toml")));
+    assert!(
+        e.to_string()
+            .starts_with("/nonexistent/s.toml: (document): cannot read"),
+        "{e}"
+    );
 }
