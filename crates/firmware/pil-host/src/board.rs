@@ -100,14 +100,14 @@ impl fmt::Display for QemuError {
 /// Longest a PIL run may take before it is treated as hung.
 pub const TIME_LIMIT: Duration = Duration::from_secs(300);
 
-/// Runs `image` on `board` with the semihosting command line `image args…`,
-/// optionally under the instruction counter.
-pub fn run(
+/// The QEMU command for `image` on `board` with the semihosting command line
+/// `image args…`, optionally under the instruction counter.
+fn command(
     board: Board,
     image: &Path,
     args: &[&str],
     counter: Option<&Counter>,
-) -> Result<Run, QemuError> {
+) -> Result<Command, QemuError> {
     let image_arg = image.display().to_string();
     let mut semihosting = String::from("enable=on,target=native");
     for a in std::iter::once(image_arg.as_str()).chain(args.iter().copied()) {
@@ -139,7 +139,18 @@ pub fn run(
             c.end
         ));
     }
-    let mut child = cmd
+    Ok(cmd)
+}
+
+/// Runs `image` on `board` with the semihosting command line `image args…`,
+/// optionally under the instruction counter.
+pub fn run(
+    board: Board,
+    image: &Path,
+    args: &[&str],
+    counter: Option<&Counter>,
+) -> Result<Run, QemuError> {
+    let mut child = command(board, image, args, counter)?
         .stdin(Stdio::null())
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
@@ -168,6 +179,27 @@ pub fn run(
         stdout: join(stdout),
         stderr: join(stderr),
     })
+}
+
+/// Starts `image` on `board` with stdin and stdout piped (the lockstep channel; the
+/// image's `:tt` is QEMU's stdin/stdout) and stderr drained on a thread.
+pub fn spawn_piped(
+    board: Board,
+    image: &Path,
+    args: &[&str],
+) -> Result<(std::process::Child, std::thread::JoinHandle<String>), QemuError> {
+    let mut child = command(board, image, args, None)?
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .map_err(QemuError::Spawn)?;
+    let stderr = child
+        .stderr
+        .take()
+        .map(drain)
+        .unwrap_or_else(|| std::thread::spawn(String::new));
+    Ok((child, stderr))
 }
 
 fn drain(mut pipe: impl std::io::Read + Send + 'static) -> std::thread::JoinHandle<String> {

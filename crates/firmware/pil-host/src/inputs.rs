@@ -1,10 +1,11 @@
 //! Deterministic replay inputs that reach the step's awkward corners: signed
-//! zeros, subnormals, huge magnitudes (overflow to infinity in products, the
-//! large-argument path of `sinf`), and plain values. All finite: NaN payloads
+//! zeros, subnormals, huge magnitudes (the core's clamp to ±10⁶, saturation, the
+//! large-argument path of `sincosf`), and plain values. All finite: NaN payloads
 //! produced by invalid operations differ between x86 SSE, the Cortex-M4 FPU and
 //! soft float, so they cannot be compared bit for bit; the real controller's
 //! inputs are finite by construction.
 
+use ndo_smc::{Pose, ReferenceState, Wheels};
 use ndo_smc_pil_kernel::Input;
 
 /// SplitMix64 (Steele, Lea, Flood 2014): a small, well-mixed, seedable stream.
@@ -57,14 +58,44 @@ pub fn generate(n: usize, seed: u64) -> Vec<Input> {
     let mut rng = SplitMix64(seed);
     (0..n)
         .map(|_| {
-            Input([
-                value(&mut rng),
-                value(&mut rng),
-                value(&mut rng),
-                value(&mut rng),
-            ])
+            let mut v = || value(&mut rng);
+            Input {
+                reference: ReferenceState {
+                    pose: Pose {
+                        x: v(),
+                        y: v(),
+                        theta: v(),
+                    },
+                    v: v(),
+                    omega: v(),
+                },
+                pose: Pose {
+                    x: v(),
+                    y: v(),
+                    theta: v(),
+                },
+                w: Wheels::new(v(), v()),
+            }
         })
         .collect()
+}
+
+/// Every value of a record, in wire order.
+#[cfg(test)]
+fn values(x: &Input) -> [f32; 10] {
+    let r = &x.reference;
+    [
+        r.pose.x,
+        r.pose.y,
+        r.pose.theta,
+        r.v,
+        r.omega,
+        x.pose.x,
+        x.pose.y,
+        x.pose.theta,
+        x.w.right,
+        x.w.left,
+    ]
 }
 
 #[cfg(test)]
@@ -82,7 +113,7 @@ mod tests {
     #[test]
     fn inputs_are_finite_and_cover_the_corners() {
         let xs = generate(20_000, 1);
-        let all: Vec<f32> = xs.iter().flat_map(|x| x.0).collect();
+        let all: Vec<f32> = xs.iter().flat_map(values).collect();
         assert!(all.iter().all(|v| v.is_finite()));
         assert!(all.iter().any(|v| v.is_subnormal()));
         assert!(all.iter().any(|v| *v == 0.0 && v.is_sign_negative()));

@@ -1,33 +1,48 @@
 //! Host side of the processor-in-the-loop runs on QEMU.
 //!
 //! ```text
-//! ndo-smc-pil-host replay    --board B --image ELF [--records N] [--work DIR] [--plugin SO]
+//! ndo-smc-pil-host replay    --board B --image ELF [--controller C]... [--inputs reference|corners]
+//!                            [--plugin SO] [--work DIR]
+//! ndo-smc-pil-host lockstep  --board B --image ELF [--controller C]... [--steps N]
+//! ndo-smc-pil-host budget    --m4 ELF --m4-micromath ELF --m0 ELF --plugin SO
+//!                            --budget TOML --out JSON [--work DIR]
 //! ndo-smc-pil-host calibrate --board B --image ELF --plugin SO [--work DIR]
 //! ndo-smc-pil-host systick   --board B --image ELF
 //! ndo-smc-pil-host run       --board B --image ELF [--needle TEXT] -- MODE ARGS…
 //! ndo-smc-pil-host expect-failure --needle TEXT -- COMMAND ARGS…
 //! ```
 //!
-//! `B` is `mps2-an386` or `microbit`. Exit status 0 means the check passed.
+//! `B` is `mps2-an386` or `microbit`; `C` a controller of the SIL reference scenario
+//! (`pid`, `pid_fwd`, `smc`, `smc_ndo`, `smc_ndo_fixed`; default: all). Exit status 0
+//! means the check passed.
 
 mod board;
+mod budget;
 mod calibrate;
 mod image;
 mod inputs;
+mod lockstep;
+mod reference;
 mod replay;
 mod systick;
 
 use board::Board;
+use ndo_smc_sil::controller::Controller;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
 const USAGE: &str = "usage:
-  ndo-smc-pil-host replay    --board B --image ELF [--records N] [--work DIR] [--plugin SO]
+  ndo-smc-pil-host replay    --board B --image ELF [--controller C]... [--inputs reference|corners]
+                             [--plugin SO] [--work DIR]
+  ndo-smc-pil-host lockstep  --board B --image ELF [--controller C]... [--steps N]
+  ndo-smc-pil-host budget    --m4 ELF --m4-micromath ELF --m0 ELF --plugin SO
+                             --budget TOML --out JSON [--work DIR]
   ndo-smc-pil-host calibrate --board B --image ELF --plugin SO [--work DIR]
   ndo-smc-pil-host systick   --board B --image ELF
   ndo-smc-pil-host run       --board B --image ELF [--needle TEXT] -- MODE ARGS...
   ndo-smc-pil-host expect-failure --needle TEXT -- COMMAND ARGS...
-B: mps2-an386 | microbit";
+B: mps2-an386 | microbit
+C: pid | pid_fwd | smc | smc_ndo | smc_ndo_fixed (default: all)";
 
 /// Parsed `--flag value` options.
 #[derive(Default)]
@@ -36,7 +51,14 @@ struct Options {
     image: Option<PathBuf>,
     plugin: Option<PathBuf>,
     work: Option<PathBuf>,
-    records: Option<usize>,
+    controllers: Vec<Controller>,
+    source: Option<replay::Source>,
+    steps: Option<usize>,
+    m4: Option<PathBuf>,
+    m4_micromath: Option<PathBuf>,
+    m0: Option<PathBuf>,
+    budget: Option<PathBuf>,
+    out: Option<PathBuf>,
     needle: Option<String>,
     command: Vec<String>,
 }
@@ -59,13 +81,30 @@ fn parse(args: &[String]) -> Result<Options, String> {
             "--image" => o.image = Some(value.into()),
             "--plugin" => o.plugin = Some(value.into()),
             "--work" => o.work = Some(value.into()),
-            "--records" => {
-                o.records = Some(
+            "--controller" => o.controllers.push(reference::controller(value)?),
+            "--inputs" => {
+                o.source = Some(match value.as_str() {
+                    "reference" => replay::Source::Reference,
+                    "corners" => replay::Source::Corners,
+                    _ => {
+                        return Err(format!(
+                            "--inputs: `{value}` is neither `reference` nor `corners`"
+                        ));
+                    }
+                })
+            }
+            "--steps" => {
+                o.steps = Some(
                     value
                         .parse()
-                        .map_err(|_| format!("--records: `{value}` is not a count"))?,
+                        .map_err(|_| format!("--steps: `{value}` is not a count"))?,
                 )
             }
+            "--m4" => o.m4 = Some(value.into()),
+            "--m4-micromath" => o.m4_micromath = Some(value.into()),
+            "--m0" => o.m0 = Some(value.into()),
+            "--budget" => o.budget = Some(value.into()),
+            "--out" => o.out = Some(value.into()),
             "--needle" => o.needle = Some(value.clone()),
             _ => return Err(format!("unknown option `{flag}`")),
         }
@@ -79,22 +118,40 @@ fn run(args: &[String]) -> Result<(), String> {
     let board = || o.board.ok_or("--board is required");
     let image = || o.image.clone().ok_or("--image is required");
     let plugin = || o.plugin.clone().ok_or("--plugin is required");
+    let path = |p: &Option<PathBuf>, flag: &str| p.clone().ok_or(format!("{flag} is required"));
     let work = || -> Result<PathBuf, String> {
         let dir = o
             .work
             .clone()
             .unwrap_or_else(|| PathBuf::from("target/pil-work"));
-        std::fs::create_dir_all(&dir).map_err(|e| format!("--work {}: {e}", dir.display()))?;
         // Absolute, because QEMU opens the image's files relative to its own cwd.
-        std::path::absolute(&dir).map_err(|e| format!("--work {}: {e}", dir.display()))
+        replay::absolute(&dir).map_err(|e| format!("--work {e}"))
+    };
+    let controllers = if o.controllers.is_empty() {
+        Controller::ALL.to_vec()
+    } else {
+        o.controllers.clone()
     };
     match command.as_str() {
         "replay" => replay::run(
             board()?,
             &image()?,
-            o.records.unwrap_or(40_000),
+            &controllers,
+            o.source.unwrap_or(replay::Source::Reference),
             &work()?,
             o.plugin.as_deref(),
+        ),
+        "lockstep" => lockstep::run(board()?, &image()?, &controllers, o.steps),
+        "budget" => budget::run(
+            &budget::Images {
+                m4: path(&o.m4, "--m4")?,
+                m4_micromath: path(&o.m4_micromath, "--m4-micromath")?,
+                m0: path(&o.m0, "--m0")?,
+            },
+            &plugin()?,
+            &path(&o.budget, "--budget")?,
+            &path(&o.out, "--out")?,
+            &work()?,
         ),
         "calibrate" => {
             let b = board()?;

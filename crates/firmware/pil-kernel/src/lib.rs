@@ -1,13 +1,18 @@
 #![no_std]
 //! What the PIL image and its host-side check share, compiled once for each side:
-//! the binary record format of the replay files and the step being replayed.
+//! the replay file format (a [`Header`] carrying the controller's configuration, then
+//! fixed-size [`Input`] / [`Output`] records) and the control step under test, the
+//! `ndo-smc` outer loop and velocity law ([`Law`]).
 //!
-//! Both sides must produce bit-identical results, so the step uses `libm` (never
-//! std float methods) and no `mul_add`.
+//! Both sides must produce bit-identical results, so nothing here uses std float
+//! methods or `mul_add`; the core uses `libm` for its few transcendental calls.
 
 pub mod calibration;
+pub mod header;
+pub mod law;
 pub mod record;
-pub mod step;
+mod wire;
 
-pub use record::{INPUT_BYTES, Input, OUTPUT_BYTES, Output};
-pub use step::placeholder_step;
+pub use header::{HEADER_BYTES, Header, HeaderError, Probe, ScalarKind, VelocityKind};
+pub use law::{Law, Unmeasured, Visit, Window, WireScalar, build};
+pub use record::{INPUT_BYTES, Input, OUTPUT_BYTES, OUTPUT_WORDS, Output, SIGNALS};

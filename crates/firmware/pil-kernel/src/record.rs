@@ -1,106 +1,256 @@
-//! Replay records: fixed-size, little-endian `f32` fields, no header.
+//! Replay records after the header: fixed-size, little-endian 32-bit words.
 //!
-//! An input file is a sequence of [`INPUT_BYTES`]-byte records; the image writes one
-//! [`OUTPUT_BYTES`]-byte record per input record, in order. Little-endian on both
-//! sides (Cortex-M and x86-64/aarch64 hosts are all little-endian, but the codec
-//! does not rely on it).
+//! An input file is a [`Header`](crate::Header) then a sequence of [`INPUT_BYTES`]-byte
+//! [`Input`] records; the image writes one [`OUTPUT_BYTES`]-byte [`Output`] record per
+//! input, in order, with no header. Little-endian on both sides (Cortex-M and
+//! x86-64/aarch64 hosts all are, but the codec does not rely on it).
 
-/// Size of one input record in bytes (4 × `f32`).
-pub const INPUT_BYTES: usize = 16;
-/// Size of one output record in bytes (2 × `f32`).
-pub const OUTPUT_BYTES: usize = 8;
+use crate::law::WireScalar;
+use crate::wire;
+use ndo_smc::{InputFault, Pose, PoseError, ReferenceState, StepRecord, WheelReference, Wheels};
 
-/// One input record of the PLACEHOLDER step: four dimensionless `f32` values.
-/// Replaced by the controller's per-step inputs when the `ndo-smc` step lands.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Input(pub [f32; 4]);
+/// Words in one input record.
+pub const INPUT_WORDS: usize = 10;
+/// Size of one input record in bytes.
+pub const INPUT_BYTES: usize = 4 * INPUT_WORDS;
+/// Words in one output record.
+pub const OUTPUT_WORDS: usize = 18;
+/// Size of one output record in bytes.
+pub const OUTPUT_BYTES: usize = 4 * OUTPUT_WORDS;
 
-/// One output record of the PLACEHOLDER step: two dimensionless `f32` values.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Output(pub [f32; 2]);
+/// What the controller reads at the start of one period (all `f32`, as the SIL
+/// harness hands it to the law): the reference, the true pose, the measured wheel
+/// speeds. Words: x_r, y_r, θ_r, v_r, ω_r, x, y, θ, w_R, w_L.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Input {
+    /// Reference pose (x_r \[m\], y_r \[m\], θ_r \[rad\]) and speeds (v_r \[m/s\], ω_r \[rad/s\]).
+    pub reference: ReferenceState,
+    /// True pose (x \[m\], y \[m\], θ \[rad\]).
+    pub pose: Pose,
+    /// Measured wheel speeds \[rad/s\].
+    pub w: Wheels<f32>,
+}
 
 impl Input {
-    /// Decodes a record from its little-endian bytes.
+    /// Decodes a record.
     pub fn from_bytes(bytes: &[u8; INPUT_BYTES]) -> Self {
-        let [f0, f1, f2, f3] = split4(bytes);
-        Self([
-            f32::from_le_bytes(f0),
-            f32::from_le_bytes(f1),
-            f32::from_le_bytes(f2),
-            f32::from_le_bytes(f3),
-        ])
+        let [xr, yr, thr, v, om, x, y, th, wr, wl] =
+            wire::words::<INPUT_WORDS>(bytes).map(f32::from_bits);
+        Self {
+            reference: ReferenceState {
+                pose: Pose {
+                    x: xr,
+                    y: yr,
+                    theta: thr,
+                },
+                v,
+                omega: om,
+            },
+            pose: Pose { x, y, theta: th },
+            w: Wheels::new(wr, wl),
+        }
     }
 
-    /// Encodes the record as little-endian bytes.
-    pub fn to_bytes(self) -> [u8; INPUT_BYTES] {
-        let [a, b, c, d] = self.0.map(f32::to_le_bytes);
-        join4([a, b, c, d])
+    /// Encodes the record.
+    pub fn to_bytes(&self) -> [u8; INPUT_BYTES] {
+        let r = &self.reference;
+        let p = &self.pose;
+        let f = [
+            r.pose.x,
+            r.pose.y,
+            r.pose.theta,
+            r.v,
+            r.omega,
+            p.x,
+            p.y,
+            p.theta,
+            self.w.right,
+            self.w.left,
+        ];
+        wire::bytes(&f.map(f32::to_bits))
     }
 }
+
+/// Names of the output words, in order, for mismatch reports. Words 0–8 are the outer
+/// loop's `f32` results; words 9–16 the velocity law's, as bits of its scalar
+/// (`f32` bits, or the raw `i32` of Q16.16); word 17 the flags: saturation in bit 0
+/// (right) and bit 1 (left), the velocity law's input-fault bits
+/// (`ndo_smc::InputFault::bits`) in bits 8–15.
+pub const SIGNALS: [&str; OUTPUT_WORDS] = [
+    "w_ref_r",
+    "w_ref_l",
+    "w_ref_dot_r",
+    "w_ref_dot_l",
+    "e_x",
+    "e_y",
+    "e_theta",
+    "v_d",
+    "omega_d",
+    "tau_r",
+    "tau_l",
+    "tau_unsat_r",
+    "tau_unsat_l",
+    "s_r",
+    "s_l",
+    "d_hat_r",
+    "d_hat_l",
+    "flags",
+];
+
+/// Everything one step produced, as raw words (see [`SIGNALS`]), so that a comparison
+/// is bit for bit whatever the scalar.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Output(pub [u32; OUTPUT_WORDS]);
 
 impl Output {
-    /// Decodes a record from its little-endian bytes.
+    /// Packs the outer loop's and the velocity law's results and the law's input-fault
+    /// bits after the step.
+    pub fn new<S: WireScalar>(
+        wheel_ref: &WheelReference,
+        record: &StepRecord<S>,
+        fault: InputFault,
+    ) -> Self {
+        let e = &wheel_ref.error;
+        let outer = [
+            wheel_ref.w_ref.right,
+            wheel_ref.w_ref.left,
+            wheel_ref.w_ref_dot.right,
+            wheel_ref.w_ref_dot.left,
+            e.x,
+            e.y,
+            e.theta,
+            wheel_ref.v_d,
+            wheel_ref.omega_d,
+        ]
+        .map(f32::to_bits);
+        let velocity = [
+            record.torque.right,
+            record.torque.left,
+            record.torque_unsat.right,
+            record.torque_unsat.left,
+            record.s.right,
+            record.s.left,
+            record.d_hat.right,
+            record.d_hat.left,
+        ]
+        .map(S::to_word);
+        let flags = u32::from(record.saturated.right)
+            | (u32::from(record.saturated.left) << 1)
+            | (u32::from(fault.bits()) << 8);
+        let mut w = [0u32; OUTPUT_WORDS];
+        for (slot, v) in w
+            .iter_mut()
+            .zip(outer.into_iter().chain(velocity).chain([flags]))
+        {
+            *slot = v;
+        }
+        Self(w)
+    }
+
+    /// The outer loop's part.
+    pub fn wheel_ref(&self) -> WheelReference {
+        let [wr, wl, dr, dl, ex, ey, eth, v_d, omega_d, ..] = self.0.map(f32::from_bits);
+        WheelReference {
+            w_ref: Wheels::new(wr, wl),
+            w_ref_dot: Wheels::new(dr, dl),
+            error: PoseError {
+                x: ex,
+                y: ey,
+                theta: eth,
+            },
+            v_d,
+            omega_d,
+        }
+    }
+
+    /// The velocity law's input-fault bits (`ndo_smc::InputFault::bits`).
+    pub fn fault_bits(&self) -> u8 {
+        let [.., flags] = self.0;
+        (flags >> 8) as u8
+    }
+
+    /// The velocity law's part, in its scalar `S`.
+    pub fn record<S: WireScalar>(&self) -> StepRecord<S> {
+        let [.., t_r, t_l, u_r, u_l, s_r, s_l, d_r, d_l, flags] = self.0;
+        let s = S::from_word;
+        StepRecord {
+            torque: Wheels::new(s(t_r), s(t_l)),
+            torque_unsat: Wheels::new(s(u_r), s(u_l)),
+            s: Wheels::new(s(s_r), s(s_l)),
+            d_hat: Wheels::new(s(d_r), s(d_l)),
+            saturated: Wheels::new(flags & 1 != 0, flags & 2 != 0),
+        }
+    }
+
+    /// Decodes a record.
     pub fn from_bytes(bytes: &[u8; OUTPUT_BYTES]) -> Self {
-        let (lo, hi) = bytes.split_at(4);
-        let mut a = [0u8; 4];
-        let mut b = [0u8; 4];
-        a.copy_from_slice(lo);
-        b.copy_from_slice(hi);
-        Self([f32::from_le_bytes(a), f32::from_le_bytes(b)])
+        Self(wire::words(bytes))
     }
 
-    /// Encodes the record as little-endian bytes.
-    pub fn to_bytes(self) -> [u8; OUTPUT_BYTES] {
-        let [a, b] = self.0.map(f32::to_le_bytes);
-        let mut out = [0u8; OUTPUT_BYTES];
-        let (lo, hi) = out.split_at_mut(4);
-        lo.copy_from_slice(&a);
-        hi.copy_from_slice(&b);
-        out
+    /// Encodes the record.
+    pub fn to_bytes(&self) -> [u8; OUTPUT_BYTES] {
+        wire::bytes(&self.0)
     }
-}
-
-fn split4(bytes: &[u8; 16]) -> [[u8; 4]; 4] {
-    let (words, _) = bytes.as_chunks::<4>();
-    let mut out = [[0u8; 4]; 4];
-    for (o, w) in out.iter_mut().zip(words) {
-        *o = *w;
-    }
-    out
-}
-
-fn join4(words: [[u8; 4]; 4]) -> [u8; 16] {
-    let mut out = [0u8; 16];
-    let (chunks, _) = out.as_chunks_mut::<4>();
-    for (o, w) in chunks.iter_mut().zip(words) {
-        *o = w;
-    }
-    out
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use ndo_smc::I16F16;
 
     #[test]
-    fn input_layout_is_little_endian_field_order() {
-        // 1.0f32 = 0x3F80_0000, -2.0f32 = 0xC000_0000 (IEEE 754 binary32).
-        let bytes = Input([1.0, -2.0, 0.0, -0.0]).to_bytes();
-        assert_eq!(
-            bytes,
-            [0, 0, 0x80, 0x3F, 0, 0, 0, 0xC0, 0, 0, 0, 0, 0, 0, 0, 0x80]
-        );
+    fn input_layout_is_little_endian_in_documented_order() {
+        let x = Input {
+            reference: ReferenceState {
+                pose: Pose {
+                    x: 1.0,
+                    y: -2.0,
+                    theta: 0.0,
+                },
+                v: -0.0,
+                omega: 0.5,
+            },
+            pose: Pose::default(),
+            w: Wheels::new(3.5, 1.0e-45),
+        };
+        let b = x.to_bytes();
+        // 1.0 = 0x3F80_0000, −2.0 = 0xC000_0000, −0.0 = 0x8000_0000, 0.5 = 0x3F00_0000,
+        // 3.5 = 0x4060_0000, smallest subnormal = 0x0000_0001.
+        assert_eq!(b.get(..8), Some(&[0, 0, 0x80, 0x3F, 0, 0, 0, 0xC0][..]));
+        assert_eq!(b.get(12..20), Some(&[0, 0, 0, 0x80, 0, 0, 0, 0x3F][..]));
+        assert_eq!(b.get(32..40), Some(&[0, 0, 0x60, 0x40, 1, 0, 0, 0][..]));
+        let back = Input::from_bytes(&b);
+        assert_eq!(back, x);
+        assert!(back.reference.v.is_sign_negative());
     }
 
     #[test]
-    fn records_round_trip_bit_exactly() {
-        let odd = [f32::MIN_POSITIVE / 8.0, f32::INFINITY, -f32::MAX, 1.0e-45];
-        let x = Input(odd);
-        let back = Input::from_bytes(&x.to_bytes());
-        assert_eq!(x.0.map(f32::to_bits), back.0.map(f32::to_bits));
-        let y = Output([f32::NEG_INFINITY, 3.5]);
-        assert_eq!(Output::from_bytes(&y.to_bytes()), y);
-        // 3.5f32 = 0x4060_0000.
-        assert_eq!(y.to_bytes()[4..], [0, 0, 0x60, 0x40]);
+    fn output_packs_fixed_point_raw_and_flags() {
+        let record = StepRecord {
+            torque: Wheels::new(I16F16::from_bits(-1), I16F16::from_bits(0x0003_0000)),
+            torque_unsat: Wheels::splat(I16F16::MAX),
+            s: Wheels::splat(I16F16::MIN),
+            d_hat: Wheels::default(),
+            saturated: Wheels::new(false, true),
+        };
+        let wheel_ref = WheelReference {
+            v_d: 0.8,
+            ..WheelReference::default()
+        };
+        let o = Output::new(&wheel_ref, &record, InputFault::SPEED_REFERENCE);
+        // τ_R = −2⁻¹⁶ is raw −1 = 0xFFFF_FFFF; τ_L = 3.0 is raw 0x0003_0000; only the
+        // left flag set gives 0b10, the speed-reference fault (bit 1) 0x200;
+        // v_d 0.8 = 0x3F4C_CCCD.
+        assert_eq!(o.0[9], 0xFFFF_FFFF);
+        assert_eq!(o.0[10], 0x0003_0000);
+        assert_eq!(o.0[11], 0x7FFF_FFFF);
+        assert_eq!(o.0[13], 0x8000_0000);
+        assert_eq!(o.0[17], 0x202);
+        assert_eq!(o.fault_bits(), InputFault::SPEED_REFERENCE.bits());
+        assert_eq!(o.0[7], 0x3F4C_CCCD);
+        assert_eq!(o.record::<I16F16>(), record);
+        assert_eq!(o.wheel_ref(), wheel_ref);
+        assert_eq!(Output::from_bytes(&o.to_bytes()), o);
+        assert_eq!(o.to_bytes().get(36..40), Some(&[0xFF; 4][..]));
     }
 }

@@ -4,9 +4,14 @@
 //! HAL-free: cortex-m-rt for start-up, semihosting for the command line, host
 //! files and the exit code. The command line selects the mode:
 //!
-//! - `<image> replay <input> <output>`: reads [`Input`](ndo_smc_pil_kernel::Input)
-//!   records, runs the step on each between the probe markers, writes
+//! - `<image> replay <input> <output>`: reads a [`Header`](ndo_smc_pil_kernel::Header)
+//!   (which law, its parameters, what to measure), builds the `ndo-smc` law from it,
+//!   runs the step on every [`Input`](ndo_smc_pil_kernel::Input) record with the
+//!   measured part between the probe markers, writes
 //!   [`Output`](ndo_smc_pil_kernel::Output) records.
+//! - `<image> lockstep`: the same, reading the header and then one record at a time
+//!   from QEMU's stdin and writing each output to QEMU's stdout at once, so that the
+//!   host can run the plant in between (closed loop).
 //! - `<image> calibrate`: runs blocks of known numbers of `nop`s between the probe
 //!   markers, for the instruction-count plugin's calibration.
 //! - `<image> systick`: the same blocks timed with SysTick (for comparison).
@@ -16,6 +21,7 @@
 //!
 //! Every run ends with a semihosting exit: 0 on success, 1 on any error, panic or
 //! fault. Paths must not contain spaces (the command line is split on spaces).
+//! Console text goes to QEMU's stderr, so that stdout carries only lockstep records.
 
 #![no_std]
 #![no_main]
@@ -24,15 +30,13 @@ mod calibrate;
 mod faults;
 mod probe;
 mod replay;
+mod selftest;
 mod semihost;
 
 #[cfg(feature = "panic-never")]
 use panic_never as _;
 #[cfg(not(feature = "panic-never"))]
 use panic_semihosting as _;
-
-// Linked, not used yet: the PLACEHOLDER step gives way to the `ndo-smc` step.
-use ndo_smc as _;
 
 use cortex_m_rt::entry;
 use semihost::Console;
@@ -61,16 +65,10 @@ fn main() -> ! {
 fn run(line: &str, console: &mut Console) -> bool {
     let mut words = words(line).skip(1);
     match (words.next(), words.next(), words.next(), words.next()) {
-        (Some("replay"), Some(input), Some(output), None) => match replay::run(input, output) {
-            Ok(n) => {
-                let _ = uwriteln!(console, "ndo-smc-pil: {} replayed {} records", BOARD, n);
-                true
-            }
-            Err(e) => {
-                let _ = uwriteln!(console, "ndo-smc-pil: replay failed: {}", e.as_str());
-                false
-            }
-        },
+        (Some("replay"), Some(input), Some(output), None) => {
+            report(console, "replayed", replay::run(input, output))
+        }
+        (Some("lockstep"), None, None, None) => report(console, "stepped", replay::lockstep()),
         (Some("calibrate"), None, None, None) => {
             calibrate::nop_blocks();
             true
@@ -81,7 +79,7 @@ fn run(line: &str, console: &mut Console) -> bool {
         }
         (Some("fault"), None, None, None) => cortex_m::asm::udf(),
         (None, None, None, None) => {
-            let ok = replay::self_test();
+            let ok = selftest::run();
             calibrate::nop_blocks();
             let verdict = if ok { "ok" } else { "FAILED" };
             let _ = uwriteln!(console, "ndo-smc-pil: self test {} on {}", verdict, BOARD);
@@ -90,8 +88,25 @@ fn run(line: &str, console: &mut Console) -> bool {
         _ => {
             let _ = uwriteln!(
                 console,
-                "ndo-smc-pil: usage: <image> [replay <input> <output> | calibrate | systick | fault]"
+                "ndo-smc-pil: usage: <image> [replay <input> <output> | lockstep | calibrate | systick | fault]"
             );
+            false
+        }
+    }
+}
+
+/// Prints the outcome of a replay; returns whether it succeeded.
+fn report(console: &mut Console, verb: &str, outcome: Result<usize, replay::ReplayError>) -> bool {
+    match outcome {
+        Ok(n) => {
+            let _ = uwriteln!(console, "ndo-smc-pil: {} {} {} records", BOARD, verb, n);
+            true
+        }
+        Err(e) => {
+            let _ = uwriteln!(console, "ndo-smc-pil: replay failed: {}", e.as_str());
+            if let Some(field) = e.field() {
+                let _ = uwriteln!(console, "ndo-smc-pil: rejected field: {}", field);
+            }
             false
         }
     }

@@ -1,29 +1,59 @@
-//! Trace replay: input records from a host file through the step to an output file.
+//! Trace replay: a header and input records from a host file (or, in lockstep, from
+//! QEMU's stdin) through the real control step, one output record per input.
 
-use crate::probe::measure;
+use crate::probe;
 use crate::semihost::{HostError, HostFile, Mode};
-use ndo_smc_pil_kernel::{INPUT_BYTES, Input, OUTPUT_BYTES, Output, placeholder_step};
+use ndo_smc::{ConfigError, VelocityController};
+use ndo_smc_pil_kernel::{
+    HEADER_BYTES, Header, HeaderError, INPUT_BYTES, Input, Law, OUTPUT_BYTES, Visit, Window,
+    WireScalar, build,
+};
 
-/// Records per semihosting read: large enough that the per-call cost of
-/// semihosting (a trap into QEMU) is amortised, small enough for the microbit's
-/// 16 KiB of RAM.
-const CHUNK: usize = 64;
+/// Records per semihosting read in file replay: large enough that the per-call cost
+/// of semihosting (a trap into QEMU) is amortised, small enough for the microbit's
+/// 16 KiB of RAM (32 × (40 + 72) bytes = 3.5 KiB of buffers).
+const CHUNK: usize = 32;
 
 /// Why a replay stopped.
 #[derive(Clone, Copy, Debug)]
 pub enum ReplayError {
     /// A semihosting call failed.
     Host(HostError),
-    /// The input file's length is not a whole number of records.
+    /// The header is malformed.
+    Header(HeaderError),
+    /// The core rejected the configuration the header carries.
+    Config(ConfigError),
+    /// The input's length after the header is not a whole number of records.
     PartialRecord,
 }
 
 impl ReplayError {
-    /// A short description for the console.
+    /// A short description for the console; for [`ReplayError::Config`] the
+    /// offending field's name follows separately (see [`ReplayError::field`]).
     pub fn as_str(self) -> &'static str {
         match self {
             Self::Host(e) => e.as_str(),
+            Self::Header(e) => e.as_str(),
+            Self::Config(ConfigError::NonFinite(_)) => "config: not finite",
+            Self::Config(ConfigError::NonPositive(_)) => "config: must be greater than zero",
+            Self::Config(ConfigError::Negative(_)) => "config: must not be negative",
+            Self::Config(ConfigError::InvertedLimits(_)) => {
+                "config: torque_min not below torque_max"
+            }
+            Self::Config(ConfigError::Unstable(_)) => "config: observer unstable at this period",
+            Self::Config(ConfigError::Unrepresentable(_)) => {
+                "config: out of range or below the scalar's resolution"
+            }
+            Self::Config(ConfigError::Singular(_)) => "config: singular matrix",
             Self::PartialRecord => "input length is not a multiple of the record size",
+        }
+    }
+
+    /// The configuration field the core rejected, if that is the error.
+    pub fn field(self) -> Option<&'static str> {
+        match self {
+            Self::Config(e) => Some(e.field().name()),
+            _ => None,
         }
     }
 }
@@ -34,41 +64,79 @@ impl From<HostError> for ReplayError {
     }
 }
 
-/// Replays `input` into `output`; returns the number of records processed.
-pub fn run(input: &str, output: &str) -> Result<usize, ReplayError> {
-    let mut src = HostFile::open(input, Mode::ReadBinary)?;
-    let mut dst = HostFile::open(output, Mode::WriteBinary)?;
-    let mut inbuf = [0u8; CHUNK * INPUT_BYTES];
-    let mut outbuf = [0u8; CHUNK * OUTPUT_BYTES];
-    let mut total = 0;
-    loop {
-        let got = src.read(&mut inbuf)?;
-        let (records, rest) = inbuf
-            .get(..got)
-            .unwrap_or_default()
-            .as_chunks::<INPUT_BYTES>();
-        if !rest.is_empty() {
-            return Err(ReplayError::PartialRecord);
-        }
-        let (outs, _) = outbuf.as_chunks_mut::<OUTPUT_BYTES>();
-        for (bytes, out) in records.iter().zip(outs.iter_mut()) {
-            *out = measure(Input::from_bytes(bytes), placeholder_step).to_bytes();
-        }
-        let n = records.len();
-        dst.write_all(outbuf.get(..n * OUTPUT_BYTES).unwrap_or_default())?;
-        total += n;
-        if got < inbuf.len() {
-            return Ok(total);
+/// Brackets the measured part of each step with the instruction-count markers.
+struct Markers;
+
+impl Window for Markers {
+    fn measure<T, U>(&mut self, input: T, f: impl FnOnce(T) -> U) -> U {
+        probe::measure(input, f)
+    }
+}
+
+/// The replay loop, monomorphised per law by [`build`].
+struct Replay {
+    src: HostFile,
+    dst: HostFile,
+    /// Records per read: [`CHUNK`] from a file; 1 in lockstep, where the host sends
+    /// the next input only after it has read this output.
+    chunk: usize,
+}
+
+impl Visit for Replay {
+    type Out = Result<usize, ReplayError>;
+
+    fn visit<S: WireScalar, C: VelocityController<S>>(mut self, mut law: Law<S, C>) -> Self::Out {
+        let mut inbuf = [0u8; CHUNK * INPUT_BYTES];
+        let mut outbuf = [0u8; CHUNK * OUTPUT_BYTES];
+        let want = self.chunk.clamp(1, CHUNK) * INPUT_BYTES;
+        let mut total = 0;
+        loop {
+            let buf = inbuf.get_mut(..want).unwrap_or_default();
+            let got = self.src.read(buf)?;
+            let (records, rest) = buf
+                .get(..got)
+                .unwrap_or_default()
+                .as_chunks::<INPUT_BYTES>();
+            if !rest.is_empty() {
+                return Err(ReplayError::PartialRecord);
+            }
+            let (outs, _) = outbuf.as_chunks_mut::<OUTPUT_BYTES>();
+            for (bytes, out) in records.iter().zip(outs.iter_mut()) {
+                *out = law.step(&Input::from_bytes(bytes), &mut Markers).to_bytes();
+            }
+            let n = records.len();
+            self.dst
+                .write_all(outbuf.get(..n * OUTPUT_BYTES).unwrap_or_default())?;
+            total += n;
+            if got < want {
+                return Ok(total);
+            }
         }
     }
 }
 
-/// Checks the step on the target against values derived by hand (see the kernel's
-/// unit tests); catches a broken FPU set-up or soft-float path before any replay.
-pub fn self_test() -> bool {
-    // 2·3 + 1 = 7 → clamped to 3; sin(0)·e^0 = 0.
-    let Output([y0, y1]) = placeholder_step(Input([2.0, 3.0, 1.0, 0.0]));
-    // 0.5·(−2) + 0.25 = −0.75, exact in binary.
-    let Output([z0, _]) = placeholder_step(Input([0.5, -2.0, 0.25, 0.0]));
-    y0 == 3.0 && y1 == 0.0 && z0 == -0.75
+/// Reads the header from `src`, builds its law and replays every record into `dst`;
+/// returns the number of records processed.
+fn replay(mut src: HostFile, dst: HostFile, chunk: usize) -> Result<usize, ReplayError> {
+    let mut head = [0u8; HEADER_BYTES];
+    let got = src.read(&mut head)?;
+    let header =
+        Header::from_bytes(head.get(..got).unwrap_or_default()).map_err(ReplayError::Header)?;
+    build(&header, Replay { src, dst, chunk }).map_err(ReplayError::Config)?
+}
+
+/// File replay: `input` (header + records) into `output`.
+pub fn run(input: &str, output: &str) -> Result<usize, ReplayError> {
+    let src = HostFile::open(input, Mode::ReadBinary)?;
+    let dst = HostFile::open(output, Mode::WriteBinary)?;
+    replay(src, dst, CHUNK)
+}
+
+/// Lockstep: header and then one input record at a time from QEMU's stdin, each
+/// output record to QEMU's stdout as soon as it is computed, until the host closes
+/// stdin. (`:tt` opened for reading is the host's stdin, for writing its stdout.)
+pub fn lockstep() -> Result<usize, ReplayError> {
+    let src = HostFile::open(":tt", Mode::ReadBinary)?;
+    let dst = HostFile::open(":tt", Mode::WriteBinary)?;
+    replay(src, dst, 1)
 }

@@ -131,7 +131,8 @@ impl Drop for HostFile {
     }
 }
 
-/// The host console (QEMU's stdout), as a `ufmt` writer: `ufmt` rather than
+/// The host console (QEMU's stderr, so that stdout stays free for lockstep records),
+/// as a `ufmt` writer: `ufmt` rather than
 /// `core::fmt`, because its formatting has no panicking branches, which the
 /// `panic-never` link check requires.
 pub struct Console(Option<hio::HostStream>);
@@ -139,7 +140,7 @@ pub struct Console(Option<hio::HostStream>);
 impl Console {
     /// Opens the console; writes are dropped if the host has none.
     pub fn open() -> Self {
-        Self(hio::hstdout().ok())
+        Self(hio::hstderr().ok())
     }
 }
 

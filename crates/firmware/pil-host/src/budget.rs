@@ -1,0 +1,386 @@
+//! The cycle budget: per-call instruction counts (min, mean, max) of the control
+//! code on the emulated cores over the reference-run inputs, written to a counts
+//! file and checked against the committed budget file.
+
+use crate::board::Board;
+use crate::calibrate;
+use crate::replay::{self, Source};
+use ndo_smc_pil_kernel::Probe;
+use ndo_smc_sil::controller::Controller;
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+/// Instruction counts of one measured function over a replay.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Stats {
+    /// Calls measured.
+    pub calls: usize,
+    /// Fewest instructions in one call.
+    pub min: u64,
+    /// Mean instructions per call.
+    pub mean: f64,
+    /// Most instructions in one call (what a deadline must cover).
+    pub max: u64,
+}
+
+impl Stats {
+    /// Statistics of the plugin's raw `counts` less the marker `overhead`; there must
+    /// be exactly `expected` of them.
+    pub fn of(counts: &[u64], overhead: u64, expected: usize) -> Result<Self, String> {
+        if counts.len() != expected {
+            return Err(format!(
+                "expected {expected} counted steps, the plugin saw {}",
+                counts.len()
+            ));
+        }
+        let net = counts.iter().map(|c| c.saturating_sub(overhead));
+        let (min, max) = net
+            .clone()
+            .fold((u64::MAX, 0), |(lo, hi), c| (lo.min(c), hi.max(c)));
+        if expected == 0 {
+            return Err("no counted steps".into());
+        }
+        Ok(Self {
+            calls: expected,
+            min,
+            mean: net.sum::<u64>() as f64 / expected as f64,
+            max,
+        })
+    }
+}
+
+/// Which image a measurement runs on.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Image {
+    /// Cortex-M4F (mps2-an386), outer loop with libm trig.
+    M4,
+    /// Cortex-M4F, outer loop with micromath trig (the core's `micromath` feature).
+    M4Micromath,
+    /// Cortex-M0 (microbit).
+    M0,
+}
+
+/// Paths of the three images.
+pub struct Images {
+    /// [`Image::M4`].
+    pub m4: PathBuf,
+    /// [`Image::M4Micromath`].
+    pub m4_micromath: PathBuf,
+    /// [`Image::M0`].
+    pub m0: PathBuf,
+}
+
+impl Images {
+    fn get(&self, i: Image) -> (Board, &Path) {
+        match i {
+            Image::M4 => (Board::Mps2An386, &self.m4),
+            Image::M4Micromath => (Board::Mps2An386, &self.m4_micromath),
+            Image::M0 => (Board::Microbit, &self.m0),
+        }
+    }
+}
+
+/// One budget item: a name (the key in the budget and counts files), the image, the
+/// controller whose reference inputs are replayed, and what the window holds.
+struct Item {
+    name: &'static str,
+    image: Image,
+    controller: Controller,
+    probe: Probe,
+    what: &'static str,
+}
+
+const ITEMS: [Item; 9] = [
+    Item {
+        name: "smc_ndo_f32_m4f",
+        image: Image::M4,
+        controller: Controller::SmcNdo,
+        probe: Probe::Velocity,
+        what: "two-wheel SMC-NDO step, f32, Cortex-M4F",
+    },
+    Item {
+        name: "smc_ndo_i16f16_m4f",
+        image: Image::M4,
+        controller: Controller::SmcNdoFixed,
+        probe: Probe::Velocity,
+        what: "two-wheel SMC-NDO step, I16F16, Cortex-M4F",
+    },
+    Item {
+        name: "smc_ndo_i16f16_m0",
+        image: Image::M0,
+        controller: Controller::SmcNdoFixed,
+        probe: Probe::Velocity,
+        what: "two-wheel SMC-NDO step, I16F16, Cortex-M0",
+    },
+    Item {
+        name: "pi_f32_m4f",
+        image: Image::M4,
+        controller: Controller::Pid,
+        probe: Probe::Velocity,
+        what: "two-wheel PI step, f32, Cortex-M4F",
+    },
+    Item {
+        name: "smc_f32_m4f",
+        image: Image::M4,
+        controller: Controller::Smc,
+        probe: Probe::Velocity,
+        what: "two-wheel SMC step (no observer), f32, Cortex-M4F",
+    },
+    Item {
+        name: "outer_libm_m4f",
+        image: Image::M4,
+        controller: Controller::SmcNdo,
+        probe: Probe::Outer,
+        what: "Kanayama outer loop, libm trig, Cortex-M4F",
+    },
+    Item {
+        name: "outer_velocity_libm_m4f",
+        image: Image::M4,
+        controller: Controller::SmcNdo,
+        probe: Probe::Step,
+        what: "outer loop (libm) + SMC-NDO f32 step, Cortex-M4F",
+    },
+    Item {
+        name: "outer_micromath_m4f",
+        image: Image::M4Micromath,
+        controller: Controller::SmcNdo,
+        probe: Probe::Outer,
+        what: "Kanayama outer loop, micromath trig, Cortex-M4F",
+    },
+    Item {
+        name: "outer_velocity_micromath_m4f",
+        image: Image::M4Micromath,
+        controller: Controller::SmcNdo,
+        probe: Probe::Step,
+        what: "outer loop (micromath) + SMC-NDO f32 step, Cortex-M4F",
+    },
+];
+
+/// The committed budget file (`crates/firmware/budget.toml`).
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BudgetFile {
+    /// Most instructions one call may take, per item name.
+    pub max_instructions: BTreeMap<String, u64>,
+    /// Largest acceptable |w_ref(micromath) − w_ref(libm)| over the replay \[rad/s\].
+    pub micromath_w_ref_max_abs_err_rad_s: f64,
+}
+
+/// One measured item in the counts file.
+#[derive(Debug, Serialize)]
+struct Measured {
+    what: &'static str,
+    board: &'static str,
+    controller: &'static str,
+    probe: &'static str,
+    #[serde(flatten)]
+    stats: Stats,
+    budget_max: u64,
+}
+
+/// The accuracy of the micromath outer loop against libm, over the replay.
+#[derive(Debug, Serialize)]
+struct Accuracy {
+    w_ref_max_abs_err_rad_s: f64,
+    w_ref_dot_max_abs_err_rad_s2: f64,
+    replay_steps: usize,
+}
+
+/// The counts file (format in `docs/firmware.md`).
+#[derive(Debug, Serialize)]
+struct Counts {
+    format: u32,
+    unit: &'static str,
+    command: &'static str,
+    items: BTreeMap<&'static str, Measured>,
+    micromath_vs_libm: Accuracy,
+}
+
+/// Reads and parses the budget file.
+pub fn read_budget(path: &Path) -> Result<BudgetFile, String> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| format!("budget file {}: {e}", path.display()))?;
+    toml::from_str(&text).map_err(|e| format!("budget file {}: {e}", path.display()))
+}
+
+/// Max |a − b| of one wheel pair over two output sequences.
+fn max_abs_err(
+    a: &[ndo_smc_pil_kernel::Output],
+    b: &[ndo_smc_pil_kernel::Output],
+    pick: impl Fn(&ndo_smc::WheelReference) -> ndo_smc::Wheels<f32>,
+) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| {
+            let (p, q) = (pick(&x.wheel_ref()), pick(&y.wheel_ref()));
+            let d = |u: f32, v: f32| (f64::from(u) - f64::from(v)).abs();
+            d(p.right, q.right).max(d(p.left, q.left))
+        })
+        .fold(0.0, f64::max)
+}
+
+/// `budget`: measures every item, writes `out` (JSON), and fails if a count exceeds
+/// its budget or an item has none.
+pub fn run(
+    images: &Images,
+    plugin: &Path,
+    budget_path: &Path,
+    out: &Path,
+    work: &Path,
+) -> Result<(), String> {
+    let budget = read_budget(budget_path)?;
+    let mut overheads = BTreeMap::new();
+    let mut items = BTreeMap::new();
+    let mut failures = Vec::new();
+    let mut accuracy = None;
+    for item in &ITEMS {
+        let (board, image) = images.get(item.image);
+        let overhead = match overheads.get(image) {
+            Some(o) => *o,
+            None => {
+                let o = calibrate::overhead(board, image, plugin, work)?;
+                overheads.insert(image.to_owned(), o);
+                o
+            }
+        };
+        let p = replay::prepare(item.controller, Source::Reference, item.probe)?;
+        let run = replay::run_image(
+            board,
+            image,
+            &p.header,
+            &p.inputs,
+            work,
+            item.name,
+            Some(plugin),
+        )?;
+        if item.image == Image::M4Micromath {
+            // A different outer loop from the host's (libm) build: compare values.
+            let w_ref = max_abs_err(&run.outputs, &p.host, |r| r.w_ref);
+            let w_ref_dot = max_abs_err(&run.outputs, &p.host, |r| r.w_ref_dot);
+            accuracy = Some(Accuracy {
+                w_ref_max_abs_err_rad_s: w_ref,
+                w_ref_dot_max_abs_err_rad_s2: w_ref_dot,
+                replay_steps: p.inputs.len(),
+            });
+        } else {
+            replay::compare(&p.host, &run.outputs, &p.inputs, p.header.scalar)
+                .map_err(|e| format!("{}: {e}", item.name))?;
+        }
+        let stats = Stats::of(
+            run.counts.as_deref().unwrap_or_default(),
+            overhead,
+            p.inputs.len(),
+        )?;
+        let limit = budget.max_instructions.get(item.name).copied();
+        let verdict = match limit {
+            Some(l) if stats.max <= l => format!("ok (budget {l})"),
+            Some(l) => {
+                failures.push(format!("{}: max {} > budget {l}", item.name, stats.max));
+                format!("OVER BUDGET {l}")
+            }
+            None => {
+                failures.push(format!(
+                    "{}: no budget in {}",
+                    item.name,
+                    budget_path.display()
+                ));
+                "NO BUDGET".to_owned()
+            }
+        };
+        println!(
+            "{:<30} {:>6} {:>9.1} {:>6}  {verdict:<18} {}",
+            item.name, stats.min, stats.mean, stats.max, item.what
+        );
+        items.insert(
+            item.name,
+            Measured {
+                what: item.what,
+                board: board.machine(),
+                controller: item.controller.name(),
+                probe: match item.probe {
+                    Probe::Step => "outer+velocity",
+                    Probe::Velocity => "velocity",
+                    Probe::Outer => "outer",
+                },
+                stats,
+                budget_max: limit.unwrap_or_default(),
+            },
+        );
+    }
+    let accuracy = accuracy.ok_or("no micromath measurement")?;
+    println!(
+        "micromath outer loop vs libm over {} reference steps: max |Δw_ref| = {:.3e} rad/s, \
+         max |Δẇ_ref| = {:.3e} rad/s²",
+        accuracy.replay_steps,
+        accuracy.w_ref_max_abs_err_rad_s,
+        accuracy.w_ref_dot_max_abs_err_rad_s2
+    );
+    if accuracy.w_ref_max_abs_err_rad_s > budget.micromath_w_ref_max_abs_err_rad_s
+        || !accuracy.w_ref_max_abs_err_rad_s.is_finite()
+    {
+        failures.push(format!(
+            "micromath w_ref error {:.3e} rad/s exceeds {:.3e}",
+            accuracy.w_ref_max_abs_err_rad_s, budget.micromath_w_ref_max_abs_err_rad_s
+        ));
+    }
+    let counts = Counts {
+        format: 1,
+        unit: "instructions per call, QEMU TCG plugin, marker overhead removed",
+        command: "cargo xtask budget",
+        items,
+        micromath_vs_libm: accuracy,
+    };
+    let json = serde_json::to_string_pretty(&counts).map_err(|e| e.to_string())?;
+    if let Some(dir) = out.parent() {
+        std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    }
+    std::fs::write(out, json + "\n").map_err(|e| format!("{}: {e}", out.display()))?;
+    println!("counts written to {}", out.display());
+    if failures.is_empty() {
+        Ok(())
+    } else {
+        Err(format!("budget exceeded:\n  {}", failures.join("\n  ")))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn stats_remove_the_overhead_and_need_every_step() {
+        let s = Stats::of(&[15, 25, 20], 5, 3);
+        assert_eq!(
+            s,
+            Ok(Stats {
+                calls: 3,
+                min: 10,
+                mean: 15.0,
+                max: 20
+            })
+        );
+        assert!(Stats::of(&[15, 25], 5, 3).is_err());
+        assert!(Stats::of(&[], 5, 0).is_err());
+    }
+
+    #[test]
+    fn the_committed_budget_covers_every_item_with_the_issue_goals() {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../budget.toml");
+        let b = read_budget(&path).unwrap_or_else(|e| panic!("{e}"));
+        for item in &ITEMS {
+            assert!(b.max_instructions.contains_key(item.name), "{}", item.name);
+        }
+        // Issue #5 §3 goals.
+        assert!(b.max_instructions["smc_ndo_f32_m4f"] <= 300);
+        assert!(b.max_instructions["smc_ndo_i16f16_m0"] <= 1500);
+    }
+
+    #[test]
+    fn an_unknown_budget_key_is_rejected() {
+        let err = toml::from_str::<BudgetFile>(
+            "micromath_w_ref_max_abs_err_rad_s = 1.0\n[max_instructions]\na = 1\n[extra]\n",
+        );
+        assert!(err.is_err());
+    }
+}

@@ -1,0 +1,243 @@
+//! Closed loop in lockstep: the control step runs in QEMU, the plant on the host.
+//! Every period the SIL loop hands the observation to [`QemuLaw`], which sends it to
+//! the image over QEMU's stdin and reads the output record back from its stdout;
+//! the loop then steps the plant with that torque. The whole trajectory must be
+//! bit-identical to the host SIL run of the same scenario with the host build of
+//! the same control code.
+
+use crate::board::{self, Board, TIME_LIMIT};
+use crate::reference::{self, Tape};
+use ndo_smc_pil_kernel::{INPUT_BYTES, OUTPUT_BYTES, Output, ScalarKind};
+use ndo_smc_sil::controller::Controller;
+use ndo_smc_sil::law::{ControlLaw, ControlOutput, Observation};
+use std::io::{Read, Write};
+use std::path::Path;
+use std::process::{Child, ChildStdin, ChildStdout};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
+
+/// A [`ControlLaw`] whose step runs in the image. A broken channel cannot fail the
+/// step (the loop has no error path); it is kept and reported after the run.
+pub struct QemuLaw {
+    stdin: Option<ChildStdin>,
+    stdout: ChildStdout,
+    scalar: ScalarKind,
+    error: Option<String>,
+}
+
+impl QemuLaw {
+    fn exchange(&mut self, obs: &Observation) -> Result<Output, String> {
+        let stdin = self.stdin.as_mut().ok_or("stdin already closed")?;
+        let bytes: [u8; INPUT_BYTES] = reference::input(obs).to_bytes();
+        stdin
+            .write_all(&bytes)
+            .map_err(|e| format!("step {}: cannot send the observation: {e}", obs.k))?;
+        let mut out = [0u8; OUTPUT_BYTES];
+        self.stdout
+            .read_exact(&mut out)
+            .map_err(|e| format!("step {}: no output from the image: {e}", obs.k))?;
+        Ok(Output::from_bytes(&out))
+    }
+}
+
+impl ControlLaw for QemuLaw {
+    fn step(&mut self, obs: &Observation) -> ControlOutput {
+        if self.error.is_some() {
+            return ControlOutput::default();
+        }
+        match self.exchange(obs) {
+            Ok(o) => reference::control_output(&o, self.scalar),
+            Err(e) => {
+                self.error = Some(e);
+                ControlOutput::default()
+            }
+        }
+    }
+}
+
+/// Kills the child if the run takes longer than [`TIME_LIMIT`]; a blocked read on its
+/// stdout then ends with end-of-file.
+fn watchdog(child: Arc<Mutex<Child>>, done: Arc<AtomicBool>) -> std::thread::JoinHandle<()> {
+    std::thread::spawn(move || {
+        let started = Instant::now();
+        while !done.load(Ordering::Relaxed) {
+            if started.elapsed() > TIME_LIMIT {
+                if let Ok(mut c) = child.lock() {
+                    let _ = c.kill();
+                }
+                return;
+            }
+            std::thread::sleep(Duration::from_millis(20));
+        }
+    })
+}
+
+/// Runs `controller`'s reference scenario (first `steps` periods) with the step in
+/// QEMU; returns the tape and the wall time of the loop \[s\].
+fn qemu_run(board: Board, image: &Path, r: &reference::Reference) -> Result<(Tape, f64), String> {
+    let (mut child, stderr) =
+        board::spawn_piped(board, image, &["lockstep"]).map_err(|e| e.to_string())?;
+    let mut stdin = child.stdin.take().ok_or("QEMU has no stdin pipe")?;
+    let stdout = child.stdout.take().ok_or("QEMU has no stdout pipe")?;
+    let child = Arc::new(Mutex::new(child));
+    let done = Arc::new(AtomicBool::new(false));
+    let dog = watchdog(Arc::clone(&child), Arc::clone(&done));
+    let header = r.header.to_bytes();
+    let sent = stdin.write_all(&header);
+    let mut law = QemuLaw {
+        stdin: Some(stdin),
+        stdout,
+        scalar: r.header.scalar,
+        error: sent.err().map(|e| format!("cannot send the header: {e}")),
+    };
+    let started = Instant::now();
+    let tape = reference::record(r, &mut law);
+    let secs = started.elapsed().as_secs_f64();
+    // End of input: the image finishes its loop and exits.
+    drop(law.stdin.take());
+    let status = loop {
+        let polled = child.lock().map_err(|_| "watchdog panicked")?.try_wait();
+        match polled.map_err(|e| e.to_string())? {
+            Some(s) => break s,
+            None => std::thread::sleep(Duration::from_millis(5)),
+        }
+    };
+    done.store(true, Ordering::Relaxed);
+    let _ = dog.join();
+    let console = stderr.join().unwrap_or_default();
+    if let Some(e) = law.error {
+        return Err(format!("lockstep on {board}: {e}\n{console}"));
+    }
+    if !status.success() {
+        return Err(format!("lockstep image failed on {board}:\n{console}"));
+    }
+    Ok((tape?, secs))
+}
+
+/// The first period where the two tapes differ, naming the signal, or `None`.
+pub fn first_difference(host: &Tape, qemu: &Tape) -> Option<String> {
+    if host.observations.len() != qemu.observations.len() {
+        return Some(format!(
+            "{} host periods but {} QEMU periods",
+            host.observations.len(),
+            qemu.observations.len()
+        ));
+    }
+    let periods = host
+        .observations
+        .iter()
+        .zip(&host.outputs)
+        .zip(qemu.observations.iter().zip(&qemu.outputs));
+    for (k, ((ho, hc), (qo, qc))) in periods.enumerate() {
+        let obs = reference::observation_bits(ho)
+            .into_iter()
+            .zip(reference::observation_bits(qo))
+            .find(|(a, b)| a.1 != b.1);
+        if let Some(((name, a), (_, b))) = obs {
+            return Some(format!(
+                "period {k}: observation {name} differs: host {a:#010x}, QEMU {b:#010x}"
+            ));
+        }
+        let out = reference::control_output_bits(hc)
+            .into_iter()
+            .zip(reference::control_output_bits(qc))
+            .find(|(a, b)| a.1 != b.1);
+        if let Some(((name, a), (_, b))) = out {
+            return Some(format!(
+                "period {k}: controller output {name} differs: host {a:#010x}, QEMU {b:#010x}"
+            ));
+        }
+    }
+    if host.trace_csv != qemu.trace_csv {
+        let header = String::from_utf8_lossy(&host.trace_csv)
+            .lines()
+            .next()
+            .unwrap_or_default()
+            .to_owned();
+        let (h, q) = (
+            String::from_utf8_lossy(&host.trace_csv).into_owned(),
+            String::from_utf8_lossy(&qemu.trace_csv).into_owned(),
+        );
+        let line = h.lines().zip(q.lines()).position(|(a, b)| a != b);
+        return Some(match line {
+            Some(n) => {
+                let column = h
+                    .lines()
+                    .nth(n)
+                    .zip(q.lines().nth(n))
+                    .and_then(|(a, b)| a.split(',').zip(b.split(',')).position(|(x, y)| x != y))
+                    .and_then(|c| header.split(',').nth(c))
+                    .unwrap_or("?");
+                format!(
+                    "trace row {} differs first in column {column}",
+                    n.saturating_sub(1)
+                )
+            }
+            None => "the traces differ in length".to_owned(),
+        });
+    }
+    None
+}
+
+/// `lockstep`: each controller's reference closed loop with the step in QEMU, against
+/// the host SIL run.
+pub fn run(
+    board: Board,
+    image: &Path,
+    controllers: &[Controller],
+    steps: Option<usize>,
+) -> Result<(), String> {
+    for &c in controllers {
+        let mut r = reference::load(c)?;
+        if let Some(n) = steps {
+            r.setup.steps = r.setup.steps.min(n);
+        }
+        let host = reference::host_run(&r)?;
+        let (qemu, secs) = qemu_run(board, image, &r)?;
+        if let Some(d) = first_difference(&host, &qemu) {
+            return Err(format!(
+                "lockstep {c} on {board}: the closed loop with the step in QEMU is not \
+                 bit-identical to the host SIL run: {d}"
+            ));
+        }
+        println!(
+            "lockstep {c} on {board}: {} periods, trajectory bit-identical to the host SIL run \
+             ({:.0} steps/s)",
+            r.setup.steps,
+            r.setup.steps as f64 / secs
+        );
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn identical_tapes_have_no_difference_and_any_changed_bit_is_found() {
+        let mut r = reference::load(Controller::SmcNdo).unwrap_or_else(|e| panic!("{e}"));
+        r.setup.steps = 200;
+        let host = reference::host_run(&r).unwrap_or_else(|e| panic!("{e}"));
+        let again = reference::host_run(&r).unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(first_difference(&host, &again), None);
+
+        let mut q = reference::host_run(&r).unwrap_or_else(|e| panic!("{e}"));
+        q.outputs[150].record.torque.left =
+            f32::from_bits(q.outputs[150].record.torque.left.to_bits() ^ 1);
+        let d = first_difference(&host, &q).unwrap_or_default();
+        assert!(d.contains("period 150: controller output tau_l"), "{d}");
+
+        let mut q = reference::host_run(&r).unwrap_or_else(|e| panic!("{e}"));
+        q.observations[3].pose.theta = f32::from_bits(q.observations[3].pose.theta.to_bits() ^ 1);
+        let d = first_difference(&host, &q).unwrap_or_default();
+        assert!(d.contains("period 3: observation theta"), "{d}");
+
+        let mut q = reference::host_run(&r).unwrap_or_else(|e| panic!("{e}"));
+        let csv = String::from_utf8_lossy(&q.trace_csv).replacen("\n0.001,", "\n0.0011,", 1);
+        q.trace_csv = csv.into_bytes();
+        let d = first_difference(&host, &q).unwrap_or_default();
+        assert!(d.contains("trace row 1 differs first in column t_s"), "{d}");
+    }
+}

@@ -1,0 +1,181 @@
+//! The step under test: the `ndo-smc` Kanayama outer loop (`f32`) feeding a velocity
+//! law over scalar `S`, exactly as the SIL harness's `CoreLaw` runs it: the outer
+//! loop's wheel references and the measured speeds are converted with
+//! `S::from_f32`, the velocity state is created from the first measured speeds
+//! (SMC-NDO: z₀ = −c·w₀, so d̂₀ = 0).
+//!
+//! [`build`] turns a [`Header`] into a concrete [`Law`] and hands it to a [`Visit`]or,
+//! so that the replay loop is monomorphised per law and no dispatch happens inside
+//! the measured window.
+
+use crate::header::{Header, Probe, ScalarKind, VelocityKind};
+use crate::record::{Input, Output};
+use core::marker::PhantomData;
+use ndo_smc::{
+    ConfigError, I16F16, NominalModel, OuterLoop, PiConfig, Scalar, SmcConfig, VelocityController,
+    VelocityInput, WheelReference, Wheels,
+};
+
+/// A scalar with a 32-bit wire form, bit-exact both ways.
+pub trait WireScalar: Scalar {
+    /// Which [`ScalarKind`] this is.
+    const KIND: ScalarKind;
+    /// The value's 32 bits (`f32` IEEE bits; Q16.16 raw two's complement).
+    fn to_word(self) -> u32;
+    /// The value from its 32 bits.
+    fn from_word(word: u32) -> Self;
+}
+
+impl WireScalar for f32 {
+    const KIND: ScalarKind = ScalarKind::F32;
+    fn to_word(self) -> u32 {
+        self.to_bits()
+    }
+    fn from_word(word: u32) -> Self {
+        f32::from_bits(word)
+    }
+}
+
+impl WireScalar for I16F16 {
+    const KIND: ScalarKind = ScalarKind::I16F16;
+    fn to_word(self) -> u32 {
+        self.to_bits().cast_unsigned()
+    }
+    fn from_word(word: u32) -> Self {
+        I16F16::from_bits(word.cast_signed())
+    }
+}
+
+/// Where the measured part of a step runs: the image brackets it with the
+/// instruction-count markers, the host runs it plainly ([`Unmeasured`]).
+pub trait Window {
+    /// Runs `f(input)` inside the window and returns its result.
+    fn measure<T, U>(&mut self, input: T, f: impl FnOnce(T) -> U) -> U;
+}
+
+/// A [`Window`] that measures nothing (the host side).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Unmeasured;
+
+impl Window for Unmeasured {
+    fn measure<T, U>(&mut self, input: T, f: impl FnOnce(T) -> U) -> U {
+        f(input)
+    }
+}
+
+/// Outer loop + velocity law `C` over `S`, with the velocity law's state.
+#[derive(Clone, Debug)]
+pub struct Law<S: WireScalar, C: VelocityController<S>> {
+    outer: OuterLoop,
+    velocity: C,
+    state: Option<C::State>,
+    probe: Probe,
+    _scalar: PhantomData<S>,
+}
+
+/// The velocity law's input for measured speeds `w` [rad/s] and the outer loop's result.
+fn velocity_input<S: Scalar>(w: Wheels<f32>, r: &WheelReference) -> VelocityInput<S> {
+    let q = |w: Wheels<f32>| w.map(S::from_f32);
+    VelocityInput {
+        w: q(w),
+        w_ref: q(r.w_ref),
+        w_ref_dot: q(r.w_ref_dot),
+    }
+}
+
+impl<S: WireScalar, C: VelocityController<S>> Law<S, C> {
+    /// A law with fresh state; `probe` selects what [`Law::step`] measures.
+    pub fn new(outer: OuterLoop, velocity: C, probe: Probe) -> Self {
+        Self {
+            outer,
+            velocity,
+            state: None,
+            probe,
+            _scalar: PhantomData,
+        }
+    }
+
+    /// One control period. Never fails. The state is created before the window on
+    /// the first call, so no window holds that one-off cost.
+    pub fn step<W: Window>(&mut self, x: &Input, window: &mut W) -> Output {
+        let Self {
+            outer,
+            velocity,
+            state,
+            probe,
+            ..
+        } = self;
+        let w0 = x.w.map(S::from_f32);
+        let state = state.get_or_insert_with(|| velocity.new_state(w0));
+        let (wheel_ref, record) = match probe {
+            Probe::Step => window.measure(x, |x| {
+                let r = outer.step(&x.reference, &x.pose, x.w);
+                let input = velocity_input(x.w, &r);
+                (r, velocity.step(state, &input))
+            }),
+            Probe::Velocity => {
+                let r = outer.step(&x.reference, &x.pose, x.w);
+                let input = velocity_input(x.w, &r);
+                (r, window.measure(&input, |i| velocity.step(state, i)))
+            }
+            Probe::Outer => {
+                let r = window.measure(x, |x| outer.step(&x.reference, &x.pose, x.w));
+                let input = velocity_input(x.w, &r);
+                (r, velocity.step(state, &input))
+            }
+        };
+        Output::new(&wheel_ref, &record, velocity.fault(state))
+    }
+}
+
+/// Receives the concrete law [`build`] made.
+pub trait Visit {
+    /// What the visit returns.
+    type Out;
+    /// Called once with the law.
+    fn visit<S: WireScalar, C: VelocityController<S>>(self, law: Law<S, C>) -> Self::Out;
+}
+
+/// Builds the law `header` describes (the core validates every parameter) and passes
+/// it to `visitor`.
+///
+/// # Errors
+/// The core's [`ConfigError`], naming the offending field.
+pub fn build<V: Visit>(header: &Header, visitor: V) -> Result<V::Out, ConfigError> {
+    let h = header;
+    let model = NominalModel::new(&h.robot)?;
+    let outer = OuterLoop::new(&model, &h.outer)?;
+    let observer = match h.velocity {
+        VelocityKind::SmcNdo => Some(&h.observer),
+        VelocityKind::Pi | VelocityKind::Smc => None,
+    };
+    Ok(match (h.velocity, h.scalar) {
+        (VelocityKind::Pi, ScalarKind::F32) => visitor.visit(Law::<f32, _>::new(
+            outer,
+            PiConfig::new(&model, &h.pi, h.period_s)?,
+            h.probe,
+        )),
+        (VelocityKind::Pi, ScalarKind::I16F16) => visitor.visit(Law::<I16F16, _>::new(
+            outer,
+            PiConfig::new(&model, &h.pi, h.period_s)?,
+            h.probe,
+        )),
+        (VelocityKind::Smc | VelocityKind::SmcNdo, ScalarKind::F32) => {
+            visitor.visit(Law::<f32, _>::new(
+                outer,
+                SmcConfig::new(&model, &h.smc, observer, h.period_s)?,
+                h.probe,
+            ))
+        }
+        (VelocityKind::Smc | VelocityKind::SmcNdo, ScalarKind::I16F16) => {
+            visitor.visit(Law::<I16F16, _>::new(
+                outer,
+                SmcConfig::new(&model, &h.smc, observer, h.period_s)?,
+                h.probe,
+            ))
+        }
+    })
+}
+
+#[cfg(test)]
+mod tests;
