@@ -115,14 +115,15 @@ impl<S: Scalar> AppConfig<S> {
         })
     }
 
-    /// One control period: read the encoders and the clock, take `command` (if one
-    /// arrived since the last tick), check for faults, run the velocity law and write
-    /// the bridges. Never fails and never panics; writes the outputs exactly once.
+    /// One control period: read the encoders and the clock, apply `commands` (those
+    /// received since the last tick, in order; an `Option` or a drained queue), check
+    /// for faults, run the velocity law and write the bridges. Never fails and never
+    /// panics; writes the outputs exactly once.
     pub fn tick<H: Hardware>(
         &self,
         state: &mut AppState<S>,
         hw: &mut H,
-        command: Option<Command>,
+        commands: impl IntoIterator<Item = Command>,
     ) -> TickRecord {
         let counts = hw.read_encoders();
         let now = hw.now_us();
@@ -132,7 +133,7 @@ impl<S: Scalar> AppConfig<S> {
         state.counts = counts;
         state.last_now_us = now;
 
-        if let Some(command) = command {
+        for command in commands {
             self.take(state, command, w, now);
         }
         if state.mode == Mode::Running {

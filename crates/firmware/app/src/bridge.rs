@@ -29,14 +29,20 @@ impl BridgeInputs {
     /// IN2 = 1 − duty; backwards IN1 = 1 − |duty|, IN2 = 1; zero duty brakes. A NaN
     /// duty brakes.
     pub fn slow_decay(duty: f32) -> Self {
-        if duty > 0.0 {
+        // Comparisons, not `f32::min`/`max`: those are `fminf`/`fmaxf` library calls on
+        // ARMv7-M, and this runs in the control interrupt.
+        if duty >= 1.0 {
+            Self { in1: 1.0, in2: 0.0 }
+        } else if duty > 0.0 {
             Self {
                 in1: 1.0,
-                in2: 1.0 - duty.min(1.0),
+                in2: 1.0 - duty,
             }
+        } else if duty <= -1.0 {
+            Self { in1: 0.0, in2: 1.0 }
         } else if duty < 0.0 {
             Self {
-                in1: 1.0 + duty.max(-1.0),
+                in1: 1.0 + duty,
                 in2: 1.0,
             }
         } else {

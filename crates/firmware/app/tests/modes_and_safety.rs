@@ -227,3 +227,22 @@ fn stale_time_is_counted_in_periods_of_the_configured_rate() {
         Mode::Faulted(Fault::EncoderStale(Side::Right))
     );
 }
+
+#[test]
+fn several_commands_in_one_period_apply_in_order() {
+    let (config, mut state, mut hw) = setup(&AppParams::default());
+    hw.advance(STILL, TICK_US);
+    let r = config.tick(
+        &mut state,
+        &mut hw,
+        [Command::Arm, reference(2.0), reference(3.0)],
+    );
+    assert_eq!(r.mode, Mode::Running);
+    assert_eq!(r.w_ref, Wheels::splat(3.0), "the last reference wins");
+    hw.advance(STILL, TICK_US);
+    let r = config.tick(&mut state, &mut hw, [reference(1.0), Command::Disarm]);
+    assert_eq!(r.mode, Mode::Disarmed);
+    hw.advance(STILL, TICK_US);
+    let r = config.tick(&mut state, &mut hw, core::iter::empty());
+    assert_eq!(r.mode, Mode::Disarmed);
+}

@@ -10,6 +10,7 @@ use crate::{FrameError, LinkStats, MAX_ENCODED, Message, SequenceFilter, frame};
 pub struct Decoder {
     buf: heapless::Vec<u8, MAX_ENCODED>,
     overflowed: bool,
+    line_error: bool,
     sequence: SequenceFilter,
     stats: LinkStats,
 }
@@ -20,10 +21,12 @@ impl Decoder {
         Self {
             buf: heapless::Vec::new(),
             overflowed: false,
+            line_error: false,
             sequence: SequenceFilter::new(),
             stats: LinkStats {
                 accepted: 0,
                 oversize: 0,
+                line: 0,
                 cobs: 0,
                 truncated: 0,
                 checksum: 0,
@@ -45,11 +48,13 @@ impl Decoder {
             }
             return None;
         }
-        if self.buf.is_empty() && !self.overflowed {
+        if self.buf.is_empty() && !self.overflowed && !self.line_error {
             return None;
         }
         let result = if self.overflowed {
             Err(FrameError::Oversize)
+        } else if self.line_error {
+            Err(FrameError::Line)
         } else {
             frame::decode(&mut self.buf).and_then(|message| {
                 self.sequence
@@ -63,11 +68,19 @@ impl Decoder {
         };
         self.buf.clear();
         self.overflowed = false;
+        self.line_error = false;
         match result {
             Ok(_) => self.stats.accepted = self.stats.accepted.saturating_add(1),
             Err(e) => self.stats.count(e),
         }
         Some(result)
+    }
+
+    /// Marks the frame being received as broken because the receiver lost or garbled
+    /// a byte (UART overrun, framing, noise or parity error). The frame is dropped, as
+    /// [`FrameError::Line`], at its delimiter, however valid its remaining bytes look.
+    pub fn line_error(&mut self) {
+        self.line_error = true;
     }
 
     /// What has been accepted and dropped so far.

@@ -8,6 +8,9 @@ use core::fmt;
 pub enum FrameError {
     /// More than [`crate::MAX_ENCODED`] bytes before the delimiter.
     Oversize,
+    /// The receiver reported a byte lost or garbled in this frame (UART overrun,
+    /// framing, noise or parity error; see [`crate::Decoder::line_error`]).
+    Line,
     /// Not a valid COBS encoding.
     Cobs,
     /// Too short to hold a message and its checksum.
@@ -31,6 +34,7 @@ impl fmt::Display for FrameError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             FrameError::Oversize => write!(f, "frame longer than {} bytes", crate::MAX_ENCODED),
+            FrameError::Line => f.write_str("byte lost or garbled on the line"),
             FrameError::Cobs => f.write_str("frame is not valid COBS"),
             FrameError::Truncated => f.write_str("frame too short for a message and its CRC"),
             FrameError::Checksum => f.write_str("CRC-32 mismatch"),

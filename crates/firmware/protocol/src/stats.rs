@@ -11,6 +11,8 @@ pub struct LinkStats {
     pub accepted: u32,
     /// Dropped: longer than [`crate::MAX_ENCODED`].
     pub oversize: u32,
+    /// Dropped: the receiver lost or garbled a byte of it.
+    pub line: u32,
     /// Dropped: invalid COBS.
     pub cobs: u32,
     /// Dropped: too short.
@@ -30,6 +32,7 @@ impl LinkStats {
     pub fn dropped(&self) -> u32 {
         [
             self.oversize,
+            self.line,
             self.cobs,
             self.truncated,
             self.checksum,
@@ -45,6 +48,7 @@ impl LinkStats {
     pub(crate) fn count(&mut self, error: FrameError) {
         let counter = match error {
             FrameError::Oversize => &mut self.oversize,
+            FrameError::Line => &mut self.line,
             FrameError::Cobs => &mut self.cobs,
             FrameError::Truncated => &mut self.truncated,
             FrameError::Checksum => &mut self.checksum,

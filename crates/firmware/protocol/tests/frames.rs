@@ -316,3 +316,29 @@ fn empty_frames_count_nothing_and_stats_add_up() {
     );
     assert_eq!(s.dropped(), 3);
 }
+
+#[test]
+fn a_line_error_drops_the_frame_it_hit_and_only_that_one() {
+    let good = encode(&Message {
+        seq: 1,
+        command: Command::Arm,
+    })
+    .unwrap();
+    let mut decoder = Decoder::new();
+    // Half a frame, an overrun reported by the UART, the rest: dropped even though
+    // every byte that did arrive is intact (here the lost byte is not even missing).
+    assert!(feed(&mut decoder, &good[..3]).is_empty());
+    decoder.line_error();
+    assert_eq!(feed(&mut decoder, &good[3..]), vec![Err(FrameError::Line)]);
+    // An error between frames drops the (empty) frame it falls in, once.
+    decoder.line_error();
+    assert_eq!(feed(&mut decoder, &[0]), vec![Err(FrameError::Line)]);
+    let next = encode(&Message {
+        seq: 2,
+        command: Command::Arm,
+    })
+    .unwrap();
+    assert!(feed(&mut decoder, &next)[0].is_ok());
+    assert_eq!(decoder.stats().line, 2);
+    assert_eq!(decoder.stats().dropped(), 2);
+}
