@@ -1,0 +1,57 @@
+//! The STM32F405 behind [`Hardware`]: the one file a port to another board replaces.
+//!
+//! | function | peripheral | pins |
+//! |---|---|---|
+//! | right encoder A/B | TIM3 encoder mode (16-bit) | PA6 / PA7 (AF2) |
+//! | left encoder A/B | TIM4 encoder mode (16-bit) | PB6 / PB7 (AF2) |
+//! | right bridge IN1 / IN2 | TIM8 CH1 / CH2, 20 kHz | PC6 / PC7 (AF3) |
+//! | left bridge IN1 / IN2 | TIM8 CH3 / CH4, 20 kHz | PC8 / PC9 (AF3) |
+//! | microsecond clock | TIM5 (32-bit, free-running at 1 MHz) | — |
+
+use ndo_smc_app::{BridgeInputs, DriveOutput, Hardware, Wheels, compare_value};
+use stm32f4xx_hal::{
+    pac::{TIM3, TIM4, TIM5, TIM8},
+    prelude::*,
+    qei::Qei,
+    timer::PwmChannel,
+};
+
+/// The two encoder timers, the four bridge PWM channels and the clock.
+pub struct Stm32f405 {
+    /// Right encoder.
+    pub right_encoder: Qei<TIM3>,
+    /// Left encoder.
+    pub left_encoder: Qei<TIM4>,
+    /// Right bridge IN1.
+    pub right_in1: PwmChannel<TIM8, 0>,
+    /// Right bridge IN2.
+    pub right_in2: PwmChannel<TIM8, 1>,
+    /// Left bridge IN1.
+    pub left_in1: PwmChannel<TIM8, 2>,
+    /// Left bridge IN2.
+    pub left_in2: PwmChannel<TIM8, 3>,
+    /// TIM5 counting microseconds from 0 to 2³² − 1.
+    pub clock: TIM5,
+}
+
+impl Hardware for Stm32f405 {
+    fn read_encoders(&mut self) -> Wheels<u16> {
+        Wheels::new(self.right_encoder.count(), self.left_encoder.count())
+    }
+
+    fn write_outputs(&mut self, output: DriveOutput) {
+        let inputs = BridgeInputs::for_output(output);
+        // ARR + 1: a compare value of max keeps the output high for the whole period.
+        let max = self.right_in1.get_max_duty();
+        self.right_in1
+            .set_duty(compare_value(inputs.right.in1, max));
+        self.right_in2
+            .set_duty(compare_value(inputs.right.in2, max));
+        self.left_in1.set_duty(compare_value(inputs.left.in1, max));
+        self.left_in2.set_duty(compare_value(inputs.left.in2, max));
+    }
+
+    fn now_us(&mut self) -> u32 {
+        self.clock.cnt().read().bits()
+    }
+}
