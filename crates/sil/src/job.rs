@@ -29,17 +29,21 @@ pub(crate) fn run(cli: &Cli) -> Result<Outcome, SilError> {
     }
     let plan = Plan::new(&scenario, &cli.presets, &cli.controllers)?;
     let cfg = MetricsConfig::default();
+    let mut clock = Phases::default();
 
-    let started = Instant::now();
     let runs = plan.run_parallel()?;
-    let parallel_s = started.elapsed().as_secs_f64();
+    let parallel_s = clock.lap(format!(
+        "{} closed-loop runs on the rayon pool",
+        plan.jobs().len()
+    ));
     let metrics = metrics_of(&runs, &cfg)?;
+    clock.lap("metrics of those runs".to_string());
 
     let mut checks = fixed_point_checks(&runs, &metrics);
     checks.extend(golden_checks(&runs, cli.bless, cli.scenario.is_none())?);
-    let started = Instant::now();
+    clock.lap("f32 vs fixed point and golden checks".to_string());
     let sequential = plan.run_sequential()?;
-    let sequential_s = started.elapsed().as_secs_f64();
+    let sequential_s = clock.lap("the same runs in sequence (scheduling check)".to_string());
     checks.extend(scheduling_checks(&runs, &sequential));
 
     let mut agreement = agreement::markdown(&checks);
@@ -56,12 +60,14 @@ pub(crate) fn run(cli: &Cli) -> Result<Outcome, SilError> {
     let studies = if cli.no_studies {
         "_Skipped (`--no-studies`)._".to_string()
     } else {
-        run_studies(&plan, &metrics, cli.runs as usize, &cfg)?
+        run_studies(&plan, &metrics, cli.runs as usize, &cfg, &mut clock)?
     };
 
     let cycle_budget = cycle_budget(&plan)?;
+    clock.lap("host timing of every control step (budget)".to_string());
     if scenario.outputs.replay {
         write_replay(cli, &plan)?;
+        clock.lap("replay files (runs again, recording)".to_string());
     }
 
     let report = write_outputs(
@@ -74,6 +80,7 @@ pub(crate) fn run(cli: &Cli) -> Result<Outcome, SilError> {
             agreement: Some(agreement),
             studies: Some(studies),
             cycle_budget: Some(cycle_budget),
+            run_time: Some(clock.markdown()),
             ..Report::default()
         },
     )?;
@@ -92,6 +99,46 @@ pub(crate) fn run(cli: &Cli) -> Result<Outcome, SilError> {
         failures.push(format!("check {} fails: {}", c.name, c.detail));
     }
     Ok(Outcome { report, failures })
+}
+
+/// Wall time per phase of the job, for the report.
+#[derive(Debug)]
+struct Phases {
+    last: Instant,
+    laps: Vec<(String, f64)>,
+}
+
+impl Default for Phases {
+    fn default() -> Self {
+        Self {
+            last: Instant::now(),
+            laps: Vec::new(),
+        }
+    }
+}
+
+impl Phases {
+    /// Ends a phase named `what`; returns its duration \[s\].
+    fn lap(&mut self, what: String) -> f64 {
+        let now = Instant::now();
+        let s = (now - self.last).as_secs_f64();
+        self.last = now;
+        self.laps.push((what, s));
+        s
+    }
+
+    fn markdown(&self) -> String {
+        let mut md = String::from(
+            "Wall time of this run's phases on this machine (before the output files, whose \
+             writing time `ndo-smc-sil` prints on the terminal):\n\n| phase | s |\n|---|---:|\n",
+        );
+        for (what, s) in &self.laps {
+            let _ = writeln!(md, "| {what} | {s:.3} |");
+        }
+        let total: f64 = self.laps.iter().map(|(_, s)| s).sum();
+        let _ = writeln!(md, "| **total** | **{total:.3}** |");
+        md
+    }
 }
 
 fn metrics_of(
@@ -212,11 +259,13 @@ fn run_studies(
     clean: &BTreeMap<String, ControllerMetrics>,
     runs: usize,
     cfg: &MetricsConfig,
+    clock: &mut Phases,
 ) -> Result<String, SilError> {
     let s = &plan.scenario.studies;
     let mut md = String::new();
     let noisy = studies::noise_study(plan, s.noise_std_dev, s.noise_seed, cfg)?;
     md.push_str(&studies::noise_markdown(s.noise_std_dev, clean, &noisy));
+    clock.lap("study 1: measurement noise".to_string());
     let searches = studies::equal_accuracy(
         plan,
         s.target_dev_rms,
@@ -229,7 +278,13 @@ fn run_studies(
         s.max_switching_gain,
         &searches,
     ));
+    let evaluations: usize = searches.iter().map(|g| g.evaluations).sum();
+    clock.lap(format!("study 2: equal accuracy ({evaluations} runs)"));
     let (draws, summaries) = studies::sweep(plan, runs, cfg)?;
+    clock.lap(format!(
+        "study 3: robustness sweep ({} runs)",
+        runs * plan.presets.first().map_or(0, |p| p.laws.len())
+    ));
     if let Some(p) = plan.presets.first() {
         md.push_str(&studies::sweep_markdown(
             &p.name, &s.sweep, &draws, &summaries,

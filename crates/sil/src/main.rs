@@ -6,9 +6,15 @@ use std::process::ExitCode;
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    let started = std::time::Instant::now();
     match run::run(&cli) {
         Ok(outcome) => {
             print!("{}", report::headline_table(&outcome.report));
+            println!(
+                "wrote {} in {:.1} s (report.md has the claims, checks, studies and budget)",
+                cli.out.display(),
+                started.elapsed().as_secs_f64()
+            );
             for f in &outcome.failures {
                 eprintln!("ndo-smc-sil: {f}");
             }

@@ -32,6 +32,8 @@ pub struct Report {
     pub studies: Option<String>,
     /// Cycle-time budget (host step timing, Cortex-M counts), as Markdown.
     pub cycle_budget: Option<String>,
+    /// Where the run's wall time went, as Markdown.
+    pub run_time: Option<String>,
 }
 
 /// Text shown for a section that nothing has filled yet.
@@ -171,6 +173,7 @@ pub fn render_markdown(r: &Report) -> String {
         ("Agreement checks", &r.agreement),
         ("Studies", &r.studies),
         ("Cycle-time budget", &r.cycle_budget),
+        ("Run time", &r.run_time),
     ] {
         let _ = writeln!(
             md,
