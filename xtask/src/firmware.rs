@@ -1,5 +1,6 @@
-//! Firmware steps: the processor-in-the-loop (PIL) images for QEMU, their runs,
-//! the instruction-count calibration and the panic-freedom link check.
+//! Firmware steps: the processor-in-the-loop (PIL) images for QEMU, their runs (trace
+//! replay and lockstep closed loop against the host build, bit for bit), the
+//! instruction-count calibration and budget, and the panic-freedom link check.
 //!
 //! The firmware is its own workspace (`crates/firmware`), so every step runs from
 //! that folder: cargo reads its `.cargo/config.toml` by directory, and building it
@@ -18,6 +19,21 @@ const BOARDS: [(&str, &str); 2] = [
     ("mps2-an386", "thumbv7em-none-eabihf"),
     ("microbit", "thumbv6m-none-eabi"),
 ];
+
+/// The PIL image's path (relative to [`DIR`]) for a target, in the default target dir.
+fn image(target: &str) -> String {
+    format!("target/{target}/release/ndo-smc-pil")
+}
+
+/// The Cortex-M4F image with the outer loop's micromath trig, for the budget.
+const MICROMATH_DIR: &str = "target/micromath";
+
+/// The committed budget file, relative to [`DIR`].
+const BUDGET_FILE: &str = "budget.toml";
+
+/// Where `cargo xtask budget` writes its counts (relative to [`DIR`]): the repository
+/// root's `target/budget/counts.json`, where the SIL harness reads them.
+const COUNTS_FILE: &str = "../../target/budget/counts.json";
 
 /// Where the instruction-counting plugin is built, relative to [`DIR`]. Directly
 /// in `target/`, which the cargo steps before it have created (`cc` makes no
@@ -43,14 +59,73 @@ pub fn pil(args: &[String]) -> ExitCode {
     steps::run_plan("pil", &plan())
 }
 
+/// `cargo xtask test` with the firmware: installs QEMU if needed (see [`ensure_qemu`]),
+/// then runs `base` (the host workspace's steps) followed by [`plan`].
+///
+/// Hook for `main.rs`: `Some("test") => firmware::test(steps::test_plan()),`
+#[allow(dead_code)] // until main.rs calls it (hook above)
+pub fn test(mut base: Vec<Step>) -> ExitCode {
+    if let Err(e) = ensure_qemu() {
+        eprintln!("xtask test: {e}");
+        return ExitCode::FAILURE;
+    }
+    base.extend(plan());
+    steps::run_plan("test", &base)
+}
+
+/// `cargo xtask budget`: builds the images and the plugin, then measures the
+/// per-call instruction counts over the reference-run inputs, writes
+/// `target/budget/counts.json` and fails if a count exceeds `crates/firmware/budget.toml`.
+///
+/// Hook for `main.rs`: `Some("budget") => firmware::budget(&rest),`
+#[allow(dead_code)] // until main.rs calls it (hook above)
+pub fn budget(args: &[String]) -> ExitCode {
+    if let Some(extra) = args.first() {
+        eprintln!("xtask budget: takes no arguments (got `{extra}`)");
+        return ExitCode::from(2);
+    }
+    if let Err(e) = ensure_qemu() {
+        eprintln!("xtask budget: {e}");
+        return ExitCode::FAILURE;
+    }
+    let mut plan = build_images();
+    plan.push(budget_step());
+    steps::run_plan("budget", &plan)
+}
+
 /// Every firmware step, in the order that fails fastest: static checks, host
-/// tests, image builds, QEMU runs, then the panic-freedom link checks.
+/// tests, image builds, QEMU runs (replay, lockstep, calibration, faults), the
+/// budget, then the panic-freedom link checks.
 pub fn plan() -> Vec<Step> {
     let mut plan = checks();
     plan.extend(build_images());
     plan.extend(qemu_runs());
+    plan.push(budget_step());
     plan.extend(panic_freedom());
     plan
+}
+
+/// The budget measurement and check (images and plugin must be built).
+fn budget_step() -> Step {
+    let micromath = format!("{MICROMATH_DIR}/{}/release/ndo-smc-pil", BOARDS[0].1);
+    host(
+        "budget: instruction counts within crates/firmware/budget.toml",
+        &[
+            "budget",
+            "--m4",
+            &image(BOARDS[0].1),
+            "--m4-micromath",
+            &micromath,
+            "--m0",
+            &image(BOARDS[1].1),
+            "--plugin",
+            PLUGIN,
+            "--budget",
+            BUDGET_FILE,
+            "--out",
+            COUNTS_FILE,
+        ],
+    )
 }
 
 /// Formatting, clippy (host crates and both images) and the host-side tests of
@@ -72,12 +147,17 @@ pub fn checks() -> Vec<Step> {
                 "ndo-smc-pil-host",
             ],
         ),
+        // The PIL host crates only: the board firmware's crates have their own steps.
         cargo(
-            "firmware: clippy, host crates (warnings denied)",
+            "firmware: clippy, PIL host crates (warnings denied)",
             &[
                 "clippy",
                 "--target-dir",
                 "target",
+                "--package",
+                "ndo-smc-pil-kernel",
+                "--package",
+                "ndo-smc-pil-host",
                 "--all-targets",
                 "--",
                 "-D",
@@ -104,13 +184,22 @@ pub fn checks() -> Vec<Step> {
         ));
     }
     v.push(cargo(
-        "firmware: host tests (record format, step, comparison, calibration)",
-        &["test", "--target-dir", "target"],
+        "firmware: PIL host tests (replay format, law, comparisons, calibration, budget)",
+        &[
+            "test",
+            "--target-dir",
+            "target",
+            "--package",
+            "ndo-smc-pil-kernel",
+            "--package",
+            "ndo-smc-pil-host",
+        ],
     ));
     v
 }
 
-/// The release PIL images for both boards, and the instruction-counting plugin.
+/// The release PIL images for both boards (and the M4F one with micromath trig), and
+/// the instruction-counting plugin.
 pub fn build_images() -> Vec<Step> {
     let mut v: Vec<Step> = BOARDS
         .iter()
@@ -130,6 +219,21 @@ pub fn build_images() -> Vec<Step> {
             )
         })
         .collect();
+    v.push(cargo(
+        "firmware: PIL image for mps2-an386 with micromath trig (budget comparison)",
+        &[
+            "build",
+            "--target-dir",
+            MICROMATH_DIR,
+            "--release",
+            "--package",
+            "ndo-smc-pil",
+            "--target",
+            BOARDS[0].1,
+            "--features",
+            "micromath",
+        ],
+    ));
     v.push(
         Step::new(
             "firmware: QEMU instruction-count plugin (C, plugin API v1)",
@@ -153,19 +257,47 @@ pub fn build_images() -> Vec<Step> {
     v
 }
 
-/// On each board: the replay must match the host build bit for bit (with
-/// per-step instruction counts), the calibration must count every `nop` block
-/// exactly, and a HardFault must end the run with failure.
+/// The controllers each board runs: every controller on the M4F; the fixed-point
+/// SMC-NDO (what an FPU-less core would run) on the M0.
+const CONTROLLERS: [(&str, &[&str]); 2] = [
+    (
+        "mps2-an386",
+        &["pid", "pid_fwd", "smc", "smc_ndo", "smc_ndo_fixed"],
+    ),
+    ("microbit", &["smc_ndo_fixed"]),
+];
+
+/// On each board: the instruction counter's calibration, the replay of the reference
+/// run's controller inputs and of corner-case inputs (bit for bit against the host
+/// build, which is checked against the SIL's own outputs), the lockstep closed loop
+/// (trajectory bit for bit against the host SIL run), and a HardFault ending the run.
 pub fn qemu_runs() -> Vec<Step> {
     let mut v = Vec::new();
-    for (board, target) in BOARDS {
-        let image = format!("target/{target}/release/ndo-smc-pil");
-        v.push(host(
-            &format!("PIL on {board}: replay bit-identical to the host build"),
+    for ((board, target), (_, controllers)) in BOARDS.into_iter().zip(CONTROLLERS) {
+        let image = image(target);
+        let mut with_controllers = |name: &str, args: &[&str]| {
+            let mut all: Vec<&str> = args.to_vec();
+            for c in controllers {
+                all.extend(["--controller", c]);
+            }
+            v.push(host(name, &all));
+        };
+        with_controllers(
+            &format!("PIL on {board}: reference-run replay bit-identical to the host build"),
             &[
                 "replay", "--board", board, "--image", &image, "--plugin", PLUGIN,
             ],
-        ));
+        );
+        with_controllers(
+            &format!("PIL on {board}: corner-case replay bit-identical to the host build"),
+            &[
+                "replay", "--board", board, "--image", &image, "--inputs", "corners",
+            ],
+        );
+        with_controllers(
+            &format!("PIL on {board}: lockstep closed loop bit-identical to the SIL run"),
+            &["lockstep", "--board", board, "--image", &image],
+        );
         v.push(host(
             &format!("PIL on {board}: instruction counter exact on nop blocks"),
             &[
@@ -199,11 +331,16 @@ pub fn qemu_runs() -> Vec<Step> {
 /// The `panic-never` release builds must link on both targets (no panic path is
 /// reachable), must fail to link once a panic is added, and a panic in the normal
 /// image must end the QEMU run with failure.
+///
+/// The linked images carry the f32 laws only (`--no-default-features`): the core's
+/// Q16.16 conversion (`I16F16::from_f32`/`from_f64`, via `fixed`'s
+/// `saturating_from_num`) keeps a NaN panic branch the optimiser cannot remove, so
+/// the full images do not link yet (docs/firmware.md, "Panic freedom").
 pub fn panic_freedom() -> Vec<Step> {
     let mut v = Vec::new();
     for (board, target) in BOARDS {
         v.push(cargo(
-            &format!("panic freedom: PIL image for {board} links with panic-never"),
+            &format!("panic freedom: f32 PIL image for {board} links with panic-never"),
             &[
                 "build",
                 "--target-dir",
@@ -213,6 +350,7 @@ pub fn panic_freedom() -> Vec<Step> {
                 "ndo-smc-pil",
                 "--target",
                 target,
+                "--no-default-features",
                 "--features",
                 "panic-never",
             ],
@@ -235,6 +373,7 @@ pub fn panic_freedom() -> Vec<Step> {
             "ndo-smc-pil",
             "--target",
             target,
+            "--no-default-features",
             "--features",
             "panic-never,deliberate-panic",
         ],

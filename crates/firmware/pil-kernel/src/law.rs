@@ -11,8 +11,10 @@
 use crate::header::{Header, Probe, ScalarKind, VelocityKind};
 use crate::record::{Input, Output};
 use core::marker::PhantomData;
+#[cfg(feature = "fixed-point")]
+use ndo_smc::I16F16;
 use ndo_smc::{
-    ConfigError, I16F16, NominalModel, OuterLoop, PiConfig, Scalar, SmcConfig, VelocityController,
+    ConfigError, NominalModel, OuterLoop, PiConfig, Scalar, SmcConfig, VelocityController,
     VelocityInput, WheelReference, Wheels,
 };
 
@@ -36,6 +38,7 @@ impl WireScalar for f32 {
     }
 }
 
+#[cfg(feature = "fixed-point")]
 impl WireScalar for I16F16 {
     const KIND: ScalarKind = ScalarKind::I16F16;
     fn to_word(self) -> u32 {
@@ -136,12 +139,37 @@ pub trait Visit {
     fn visit<S: WireScalar, C: VelocityController<S>>(self, law: Law<S, C>) -> Self::Out;
 }
 
+/// Why [`build`] made no law.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum BuildError {
+    /// The core rejected a parameter (the error names the field).
+    Config(ConfigError),
+    /// The header asks for a scalar this build leaves out (Q16.16 without the
+    /// `fixed-point` feature).
+    NotBuilt(ScalarKind),
+}
+
+impl core::fmt::Display for BuildError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            Self::Config(e) => e.fmt(f),
+            Self::NotBuilt(s) => write!(f, "this build leaves out the {s:?} laws"),
+        }
+    }
+}
+
+impl From<ConfigError> for BuildError {
+    fn from(e: ConfigError) -> Self {
+        Self::Config(e)
+    }
+}
+
 /// Builds the law `header` describes (the core validates every parameter) and passes
 /// it to `visitor`.
 ///
 /// # Errors
-/// The core's [`ConfigError`], naming the offending field.
-pub fn build<V: Visit>(header: &Header, visitor: V) -> Result<V::Out, ConfigError> {
+/// The core's [`ConfigError`] naming the offending field, or [`BuildError::NotBuilt`].
+pub fn build<V: Visit>(header: &Header, visitor: V) -> Result<V::Out, BuildError> {
     let h = header;
     let model = NominalModel::new(&h.robot)?;
     let outer = OuterLoop::new(&model, &h.outer)?;
@@ -155,6 +183,7 @@ pub fn build<V: Visit>(header: &Header, visitor: V) -> Result<V::Out, ConfigErro
             PiConfig::new(&model, &h.pi, h.period_s)?,
             h.probe,
         )),
+        #[cfg(feature = "fixed-point")]
         (VelocityKind::Pi, ScalarKind::I16F16) => visitor.visit(Law::<I16F16, _>::new(
             outer,
             PiConfig::new(&model, &h.pi, h.period_s)?,
@@ -167,6 +196,7 @@ pub fn build<V: Visit>(header: &Header, visitor: V) -> Result<V::Out, ConfigErro
                 h.probe,
             ))
         }
+        #[cfg(feature = "fixed-point")]
         (VelocityKind::Smc | VelocityKind::SmcNdo, ScalarKind::I16F16) => {
             visitor.visit(Law::<I16F16, _>::new(
                 outer,
@@ -174,6 +204,8 @@ pub fn build<V: Visit>(header: &Header, visitor: V) -> Result<V::Out, ConfigErro
                 h.probe,
             ))
         }
+        #[cfg(not(feature = "fixed-point"))]
+        (_, ScalarKind::I16F16) => return Err(BuildError::NotBuilt(ScalarKind::I16F16)),
     })
 }
 

@@ -14,5 +14,5 @@ pub mod record;
 mod wire;
 
 pub use header::{HEADER_BYTES, Header, HeaderError, Probe, ScalarKind, VelocityKind};
-pub use law::{Law, Unmeasured, Visit, Window, WireScalar, build};
+pub use law::{BuildError, Law, Unmeasured, Visit, Window, WireScalar, build};
 pub use record::{INPUT_BYTES, Input, OUTPUT_BYTES, OUTPUT_WORDS, Output, SIGNALS};

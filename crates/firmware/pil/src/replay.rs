@@ -5,8 +5,8 @@ use crate::probe;
 use crate::semihost::{HostError, HostFile, Mode};
 use ndo_smc::{ConfigError, VelocityController};
 use ndo_smc_pil_kernel::{
-    HEADER_BYTES, Header, HeaderError, INPUT_BYTES, Input, Law, OUTPUT_BYTES, Visit, Window,
-    WireScalar, build,
+    BuildError, HEADER_BYTES, Header, HeaderError, INPUT_BYTES, Input, Law, OUTPUT_BYTES, Visit,
+    Window, WireScalar, build,
 };
 
 /// Records per semihosting read in file replay: large enough that the per-call cost
@@ -23,6 +23,8 @@ pub enum ReplayError {
     Header(HeaderError),
     /// The core rejected the configuration the header carries.
     Config(ConfigError),
+    /// The header asks for a law this image leaves out.
+    NotBuilt,
     /// The input's length after the header is not a whole number of records.
     PartialRecord,
 }
@@ -45,6 +47,7 @@ impl ReplayError {
                 "config: out of range or below the scalar's resolution"
             }
             Self::Config(ConfigError::Singular(_)) => "config: singular matrix",
+            Self::NotBuilt => "header asks for a law this image was built without",
             Self::PartialRecord => "input length is not a multiple of the record size",
         }
     }
@@ -122,7 +125,10 @@ fn replay(mut src: HostFile, dst: HostFile, chunk: usize) -> Result<usize, Repla
     let got = src.read(&mut head)?;
     let header =
         Header::from_bytes(head.get(..got).unwrap_or_default()).map_err(ReplayError::Header)?;
-    build(&header, Replay { src, dst, chunk }).map_err(ReplayError::Config)?
+    build(&header, Replay { src, dst, chunk }).map_err(|e| match e {
+        BuildError::Config(c) => ReplayError::Config(c),
+        BuildError::NotBuilt(_) => ReplayError::NotBuilt,
+    })?
 }
 
 /// File replay: `input` (header + records) into `output`.

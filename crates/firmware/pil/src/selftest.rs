@@ -38,7 +38,12 @@ impl Visit for OnReference {
 /// SMC (no observer) on the paper robot: on the reference s ≈ 0, so τ ≈ b_w·w =
 /// 0.005·(16.2, 15.8) = (0.081, 0.079) N m, in `f32` and in Q16.16.
 pub fn run() -> bool {
-    [ScalarKind::F32, ScalarKind::I16F16].iter().all(|&scalar| {
+    let scalars: &[ScalarKind] = if cfg!(feature = "fixed-point") {
+        &[ScalarKind::F32, ScalarKind::I16F16]
+    } else {
+        &[ScalarKind::F32]
+    };
+    scalars.iter().all(|&scalar| {
         let header = Header {
             velocity: VelocityKind::Smc,
             scalar,

@@ -180,18 +180,20 @@ fn bad_parameters_are_the_cores_named_errors() {
     h.robot.mass = -1.0;
     assert_eq!(
         build(&h, Collect(&[])).err(),
-        Some(ConfigError::NonPositive(Field::Mass))
+        Some(BuildError::Config(ConfigError::NonPositive(Field::Mass)))
     );
     let mut h = header(VelocityKind::SmcNdo, ScalarKind::I16F16, Probe::Step);
     h.observer.gain = f32::NAN;
     assert_eq!(
-        build(&h, Collect(&[])).err().map(ConfigError::field),
-        Some(Field::ObserverGain)
+        build(&h, Collect(&[])).err(),
+        Some(BuildError::Config(ConfigError::NonFinite(
+            Field::ObserverGain
+        )))
     );
     let mut h = header(VelocityKind::Pi, ScalarKind::F32, Probe::Step);
     h.pi.ki = -1.0;
     assert_eq!(
         build(&h, Collect(&[])).err(),
-        Some(ConfigError::Negative(Field::Ki))
+        Some(BuildError::Config(ConfigError::Negative(Field::Ki)))
     );
 }
