@@ -61,3 +61,82 @@ fn help_lists_every_option() {
         assert!(text.contains(opt), "help lacks {opt}");
     }
 }
+
+fn scratch(name: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("ndo-smc-sil-cli-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    dir
+}
+
+#[test]
+fn an_unknown_preset_is_rejected_before_anything_runs() {
+    let out_dir = scratch("moon");
+    let out = sil(&["--preset", "moon", "--out", out_dir.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("--preset moon: the scenario runs paper-figures, paper-table"),
+        "{err}"
+    );
+    assert!(!out_dir.exists());
+}
+
+#[test]
+fn check_passes_where_every_claim_holds_and_writes_every_output() {
+    let out_dir = scratch("check-ok");
+    let out = sil(&[
+        "--preset",
+        "paper-table",
+        "--no-studies",
+        "--check",
+        "--out",
+        out_dir.to_str().unwrap(),
+    ]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        stdout
+            .lines()
+            .any(|l| l.starts_with("paper-table") && l.contains(" smc_ndo_fixed ")),
+        "{stdout}"
+    );
+    for f in [
+        "metrics.json",
+        "report.md",
+        "paper-table/smc_ndo.csv",
+        "paper-table/fig08_deviation.svg",
+        "replay/paper-table-smc_ndo_fixed.bin",
+        "replay/index.json",
+    ] {
+        assert!(out_dir.join(f).is_file(), "{f}");
+    }
+    let report = std::fs::read_to_string(out_dir.join("report.md")).unwrap();
+    assert!(report.contains("all 5 traces bit-identical"), "{report}");
+    assert!(!report.contains("❌"), "nothing fails on paper-table");
+}
+
+#[test]
+fn check_fails_on_a_failing_claim_and_names_it() {
+    let out_dir = scratch("check-fail");
+    let out = sil(&[
+        "--preset",
+        "paper-figures",
+        "--controller",
+        "pid_fwd",
+        "--no-studies",
+        "--check",
+        "--out",
+        out_dir.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("paper-figures: claim pid_fwd_steady_deviation_order_0_1m fails"),
+        "{err}"
+    );
+    assert!(
+        out_dir.join("report.md").is_file(),
+        "outputs are written before failing"
+    );
+}
