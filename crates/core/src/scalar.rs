@@ -91,8 +91,9 @@ pub trait Scalar: Copy + PartialOrd + PartialEq + Default + core::fmt::Debug {
         (self >= limit.neg()) & (self <= limit)
     }
 
-    /// Brings an input into the signal range: NaN → 0, then clamps to
-    /// [`SIGNAL_MIN`](Self::SIGNAL_MIN), [`SIGNAL_MAX`](Self::SIGNAL_MAX).
+    /// Brings a value into the signal range: NaN → 0, then clamps to
+    /// [`SIGNAL_MIN`](Self::SIGNAL_MIN), [`SIGNAL_MAX`](Self::SIGNAL_MAX). Used by the
+    /// state constructors (warm starts); the steps reject such inputs instead.
     fn sanitize(self) -> Self;
 }
 
