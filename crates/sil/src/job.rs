@@ -47,11 +47,16 @@ pub(crate) fn run(cli: &Cli) -> Result<Outcome, SilError> {
     checks.extend(scheduling_checks(&runs, &sequential));
 
     let mut agreement = agreement::markdown(&checks);
+    let golden_note = if cli.scenario.is_some() {
+        "not checked: they belong to the reference scenario, and this run used --scenario"
+    } else {
+        "every 10th period of the first 5 s, per-signal absolute tolerances (`docs/sil.md`); \
+         `cargo xtask sil --bless` rewrites them"
+    };
     let _ = writeln!(
         agreement,
-        "\nGolden traces: every 10th period of the first 5 s, per-signal absolute tolerances \
-         (`docs/sil.md`); `cargo xtask sil --bless` rewrites them. Simulation time of the {} \
-         runs: {:.3} s on the rayon pool, {:.3} s in sequence.",
+        "\nGolden traces: {golden_note}. Simulation time of the {} runs: {:.3} s on the rayon \
+         pool, {:.3} s in sequence.",
         plan.jobs().len(),
         parallel_s,
         sequential_s
