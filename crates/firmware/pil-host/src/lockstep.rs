@@ -180,13 +180,47 @@ pub fn first_difference(host: &Tape, qemu: &Tape) -> Option<String> {
     None
 }
 
+/// The SIL metrics (spec §5) of both runs, side by side, for an image whose control
+/// code differs from the host's on purpose (the micromath outer loop).
+fn metrics_table(c: Controller, host: &Tape, qemu: &Tape) -> Result<String, String> {
+    use ndo_smc_sil::metrics::{Metrics, MetricsConfig};
+    let cfg = MetricsConfig::default();
+    let h = Metrics::compute(&host.trace, &cfg).map_err(|e| e.to_string())?;
+    let q = Metrics::compute(&qemu.trace, &cfg).map_err(|e| e.to_string())?;
+    let rows = [
+        ("dev_rms [m]", h.dev_rms, q.dev_rms),
+        ("dev_max [m]", h.dev_max, q.dev_max),
+        ("tv_u [N m/s]", h.tv_u, q.tv_u),
+        ("hf_u [N m]", h.hf_u, q.hf_u),
+        ("s_rms [rad/s]", h.s_rms, q.s_rms),
+        ("energy_u2 [N² m² s]", h.energy_u2, q.energy_u2),
+        (
+            "t_conv [s]",
+            h.t_conv.unwrap_or(f64::NAN),
+            q.t_conv.unwrap_or(f64::NAN),
+        ),
+        (
+            "ndo_rms [rad/s²]",
+            h.ndo_rms.unwrap_or(f64::NAN),
+            q.ndo_rms.unwrap_or(f64::NAN),
+        ),
+    ];
+    let mut out = format!("metrics of {c}: host SIL run | run with the step in QEMU\n");
+    for (name, a, b) in rows {
+        out.push_str(&format!("  {name:<22} {a:>12.6e} | {b:>12.6e}\n"));
+    }
+    Ok(out)
+}
+
 /// `lockstep`: each controller's reference closed loop with the step in QEMU, against
-/// the host SIL run.
+/// the host SIL run. With `metrics_only` the trajectories need not agree (an image
+/// built with other control code); the SIL metrics of both runs are printed instead.
 pub fn run(
     board: Board,
     image: &Path,
     controllers: &[Controller],
     steps: Option<usize>,
+    metrics_only: bool,
 ) -> Result<(), String> {
     for &c in controllers {
         let mut r = reference::load(c)?;
@@ -195,6 +229,10 @@ pub fn run(
         }
         let host = reference::host_run(&r)?;
         let (qemu, secs) = qemu_run(board, image, &r)?;
+        if metrics_only {
+            print!("{}", metrics_table(c, &host, &qemu)?);
+            continue;
+        }
         if let Some(d) = first_difference(&host, &qemu) {
             return Err(format!(
                 "lockstep {c} on {board}: the closed loop with the step in QEMU is not \

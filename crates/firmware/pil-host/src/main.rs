@@ -4,6 +4,7 @@
 //! ndo-smc-pil-host replay    --board B --image ELF [--controller C]... [--inputs reference|corners]
 //!                            [--plugin SO] [--work DIR]
 //! ndo-smc-pil-host lockstep  --board B --image ELF [--controller C]... [--steps N]
+//!                            [--metrics-only yes]
 //! ndo-smc-pil-host budget    --m4 ELF --m4-micromath ELF --m0 ELF --plugin SO
 //!                            --budget TOML --out JSON [--work DIR]
 //! ndo-smc-pil-host calibrate --board B --image ELF --plugin SO [--work DIR]
@@ -35,6 +36,7 @@ const USAGE: &str = "usage:
   ndo-smc-pil-host replay    --board B --image ELF [--controller C]... [--inputs reference|corners]
                              [--plugin SO] [--work DIR]
   ndo-smc-pil-host lockstep  --board B --image ELF [--controller C]... [--steps N]
+                             [--metrics-only yes]
   ndo-smc-pil-host budget    --m4 ELF --m4-micromath ELF --m0 ELF --plugin SO
                              --budget TOML --out JSON [--work DIR]
   ndo-smc-pil-host calibrate --board B --image ELF --plugin SO [--work DIR]
@@ -54,6 +56,7 @@ struct Options {
     controllers: Vec<Controller>,
     source: Option<replay::Source>,
     steps: Option<usize>,
+    metrics_only: bool,
     m4: Option<PathBuf>,
     m4_micromath: Option<PathBuf>,
     m0: Option<PathBuf>,
@@ -100,6 +103,13 @@ fn parse(args: &[String]) -> Result<Options, String> {
                         .map_err(|_| format!("--steps: `{value}` is not a count"))?,
                 )
             }
+            "--metrics-only" => {
+                o.metrics_only = match value.as_str() {
+                    "yes" => true,
+                    "no" => false,
+                    _ => return Err(format!("--metrics-only: `{value}` is neither yes nor no")),
+                }
+            }
             "--m4" => o.m4 = Some(value.into()),
             "--m4-micromath" => o.m4_micromath = Some(value.into()),
             "--m0" => o.m0 = Some(value.into()),
@@ -141,7 +151,7 @@ fn run(args: &[String]) -> Result<(), String> {
             &work()?,
             o.plugin.as_deref(),
         ),
-        "lockstep" => lockstep::run(board()?, &image()?, &controllers, o.steps),
+        "lockstep" => lockstep::run(board()?, &image()?, &controllers, o.steps, o.metrics_only),
         "budget" => budget::run(
             &budget::Images {
                 m4: path(&o.m4, "--m4")?,

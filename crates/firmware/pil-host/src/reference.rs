@@ -132,6 +132,8 @@ pub struct Tape {
     pub outputs: Vec<ControlOutput>,
     /// The run's trace as CSV (the whole trajectory, shortest round-trip floats).
     pub trace_csv: Vec<u8>,
+    /// The run's trace.
+    pub trace: ndo_smc_sil::trace::Trace,
 }
 
 /// Runs `law` in the reference closed loop, recording every period.
@@ -150,6 +152,7 @@ pub fn record(r: &Reference, law: &mut dyn ControlLaw) -> Result<Tape, String> {
         observations,
         outputs,
         trace_csv,
+        trace,
     })
 }
 
