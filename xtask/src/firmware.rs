@@ -195,6 +195,17 @@ pub fn checks() -> Vec<Step> {
             "ndo-smc-pil-host",
         ],
     ));
+    v.push(cargo(
+        "firmware: PIL kernel tests without fixed point (the panic-never image's laws)",
+        &[
+            "test",
+            "--target-dir",
+            "target",
+            "--package",
+            "ndo-smc-pil-kernel",
+            "--no-default-features",
+        ],
+    ));
     v
 }
 

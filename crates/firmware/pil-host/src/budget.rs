@@ -209,6 +209,25 @@ struct Counts {
     micromath_vs_libm: Accuracy,
 }
 
+/// The verdict on one item: a short text, the goal's status, and the failure (over
+/// budget, or no budget at all) if any.
+fn judge(stats: &Stats, limit: Option<ItemBudget>) -> (String, String, Option<String>) {
+    let goal_note = match limit.and_then(|l| l.goal) {
+        Some(g) if stats.max <= g => format!("goal {g} met"),
+        Some(g) => format!("goal {g} NOT MET"),
+        None => String::new(),
+    };
+    match limit {
+        Some(l) if stats.max <= l.max => (format!("ok (budget {})", l.max), goal_note, None),
+        Some(l) => (
+            format!("OVER BUDGET {}", l.max),
+            goal_note,
+            Some(format!("max {} > budget {}", stats.max, l.max)),
+        ),
+        None => ("NO BUDGET".into(), goal_note, Some("no budget".into())),
+    }
+}
+
 /// Reads and parses the budget file.
 pub fn read_budget(path: &Path) -> Result<BudgetFile, String> {
     let text = std::fs::read_to_string(path)
@@ -291,29 +310,10 @@ pub fn run(
         let limit = budget.items.get(item.name).copied();
         let goal = limit.and_then(|l| l.goal);
         let goal_met = goal.map(|g| stats.max <= g);
-        let verdict = match limit {
-            Some(l) if stats.max <= l.max => format!("ok (budget {})", l.max),
-            Some(l) => {
-                failures.push(format!(
-                    "{}: max {} > budget {}",
-                    item.name, stats.max, l.max
-                ));
-                format!("OVER BUDGET {}", l.max)
-            }
-            None => {
-                failures.push(format!(
-                    "{}: no budget in {}",
-                    item.name,
-                    budget_path.display()
-                ));
-                "NO BUDGET".to_owned()
-            }
-        };
-        let goal_note = match (goal, goal_met) {
-            (Some(g), Some(true)) => format!("goal {g} met"),
-            (Some(g), _) => format!("goal {g} NOT MET"),
-            _ => String::new(),
-        };
+        let (verdict, goal_note, failure) = judge(&stats, limit);
+        if let Some(f) = failure {
+            failures.push(format!("{}: {f} ({})", item.name, budget_path.display()));
+        }
         println!(
             "{:<30} {:>6} {:>9.1} {:>6}  {verdict:<18} {goal_note:<18} {}",
             item.name, stats.min, stats.mean, stats.max, item.what
@@ -406,6 +406,28 @@ mod tests {
         assert_eq!(goal("outer_velocity_micromath_m4f"), Some(1500));
         // Where the goal is met, the enforced budget is the goal itself.
         assert_eq!(b.items.get("smc_ndo_f32_m4f").map(|i| i.max), Some(300));
+    }
+
+    #[test]
+    fn over_budget_fails_and_an_unmet_goal_is_reported_but_does_not() {
+        let stats = |max| Stats {
+            calls: 1,
+            min: max,
+            mean: max as f64,
+            max,
+        };
+        let b = |max, goal| Some(ItemBudget { max, goal });
+        // At the budget: passes.
+        assert_eq!(judge(&stats(300), b(300, Some(300))).2, None);
+        // One over: fails, naming both numbers.
+        let (v, _, f) = judge(&stats(301), b(300, Some(300)));
+        assert_eq!(v, "OVER BUDGET 300");
+        assert_eq!(f.as_deref(), Some("max 301 > budget 300"));
+        // Within budget but above the goal: passes, and says so.
+        let (_, g, f) = judge(&stats(6546), b(7200, Some(1500)));
+        assert_eq!((g.as_str(), f), ("goal 1500 NOT MET", None));
+        // No budget: fails.
+        assert!(judge(&stats(1), None).2.is_some());
     }
 
     #[test]

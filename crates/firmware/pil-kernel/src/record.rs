@@ -196,7 +196,6 @@ impl Output {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use ndo_smc::I16F16;
 
     #[test]
     fn input_layout_is_little_endian_in_documented_order() {
@@ -224,8 +223,10 @@ mod tests {
         assert!(back.reference.v.is_sign_negative());
     }
 
+    #[cfg(feature = "fixed-point")]
     #[test]
     fn output_packs_fixed_point_raw_and_flags() {
+        use ndo_smc::I16F16;
         let record = StepRecord {
             torque: Wheels::new(I16F16::from_bits(-1), I16F16::from_bits(0x0003_0000)),
             torque_unsat: Wheels::splat(I16F16::MAX),

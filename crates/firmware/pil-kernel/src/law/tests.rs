@@ -3,6 +3,13 @@ use ndo_smc::{
     Field, KanayamaGains, ObserverGains, PiGains, Pose, ReferenceState, RobotParams, SmcGains,
 };
 
+/// The scalars this build has laws for.
+const SCALARS: &[ScalarKind] = if cfg!(feature = "fixed-point") {
+    &[ScalarKind::F32, ScalarKind::I16F16]
+} else {
+    &[ScalarKind::F32]
+};
+
 fn header(velocity: VelocityKind, scalar: ScalarKind, probe: Probe) -> Header {
     Header {
         velocity,
@@ -85,7 +92,7 @@ fn smc_on_the_reference_needs_only_the_friction_torque() {
 
 #[test]
 fn the_observer_starts_with_a_zero_estimate() {
-    for scalar in [ScalarKind::F32, ScalarKind::I16F16] {
+    for &scalar in SCALARS {
         let h = header(VelocityKind::SmcNdo, scalar, Probe::Step);
         let o = run(&h, &[on_reference()]);
         let words = o.first().map(|o| o.0).unwrap_or_default();
@@ -117,7 +124,7 @@ fn an_implausible_reference_gives_the_safe_torque_and_its_fault_bit() {
     // 500 rad/s plausible reference: zero torque and the speed-reference fault.
     x.reference.pose.y += 100.0;
     for velocity in [VelocityKind::Pi, VelocityKind::Smc, VelocityKind::SmcNdo] {
-        for scalar in [ScalarKind::F32, ScalarKind::I16F16] {
+        for &scalar in SCALARS {
             let h = header(velocity, scalar, Probe::Step);
             let o = run(&h, &[x]).first().copied().unwrap_or_default();
             assert_eq!(o.0.get(9..11), Some(&[0, 0][..]), "{velocity:?} {scalar:?}");
@@ -143,7 +150,7 @@ fn the_probe_placement_does_not_change_any_bit() {
         })
         .collect();
     for velocity in [VelocityKind::Pi, VelocityKind::Smc, VelocityKind::SmcNdo] {
-        for scalar in [ScalarKind::F32, ScalarKind::I16F16] {
+        for &scalar in SCALARS {
             let step = run(&header(velocity, scalar, Probe::Step), &inputs);
             assert_eq!(step.len(), inputs.len());
             for probe in [Probe::Velocity, Probe::Outer] {
@@ -154,6 +161,7 @@ fn the_probe_placement_does_not_change_any_bit() {
     }
 }
 
+#[cfg(feature = "fixed-point")]
 #[test]
 fn fixed_point_differs_from_f32_only_by_quantisation() {
     let inputs = [on_reference(); 3];
@@ -182,7 +190,11 @@ fn bad_parameters_are_the_cores_named_errors() {
         build(&h, Collect(&[])).err(),
         Some(BuildError::Config(ConfigError::NonPositive(Field::Mass)))
     );
-    let mut h = header(VelocityKind::SmcNdo, ScalarKind::I16F16, Probe::Step);
+    let mut h = header(
+        VelocityKind::SmcNdo,
+        *SCALARS.last().unwrap_or(&ScalarKind::F32),
+        Probe::Step,
+    );
     h.observer.gain = f32::NAN;
     assert_eq!(
         build(&h, Collect(&[])).err(),
@@ -195,5 +207,15 @@ fn bad_parameters_are_the_cores_named_errors() {
     assert_eq!(
         build(&h, Collect(&[])).err(),
         Some(BuildError::Config(ConfigError::Negative(Field::Ki)))
+    );
+}
+
+#[cfg(not(feature = "fixed-point"))]
+#[test]
+fn a_q16_16_header_is_refused_without_the_feature() {
+    let h = header(VelocityKind::SmcNdo, ScalarKind::I16F16, Probe::Step);
+    assert_eq!(
+        build(&h, Collect(&[])).err(),
+        Some(BuildError::NotBuilt(ScalarKind::I16F16))
     );
 }
