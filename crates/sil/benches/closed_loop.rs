@@ -5,6 +5,7 @@
 use criterion::{BatchSize, Criterion, Throughput, criterion_group, criterion_main};
 use ndo_smc_sil::closed_loop::{LoopRun, simulate};
 use ndo_smc_sil::controller::Controller;
+use ndo_smc_sil::metrics::{Metrics, MetricsConfig};
 use ndo_smc_sil::plan::Plan;
 use ndo_smc_sil::scenario::Scenario;
 use std::hint::black_box;
@@ -65,5 +66,19 @@ fn reference_runs(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, closed_loop_step, reference_runs);
+fn metrics(c: &mut Criterion) {
+    let one = plan(&[Controller::SmcNdo]);
+    let preset = &one.presets[0];
+    let trace = simulate(&preset.setup, preset.laws[0].1.instantiate().as_mut(), true)
+        .expect("valid setup");
+    let cfg = MetricsConfig::default();
+    let mut group = c.benchmark_group("metrics");
+    group.sample_size(20);
+    group.bench_function("all_of_spec_5_on_a_40s_run", |b| {
+        b.iter(|| Metrics::compute(black_box(&trace), &cfg).expect("long enough"))
+    });
+    group.finish();
+}
+
+criterion_group!(benches, closed_loop_step, reference_runs, metrics);
 criterion_main!(benches);

@@ -232,7 +232,14 @@ fn power_above(x: &[f64], period_s: f64, cutoff_hz: f64) -> f64 {
     let n = x.len();
     let mean = x.iter().sum::<f64>() / n as f64;
     let mut buf: Vec<Complex<f64>> = x.iter().map(|&v| Complex::new(v - mean, 0.0)).collect();
-    FftPlanner::new().plan_fft_forward(n).process(&mut buf);
+    // One planner per thread: it caches plans by length, and every run of a scenario has
+    // the same window length, so sweeps plan the FFT once per thread instead of per run.
+    thread_local! {
+        static PLANNER: std::cell::RefCell<FftPlanner<f64>> =
+            std::cell::RefCell::new(FftPlanner::new());
+    }
+    let fft = PLANNER.with(|p| p.borrow_mut().plan_fft_forward(n));
+    fft.process(&mut buf);
     let df = 1.0 / (n as f64 * period_s);
     let power: f64 = buf
         .iter()
