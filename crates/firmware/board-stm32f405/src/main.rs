@@ -5,7 +5,7 @@
 //!
 //! | task | bound to | priority | does |
 //! |---|---|---|---|
-//! | `control` | TIM7 update, [`settings::CONTROL_HZ`] | 3 (highest) | one `AppConfig::tick`, feeds the watchdog, queues every [`settings::TELEMETRY_EVERY`]-th record |
+//! | `control` | TIM7 update, [`settings::CONTROL_HZ`] | 16, the device's highest (NVIC level 0) | one `AppConfig::tick`, feeds the watchdog, queues every [`settings::TELEMETRY_EVERY`]-th record |
 //! | `uart` | USART2 RX not empty | 2 | bytes → protocol decoder → command queue |
 //! | `idle` | — | 0 | telemetry over defmt-rtt |
 //!
@@ -129,16 +129,18 @@ mod app {
         let (commands_out, commands_in) = cx.local.commands.split();
         let (telemetry_in, telemetry_out) = cx.local.telemetry.split();
 
-        let mut watchdog = IndependentWatchdog::new(dp.IWDG);
-        // Frozen while a debugger halts the core, so a breakpoint does not reset it.
-        watchdog.stop_on_debug(&dp.DBGMCU, true);
-        watchdog.start(settings::WATCHDOG_MS.millis());
-
         let mut tick_timer = dp.TIM7.counter_hz(&mut rcc);
         if tick_timer.start(settings::CONTROL_HZ.Hz()).is_err() {
             halt_with("TIM7 cannot run at CONTROL_HZ");
         }
         tick_timer.listen(Event::Update);
+
+        // Last, so that a set-up error above halts without a watchdog reset loop. The
+        // first tick comes after `init` returns (RTIC runs it with interrupts off).
+        let mut watchdog = IndependentWatchdog::new(dp.IWDG);
+        // Frozen while a debugger halts the core, so a breakpoint does not reset it.
+        watchdog.stop_on_debug(&dp.DBGMCU, true);
+        watchdog.start(settings::WATCHDOG_MS.millis());
 
         defmt::info!(
             "ndo-smc board: control {} Hz, PWM {} Hz, UART {} bit/s, telemetry every {} ticks",
@@ -169,11 +171,12 @@ mod app {
         )
     }
 
-    /// The velocity loop: nothing else runs at this priority, and nothing it touches
-    /// is locked by another task.
+    /// The velocity loop, at the highest priority the STM32F4's 4 NVIC priority bits
+    /// allow: no interrupt but faults and NMI preempts it, and nothing it touches is
+    /// locked by another task.
     #[task(
         binds = TIM7,
-        priority = 3,
+        priority = 16,
         local = [drive, tick_timer, watchdog, commands_in, telemetry_in, decimation: u32 = 0]
     )]
     fn control(cx: control::Context) {

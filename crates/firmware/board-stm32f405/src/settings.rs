@@ -27,7 +27,7 @@ pub const PWM_HZ: u32 = 20_000;
 /// Host link baud rate [bit/s] (8N1).
 pub const BAUD: u32 = 115_200;
 /// Independent-watchdog timeout [ms]: 20 control periods at 1 kHz. The LSI that
-/// clocks it is 17–47 kHz, so the real timeout is 11–29 ms.
+/// clocks it is 17–47 kHz (32 kHz nominal), so the real timeout is 14–38 ms.
 pub const WATCHDOG_MS: u32 = 20;
 /// Telemetry records per second (decimated from the control rate).
 pub const TELEMETRY_HZ: u32 = 50;
