@@ -11,13 +11,13 @@ use crate::{
     SafeOutput, TickRecord,
 };
 
-/// Shortest control period: 100 µs (10 kHz) [s].
+/// Shortest control period: 100 µs (10 kHz) \[s\].
 pub const MIN_PERIOD_S: f32 = 1.0e-4;
-/// Longest control period: 100 ms (10 Hz) [s].
+/// Longest control period: 100 ms (10 Hz) \[s\].
 pub const MAX_PERIOD_S: f32 = 0.1;
-/// Longest command timeout [s]: well inside the 2³¹ µs half-range of the clock.
+/// Longest command timeout \[s\]: well inside the 2³¹ µs half-range of the clock.
 pub const MAX_COMMAND_TIMEOUT_S: f32 = 1000.0;
-/// Largest count change per period the over-speed limit may allow [counts]: half the
+/// Largest count change per period the over-speed limit may allow \[counts\]: half the
 /// 16-bit range, so that a wheel trips before its count difference can alias.
 pub const MAX_COUNTS_PER_PERIOD: f32 = 16_384.0;
 
@@ -263,14 +263,14 @@ impl<S: Scalar> AppConfig<S> {
         &self.speed
     }
 
-    /// The control period T_s [s].
+    /// The control period T_s \[s\].
     pub fn period_s(&self) -> f32 {
         self.period_s
     }
 }
 
 impl<S: Scalar> AppState<S> {
-    /// A disarmed drive whose encoders currently read `counts` at clock `now_us` [µs]
+    /// A disarmed drive whose encoders currently read `counts` at clock `now_us` \[µs\]
     /// (read both from the hardware just before the first tick).
     pub fn new(config: &AppConfig<S>, counts: Wheels<u16>, now_us: u32) -> Self {
         Self {

@@ -26,6 +26,6 @@ pub trait Hardware {
     /// Sets the bridges. Called exactly once per control period.
     fn write_outputs(&mut self, output: DriveOutput);
 
-    /// A free-running clock [µs] that wraps at 2³² (71.6 minutes).
+    /// A free-running clock \[µs\] that wraps at 2³² (71.6 minutes).
     fn now_us(&mut self) -> u32;
 }

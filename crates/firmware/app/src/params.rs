@@ -6,7 +6,7 @@ use ndo_smc::{ObserverGains, RobotParams, SmcGains, Wheels};
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub struct AppParams {
-    /// Control period T_s [s]: 1 ms (1 kHz) by default, at least 100 µs (10 kHz).
+    /// Control period T_s \[s\]: 1 ms (1 kHz) by default, at least 100 µs (10 kHz).
     pub period_s: f32,
     /// The robot as the controller's nominal model sees it (mass, inertia, geometry,
     /// torque limits at the wheel).
@@ -50,13 +50,13 @@ pub struct MotorParams {
     pub torque_constant: f32,
     /// Back-EMF constant k_e [V s/rad] (motor shaft), > 0.
     pub back_emf_constant: f32,
-    /// Armature resistance R [Ω], > 0.
+    /// Armature resistance R \[Ω\], > 0.
     pub resistance: f32,
     /// Gear ratio N = motor speed / wheel speed [–], > 0.
     pub gear_ratio: f32,
     /// Gearbox efficiency η [–], in (0, 1].
     pub gear_efficiency: f32,
-    /// Bridge supply voltage V_s [V], > 0.
+    /// Bridge supply voltage V_s \[V\], > 0.
     pub supply_voltage: f32,
     /// Largest duty magnitude the bridge is driven with [–], in (0, 1].
     pub max_duty: f32,
@@ -86,7 +86,7 @@ impl Default for MotorParams {
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub struct EncoderParams {
-    /// Counts per motor revolution, quadrature edges included (4 × lines) [counts], > 0.
+    /// Counts per motor revolution, quadrature edges included (4 × lines) \[counts\], > 0.
     pub counts_per_rev: u32,
     /// Per wheel: `true` if the count decreases when the wheel turns forwards.
     pub invert: Wheels<bool>,
@@ -118,7 +118,7 @@ pub enum SafeOutput {
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub struct SafetyParams {
-    /// No valid reference for this long starts the ramp to zero [s], > 0.
+    /// No valid reference for this long starts the ramp to zero \[s\], > 0.
     pub command_timeout_s: f32,
     /// Deceleration of the reference ramp to zero after a timeout [rad/s²], > 0.
     pub timeout_decel: f32,
@@ -134,7 +134,7 @@ pub struct SafetyParams {
     /// in (0, `motor.max_duty`].
     pub stale_duty: f32,
     /// The encoder count unchanged for this long at `stale_duty` or more latches an
-    /// encoder-stale fault [s]; at least two periods.
+    /// encoder-stale fault \[s\]; at least two periods.
     pub stale_time_s: f32,
     /// What the bridges do while not running (disarmed or faulted).
     pub safe_output: SafeOutput,

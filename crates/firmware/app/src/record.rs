@@ -24,7 +24,7 @@ pub enum Mode {
 pub struct TickRecord {
     /// Mode after this tick.
     pub mode: Mode,
-    /// Time between this tick's clock read and the previous one [µs].
+    /// Time between this tick's clock read and the previous one \[µs\].
     pub period_us: u32,
     /// Measured wheel speeds w [rad/s].
     pub w: Wheels<f32>,

@@ -34,7 +34,7 @@ impl ReferenceState {
         }
     }
 
-    /// Takes a new reference at time `now_us` [µs], clamped to the limits. Returns
+    /// Takes a new reference at time `now_us` \[µs\], clamped to the limits. Returns
     /// `false` and changes nothing if a value is NaN or infinite.
     pub(crate) fn command(
         &mut self,
@@ -54,7 +54,7 @@ impl ReferenceState {
         true
     }
 
-    /// Advances one period at `now_us` [µs] and returns (w_d [rad/s], ẇ_d [rad/s²]).
+    /// Advances one period at `now_us` \[µs\] and returns (w_d [rad/s], ẇ_d [rad/s²]).
     ///
     /// Within the timeout the reference is the last command. Once the timeout has
     /// passed (latched until the next command, so the 32-bit clock wrapping after

@@ -2,7 +2,7 @@
 
 use ndo_smc_app::AppParams;
 
-/// Control rate [Hz]: 1 kHz unless `NDO_SMC_CONTROL_HZ` is set at build time
+/// Control rate \[Hz\]: 1 kHz unless `NDO_SMC_CONTROL_HZ` is set at build time
 /// (10 Hz ..= 10 kHz, decimal digits, e.g. `NDO_SMC_CONTROL_HZ=10000 cargo build --release`).
 pub const CONTROL_HZ: u32 = match option_env!("NDO_SMC_CONTROL_HZ") {
     Some(text) => parse_hz(text),
@@ -13,20 +13,20 @@ const _: () = assert!(
     "NDO_SMC_CONTROL_HZ must be in 10 ..= 10000"
 );
 
-/// External crystal [Hz] (8 MHz on most STM32F405 boards; change with the board).
+/// External crystal \[Hz\] (8 MHz on most STM32F405 boards; change with the board).
 pub const HSE_HZ: u32 = 8_000_000;
-/// Core clock [Hz].
+/// Core clock \[Hz\].
 pub const SYSCLK_HZ: u32 = 168_000_000;
-/// APB1 clock [Hz] (42 MHz max): TIM3/4/5/7 and USART2 run from 2 × PCLK1 = 84 MHz.
+/// APB1 clock \[Hz\] (42 MHz max): TIM3/4/5/7 and USART2 run from 2 × PCLK1 = 84 MHz.
 pub const PCLK1_HZ: u32 = 42_000_000;
-/// APB2 clock [Hz] (84 MHz max): TIM8 runs from 2 × PCLK2 = 168 MHz.
+/// APB2 clock \[Hz\] (84 MHz max): TIM8 runs from 2 × PCLK2 = 168 MHz.
 pub const PCLK2_HZ: u32 = 84_000_000;
 
-/// H-bridge PWM frequency [Hz]: above hearing; 168 MHz / 20 kHz = 8400 steps of duty.
+/// H-bridge PWM frequency \[Hz\]: above hearing; 168 MHz / 20 kHz = 8400 steps of duty.
 pub const PWM_HZ: u32 = 20_000;
 /// Host link baud rate [bit/s] (8N1).
 pub const BAUD: u32 = 115_200;
-/// Independent-watchdog timeout [ms]: 20 control periods at 1 kHz. The LSI that
+/// Independent-watchdog timeout \[ms\]: 20 control periods at 1 kHz. The LSI that
 /// clocks it is 17–47 kHz (32 kHz nominal), so the real timeout is 14–38 ms.
 pub const WATCHDOG_MS: u32 = 20;
 /// Telemetry records per second (decimated from the control rate).

@@ -2,17 +2,17 @@
 
 use crate::{EncodeError, FrameError, Message};
 
-/// Largest postcard encoding of a [`Message`] [bytes]: sequence number as a varint (≤ 5),
+/// Largest postcard encoding of a [`Message`] \[bytes\]: sequence number as a varint (≤ 5),
 /// variant index (1), four `f32` (16).
 pub const MAX_PAYLOAD: usize = 5 + 1 + 4 * 4;
 
-/// Length of the checksum after the payload [bytes].
+/// Length of the checksum after the payload \[bytes\].
 pub const CRC_LEN: usize = 4;
 
-/// Largest COBS encoding of payload and checksum, without the delimiter [bytes].
+/// Largest COBS encoding of payload and checksum, without the delimiter \[bytes\].
 pub const MAX_ENCODED: usize = cobs::max_encoding_length(MAX_PAYLOAD + CRC_LEN);
 
-/// Largest frame on the wire, delimiter included [bytes].
+/// Largest frame on the wire, delimiter included \[bytes\].
 pub const MAX_WIRE: usize = MAX_ENCODED + 1;
 
 /// The checksum: CRC-32/ISO-HDLC (poly 0x04C11DB7 reflected, init and xorout
