@@ -1,0 +1,135 @@
+//! `cargo xtask fuzz --seconds N [target…]`: runs the cargo-fuzz targets in `fuzz/` for
+//! N seconds each, one after the other (the machine has two cores).
+//!
+//! Not part of `cargo xtask test` or CI: it needs a nightly toolchain and cargo-fuzz
+//! (installed here with `cargo install cargo-fuzz --locked` when missing), and its
+//! result depends on how long it runs. Each run reads the committed seeds in
+//! `fuzz/seeds/<target>` and grows a working corpus in `fuzz/corpus/<target>`
+//! (git-ignored); crashes land in `fuzz/artifacts/<target>/`.
+
+use crate::steps::{self, Step};
+use std::process::{Command, ExitCode};
+
+/// The fuzz project, relative to the repository root.
+const DIR: &str = "fuzz";
+
+/// Every target in `fuzz/Cargo.toml`, in the order they run.
+const TARGETS: [&str; 4] = ["velocity_steps", "outer_loop", "builders", "plant_config"];
+
+/// Seconds per target when `--seconds` is not given.
+const DEFAULT_SECONDS: u64 = 30;
+
+/// Parses the arguments, makes sure cargo-fuzz is there, then runs [`plan`].
+pub fn fuzz(args: &[String]) -> ExitCode {
+    let (seconds, targets) = match parse(args) {
+        Ok(parsed) => parsed,
+        Err(e) => {
+            eprintln!("xtask fuzz: {e}\nusage: cargo xtask fuzz [--seconds N] [target…]");
+            return ExitCode::from(2);
+        }
+    };
+    if let Err(e) = ensure_cargo_fuzz() {
+        eprintln!("xtask fuzz: {e}");
+        return ExitCode::FAILURE;
+    }
+    let root = steps::repo_root();
+    for t in &targets {
+        // libFuzzer writes new inputs into the first corpus folder; it must exist.
+        if let Err(e) = std::fs::create_dir_all(root.join(DIR).join("corpus").join(t)) {
+            eprintln!("xtask fuzz: cannot create fuzz/corpus/{t}: {e}");
+            return ExitCode::FAILURE;
+        }
+    }
+    steps::run_plan("fuzz", &plan(seconds, &targets))
+}
+
+/// `--seconds N` (default [`DEFAULT_SECONDS`]) and the targets to run (default: all).
+fn parse(args: &[String]) -> Result<(u64, Vec<String>), String> {
+    let mut seconds = DEFAULT_SECONDS;
+    let mut targets = Vec::new();
+    let mut it = args.iter();
+    while let Some(a) = it.next() {
+        if a == "--seconds" {
+            let v = it.next().ok_or("--seconds needs a value")?;
+            seconds = v
+                .parse()
+                .ok()
+                .filter(|s| *s > 0)
+                .ok_or_else(|| format!("--seconds: `{v}` is not a positive whole number"))?;
+        } else if TARGETS.contains(&a.as_str()) {
+            targets.push(a.clone());
+        } else {
+            return Err(format!(
+                "unknown argument `{a}` (targets: {})",
+                TARGETS.join(", ")
+            ));
+        }
+    }
+    if targets.is_empty() {
+        targets = TARGETS.iter().map(|t| (*t).to_owned()).collect();
+    }
+    Ok((seconds, targets))
+}
+
+/// One step per target: `cargo +nightly fuzz run <t> corpus/<t> seeds/<t> --
+/// -max_total_time=N`, from `fuzz/`. Builds go to `fuzz/target` whatever
+/// `CARGO_TARGET_DIR` says, so the runs do not rebuild another tree's artefacts.
+pub fn plan(seconds: u64, targets: &[String]) -> Vec<Step> {
+    let time = format!("-max_total_time={seconds}");
+    targets
+        .iter()
+        .map(|t| {
+            let corpus = format!("corpus/{t}");
+            let seeds = format!("seeds/{t}");
+            Step::new(
+                &format!("fuzz {t} for {seconds} s"),
+                "cargo",
+                &[
+                    "+nightly",
+                    "fuzz",
+                    "run",
+                    "--target-dir",
+                    "target",
+                    t,
+                    &corpus,
+                    &seeds,
+                    "--",
+                    &time,
+                ],
+            )
+            .in_dir(DIR)
+        })
+        .collect()
+}
+
+/// Checks for the nightly toolchain and installs cargo-fuzz if `cargo fuzz` is missing.
+fn ensure_cargo_fuzz() -> Result<(), String> {
+    let nightly = Command::new("rustup")
+        .args(["run", "nightly", "rustc", "--version"])
+        .output()
+        .map(|o| o.status.success())
+        .unwrap_or(false);
+    if !nightly {
+        return Err(
+            "cargo-fuzz needs a nightly toolchain (`rustup toolchain install nightly`)".into(),
+        );
+    }
+    let has_fuzz = Command::new("cargo")
+        .args(["+nightly", "fuzz", "--version"])
+        .output()
+        .map(|o| o.status.success())
+        .unwrap_or(false);
+    if has_fuzz {
+        return Ok(());
+    }
+    eprintln!("xtask fuzz: installing cargo-fuzz (cargo install cargo-fuzz --locked)");
+    let status = Command::new("cargo")
+        .args(["install", "cargo-fuzz", "--locked"])
+        .status()
+        .map_err(|e| format!("could not start cargo install: {e}"))?;
+    if status.success() {
+        Ok(())
+    } else {
+        Err("`cargo install cargo-fuzz --locked` failed".into())
+    }
+}
