@@ -3,6 +3,7 @@
 //! Kept dependency-free on purpose: it only sequences `cargo`, `rustup` and
 //! the project's own binaries, and reports what ran.
 
+mod board;
 mod firmware;
 mod steps;
 
@@ -12,12 +13,15 @@ const USAGE: &str = "\
 usage: cargo xtask <command> [args]
 
 commands:
-  test            the project's full test suite: toolchain, fmt, clippy, tests,
-                  thumb builds of the core (what CI runs)
+  test            the project's full test suite (what CI runs): toolchain, fmt,
+                  clippy, tests, thumb builds of the core, `sil --check`, the
+                  independent cross-check, PIL on QEMU, the board image budget
   sil [args]      run the software-in-the-loop job (args go to ndo-smc-sil;
                   `cargo xtask sil --help` lists them)
   pil             processor-in-the-loop on QEMU: firmware images, trace replay
                   against the host build, instruction counts, panic-freedom link check
+  fw [--control-hz HZ]
+                  STM32F405 board firmware: release build, flash/RAM/heap budget
   help            this text
 ";
 
@@ -26,9 +30,17 @@ fn main() -> ExitCode {
     let command = args.next();
     let rest: Vec<String> = args.collect();
     match command.as_deref() {
-        Some("test") => steps::run_plan("test", &steps::test_plan()),
+        Some("test") => {
+            // QEMU is a system package: install it (or say how) before anything runs.
+            if let Err(e) = firmware::ensure_qemu() {
+                eprintln!("xtask test: {e}");
+                return ExitCode::FAILURE;
+            }
+            steps::run_plan("test", &steps::test_plan())
+        }
         Some("sil") => steps::run_plan("sil", &[steps::sil(&rest)]),
         Some("pil") => firmware::pil(&rest),
+        Some("fw") => board::fw(&rest),
         Some("help") | Some("--help") | Some("-h") | None => {
             print!("{USAGE}");
             ExitCode::SUCCESS

@@ -100,8 +100,28 @@ pub fn run_plan(plan: &str, steps: &[Step]) -> ExitCode {
     }
 }
 
-/// The project's full test suite, in the order that fails fastest.
+/// The project's full test suite, in the order that fails fastest: static checks,
+/// host tests, thumb builds of the core, the SIL job with its claims and agreement
+/// checks, the independent cross-check of its metrics, then the firmware (QEMU
+/// processor-in-the-loop and the STM32F405 image).
 pub fn test_plan() -> Vec<Step> {
+    let mut plan = host_plan();
+    plan.push(sil(&["--check".to_owned()]));
+    plan.push(Step::new(
+        "independent re-implementation of the scenario agrees with metrics.json",
+        "python3",
+        &[
+            "tools/crosscheck/spec_reference.py",
+            "target/sil/metrics.json",
+        ],
+    ));
+    plan.extend(crate::firmware::plan());
+    plan.extend(crate::board::fw_steps());
+    plan
+}
+
+/// The host workspace's checks: toolchain, fmt, clippy, tests, thumb builds of the core.
+fn host_plan() -> Vec<Step> {
     vec![
         // Installs the pinned toolchain and its thumb targets on a fresh machine.
         Step::new(
