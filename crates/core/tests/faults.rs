@@ -9,7 +9,6 @@ use ndo_smc::{
     OuterLoop, PiConfig, PiGains, PiState, Pose, PoseLimits, ReferenceState, RobotParams, Scalar,
     SmcConfig, SmcState, StepRecord, VelocityController, VelocityInput, WheelReference, Wheels,
 };
-use proptest::prelude::*;
 
 fn pid<S: Scalar>() -> PiConfig<S> {
     PiConfig::new(
@@ -598,35 +597,40 @@ fn outer_loop_limits_are_configurable_and_validated() {
 }
 
 #[cfg(feature = "fixed-point")]
-proptest! {
-    // The same inputs are rejected in f32 and in I16F16 (inputs quantised with from_f32,
-    // NaN → MIN, ±∞ → MAX/MIN), except within one quantisation step above the limit,
-    // where rounding may land exactly on it.
-    #[test]
-    fn f32_and_fixed_reject_the_same_inputs(
-        bits in proptest::collection::vec(any::<u32>(), 6),
-        scale in prop_oneof![Just(1.0f32), Just(1.0e-28)],
-    ) {
-        use ndo_smc::I16F16;
-        // Half the raw patterns scaled into the range where the limits bite.
-        let v: Vec<f32> = bits.iter().map(|b| f32::from_bits(*b) * scale).collect();
-        let near = |x: f32, lim: f32| (x.abs() - lim).abs() <= 1.0 / 65536.0;
-        let limits = [500.0f32, 500.0, 20_000.0];
-        if v.iter().enumerate().any(|(i, x)| near(*x, limits[i / 2])) {
-            return Ok(());
+mod same_rejections {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        // The same inputs are rejected in f32 and in I16F16 (inputs quantised with from_f32,
+        // NaN → MIN, ±∞ → MAX/MIN), except within one quantisation step above the limit,
+        // where rounding may land exactly on it.
+        #[test]
+        fn f32_and_fixed_reject_the_same_inputs(
+            bits in proptest::collection::vec(any::<u32>(), 6),
+            scale in prop_oneof![Just(1.0f32), Just(1.0e-28)],
+        ) {
+            use ndo_smc::I16F16;
+            // Half the raw patterns scaled into the range where the limits bite.
+            let v: Vec<f32> = bits.iter().map(|b| f32::from_bits(*b) * scale).collect();
+            let near = |x: f32, lim: f32| (x.abs() - lim).abs() <= 1.0 / 65536.0;
+            let limits = [500.0f32, 500.0, 20_000.0];
+            if v.iter().enumerate().any(|(i, x)| near(*x, limits[i / 2])) {
+                return Ok(());
+            }
+            let f = VelocityInput {
+                w: Wheels::new(v[0], v[1]),
+                w_ref: Wheels::new(v[2], v[3]),
+                w_ref_dot: Wheels::new(v[4], v[5]),
+            };
+            let q = |w: Wheels<f32>| w.map(I16F16::from_f32);
+            let x = VelocityInput { w: q(f.w), w_ref: q(f.w_ref), w_ref_dot: q(f.w_ref_dot) };
+            let (cf, cx) = (smc_ndo::<f32>(), smc_ndo::<I16F16>());
+            let mut sf = SmcState::new(&cf, Wheels::splat(0.0));
+            let mut sx = SmcState::new(&cx, Wheels::splat(I16F16::ZERO));
+            let _ = cf.step(&mut sf, &f);
+            let _ = cx.step(&mut sx, &x);
+            prop_assert_eq!(sf.fault(), sx.fault(), "{:?}", v);
         }
-        let f = VelocityInput {
-            w: Wheels::new(v[0], v[1]),
-            w_ref: Wheels::new(v[2], v[3]),
-            w_ref_dot: Wheels::new(v[4], v[5]),
-        };
-        let q = |w: Wheels<f32>| w.map(I16F16::from_f32);
-        let x = VelocityInput { w: q(f.w), w_ref: q(f.w_ref), w_ref_dot: q(f.w_ref_dot) };
-        let (cf, cx) = (smc_ndo::<f32>(), smc_ndo::<I16F16>());
-        let mut sf = SmcState::new(&cf, Wheels::splat(0.0));
-        let mut sx = SmcState::new(&cx, Wheels::splat(I16F16::ZERO));
-        let _ = cf.step(&mut sf, &f);
-        let _ = cx.step(&mut sx, &x);
-        prop_assert_eq!(sf.fault(), sx.fault(), "{:?}", v);
     }
 }
