@@ -84,43 +84,65 @@ pub fn time_control_steps(
     })
 }
 
-/// Instruction counts per control step of one controller on the target.
-#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct CountStats {
-    /// Steps counted.
-    pub steps: u64,
-    /// Fewest instructions in one step.
+/// One measured item of the counts file: instruction counts per call of one piece of
+/// the control code on one emulated core, over the reference run's inputs.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+pub struct CountItem {
+    /// What the measured window holds.
+    pub what: String,
+    /// Emulated board (`mps2-an386`: Cortex-M4F; `microbit`: Cortex-M0).
+    pub board: String,
+    /// The controller whose inputs were replayed (`smc_ndo`, …).
+    pub controller: String,
+    /// `velocity`, `outer` or `outer+velocity` (only the last is the whole control step).
+    pub probe: String,
+    /// Calls counted.
+    pub calls: u64,
+    /// Fewest instructions in one call.
     pub min: u64,
-    /// Median.
-    pub median: u64,
-    /// 99th percentile.
-    pub p99: u64,
+    /// Mean.
+    pub mean: f64,
     /// Most.
     pub max: u64,
+    /// The firmware job's own enforced maximum.
+    pub budget_max: Option<u64>,
+    /// The issue's goal, if it sets one.
+    pub goal: Option<u64>,
+    /// Whether `max` meets `goal`.
+    pub goal_met: Option<bool>,
 }
 
-/// `counts.json`, written by the firmware job (format in `docs/sil.md`).
+/// `counts.json` as the firmware job writes it (`format` 1, `docs/firmware.md`); fields
+/// this harness does not show are ignored.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
-#[serde(deny_unknown_fields)]
 pub struct Counts {
-    /// Emulated board, e.g. `mps2-an386`.
-    pub board: String,
-    /// Rust target triple, e.g. `thumbv7em-none-eabihf`.
-    pub target: String,
-    /// How the counts were taken, e.g. `qemu-tcg-plugin insncount`.
-    pub method: String,
-    /// Per controller name (`smc_ndo`, …).
-    pub controllers: BTreeMap<String, CountStats>,
+    /// Format version; 1 is the one understood here.
+    pub format: u32,
+    /// What the numbers are, e.g. instructions per call, QEMU TCG plugin.
+    pub unit: String,
+    /// The command that wrote the file.
+    pub command: String,
+    /// Measured items by name.
+    pub items: BTreeMap<String, CountItem>,
 }
 
 /// Reads `path`: `Ok(None)` when it does not exist, `Err` (with the reason) when it
 /// exists but is not a valid counts file.
 pub fn read_counts(path: &Path) -> Result<Option<Counts>, String> {
     match std::fs::read(path) {
-        Ok(bytes) => serde_json::from_slice(&bytes)
-            .map(Some)
-            .map_err(|e| format!("{}: {e}", path.display())),
+        Ok(bytes) => {
+            let c: Counts =
+                serde_json::from_slice(&bytes).map_err(|e| format!("{}: {e}", path.display()))?;
+            if c.format == 1 {
+                Ok(Some(c))
+            } else {
+                Err(format!(
+                    "{}: format {} (this harness reads format 1)",
+                    path.display(),
+                    c.format
+                ))
+            }
+        }
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
         Err(e) => Err(format!("{}: {e}", path.display())),
     }
@@ -189,33 +211,48 @@ pub fn markdown(
         Ok(Some(c)) => {
             let _ = writeln!(
                 md,
-                "Board `{}`, target `{}`, method: {}. An instruction takes at least one \
-                 cycle, so instructions are a lower bound on cycles (wait states, FPU \
-                 divides and pipeline refills add more).\n",
-                c.board, c.target, c.method
+                "Unit: {}; written by `{}`. An instruction takes at least one cycle, so \
+                 max / budget is a lower bound on the share of the budget (flash wait states, \
+                 FPU divides and pipeline refills add cycles). Only `outer+velocity` items \
+                 are the whole control step. The budget is at the scenario's {} MHz; a board \
+                 with another clock (the microbit's nRF51 runs at 16 MHz) has a budget \
+                 smaller in proportion.\n",
+                c.unit,
+                c.command,
+                b.cpu_clock_hz / 1e6
             );
             let _ = writeln!(
                 md,
-                "| controller | steps | min | median | p99 | max [instructions] | max / budget cycles |\n\
-                 |---|---:|---:|---:|---:|---:|---:|"
+                "| item | what | board | probe | calls | min | mean | max | max / budget | firmware max | goal |\n\
+                 |---|---|---|---|---:|---:|---:|---:|---:|---:|---|"
             );
-            for (name, s) in &c.controllers {
+            for (name, s) in &c.items {
+                let goal = match (s.goal, s.goal_met) {
+                    (Some(g), Some(true)) => format!("≤ {g}: met"),
+                    (Some(g), Some(false)) => format!("≤ {g}: **NOT MET**"),
+                    (Some(g), None) => format!("≤ {g}"),
+                    (None, _) => "—".to_string(),
+                };
                 let _ = writeln!(
                     md,
-                    "| `{name}` | {} | {} | {} | {} | {} | {:.3} |",
-                    s.steps,
+                    "| `{name}` | {} | {} | {} | {} | {} | {:.1} | {} | {:.2} % | {} | {goal} |",
+                    s.what,
+                    s.board,
+                    s.probe,
+                    s.calls,
                     s.min,
-                    s.median,
-                    s.p99,
+                    s.mean,
                     s.max,
-                    s.max as f64 / cycles
+                    100.0 * s.max as f64 / cycles,
+                    s.budget_max
+                        .map_or_else(|| "—".to_string(), |b| b.to_string()),
                 );
             }
         }
         Ok(None) => {
             let _ = writeln!(
                 md,
-                "_Not measured yet: no counts file. The firmware job (issue #5) writes it; \
+                "_Not measured yet: no counts file. The firmware job (`cargo xtask budget`, issue #5) writes it; \
                  this slot fills in on the next run._"
             );
         }
@@ -237,26 +274,33 @@ mod tests {
     }
 
     #[test]
-    fn counts_file_is_optional_and_strict() {
+    fn counts_file_is_optional_and_versioned() {
         let dir = crate::test_util::scratch_dir("budget-counts");
         assert_eq!(read_counts(&dir.join("absent.json")), Ok(None));
         let good = dir.join("counts.json");
         std::fs::write(
             &good,
-            r#"{"board":"mps2-an386","target":"thumbv7em-none-eabihf","method":"plugin",
-               "controllers":{"smc_ndo":{"steps":40000,"min":300,"median":320,"p99":400,"max":420}}}"#,
+            r#"{"format":1,"unit":"instructions per call","command":"cargo xtask budget",
+               "items":{"outer_velocity_m4f":{"what":"outer + SMC-NDO","board":"mps2-an386",
+               "controller":"smc_ndo","probe":"outer+velocity","calls":40000,"min":600,
+               "mean":609.0,"max":630,"budget_max":1500,"goal":1500,"goal_met":true}},
+               "micromath_vs_libm":{"replay_steps":40000}}"#,
         )
         .unwrap();
         let c = read_counts(&good).unwrap().unwrap();
-        assert_eq!(c.controllers["smc_ndo"].max, 420);
+        assert_eq!(c.items["outer_velocity_m4f"].max, 630);
         let md = markdown(&BudgetSection::default(), 1e-3, &[], &Ok(Some(c)));
+        // 630 / 42 000 cycles = 1.50 %.
         assert!(
-            md.contains("| `smc_ndo` | 40000 | 300 | 320 | 400 | 420 | 0.010 |"),
+            md.contains("| 40000 | 600 | 609.0 | 630 | 1.50 % | 1500 | ≤ 1500: met |"),
             "{md}"
         );
         let bad = dir.join("bad.json");
-        std::fs::write(&bad, r#"{"board":"x"}"#).unwrap();
+        std::fs::write(&bad, r#"{"format":1}"#).unwrap();
         assert!(read_counts(&bad).unwrap_err().contains("missing field"));
+        let v2 = dir.join("v2.json");
+        std::fs::write(&v2, r#"{"format":2,"unit":"","command":"","items":{}}"#).unwrap();
+        assert!(read_counts(&v2).unwrap_err().contains("format 2"));
         let md = markdown(&BudgetSection::default(), 1e-3, &[], &Ok(None));
         assert!(md.contains("Not measured yet"));
     }
