@@ -8,9 +8,25 @@ use ndo_smc_sil::claims::{self, Verdict};
 use ndo_smc_sil::controller::Controller;
 use ndo_smc_tests::reference_metrics;
 
-/// (preset, claim id) pairs that fail on the reference run, as reported in docs/results.md.
+/// (preset, claim id) pairs that fail on the reference run, as reported in docs/results.md
+/// and listed in the reference scenario's `known_deviations`.
 const KNOWN_FAILURES: [(&str, &str); 1] =
     [("paper-figures", "pid_fwd_steady_deviation_order_0_1m")];
+
+#[test]
+fn the_reference_scenario_lists_exactly_the_documented_deviations() {
+    let listed: Vec<(String, String)> = ndo_smc_sil::scenario::Scenario::reference()
+        .unwrap()
+        .known_deviations
+        .into_iter()
+        .map(|k| (k.preset, k.claim))
+        .collect();
+    let want: Vec<(String, String)> = KNOWN_FAILURES
+        .iter()
+        .map(|(p, c)| ((*p).to_owned(), (*c).to_owned()))
+        .collect();
+    assert_eq!(listed, want);
+}
 
 #[test]
 fn every_claim_of_spec_6_is_evaluated_and_holds_except_the_documented_one() {

@@ -54,6 +54,42 @@ pub struct Claim {
     pub evidence: String,
 }
 
+/// A claim the scenario expects to fail on one preset, and why (a finding, not a
+/// tolerance: the report still shows the claim as failing, with this reason).
+#[derive(Debug, Clone, PartialEq, Eq, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct KnownDeviation {
+    /// Preset the claim fails on.
+    pub preset: String,
+    /// Claim id, as in [`Claim::id`].
+    pub claim: String,
+    /// Why it fails, where the evidence is.
+    pub reason: String,
+}
+
+/// The ids of every claim [`evaluate`] checks, in report order.
+pub fn claim_ids() -> Vec<&'static str> {
+    evaluate(&ControllerMetrics::new())
+        .iter()
+        .map(|c| c.id)
+        .collect()
+}
+
+/// What `--check` makes of one claim on `preset`: an unexpected failure, or a listed
+/// deviation that no longer occurs (the list must follow the findings both ways).
+pub fn check_failure(preset: &str, c: &Claim, known: &[KnownDeviation]) -> Option<String> {
+    let listed = known.iter().any(|k| k.preset == preset && k.claim == c.id);
+    match (c.verdict, listed) {
+        (Verdict::Fails, false) => Some(format!("{preset}: claim {} fails: {}", c.id, c.evidence)),
+        (Verdict::Holds, true) => Some(format!(
+            "{preset}: claim {} is listed in known_deviations but now holds ({}): \
+             remove it from the scenario and from docs/results.md",
+            c.id, c.evidence
+        )),
+        _ => None,
+    }
+}
+
 /// True when no claim [`Verdict::Fails`]; claims that were not evaluated do not count.
 pub fn none_fail(claims: &[Claim]) -> bool {
     claims.iter().all(|c| c.verdict != Verdict::Fails)

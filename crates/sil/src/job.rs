@@ -2,7 +2,7 @@
 
 use crate::agreement::{self, Check};
 use crate::budget;
-use crate::claims::{ControllerMetrics, Verdict};
+use crate::claims::{self, ControllerMetrics};
 use crate::cli::Cli;
 use crate::controller::Controller;
 use crate::golden::{self, GoldenError};
@@ -86,17 +86,15 @@ pub(crate) fn run(cli: &Cli) -> Result<Outcome, SilError> {
             studies: Some(studies),
             cycle_budget: Some(cycle_budget),
             run_time: Some(clock.markdown()),
+            known_deviations: scenario.known_deviations.clone(),
             ..Report::default()
         },
     )?;
     let mut failures = Vec::new();
     for p in &report.presets {
         for c in &p.claims {
-            if c.verdict == Verdict::Fails {
-                failures.push(format!(
-                    "{}: claim {} fails: {}",
-                    p.preset, c.id, c.evidence
-                ));
+            if let Some(f) = claims::check_failure(&p.preset, c, &scenario.known_deviations) {
+                failures.push(f);
             }
         }
     }

@@ -1,6 +1,6 @@
 //! `report.md`, `metrics.json` and the terminal headline table.
 
-use crate::claims::{Claim, ControllerMetrics, Verdict, sig};
+use crate::claims::{Claim, ControllerMetrics, KnownDeviation, Verdict, sig};
 use crate::controller::Controller;
 use crate::metrics::Metrics;
 use std::collections::BTreeMap;
@@ -34,6 +34,8 @@ pub struct Report {
     pub cycle_budget: Option<String>,
     /// Where the run's wall time went, as Markdown.
     pub run_time: Option<String>,
+    /// Claims the scenario expects to fail, with the reasons (shown under the claims).
+    pub known_deviations: Vec<KnownDeviation>,
 }
 
 /// Text shown for a section that nothing has filled yet.
@@ -152,14 +154,24 @@ pub fn render_markdown(r: &Report) -> String {
         }
         let _ = writeln!(md, "\n### Claims (spec §6)\n");
         let _ = writeln!(md, "| claim | verdict | numbers |\n|---|---|---|");
+        let known: Vec<&KnownDeviation> = r
+            .known_deviations
+            .iter()
+            .filter(|k| k.preset == p.preset)
+            .collect();
         for c in &p.claims {
+            let listed = known.iter().any(|k| k.claim == c.id);
             let _ = writeln!(
                 md,
-                "| {} | {} | {} |",
+                "| {} | {}{} | {} |",
                 c.statement,
                 verdict_mark(c.verdict),
+                if listed { " (known deviation)" } else { "" },
                 c.evidence
             );
+        }
+        for k in &known {
+            let _ = writeln!(md, "\n**Known deviation** `{}`: {}", k.claim, k.reason);
         }
         if !p.figures.is_empty() {
             let _ = writeln!(md, "\n### Figures\n");

@@ -15,6 +15,7 @@ pub use gains::{
     SwitchingLaw,
 };
 
+use crate::claims::KnownDeviation;
 use crate::controller::Controller;
 use ndo_smc_plant::{
     MotorConfig, PlantConfig, Preset, REFERENCE_SEED, RobotConfig, RobotState, SensorConfig,
@@ -358,6 +359,12 @@ impl Default for StudiesSection {
     }
 }
 
+/// Why `pid_fwd` misses the spec's band on `paper-figures` (the reference scenario's one
+/// known deviation; `scenarios/paper.toml` carries the same text).
+const PID_FWD_REASON: &str = "the forward-tuned PI inside the Kanayama loop is unstable on \
+    this preset (Routh check in docs/results.md): a saturated limit cycle of 0.1-0.9 m, not a \
+    steady offset; an independent implementation of the spec (tools/crosscheck) finds the same";
+
 /// A whole scenario. `Default` is the reference scenario of the spec; in TOML every
 /// field may be left out and then takes that value.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
@@ -396,6 +403,11 @@ pub struct Scenario {
     pub budget: BudgetSection,
     /// Studies.
     pub studies: StudiesSection,
+    /// Claims of spec §6 expected to fail, each with its reason; `--check` fails when
+    /// an unlisted claim fails or a listed one holds. Left out of a file it is empty
+    /// (not the reference scenario's list, which names the reference presets).
+    #[serde(default)]
+    pub known_deviations: Vec<KnownDeviation>,
 }
 
 impl Default for Scenario {
@@ -418,6 +430,11 @@ impl Default for Scenario {
             outputs: OutputsSection::default(),
             budget: BudgetSection::default(),
             studies: StudiesSection::default(),
+            known_deviations: vec![KnownDeviation {
+                preset: "paper-figures".into(),
+                claim: "pid_fwd_steady_deviation_order_0_1m".into(),
+                reason: PID_FWD_REASON.into(),
+            }],
         }
     }
 }

@@ -118,12 +118,19 @@ fn check_passes_where_every_claim_holds_and_writes_every_output() {
 
 #[test]
 fn check_fails_on_a_failing_claim_and_names_it() {
+    // The reference scenario's one known deviation, in a user scenario that does not
+    // list it: an unlisted failing claim must fail --check.
     let out_dir = scratch("check-fail");
+    let scenario = out_dir.join("unlisted.toml");
+    std::fs::create_dir_all(&out_dir).unwrap();
+    std::fs::write(
+        &scenario,
+        "presets = [\"paper-figures\"]\ncontrollers = [\"pid_fwd\"]\n",
+    )
+    .unwrap();
     let out = sil(&[
-        "--preset",
-        "paper-figures",
-        "--controller",
-        "pid_fwd",
+        "--scenario",
+        scenario.to_str().unwrap(),
         "--no-studies",
         "--check",
         "--out",
@@ -138,5 +145,28 @@ fn check_fails_on_a_failing_claim_and_names_it() {
     assert!(
         out_dir.join("report.md").is_file(),
         "outputs are written before failing"
+    );
+}
+
+#[test]
+fn check_accepts_the_listed_known_deviation_and_reports_it() {
+    let out_dir = scratch("check-known");
+    let out = sil(&[
+        "--preset",
+        "paper-figures",
+        "--controller",
+        "pid_fwd",
+        "--no-studies",
+        "--check",
+        "--out",
+        out_dir.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{err}");
+    let report = std::fs::read_to_string(out_dir.join("report.md")).unwrap();
+    assert!(report.contains("❌ fails (known deviation)"), "{report}");
+    assert!(
+        report.contains("**Known deviation** `pid_fwd_steady"),
+        "{report}"
     );
 }

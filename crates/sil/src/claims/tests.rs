@@ -193,3 +193,27 @@ fn sig_keeps_three_significant_digits() {
     assert_eq!(sig(9.9996), "10.0");
     assert_eq!(sig(f64::NAN), "NaN");
 }
+
+#[test]
+fn check_failure_follows_the_known_deviations_both_ways() {
+    use super::{Claim, KnownDeviation, Verdict, check_failure};
+    let claim = |verdict| Claim {
+        id: "smc_dev_max_below_20mm",
+        statement: "SMC dev_max < 20 mm",
+        verdict,
+        evidence: "SMC dev_max 25 mm ≥ 20 mm".into(),
+    };
+    let known = [KnownDeviation {
+        preset: "a".into(),
+        claim: "smc_dev_max_below_20mm".into(),
+        reason: "because".into(),
+    }];
+    // Unlisted failure: reported. Listed failure: accepted. Listed but holds: reported.
+    assert!(check_failure("a", &claim(Verdict::Fails), &[]).is_some());
+    assert!(check_failure("a", &claim(Verdict::Fails), &known).is_none());
+    assert!(check_failure("b", &claim(Verdict::Fails), &known).is_some());
+    let stale = check_failure("a", &claim(Verdict::Holds), &known).unwrap();
+    assert!(stale.contains("now holds"), "{stale}");
+    assert!(check_failure("a", &claim(Verdict::Holds), &[]).is_none());
+    assert!(check_failure("a", &claim(Verdict::NotEvaluated), &known).is_none());
+}

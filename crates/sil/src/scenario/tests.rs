@@ -50,7 +50,7 @@ fn parse_errors_name_path_and_line() {
         err("presets = [\"paper-figures\"]\nwindow = 3\n"),
         "window (line 2): unknown field `window`, expected one of `presets`, `controllers`, \
          `run`, `reference`, `initial`, `outer_loop`, `smc`, `smc_ndo`, `smc_ndo_fixed`, `pid`, \
-         `pid_fwd`, `robots`, `plant`, `outputs`, `budget`, `studies`"
+         `pid_fwd`, `robots`, `plant`, `outputs`, `budget`, `studies`, `known_deviations`"
     );
     assert!(
         err("[run]\nperiod_s = \"fast\"\n").starts_with("run.period_s (line 2): invalid type"),
@@ -153,4 +153,24 @@ fn missing_file_is_an_error_naming_it() {
             .starts_with("/nonexistent/s.toml: (document): cannot read"),
         "{e}"
     );
+}
+
+#[test]
+fn known_deviations_are_validated_and_default_to_none_in_a_file() {
+    let s = Scenario::from_toml_str("presets = [\"paper-table\"]").unwrap();
+    assert!(s.known_deviations.is_empty());
+
+    let bad_claim =
+        "[[known_deviations]]\npreset = \"paper-figures\"\nclaim = \"nope\"\nreason = \"x\"\n";
+    let e = Scenario::from_toml_str(bad_claim).unwrap_err();
+    assert_eq!(e.path, "known_deviations[0].claim", "{e}");
+    assert!(e.message.contains("smc_ndo_dev_max_below_1mm"), "{e}");
+
+    let bad_preset = "presets = [\"paper-table\"]\n[[known_deviations]]\npreset = \"paper-figures\"\nclaim = \"smc_dev_max_below_20mm\"\nreason = \"x\"\n";
+    let e = Scenario::from_toml_str(bad_preset).unwrap_err();
+    assert_eq!(e.path, "known_deviations[0].preset", "{e}");
+
+    let no_reason = "[[known_deviations]]\npreset = \"paper-figures\"\nclaim = \"smc_dev_max_below_20mm\"\nreason = \" \"\n";
+    let e = Scenario::from_toml_str(no_reason).unwrap_err();
+    assert_eq!(e.path, "known_deviations[0].reason", "{e}");
 }

@@ -105,7 +105,33 @@ impl Scenario {
         self.validate_selection()?;
         self.validate_run()?;
         self.validate_presets()?;
-        self.validate_extras()
+        self.validate_extras()?;
+        self.validate_known_deviations()
+    }
+
+    fn validate_known_deviations(&self) -> Check {
+        let ids = crate::claims::claim_ids();
+        for (i, k) in self.known_deviations.iter().enumerate() {
+            if !self.presets.contains(&k.preset) {
+                return Err(err(
+                    format!("known_deviations[{i}].preset"),
+                    format!("`{}` is not one of `presets`", k.preset),
+                ));
+            }
+            if !ids.contains(&k.claim.as_str()) {
+                return Err(err(
+                    format!("known_deviations[{i}].claim"),
+                    format!("unknown claim `{}`: one of {}", k.claim, ids.join(", ")),
+                ));
+            }
+            if k.reason.trim().is_empty() {
+                return Err(err(
+                    format!("known_deviations[{i}].reason"),
+                    "must say why the claim fails",
+                ));
+            }
+        }
+        Ok(())
     }
 
     fn validate_selection(&self) -> Check {
