@@ -364,7 +364,15 @@ pub fn run(
         std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
     }
     std::fs::write(out, json + "\n").map_err(|e| format!("{}: {e}", out.display()))?;
-    println!("counts written to {}", out.display());
+    // The SIL harness reads this file: check it with the harness's own reader.
+    match ndo_smc_sil::budget::read_counts(out) {
+        Ok(Some(c)) if c.items.len() == ITEMS.len() => {}
+        other => return Err(format!("the SIL cannot read {}: {other:?}", out.display())),
+    }
+    println!(
+        "counts written to {} (read back by the SIL's reader)",
+        out.display()
+    );
     if failures.is_empty() {
         Ok(())
     } else {

@@ -2,7 +2,7 @@
 //!
 //! ```text
 //! ndo-smc-pil-host replay    --board B --image ELF [--controller C]... [--inputs reference|corners]
-//!                            [--plugin SO] [--work DIR]
+//!                            [--sil-replay FILE.bin] [--plugin SO] [--work DIR]
 //! ndo-smc-pil-host lockstep  --board B --image ELF [--controller C]... [--steps N]
 //!                            [--metrics-only yes]
 //! ndo-smc-pil-host budget    --m4 ELF --m4-micromath ELF --m0 ELF --plugin SO
@@ -34,7 +34,7 @@ use std::process::ExitCode;
 
 const USAGE: &str = "usage:
   ndo-smc-pil-host replay    --board B --image ELF [--controller C]... [--inputs reference|corners]
-                             [--plugin SO] [--work DIR]
+                             [--sil-replay FILE.bin] [--plugin SO] [--work DIR]
   ndo-smc-pil-host lockstep  --board B --image ELF [--controller C]... [--steps N]
                              [--metrics-only yes]
   ndo-smc-pil-host budget    --m4 ELF --m4-micromath ELF --m0 ELF --plugin SO
@@ -85,6 +85,7 @@ fn parse(args: &[String]) -> Result<Options, String> {
             "--plugin" => o.plugin = Some(value.into()),
             "--work" => o.work = Some(value.into()),
             "--controller" => o.controllers.push(reference::controller(value)?),
+            "--sil-replay" => o.source = Some(replay::Source::SilFile(value.into())),
             "--inputs" => {
                 o.source = Some(match value.as_str() {
                     "reference" => replay::Source::Reference,
@@ -147,7 +148,7 @@ fn run(args: &[String]) -> Result<(), String> {
             board()?,
             &image()?,
             &controllers,
-            o.source.unwrap_or(replay::Source::Reference),
+            &o.source.clone().unwrap_or(replay::Source::Reference),
             &work()?,
             o.plugin.as_deref(),
         ),

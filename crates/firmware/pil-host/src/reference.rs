@@ -1,21 +1,18 @@
 //! The reference run's controller inputs, from the SIL harness itself: its embedded
-//! reference scenario, its plan and its closed loop (`ndo_smc_sil::closed_loop`),
-//! with a tap recording what the controller read and produced each period.
-//!
-//! TODO(sil export): docs/sil.md announces `<out>/replay/*.bin` (scenario
-//! `outputs.replay`) but neither documents nor writes it yet. Once it does, `replay`
-//! can read that file instead of re-running the loop here; until then running the
-//! harness's own loop is the same data (it is deterministic) without a second copy
-//! of the loop.
+//! reference scenario, its plan, and `ndo_smc_sil::replay::record_controller_inputs`,
+//! the function behind its `<out>/replay/<preset>-<controller>.bin` export (so the
+//! records are the export's, without running the whole SIL job first). An exported
+//! file can be read instead ([`read_sil_replay`]).
 
 use ndo_smc::I16F16;
 use ndo_smc::{ObserverGains, PiGains, SmcGains};
 use ndo_smc_pil_kernel::{Header, Input, Output, Probe, ScalarKind, VelocityKind, WireScalar};
-use ndo_smc_sil::closed_loop::{LoopSetup, simulate_with};
+use ndo_smc_sil::closed_loop::LoopSetup;
 use ndo_smc_sil::controller::Controller;
 use ndo_smc_sil::law::{ControlLaw, ControlOutput, Observation, nominal_params};
 use ndo_smc_sil::plan::{Plan, PresetPlan};
 use ndo_smc_sil::scenario::{LawConfig, Scenario};
+use std::path::Path;
 
 /// The preset the PIL runs use (the reference scenario's first, spec §2's default).
 pub const PRESET: &str = "paper-figures";
@@ -138,19 +135,15 @@ pub struct Tape {
 
 /// Runs `law` in the reference closed loop, recording every period.
 pub fn record(r: &Reference, law: &mut dyn ControlLaw) -> Result<Tape, String> {
-    let mut observations = Vec::with_capacity(r.setup.steps);
-    let mut outputs = Vec::with_capacity(r.setup.steps);
-    let trace = simulate_with(&r.setup, law, r.controller.has_observer(), |o, out| {
-        observations.push(*o);
-        outputs.push(*out);
-    })
-    .map_err(|e| format!("closed loop: {e}"))?;
+    let (trace, records) =
+        ndo_smc_sil::replay::record_controller_inputs(&r.setup, law, r.controller.has_observer())
+            .map_err(|e| format!("closed loop: {e}"))?;
     let trace_csv = trace
         .to_csv_bytes()
         .map_err(|e| format!("trace CSV: {e}"))?;
     Ok(Tape {
-        observations,
-        outputs,
+        observations: records.iter().map(|x| x.input).collect(),
+        outputs: records.iter().map(|x| x.output).collect(),
         trace_csv,
         trace,
     })
@@ -159,6 +152,18 @@ pub fn record(r: &Reference, law: &mut dyn ControlLaw) -> Result<Tape, String> {
 /// The host SIL run of `r` (its `CoreLaw`).
 pub fn host_run(r: &Reference) -> Result<Tape, String> {
     record(r, r.law.instantiate().as_mut())
+}
+
+/// The records of a SIL replay export (`docs/sil.md`, "Replay files"): each period's
+/// observation and the SIL's output.
+pub fn read_sil_replay(path: &Path) -> Result<(Vec<Observation>, Vec<ControlOutput>), String> {
+    let bytes = std::fs::read(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let records =
+        ndo_smc_sil::replay::decode(&bytes).map_err(|e| format!("{}: {e}", path.display()))?;
+    Ok((
+        records.iter().map(|x| x.input).collect(),
+        records.iter().map(|x| x.output).collect(),
+    ))
 }
 
 /// The replay input of one observation.

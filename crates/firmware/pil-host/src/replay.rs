@@ -4,7 +4,7 @@
 //! image is, transitively, bit-identical to the SIL.
 
 use crate::board::{self, Board, Counter};
-use crate::reference::{self, Tape};
+use crate::reference;
 use crate::{calibrate, image, inputs};
 use ndo_smc::VelocityController;
 use ndo_smc_pil_kernel::{
@@ -12,13 +12,18 @@ use ndo_smc_pil_kernel::{
     Visit, WireScalar, build,
 };
 use ndo_smc_sil::controller::Controller;
+use ndo_smc_sil::law::ControlOutput;
 use std::path::{Path, PathBuf};
 
 /// Where a replay's inputs come from.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Debug, PartialEq, Eq)]
 pub enum Source {
-    /// The controller's inputs along the SIL reference run (40 000 periods).
+    /// The controller's inputs along the SIL reference run (40 000 periods), recorded by
+    /// the SIL's own `replay::record_controller_inputs`.
     Reference,
+    /// A SIL replay export (`<out>/replay/<preset>-<controller>.bin`) of the reference
+    /// scenario's preset [`crate::reference::PRESET`].
+    SilFile(PathBuf),
     /// Generated corner cases (signed zeros, subnormals, huge values) through the
     /// same controller: exercises sanitising, saturation and the large-argument trig.
     Corners,
@@ -175,15 +180,19 @@ pub fn compare(
 
 /// Checks the host kernel's outputs against the SIL loop's own (its `CoreLaw`), so
 /// that the kernel runs exactly what the harness runs.
-pub fn check_against_sil(host: &[Output], tape: &Tape, scalar: ScalarKind) -> Result<(), String> {
-    if host.len() != tape.outputs.len() {
+pub fn check_against_sil(
+    host: &[Output],
+    sil: &[ControlOutput],
+    scalar: ScalarKind,
+) -> Result<(), String> {
+    if host.len() != sil.len() {
         return Err(format!(
             "{} kernel outputs but {} SIL outputs",
             host.len(),
-            tape.outputs.len()
+            sil.len()
         ));
     }
-    for (k, (h, s)) in host.iter().zip(&tape.outputs).enumerate() {
+    for (k, (h, s)) in host.iter().zip(sil).enumerate() {
         let mine = reference::control_output_bits(&reference::control_output(h, scalar));
         let theirs = reference::control_output_bits(s);
         if let Some(((name, a), (_, b))) = mine.iter().zip(&theirs).find(|(a, b)| a.1 != b.1) {
@@ -214,20 +223,25 @@ pub fn prepare(controller: Controller, source: Source, probe: Probe) -> Result<P
         probe,
         ..reference.header
     };
-    let inputs = match source {
+    let (observations, outputs) = match source {
         Source::Reference => {
             let tape = reference::host_run(&reference)?;
-            let inputs: Vec<Input> = tape.observations.iter().map(reference::input).collect();
+            (tape.observations, tape.outputs)
+        }
+        Source::SilFile(path) => reference::read_sil_replay(&path)?,
+        Source::Corners => {
+            let inputs = inputs::generate(reference.setup.steps, 20_250_930);
             let host = host_outputs(&header, &inputs)?;
-            check_against_sil(&host, &tape, header.scalar)?;
             return Ok(Prepared {
                 header,
                 inputs,
                 host,
             });
         }
-        Source::Corners => inputs::generate(reference.setup.steps, 20_250_930),
     };
+    let inputs: Vec<Input> = observations.iter().map(reference::input).collect();
+    let host = host_outputs(&header, &inputs)?;
+    check_against_sil(&host, &outputs, header.scalar)?;
     let host = host_outputs(&header, &inputs)?;
     Ok(Prepared {
         header,
@@ -242,22 +256,32 @@ pub fn run(
     board: Board,
     image: &Path,
     controllers: &[Controller],
-    source: Source,
+    source: &Source,
     work: &Path,
     plugin: Option<&Path>,
 ) -> Result<(), String> {
+    if matches!(source, Source::SilFile(_)) && controllers.len() != 1 {
+        return Err("--sil-replay needs exactly one --controller (the file's)".into());
+    }
     let overhead = match plugin {
         Some(p) => Some(calibrate::overhead(board, image, p, work)?),
         None => None,
     };
     for &c in controllers {
-        let p = prepare(c, source, Probe::Step)?;
-        let tag = format!("{c}-{source:?}").to_lowercase();
+        let p = prepare(c, source.clone(), Probe::Step)?;
+        let tag = match &source {
+            Source::Reference => format!("{c}-reference"),
+            Source::SilFile(_) => format!("{c}-silfile"),
+            Source::Corners => format!("{c}-corners"),
+        };
         let run = run_image(board, image, &p.header, &p.inputs, work, &tag, plugin)?;
         compare(&p.host, &run.outputs, &p.inputs, p.header.scalar)?;
         println!("{}", run.console);
-        let what = match source {
+        let what = match &source {
             Source::Reference => "reference-run inputs (host kernel = SIL CoreLaw, bit for bit)",
+            Source::SilFile(_) => {
+                "SIL-exported inputs (host kernel = exported outputs, bit for bit)"
+            }
             Source::Corners => "corner-case inputs",
         };
         println!(

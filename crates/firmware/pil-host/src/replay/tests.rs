@@ -62,10 +62,45 @@ fn the_kernel_check_against_the_sil_can_fail() {
     assert_eq!(tape.outputs.len(), 40_000, "spec: 40 s at 1 kHz");
     let inputs: Vec<Input> = tape.observations.iter().map(reference::input).collect();
     let mut host = host_outputs(&reference.header, &inputs).unwrap_or_else(|e| panic!("{e}"));
-    assert_eq!(check_against_sil(&host, &tape, ScalarKind::F32), Ok(()));
+    assert_eq!(
+        check_against_sil(&host, &tape.outputs, ScalarKind::F32),
+        Ok(())
+    );
     host[39_999].0[16] ^= 1; // d̂_L of the last step
-    let err = check_against_sil(&host, &tape, ScalarKind::F32)
+    let err = check_against_sil(&host, &tape.outputs, ScalarKind::F32)
         .err()
         .unwrap_or_default();
     assert!(err.contains("step 39999, signal d_hat_l"), "{err}");
+}
+
+#[test]
+fn a_sil_export_file_gives_the_same_inputs_and_outputs() {
+    let reference = reference::load(Controller::SmcNdoFixed).unwrap_or_else(|e| panic!("{e}"));
+    let tape = reference::host_run(&reference).unwrap_or_else(|e| panic!("{e}"));
+    let records: Vec<ndo_smc_sil::replay::ReplayRecord> = tape
+        .observations
+        .iter()
+        .zip(&tape.outputs)
+        .map(|(i, o)| ndo_smc_sil::replay::ReplayRecord {
+            input: *i,
+            output: *o,
+        })
+        .collect();
+    let dir = std::env::temp_dir().join(format!("pil-host-test-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap_or_else(|e| panic!("{e}"));
+    let file = dir.join("paper-figures-smc_ndo_fixed.bin");
+    std::fs::write(&file, ndo_smc_sil::replay::encode(&records)).unwrap_or_else(|e| panic!("{e}"));
+    let from_file = prepare(
+        Controller::SmcNdoFixed,
+        Source::SilFile(file.clone()),
+        Probe::Step,
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    let in_memory = prepare(Controller::SmcNdoFixed, Source::Reference, Probe::Step)
+        .unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(from_file.inputs, in_memory.inputs);
+    assert_eq!(from_file.host, in_memory.host);
+    // The same file against another controller's law fails the kernel-vs-SIL check.
+    assert!(prepare(Controller::SmcNdo, Source::SilFile(file), Probe::Step).is_err());
+    let _ = std::fs::remove_dir_all(&dir);
 }
