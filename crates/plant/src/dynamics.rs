@@ -50,10 +50,10 @@ pub(crate) enum Drive {
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Held {
     pub(crate) drive: Drive,
-    /// μ_rr·N [N].
-    pub(crate) coulomb: f64,
-    /// c_v [N s/m].
-    pub(crate) viscous: f64,
+    /// μ_rr·N per wheel [N] (per wheel so that one wheel can lose traction).
+    pub(crate) coulomb: [f64; 2],
+    /// c_v per wheel [N s/m].
+    pub(crate) viscous: [f64; 2],
     /// σ_f·n_i for each wheel [N].
     pub(crate) random: [f64; 2],
 }
@@ -94,6 +94,17 @@ impl Dynamics {
         }
     }
 
+    /// The torque limit the actuator delivers at most [N m].
+    pub(crate) fn torque_limit(&self) -> f64 {
+        self.torque_limit
+    }
+
+    /// The same dynamics with the actuator's torque limit set to `limit` [N m].
+    pub(crate) fn with_torque_limit(mut self, limit: f64) -> Self {
+        self.torque_limit = limit;
+        self
+    }
+
     /// Clamps a torque to the limit; NaN becomes 0 (a safe value, never propagated).
     pub(crate) fn limit(&self, torque: f64) -> f64 {
         if torque.is_nan() {
@@ -120,8 +131,8 @@ impl Dynamics {
         };
         let contact = [0, 1].map(|i| {
             let vi = r * w[i];
-            held.coulomb * libm::tanh(vi / COULOMB_SMOOTHING_SPEED)
-                + held.viscous * vi
+            held.coulomb[i] * libm::tanh(vi / COULOMB_SMOOTHING_SPEED)
+                + held.viscous[i] * vi
                 + held.random[i]
         });
         // Tᵀ·[−m d ω², m d ω v], T = [[r/2, r/2], [r/b, −r/b]].

@@ -2,10 +2,11 @@
 
 use crate::config::PlantConfig;
 use crate::dynamics::{Drive, Dynamics, Held, State, Symmetric2};
-use crate::error::{ConfigError, finite, positive};
+use crate::error::{ConfigError, finite, non_negative, positive};
 use crate::map::RegionMap;
 use crate::motor::Motor;
 use crate::noise::{NoiseTable, TerrainNoise};
+use crate::robot::RobotConfig;
 use crate::sensor::Sensor;
 use crate::terrain::TerrainRegion;
 use serde::{Deserialize, Serialize};
@@ -53,6 +54,10 @@ pub struct Plant {
     period: f64,
     substeps: u32,
     dynamics: Dynamics,
+    /// The robot as configured, with the mass factors of the last payload change.
+    robot: RobotConfig,
+    /// Per-wheel scale of μ_rr and c_v (1 = the terrain as configured).
+    traction: [f64; 2],
     nominal_inverse: Symmetric2,
     viscous_friction: f64,
     regions: Vec<TerrainRegion>,
@@ -110,6 +115,8 @@ impl Plant {
             period: period_s,
             substeps: 1,
             dynamics: Dynamics::new(robot),
+            robot: robot.clone(),
+            traction: [1.0; 2],
             nominal_inverse: Symmetric2::inverse_of(robot.nominal_inertia()),
             viscous_friction: robot.viscous_friction,
             regions: config.terrain.regions.clone(),
@@ -164,6 +171,69 @@ impl Plant {
         self.map.region_at(self.state.x, self.state.y)
     }
 
+    /// Fault injection: scales the terrain's rolling resistance μ_rr and viscous drag c_v
+    /// under each wheel by `scale` [-] from the next `step` on (1 = the terrain as
+    /// configured, 0.1 = a wheel that lost most of its grip). σ_f is not scaled.
+    ///
+    /// # Errors
+    /// `traction[i]` when a scale is negative or not finite; nothing is changed then.
+    pub fn set_traction_scale(&mut self, scale: [f64; 2]) -> Result<(), ConfigError> {
+        for (i, &x) in scale.iter().enumerate() {
+            non_negative("", "traction", x)
+                .map_err(|e| ConfigError::new(format!("traction[{i}]"), e.message))?;
+        }
+        self.traction = scale;
+        Ok(())
+    }
+
+    /// The per-wheel traction scale [-] (see [`Plant::set_traction_scale`]).
+    pub fn traction_scale(&self) -> [f64; 2] {
+        self.traction
+    }
+
+    /// Fault injection (brown-out): the actuator delivers at most ±`limit` [N m] from the
+    /// next `step` on, whatever the controller commands; `robot.torque_limit` restores it.
+    ///
+    /// # Errors
+    /// `torque_limit` when `limit` is not finite and > 0; nothing is changed then.
+    pub fn set_torque_limit(&mut self, limit: f64) -> Result<(), ConfigError> {
+        positive("", "torque_limit", limit)?;
+        self.dynamics = self.dynamics.clone().with_torque_limit(limit);
+        Ok(())
+    }
+
+    /// The torque limit the actuator currently delivers [N m].
+    pub fn torque_limit(&self) -> f64 {
+        self.dynamics.torque_limit()
+    }
+
+    /// Fault injection (payload change): the plant's mass and yaw inertia become
+    /// `mass_factor`·m and `inertia_factor`·I (nominal m, I) from the next `step` on, and
+    /// the normal load with them. The state is kept; the disturbance d of [`StepInfo`]
+    /// stays in the controller's nominal coordinates. The torque limit is kept.
+    ///
+    /// # Errors
+    /// `robot.mass_factor` / `robot.inertia_factor` when not finite and > 0; nothing is
+    /// changed then.
+    pub fn set_mass_factors(
+        &mut self,
+        mass_factor: f64,
+        inertia_factor: f64,
+    ) -> Result<(), ConfigError> {
+        positive("robot", "mass_factor", mass_factor)?;
+        positive("robot", "inertia_factor", inertia_factor)?;
+        let limit = self.dynamics.torque_limit();
+        self.robot.mass_factor = mass_factor;
+        self.robot.inertia_factor = inertia_factor;
+        self.dynamics = Dynamics::new(&self.robot).with_torque_limit(limit);
+        Ok(())
+    }
+
+    /// The robot as simulated now (mass factors after any payload change).
+    pub fn robot(&self) -> &RobotConfig {
+        &self.robot
+    }
+
     /// Sensor reading of the wheel speeds at the current period [rad/s]; repeated calls
     /// within a period return the same value.
     pub fn measure(&mut self) -> [f64; 2] {
@@ -204,8 +274,11 @@ impl Plant {
         };
         let held = Held {
             drive,
-            coulomb: terrain.mu_rr * self.dynamics.normal_load,
-            viscous: terrain.c_v,
+            // × 1.0 is exact: without a traction fault the bits are those of the spec.
+            coulomb: self
+                .traction
+                .map(|s| terrain.mu_rr * self.dynamics.normal_load * s),
+            viscous: self.traction.map(|s| terrain.c_v * s),
             random: n.map(|n| terrain.sigma_f * n),
         };
 
