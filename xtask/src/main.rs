@@ -5,6 +5,7 @@
 
 mod board;
 mod firmware;
+mod fuzz;
 mod steps;
 
 use std::process::ExitCode;
@@ -22,6 +23,9 @@ commands:
                   against the host build, instruction counts, panic-freedom link check
   fw [--control-hz HZ]
                   STM32F405 board firmware: release build, flash/RAM/heap budget
+  fuzz [--seconds N] [target...]
+                  cargo-fuzz the core's steps and builders and the plant's config
+                  parser (nightly, host only; not part of `test`/CI)
   help            this text
 ";
 
@@ -41,6 +45,7 @@ fn main() -> ExitCode {
         Some("sil") => steps::run_plan("sil", &[steps::sil(&rest)]),
         Some("pil") => firmware::pil(&rest),
         Some("fw") => board::fw(&rest),
+        Some("fuzz") => fuzz::fuzz(&rest),
         Some("help") | Some("--help") | Some("-h") | None => {
             print!("{USAGE}");
             ExitCode::SUCCESS
