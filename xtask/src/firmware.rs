@@ -195,17 +195,6 @@ pub fn checks() -> Vec<Step> {
             "ndo-smc-pil-host",
         ],
     ));
-    v.push(cargo(
-        "firmware: PIL kernel tests without fixed point (the panic-never image's laws)",
-        &[
-            "test",
-            "--target-dir",
-            "target",
-            "--package",
-            "ndo-smc-pil-kernel",
-            "--no-default-features",
-        ],
-    ));
     v
 }
 
@@ -343,15 +332,13 @@ pub fn qemu_runs() -> Vec<Step> {
 /// reachable), must fail to link once a panic is added, and a panic in the normal
 /// image must end the QEMU run with failure.
 ///
-/// The linked images carry the f32 laws only (`--no-default-features`): the core's
-/// Q16.16 conversion (`I16F16::from_f32`/`from_f64`, via `fixed`'s
-/// `saturating_from_num`) keeps a NaN panic branch the optimiser cannot remove, so
-/// the full images do not link yet (docs/firmware.md, "Panic freedom").
+/// The linked images carry every law, f32 and Q16.16 (the core quantises through
+/// `checked_from_num`, which has no NaN panic branch).
 pub fn panic_freedom() -> Vec<Step> {
     let mut v = Vec::new();
     for (board, target) in BOARDS {
         v.push(cargo(
-            &format!("panic freedom: f32 PIL image for {board} links with panic-never"),
+            &format!("panic freedom: PIL image for {board} (f32 + Q16.16) links with panic-never"),
             &[
                 "build",
                 "--target-dir",
@@ -361,7 +348,6 @@ pub fn panic_freedom() -> Vec<Step> {
                 "ndo-smc-pil",
                 "--target",
                 target,
-                "--no-default-features",
                 "--features",
                 "panic-never",
             ],
@@ -384,7 +370,6 @@ pub fn panic_freedom() -> Vec<Step> {
             "ndo-smc-pil",
             "--target",
             target,
-            "--no-default-features",
             "--features",
             "panic-never,deliberate-panic",
         ],

@@ -8,6 +8,18 @@ use ::fixed::types::I16F16;
 
 use super::Scalar;
 
+/// Saturating quantisation without a panic path: `checked_from_num` is `None` on
+/// overflow and on NaN (`saturating_from_num` panics on NaN, and that branch stayed
+/// linked even behind an `is_nan` guard). NaN is not `> 0`, so it maps to `MIN`, the
+/// one value whose magnitude no limit admits: a NaN must not pass as a plausible 0.
+fn quantise(q: Option<I16F16>, positive: bool) -> I16F16 {
+    match q {
+        Some(q) => q,
+        None if positive => I16F16::MAX,
+        None => I16F16::MIN,
+    }
+}
+
 impl Scalar for I16F16 {
     const ZERO: Self = I16F16::ZERO;
     const ONE: Self = I16F16::ONE;
@@ -15,20 +27,10 @@ impl Scalar for I16F16 {
     const SIGNAL_MIN: Self = I16F16::MIN;
 
     fn from_f32(x: f32) -> Self {
-        // `saturating_from_num` panics on NaN, so NaN is mapped first, to the one value
-        // whose magnitude no limit admits (a NaN must not pass as a plausible 0).
-        if x.is_nan() {
-            I16F16::MIN
-        } else {
-            I16F16::saturating_from_num(x)
-        }
+        quantise(I16F16::checked_from_num(x), x > 0.0)
     }
     fn from_f64(x: f64) -> Self {
-        if x.is_nan() {
-            I16F16::MIN
-        } else {
-            I16F16::saturating_from_num(x)
-        }
+        quantise(I16F16::checked_from_num(x), x > 0.0)
     }
     fn to_f32(self) -> f32 {
         self.to_num::<f32>()
