@@ -59,26 +59,9 @@ pub fn pil(args: &[String]) -> ExitCode {
     steps::run_plan("pil", &plan())
 }
 
-/// `cargo xtask test` with the firmware: installs QEMU if needed (see [`ensure_qemu`]),
-/// then runs `base` (the host workspace's steps) followed by [`plan`].
-///
-/// Hook for `main.rs`: `Some("test") => firmware::test(steps::test_plan()),`
-#[allow(dead_code)] // until main.rs calls it (hook above)
-pub fn test(mut base: Vec<Step>) -> ExitCode {
-    if let Err(e) = ensure_qemu() {
-        eprintln!("xtask test: {e}");
-        return ExitCode::FAILURE;
-    }
-    base.extend(plan());
-    steps::run_plan("test", &base)
-}
-
 /// `cargo xtask budget`: builds the images and the plugin, then measures the
 /// per-call instruction counts over the reference-run inputs, writes
 /// `target/budget/counts.json` and fails if a count exceeds `crates/firmware/budget.toml`.
-///
-/// Hook for `main.rs`: `Some("budget") => firmware::budget(&rest),`
-#[allow(dead_code)] // until main.rs calls it (hook above)
 pub fn budget(args: &[String]) -> ExitCode {
     if let Some(extra) = args.first() {
         eprintln!("xtask budget: takes no arguments (got `{extra}`)");

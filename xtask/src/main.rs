@@ -21,6 +21,8 @@ commands:
                   `cargo xtask sil --help` lists them)
   pil             processor-in-the-loop on QEMU: firmware images, trace replay
                   against the host build, instruction counts, panic-freedom link check
+  budget          Cortex-M instruction counts of the control steps on QEMU against
+                  crates/firmware/budget.toml (writes target/budget/counts.json)
   fw [--control-hz HZ]
                   STM32F405 board firmware: release build, flash/RAM/heap budget
   fuzz [--seconds N] [target...]
@@ -44,6 +46,7 @@ fn main() -> ExitCode {
         }
         Some("sil") => steps::run_plan("sil", &[steps::sil(&rest)]),
         Some("pil") => firmware::pil(&rest),
+        Some("budget") => firmware::budget(&rest),
         Some("fw") => board::fw(&rest),
         Some("fuzz") => fuzz::fuzz(&rest),
         Some("help") | Some("--help") | Some("-h") | None => {
