@@ -19,6 +19,8 @@ fn the_reference_scenario_lists_exactly_the_documented_deviations() {
         .unwrap()
         .known_deviations
         .into_iter()
+        // Fault cases and soak checks have their own list (tests/tests/faults.rs).
+        .filter(|k| !k.claim.starts_with("fault.") && !k.claim.starts_with("soak."))
         .map(|k| (k.preset, k.claim))
         .collect();
     let want: Vec<(String, String)> = KNOWN_FAILURES

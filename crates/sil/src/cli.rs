@@ -33,6 +33,10 @@ pub struct Cli {
     /// Skip the studies (noise, equal accuracy, robustness sweep).
     #[arg(long)]
     pub no_studies: bool,
+    /// Run only the soak (`[soak]`: an hour of closed loop with speed noise) and write
+    /// soak.md and soak.json; with --check, fail if smc_ndo's soak checks fail.
+    #[arg(long)]
+    pub soak: bool,
 }
 
 #[cfg(test)]
@@ -48,7 +52,7 @@ mod tests {
         let c = parse(&[]).unwrap();
         assert_eq!(c.out, PathBuf::from("target/sil"));
         assert_eq!(c.runs, 200);
-        assert!(!c.check && !c.bless && !c.no_studies);
+        assert!(!c.check && !c.bless && !c.no_studies && !c.soak);
         assert!(c.controllers.is_empty() && c.presets.is_empty() && c.scenario.is_none());
     }
 

@@ -11,7 +11,7 @@
 use crate::law::{ControlLaw, ControlOutput, Observation};
 use crate::scenario::{CircleReference, ReferencePoint};
 use crate::trace::{Trace, TraceError, TraceRow};
-use ndo_smc::{Pose, ReferenceState, Wheels};
+use ndo_smc::{InputFault, Pose, ReferenceState, Wheels};
 use ndo_smc_plant::{ConfigError, NoiseTable, Plant, PlantConfig, RobotState};
 
 /// Everything that defines one closed-loop run apart from the controller.
@@ -64,40 +64,87 @@ fn f64_pair(w: Wheels<f32>) -> [f64; 2] {
     [f64::from(w.right), f64::from(w.left)]
 }
 
-/// A run in progress: the plant and the trace so far, advanced one period at a time.
-#[derive(Debug)]
-pub struct LoopRun<'a> {
-    setup: &'a LoopSetup,
-    plant: Plant,
-    trace: Trace,
+/// Changes to a run between periods: faults in the plant, the sensor or the timing.
+///
+/// Every method has a default that changes nothing, so [`NoHook`] is the plain loop of
+/// spec §4 (the same bits as without a hook).
+pub trait LoopHook {
+    /// Before period k is measured: may change the plant (traction, torque limit, payload).
+    fn before_period(&mut self, k: usize, plant: &mut Plant) {
+        let _ = (k, plant);
+    }
+    /// The wheel speeds the controller sees in period k, from the sensor reading `w` \[rad/s\].
+    fn measurement(&mut self, k: usize, w: [f64; 2]) -> [f64; 2] {
+        let _ = k;
+        w
+    }
+    /// Whether the controller runs in period k; `false` is an overrun: the law is not
+    /// called and its previous output (torque) is applied again. Period 0 always runs.
+    fn controller_runs(&mut self, k: usize) -> bool {
+        let _ = k;
+        true
+    }
 }
 
-impl<'a> LoopRun<'a> {
-    /// A run at k = 0 (X₀, empty trace with room for `setup.steps` rows).
-    ///
-    /// `has_observer` marks the trace's d̂ column as meaningful.
-    pub fn new(setup: &'a LoopSetup, has_observer: bool) -> Result<Self, LoopError> {
+/// The hook that changes nothing.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct NoHook;
+
+impl LoopHook for NoHook {}
+
+/// What one period of a run saw and did.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Period {
+    /// What the controller saw (the measurement after any sensor fault).
+    pub obs: Observation,
+    /// What the controller produced (the held output in an overrun).
+    pub out: ControlOutput,
+    /// The trace row of the period.
+    pub row: TraceRow,
+    /// Whether the controller ran (false: overrun).
+    pub ran: bool,
+    /// The inputs the controller rejected in this period ([`InputFault::NONE`] if none, or
+    /// if it did not run).
+    pub fault: InputFault,
+}
+
+/// The closed loop without a trace: the plant, advanced one period at a time. For long
+/// runs that keep statistics instead of rows (the soak), and under [`LoopRun`].
+#[derive(Debug)]
+pub struct LoopStepper<'a> {
+    setup: &'a LoopSetup,
+    plant: Plant,
+    last: Option<ControlOutput>,
+}
+
+impl<'a> LoopStepper<'a> {
+    /// A run at k = 0 (X₀).
+    pub fn new(setup: &'a LoopSetup) -> Result<Self, LoopError> {
         let plant = Plant::with_noise(
             &setup.plant,
             setup.period_s,
             setup.noise.clone(),
             setup.initial,
         )?;
-        let trace = Trace::with_capacity(setup.period_s, has_observer, setup.steps)?;
         Ok(Self {
             setup,
             plant,
-            trace,
+            last: None,
         })
     }
 
-    /// One period k: reference, measurement, `law`, plant step, trace row; returns what
-    /// the controller saw and produced.
-    pub fn step(&mut self, law: &mut dyn ControlLaw) -> (Observation, ControlOutput) {
+    /// The plant (its state is that at the start of the next period).
+    pub fn plant(&self) -> &Plant {
+        &self.plant
+    }
+
+    /// One period k: hook, reference, measurement, `law` (unless overrun), plant step.
+    pub fn step(&mut self, law: &mut dyn ControlLaw, hook: &mut dyn LoopHook) -> Period {
         let k = self.plant.period_index();
+        hook.before_period(k, &mut self.plant);
         let t = k as f64 * self.setup.period_s;
         let r = self.setup.reference.at(t);
-        let w = self.plant.measure();
+        let w = hook.measurement(k, self.plant.measure());
         let x = *self.plant.state();
         let obs = Observation {
             k,
@@ -109,10 +156,17 @@ impl<'a> LoopRun<'a> {
             },
             w: Wheels::new(f32_of(w[0]), f32_of(w[1])),
         };
-        let out = law.step(&obs);
+        let (out, ran, fault) = match self.last {
+            Some(held) if !hook.controller_runs(k) => (held, false, InputFault::NONE),
+            _ => {
+                let out = law.step(&obs);
+                (out, true, law.input_fault())
+            }
+        };
+        self.last = Some(out);
         let info = self.plant.step(f64_pair(out.record.torque));
         let e = out.wheel_ref.error;
-        self.trace.push(&TraceRow {
+        let row = TraceRow {
             x: x.x,
             y: x.y,
             theta: x.theta,
@@ -131,8 +185,49 @@ impl<'a> LoopRun<'a> {
             e_y: f64::from(e.y),
             e_theta: f64::from(e.theta),
             saturated: out.record.saturated.into_array(),
-        });
-        (obs, out)
+        };
+        Period {
+            obs,
+            out,
+            row,
+            ran,
+            fault,
+        }
+    }
+}
+
+/// A run in progress: the plant and the trace so far, advanced one period at a time.
+#[derive(Debug)]
+pub struct LoopRun<'a> {
+    stepper: LoopStepper<'a>,
+    trace: Trace,
+}
+
+impl<'a> LoopRun<'a> {
+    /// A run at k = 0 (X₀, empty trace with room for `setup.steps` rows).
+    ///
+    /// `has_observer` marks the trace's d̂ column as meaningful.
+    pub fn new(setup: &'a LoopSetup, has_observer: bool) -> Result<Self, LoopError> {
+        let stepper = LoopStepper::new(setup)?;
+        let trace = Trace::with_capacity(setup.period_s, has_observer, setup.steps)?;
+        Ok(Self { stepper, trace })
+    }
+
+    /// One period k: reference, measurement, `law`, plant step, trace row; returns what
+    /// the controller saw and produced.
+    pub fn step(&mut self, law: &mut dyn ControlLaw) -> (Observation, ControlOutput) {
+        self.step_with_hook(law, &mut NoHook)
+    }
+
+    /// [`LoopRun::step`] with faults from `hook`.
+    pub fn step_with_hook(
+        &mut self,
+        law: &mut dyn ControlLaw,
+        hook: &mut dyn LoopHook,
+    ) -> (Observation, ControlOutput) {
+        let p = self.stepper.step(law, hook);
+        self.trace.push(&p.row);
+        (p.obs, p.out)
     }
 
     /// The trace recorded so far.

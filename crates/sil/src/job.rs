@@ -5,6 +5,7 @@ use crate::budget;
 use crate::claims::{self, ControllerMetrics};
 use crate::cli::Cli;
 use crate::controller::Controller;
+use crate::fault_run;
 use crate::golden::{self, GoldenError};
 use crate::metrics::{Metrics, MetricsConfig};
 use crate::output::write_atomic;
@@ -13,6 +14,7 @@ use crate::replay;
 use crate::report::Report;
 use crate::run::{Outcome, PresetRun, SilError, write_outputs};
 use crate::scenario::Scenario;
+use crate::soak;
 use crate::studies;
 use std::collections::BTreeMap;
 use std::fmt::Write;
@@ -28,6 +30,9 @@ pub(crate) fn run(cli: &Cli) -> Result<Outcome, SilError> {
         return Err(SilError::BlessUserScenario);
     }
     let plan = Plan::new(&scenario, &cli.presets, &cli.controllers)?;
+    if cli.soak {
+        return soak_only(cli, &plan);
+    }
     let cfg = MetricsConfig::default();
     let mut clock = Phases::default();
 
@@ -68,6 +73,23 @@ pub(crate) fn run(cli: &Cli) -> Result<Outcome, SilError> {
         run_studies(&plan, &metrics, cli.runs as usize, &cfg, &mut clock)?
     };
 
+    let fault_controllers = &scenario.fault_controllers;
+    let faults = fault_run::run_faults(&plan, fault_controllers)?;
+    let fault_runs = faults.len()
+        + plan
+            .presets
+            .iter()
+            .map(|p| {
+                p.laws
+                    .iter()
+                    .filter(|(c, _)| fault_controllers.contains(c))
+                    .count()
+            })
+            .sum::<usize>();
+    clock.lap(format!("fault cases ({fault_runs} runs)"));
+    let soak = soak::run_soak(&plan, &scenario.soak)?;
+    clock.lap("soak".to_string());
+
     let cycle_budget = cycle_budget(&plan)?;
     clock.lap("host timing of every control step (budget)".to_string());
     if scenario.outputs.replay {
@@ -84,13 +106,25 @@ pub(crate) fn run(cli: &Cli) -> Result<Outcome, SilError> {
         Report {
             agreement: Some(agreement),
             studies: Some(studies),
+            faults: Some(fault_run::faults_markdown(&faults)),
+            soak: soak.as_ref().map(soak::soak_markdown),
             cycle_budget: Some(cycle_budget),
             run_time: Some(clock.markdown()),
             known_deviations: scenario.known_deviations.clone(),
             ..Report::default()
         },
     )?;
-    let mut failures = Vec::new();
+    write_atomic(
+        &cli.out.join("faults.json"),
+        fault_run::faults_json(&faults)?.as_bytes(),
+    )?;
+    if let Some(s) = &soak {
+        write_atomic(&cli.out.join("soak.json"), soak::soak_json(s)?.as_bytes())?;
+    }
+    let mut failures = fault_run::check_failures(&faults, &scenario.known_deviations);
+    if let Some(s) = &soak {
+        failures.extend(s.check_failures(&scenario.known_deviations));
+    }
     for p in &report.presets {
         for c in &p.claims {
             if let Some(f) = claims::check_failure(&p.preset, c, &scenario.known_deviations) {
@@ -101,7 +135,37 @@ pub(crate) fn run(cli: &Cli) -> Result<Outcome, SilError> {
     for c in checks.iter().filter(|c| !c.passed) {
         failures.push(format!("check {} fails: {}", c.name, c.detail));
     }
-    Ok(Outcome { report, failures })
+    Ok(Outcome {
+        report,
+        failures,
+        soak,
+    })
+}
+
+/// `--soak`: the soak alone, written as soak.md and soak.json.
+fn soak_only(cli: &Cli, plan: &Plan) -> Result<Outcome, SilError> {
+    let soak = soak::run_soak(plan, &plan.scenario.soak)?;
+    let mut failures = Vec::new();
+    let body = match &soak {
+        Some(s) => {
+            write_atomic(&cli.out.join("soak.json"), soak::soak_json(s)?.as_bytes())?;
+            failures = s.check_failures(&plan.scenario.known_deviations);
+            soak::soak_markdown(s)
+        }
+        None => crate::report::PLACEHOLDER.to_string(),
+    };
+    write_atomic(
+        &cli.out.join("soak.md"),
+        format!("# Soak\n\n{body}").as_bytes(),
+    )?;
+    Ok(Outcome {
+        report: Report {
+            soak: Some(body),
+            ..Report::default()
+        },
+        failures,
+        soak,
+    })
 }
 
 /// Wall time per phase of the job, for the report.

@@ -9,8 +9,8 @@
 
 use crate::scenario::LawConfig;
 use ndo_smc::{
-    ConfigError, I16F16, KanayamaGains, NominalModel, OuterLoop, PiConfig, PiGains, Pose,
-    ReferenceState, Scalar, SmcConfig, StepRecord, VelocityController, VelocityInput,
+    ConfigError, I16F16, InputFault, KanayamaGains, NominalModel, OuterLoop, PiConfig, PiGains,
+    Pose, ReferenceState, Scalar, SmcConfig, StepRecord, VelocityController, VelocityInput,
     WheelReference, Wheels,
 };
 
@@ -44,6 +44,12 @@ pub struct ControlOutput {
 pub trait ControlLaw {
     /// One control period.
     fn step(&mut self, obs: &Observation) -> ControlOutput;
+
+    /// The inputs the last [`step`](Self::step) rejected (it then gave its safe output);
+    /// the default is for laws that report nothing.
+    fn input_fault(&self) -> InputFault {
+        InputFault::NONE
+    }
 }
 
 /// The `ndo-smc` core on the host: Kanayama outer loop (`f32`), then the velocity law
@@ -57,6 +63,7 @@ pub struct CoreLaw<S: Scalar, C: VelocityController<S>> {
     outer: OuterLoop,
     velocity: C,
     state: Option<C::State>,
+    fault: InputFault,
     _scalar: core::marker::PhantomData<S>,
 }
 
@@ -67,18 +74,15 @@ impl<S: Scalar, C: VelocityController<S>> CoreLaw<S, C> {
             outer,
             velocity,
             state: None,
+            fault: InputFault::NONE,
             _scalar: core::marker::PhantomData,
         }
     }
 }
 
-fn wheels_f32<S: Scalar>(w: Wheels<S>) -> Wheels<f32> {
-    w.map(S::to_f32)
-}
-
 impl<S: Scalar, C: VelocityController<S>> ControlLaw for CoreLaw<S, C> {
     fn step(&mut self, obs: &Observation) -> ControlOutput {
-        let wheel_ref = self.outer.step(&obs.reference, &obs.pose, obs.w);
+        let (wheel_ref, outer_fault) = self.outer.step_flagged(&obs.reference, &obs.pose, obs.w);
         let quantise = |w: Wheels<f32>| w.map(S::from_f32);
         let input = VelocityInput {
             w: quantise(obs.w),
@@ -90,16 +94,15 @@ impl<S: Scalar, C: VelocityController<S>> ControlLaw for CoreLaw<S, C> {
             .state
             .get_or_insert_with(|| velocity.new_state(input.w));
         let r = velocity.step(state, &input);
+        self.fault = outer_fault | velocity.fault(state);
         ControlOutput {
             wheel_ref,
-            record: StepRecord {
-                torque: wheels_f32(r.torque),
-                torque_unsat: wheels_f32(r.torque_unsat),
-                s: wheels_f32(r.s),
-                d_hat: wheels_f32(r.d_hat),
-                saturated: r.saturated,
-            },
+            record: r.map(S::to_f32),
         }
+    }
+
+    fn input_fault(&self) -> InputFault {
+        self.fault
     }
 }
 

@@ -15,6 +15,8 @@ pub mod claims;
 pub mod cli;
 pub mod closed_loop;
 pub mod controller;
+pub mod fault;
+pub mod fault_run;
 pub mod golden;
 mod job;
 pub mod law;
@@ -27,6 +29,7 @@ pub mod replay;
 pub mod report;
 pub mod run;
 pub mod scenario;
+pub mod soak;
 pub mod studies;
 pub mod trace;
 

@@ -9,7 +9,12 @@ fn main() -> ExitCode {
     let started = std::time::Instant::now();
     match run::run(&cli) {
         Ok(outcome) => {
-            print!("{}", report::headline_table(&outcome.report));
+            if !outcome.report.presets.is_empty() {
+                print!("{}", report::headline_table(&outcome.report));
+            }
+            if let Some(s) = &outcome.soak {
+                print!("{}", ndo_smc_sil::soak::summary(s));
+            }
             println!(
                 "wrote {} in {:.1} s (report.md has the claims, checks, studies and budget)",
                 cli.out.display(),

@@ -30,6 +30,10 @@ pub struct Report {
     pub agreement: Option<String>,
     /// Studies (measurement noise, equal tracking accuracy, robustness sweep), as Markdown.
     pub studies: Option<String>,
+    /// Fault cases (one row per case × controller), as Markdown.
+    pub faults: Option<String>,
+    /// The soak run, as Markdown.
+    pub soak: Option<String>,
     /// Cycle-time budget (host step timing, Cortex-M counts), as Markdown.
     pub cycle_budget: Option<String>,
     /// Where the run's wall time went, as Markdown.
@@ -184,6 +188,8 @@ pub fn render_markdown(r: &Report) -> String {
     for (title, body) in [
         ("Agreement checks", &r.agreement),
         ("Studies", &r.studies),
+        ("Faults", &r.faults),
+        ("Soak", &r.soak),
         ("Cycle-time budget", &r.cycle_budget),
         ("Run time", &r.run_time),
     ] {

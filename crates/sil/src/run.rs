@@ -78,8 +78,11 @@ pub struct PresetRun {
 pub struct Outcome {
     /// The report (also written as report.md / metrics.json).
     pub report: Report,
-    /// One line per failed claim or agreement check; empty when all hold.
+    /// One line per failed claim, agreement check, enforced fault case or soak check;
+    /// empty when all hold.
     pub failures: Vec<String>,
+    /// The soak, when it ran.
+    pub soak: Option<crate::soak::SoakReport>,
 }
 
 /// Runs the harness for parsed arguments: everything `cargo xtask sil` does.

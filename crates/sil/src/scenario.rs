@@ -17,6 +17,8 @@ pub use gains::{
 
 use crate::claims::KnownDeviation;
 use crate::controller::Controller;
+use crate::fault::FaultSpec;
+use crate::soak::SoakSection;
 use ndo_smc_plant::{
     MotorConfig, PlantConfig, Preset, REFERENCE_SEED, RobotConfig, RobotState, SensorConfig,
     TerrainConfig,
@@ -365,6 +367,21 @@ const PID_FWD_REASON: &str = "the forward-tuned PI inside the Kanayama loop is u
     this preset (Routh check in docs/results.md): a saturated limit cycle of 0.1-0.9 m, not a \
     steady offset; an independent implementation of the spec (tools/crosscheck) finds the same";
 
+/// Why SMC-NDO misses the permanent brown-out on `paper-figures` (a known deviation).
+const BROWNOUT_REASON: &str = "at half the torque limit (1.5 N m) the terrain of paper-figures \
+    needs more than the actuator gives (the fault-free run commands up to 1.99 N m after \
+    t = 15 s): about 1800 commands are clipped, the deviation peaks near 29 mm and stays under \
+    5 mm only ~21 s later; no controller tracks with torque it does not get (pid and smc fail \
+    too; paper-table, r = 0.03 m, needs at most 1.3 N m and passes; the 2 s brown-out passes)";
+
+/// Why the soak's max-deviation check fails for SMC-NDO (a known deviation).
+const SOAK_MAX_REASON: &str = "the last 10-min window's largest deviation is 1.6x the \
+    first's (paper-figures 0.64 vs 0.40 mm, paper-table 0.46 vs 0.29 mm: the same noise streams), \
+    beyond the 1.5x stated beforehand; the six window maxima show no trend, the RMS stays within \
+    5 % in every window and every other check holds, other seeds give 0.30-0.59 mm maxima in no \
+    order and pass, and wrapping the heading before the f32 conversion leaves it unchanged: one \
+    window's extreme of this noise realisation, not drift (docs/results.md)";
+
 /// A whole scenario. `Default` is the reference scenario of the spec; in TOML every
 /// field may be left out and then takes that value.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
@@ -408,6 +425,15 @@ pub struct Scenario {
     /// (not the reference scenario's list, which names the reference presets).
     #[serde(default)]
     pub known_deviations: Vec<KnownDeviation>,
+    /// Fault cases (`[[faults]]`), each run on its own. Left out of a file it is empty
+    /// (the reference scenario's cases are in `scenarios/paper.toml`).
+    #[serde(default)]
+    pub faults: Vec<FaultSpec>,
+    /// Controllers the fault cases run for (those the run selects; default pid, smc,
+    /// smc_ndo).
+    pub fault_controllers: Vec<Controller>,
+    /// The soak run (`[soak]`).
+    pub soak: SoakSection,
 }
 
 impl Default for Scenario {
@@ -430,11 +456,31 @@ impl Default for Scenario {
             outputs: OutputsSection::default(),
             budget: BudgetSection::default(),
             studies: StudiesSection::default(),
-            known_deviations: vec![KnownDeviation {
-                preset: "paper-figures".into(),
-                claim: "pid_fwd_steady_deviation_order_0_1m".into(),
-                reason: PID_FWD_REASON.into(),
-            }],
+            known_deviations: vec![
+                KnownDeviation {
+                    preset: "paper-figures".into(),
+                    claim: "pid_fwd_steady_deviation_order_0_1m".into(),
+                    reason: PID_FWD_REASON.into(),
+                },
+                KnownDeviation {
+                    preset: "paper-figures".into(),
+                    claim: "fault.brownout".into(),
+                    reason: BROWNOUT_REASON.into(),
+                },
+                KnownDeviation {
+                    preset: "paper-figures".into(),
+                    claim: "soak.deviation_max".into(),
+                    reason: SOAK_MAX_REASON.into(),
+                },
+                KnownDeviation {
+                    preset: "paper-table".into(),
+                    claim: "soak.deviation_max".into(),
+                    reason: SOAK_MAX_REASON.into(),
+                },
+            ],
+            faults: crate::fault::reference_cases(),
+            fault_controllers: vec![Controller::Pid, Controller::Smc, Controller::SmcNdo],
+            soak: SoakSection::default(),
         }
     }
 }

@@ -106,7 +106,58 @@ impl Scenario {
         self.validate_run()?;
         self.validate_presets()?;
         self.validate_extras()?;
-        self.validate_known_deviations()
+        self.validate_known_deviations()?;
+        crate::fault::validate_all(&self.faults, self.run.duration_s, self.run.period_s)?;
+        self.validate_soak()
+    }
+
+    fn validate_soak(&self) -> Check {
+        for (i, c) in self.fault_controllers.iter().enumerate() {
+            if self.fault_controllers[..i].contains(c) {
+                return Err(err(
+                    format!("fault_controllers[{i}]"),
+                    format!("`{c}` is listed twice"),
+                ));
+            }
+        }
+        let s = &self.soak;
+        let period = self.run.period_s;
+        positive("soak.window_s", s.window_s)?;
+        let window = MetricsConfig::default().window_start_s;
+        if s.window_s < window + 2.0 * period {
+            return Err(err(
+                "soak.window_s",
+                format!("must reach past the {window} s start transient by two periods"),
+            ));
+        }
+        let whole = |x: f64| (x - x.round()).abs() <= 1e-6;
+        if !whole(s.window_s / period) {
+            return Err(err("soak.window_s", "must be a whole number of periods"));
+        }
+        positive("soak.duration_s", s.duration_s)?;
+        let windows = s.duration_s / s.window_s;
+        if !whole(windows) || windows < 2.0 - 1e-9 || s.duration_s / period > 1e10 {
+            return Err(err(
+                "soak.duration_s",
+                format!(
+                    "must be a whole number (>= 2) of soak.window_s = {} s windows",
+                    s.window_s
+                ),
+            ));
+        }
+        non_negative("soak.noise_std_dev", s.noise_std_dev)?;
+        if s.controllers.is_empty() {
+            return Err(err("soak.controllers", "must name at least one controller"));
+        }
+        for (i, c) in s.controllers.iter().enumerate() {
+            if s.controllers[..i].contains(c) {
+                return Err(err(
+                    format!("soak.controllers[{i}]"),
+                    format!("`{c}` is listed twice"),
+                ));
+            }
+        }
+        Ok(())
     }
 
     fn validate_known_deviations(&self) -> Check {
@@ -118,10 +169,23 @@ impl Scenario {
                     format!("`{}` is not one of `presets`", k.preset),
                 ));
             }
-            if !ids.contains(&k.claim.as_str()) {
+            let known_fault = k
+                .claim
+                .strip_prefix("fault.")
+                .is_some_and(|case| self.faults.iter().any(|f| f.name == case));
+            let known_soak = k
+                .claim
+                .strip_prefix("soak.")
+                .is_some_and(|id| crate::soak::CHECK_IDS.contains(&id));
+            if !ids.contains(&k.claim.as_str()) && !known_fault && !known_soak {
                 return Err(err(
                     format!("known_deviations[{i}].claim"),
-                    format!("unknown claim `{}`: one of {}", k.claim, ids.join(", ")),
+                    format!(
+                        "unknown claim `{}`: one of {}, fault.<a [[faults]] name> or soak.<{}>",
+                        k.claim,
+                        ids.join(", "),
+                        crate::soak::CHECK_IDS.join(" | ")
+                    ),
                 ));
             }
             if k.reason.trim().is_empty() {
