@@ -75,3 +75,75 @@ fn torque_computed_in_period_k_acts_in_period_k_without_delay() {
     assert!((trace.d[5][0] - d5).abs() < 1e-9, "{:?}", trace.d[5]);
     assert_eq!(trace.d[4], [0.0, 0.0]);
 }
+
+/// Counts its calls and commands a torque equal to the call count (N m, both wheels).
+struct Counter {
+    calls: usize,
+}
+
+impl ControlLaw for Counter {
+    fn step(&mut self, _: &Observation) -> ControlOutput {
+        self.calls += 1;
+        let mut out = ControlOutput::default();
+        out.record.torque = Wheels::splat(self.calls as f32 * 0.01);
+        out
+    }
+}
+
+/// Skips the controller in periods 3 and 4, and reads 7 rad/s on the right wheel in 6.
+struct SkipAndLie;
+
+impl LoopHook for SkipAndLie {
+    fn measurement(&mut self, k: usize, w: [f64; 2]) -> [f64; 2] {
+        if k == 6 { [7.0, w[1]] } else { w }
+    }
+    fn controller_runs(&mut self, k: usize) -> bool {
+        !(k == 3 || k == 4)
+    }
+}
+
+#[test]
+fn an_overrun_holds_the_previous_torque_and_skips_the_law() {
+    let setup = frictionless_setup(8);
+    let mut stepper = LoopStepper::new(&setup).unwrap();
+    let mut law = Counter { calls: 0 };
+    let periods: Vec<Period> = (0..8)
+        .map(|_| stepper.step(&mut law, &mut SkipAndLie))
+        .collect();
+    assert_eq!(law.calls, 6);
+    let torque: Vec<f64> = periods.iter().map(|p| p.row.torque[0]).collect();
+    // Calls 1, 2, 3 in periods 0–2; 3 held in 3 and 4; then calls 4, 5, 6.
+    let want = [0.01, 0.02, 0.03, 0.03, 0.03, 0.04, 0.05, 0.06];
+    for (t, w) in torque.iter().zip(want) {
+        assert!((t - w).abs() < 1e-7, "{torque:?}");
+    }
+    let ran: Vec<bool> = periods.iter().map(|p| p.ran).collect();
+    assert_eq!(ran, [true, true, true, false, false, true, true, true]);
+    // The controller and the trace see the rewritten reading.
+    assert_eq!(periods[6].obs.w.right, 7.0);
+    assert_eq!(periods[6].row.w[0], 7.0);
+    assert_ne!(periods[5].row.w[0], 7.0);
+}
+
+#[test]
+fn the_stepper_without_a_hook_is_the_plain_loop_bit_for_bit() {
+    let s = Scenario::reference().unwrap();
+    let plan = crate::plan::Plan::new(
+        &s,
+        &["paper-figures".into()],
+        &[crate::controller::Controller::SmcNdo],
+    )
+    .unwrap();
+    let p = &plan.presets[0];
+    let mut setup = p.setup.clone();
+    setup.steps = 3000;
+    let trace = simulate(&setup, p.laws[0].1.instantiate().as_mut(), true).unwrap();
+    let mut stepper = LoopStepper::new(&setup).unwrap();
+    let mut law = p.laws[0].1.instantiate();
+    for k in 0..setup.steps {
+        let row = stepper.step(law.as_mut(), &mut NoHook).row;
+        assert_eq!(row.torque, trace.torque[k], "k = {k}");
+        assert_eq!(row.x.to_bits(), trace.x[k].to_bits(), "k = {k}");
+        assert_eq!(row.d_hat, trace.d_hat[k], "k = {k}");
+    }
+}
