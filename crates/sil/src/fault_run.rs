@@ -30,6 +30,8 @@ pub struct RunStats {
     pub all_finite: bool,
     /// Largest deviation from the fault's start to the end of the run \[m\].
     pub peak_deviation_m: f64,
+    /// When it occurred \[s\].
+    pub peak_deviation_t_s: f64,
     /// Time from the fault's end until the deviation is under the limit for good \[s\];
     /// `None` when it is over the limit at the end of the run.
     pub recovery_s: Option<f64>,
@@ -148,7 +150,10 @@ impl Judge {
         s.held_periods += usize::from(!p.ran);
         let dev = libm::hypot(p.row.x - p.row.x_r, p.row.y - p.row.y_r);
         if k >= self.timing.start_k {
-            s.peak_deviation_m = s.peak_deviation_m.max(dev);
+            if dev > s.peak_deviation_m {
+                s.peak_deviation_m = dev;
+                s.peak_deviation_t_s = k as f64 * self.period_s;
+            }
             s.peak_command_nm = s.peak_command_nm.max(cmd);
             s.peak_applied_nm = s.peak_applied_nm.max(applied);
             let c = p.out.record.torque;

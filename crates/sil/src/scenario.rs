@@ -368,11 +368,12 @@ const PID_FWD_REASON: &str = "the forward-tuned PI inside the Kanayama loop is u
     steady offset; an independent implementation of the spec (tools/crosscheck) finds the same";
 
 /// Why SMC-NDO misses the permanent brown-out on `paper-figures` (a known deviation).
-const BROWNOUT_REASON: &str = "at half the torque limit (1.5 N m) the terrain of paper-figures \
-    needs more than the actuator gives (the fault-free run commands up to 1.99 N m after \
-    t = 15 s): about 1800 commands are clipped, the deviation peaks near 29 mm and stays under \
-    5 mm only ~21 s later; no controller tracks with torque it does not get (pid and smc fail \
-    too; paper-table, r = 0.03 m, needs at most 1.3 N m and passes; the 2 s brown-out passes)";
+const BROWNOUT_REASON: &str = "at half the torque limit (1.5 N m) the actuator cannot give what the terrain of \
+    paper-figures demands in the second pass through the very rough sector (t = 31-37 s; the \
+    fault-free run commands up to 1.99 N m there): about 1800 commands are clipped and the \
+    deviation peaks at 29 mm at t = 35.2 s, under 5 mm for good only ~21 s after the onset; \
+    pid (343 mm) and smc fail too, while paper-table (r = 0.03 m, at most 1.3 N m needed), \
+    the same brown-out for 2 s, and a 20 s run that ends before that pass all pass";
 
 /// Why the soak's max-deviation check fails for SMC-NDO (a known deviation).
 const SOAK_MAX_REASON: &str = "the last 10-min window's largest deviation is 1.6x the \

@@ -133,7 +133,7 @@ pub fn faults_markdown(outcomes: &[FaultOutcome]) -> String {
     for preset in presets {
         let _ = write!(
             md,
-            "\n#### `{preset}`\n\n| case | injected | controller | peak dev [mm] | \
+            "\n#### `{preset}`\n\n| case | injected | controller | peak dev [mm] (at t [s]) | \
              recovery [s] (limit) | peak τ cmd / applied after onset [N m] | flags | result | fault-free: \
              peak dev [mm], result |\n|---|---|---|---:|---|---:|---|---|---|\n"
         );
@@ -141,11 +141,12 @@ pub fn faults_markdown(outcomes: &[FaultOutcome]) -> String {
             let s = &o.faulted;
             let _ = writeln!(
                 md,
-                "| `{}` | {} | `{}` | {:.3} | {} ({}) | {:.3} / {:.3} | {} | {} | {:.3}, {} |",
+                "| `{}` | {} | `{}` | {:.3} ({:.2}) | {} ({}) | {:.3} / {:.3} | {} | {} | {:.3}, {} |",
                 o.spec.name,
                 injected(&o.spec),
                 o.controller,
                 s.peak_deviation_m * 1e3,
+                s.peak_deviation_t_s,
                 recovery(s.recovery_s),
                 o.spec.recovery_s,
                 s.peak_command_nm,
@@ -172,6 +173,7 @@ fn stats_json(s: &RunStats) -> serde_json::Value {
     serde_json::json!({
         "all_finite": s.all_finite,
         "peak_deviation_m": s.peak_deviation_m,
+        "peak_deviation_t_s": s.peak_deviation_t_s,
         "recovery_s": s.recovery_s,
         "peak_command_nm": s.peak_command_nm,
         "peak_applied_nm": s.peak_applied_nm,

@@ -1,0 +1,41 @@
+//! A five-minute soak (one-minute windows) of the reference loop with white speed noise
+//! σ = 0.005 rad/s: nothing non-finite, and every first-vs-last check of `soak` holds
+//! for SMC-NDO and the PI baseline (the hour-long run is `cargo xtask sil --soak`).
+
+use ndo_smc_sil::controller::Controller;
+use ndo_smc_sil::plan::Plan;
+use ndo_smc_sil::scenario::Scenario;
+use ndo_smc_sil::soak::{SoakSection, run_soak};
+
+#[test]
+fn a_five_minute_soak_is_stable() {
+    let scenario = Scenario::reference().unwrap();
+    let plan = Plan::new(&scenario, &["paper-figures".into()], &[]).unwrap();
+    let section = SoakSection {
+        duration_s: 300.0,
+        window_s: 60.0,
+        controllers: vec![Controller::SmcNdo, Controller::Pid],
+        ..SoakSection::default()
+    };
+    let report = run_soak(&plan, &section).unwrap().unwrap();
+    assert_eq!(report.preset, "paper-figures");
+    assert_eq!(report.runs.len(), 2);
+    for run in &report.runs {
+        assert!(run.all_finite, "{}", run.controller);
+        assert_eq!(run.windows.len(), 5);
+        // The first window skips the 5 s start transient (spec §5's metrics window).
+        assert_eq!(run.windows[0].samples, 55_000);
+        assert!(run.windows[1..].iter().all(|w| w.samples == 60_000));
+        for c in &run.checks {
+            assert!(c.passed, "{} {}: {}", run.controller, c.id, c.detail);
+        }
+    }
+    let ndo = &report.runs[0];
+    assert_eq!(ndo.controller, Controller::SmcNdo);
+    assert_eq!(ndo.checks.len(), ndo_smc_sil::soak::CHECK_IDS.len());
+    // The observer tracks d: its error is a small fraction of d̂'s own size in every window.
+    for w in &ndo.windows {
+        assert!(w.ndo_error_rms < 0.2 * w.d_hat_rms[0], "{w:?}");
+    }
+    assert!(report.check_failures(&[]).is_empty());
+}
