@@ -170,3 +170,64 @@ fn check_accepts_the_listed_known_deviation_and_reports_it() {
         "{report}"
     );
 }
+
+#[test]
+fn soak_alone_writes_only_its_files_and_check_pins_known_deviations() {
+    let out_dir = scratch("soak");
+    std::fs::create_dir_all(&out_dir).unwrap();
+    // Windows of six laps (6 · 2π/0.4 s, rounded to the period): the d̂ mean depends on the
+    // terrain mix of a window, so short windows must hold whole laps to be comparable.
+    let short = "presets = [\"paper-figures\"]\ncontrollers = [\"smc_ndo\"]\n\
+                 [soak]\nduration_s = 188.496\nwindow_s = 94.248\ncontrollers = [\"smc_ndo\"]\n";
+    let scenario = out_dir.join("short.toml");
+    std::fs::write(&scenario, short).unwrap();
+    let run = |file: &std::path::Path, out: &std::path::Path| {
+        sil(&[
+            "--soak",
+            "--check",
+            "--scenario",
+            file.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ])
+    };
+    let out = run(&scenario, &out_dir.join("a"));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        stdout.contains("smc_ndo") && stdout.contains("passes"),
+        "{stdout}"
+    );
+    let mut files: Vec<String> = std::fs::read_dir(out_dir.join("a"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    files.sort();
+    assert_eq!(files, ["soak.json", "soak.md"]);
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out_dir.join("a/soak.json")).unwrap())
+            .unwrap();
+    assert_eq!(json["runs"][0]["windows"].as_array().unwrap().len(), 2);
+
+    // A check listed as a known deviation that holds must fail --check, naming it.
+    let listed = out_dir.join("listed.toml");
+    std::fs::write(
+        &listed,
+        format!(
+            "{short}[[known_deviations]]\npreset = \"paper-figures\"\n\
+             claim = \"soak.deviation_rms\"\nreason = \"test\"\n"
+        ),
+    )
+    .unwrap();
+    let out = run(&listed, &out_dir.join("b"));
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("soak: smc_ndo deviation_rms is listed in known_deviations but now holds"),
+        "{err}"
+    );
+}

@@ -135,7 +135,7 @@ pub fn summary(r: &SoakReport) -> String {
             out,
             "  {:<14} {:<6} dev RMS {:.4} → {:.4} mm, dev max {:.4} → {:.4} mm ({:.2} s)",
             run.controller.name(),
-            if run.passed() { "passes" } else { "FAILS" },
+            if run.passed() { "passes" } else { "fails" },
             a.dev_rms * 1e3,
             b.dev_rms * 1e3,
             a.dev_max * 1e3,
