@@ -1,4 +1,5 @@
-//! A five-minute soak (one-minute windows) of the reference loop with white speed noise
+//! A five-minute soak (three windows of six laps, 94.248 s: the d̂ mean depends on the
+//! terrain mix, so short windows hold whole laps; docs/sil.md) of the reference loop with white speed noise
 //! σ = 0.005 rad/s: nothing non-finite, and every first-vs-last check of `soak` holds
 //! for SMC-NDO and the PI baseline (the hour-long run is `cargo xtask sil --soak`).
 
@@ -12,8 +13,8 @@ fn a_five_minute_soak_is_stable() {
     let scenario = Scenario::reference().unwrap();
     let plan = Plan::new(&scenario, &["paper-figures".into()], &[]).unwrap();
     let section = SoakSection {
-        duration_s: 300.0,
-        window_s: 60.0,
+        duration_s: 282.744,
+        window_s: 94.248,
         controllers: vec![Controller::SmcNdo, Controller::Pid],
         ..SoakSection::default()
     };
@@ -22,10 +23,10 @@ fn a_five_minute_soak_is_stable() {
     assert_eq!(report.runs.len(), 2);
     for run in &report.runs {
         assert!(run.all_finite, "{}", run.controller);
-        assert_eq!(run.windows.len(), 5);
+        assert_eq!(run.windows.len(), 3);
         // The first window skips the 5 s start transient (spec §5's metrics window).
-        assert_eq!(run.windows[0].samples, 55_000);
-        assert!(run.windows[1..].iter().all(|w| w.samples == 60_000));
+        assert_eq!(run.windows[0].samples, 94_248 - 5_000);
+        assert!(run.windows[1..].iter().all(|w| w.samples == 94_248));
         for c in &run.checks {
             assert!(c.passed, "{} {}: {}", run.controller, c.id, c.detail);
         }
