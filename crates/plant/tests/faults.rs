@@ -50,7 +50,10 @@ fn traction_scale_scales_rolling_and_viscous_resistance_of_one_wheel() {
     let n = 1.1 * 15.0 * G / 2.0;
     let full = 0.08 * n * libm::tanh(0.8 / 0.01) + 1.0 * 0.8;
     assert!((info.contact_force[1] - full).abs() < 1e-12, "{info:?}");
-    assert!((info.contact_force[0] - 0.1 * full).abs() < 1e-12, "{info:?}");
+    assert!(
+        (info.contact_force[0] - 0.1 * full).abs() < 1e-12,
+        "{info:?}"
+    );
 }
 
 #[test]
