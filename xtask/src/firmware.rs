@@ -14,6 +14,12 @@ use std::process::{Command, ExitCode};
 /// The firmware workspace, relative to the repository root.
 const DIR: &str = "crates/firmware";
 
+/// Target dir of the host-side PIL crates, relative to [`DIR`]: the root workspace's.
+/// `ndo-smc-pil-host` links the SIL harness and the plant, so building it here reuses
+/// what `cargo test --workspace` already compiled (same toolchain, same dev profile)
+/// instead of compiling that whole dependency tree a second time.
+const HOST_TARGET_DIR: &str = "../../target";
+
 /// The QEMU boards and the targets their images are built for.
 const BOARDS: [(&str, &str); 2] = [
     ("mps2-an386", "thumbv7em-none-eabihf"),
@@ -136,7 +142,7 @@ pub fn checks() -> Vec<Step> {
             &[
                 "clippy",
                 "--target-dir",
-                "target",
+                HOST_TARGET_DIR,
                 "--package",
                 "ndo-smc-pil-kernel",
                 "--package",
@@ -171,7 +177,7 @@ pub fn checks() -> Vec<Step> {
         &[
             "test",
             "--target-dir",
-            "target",
+            HOST_TARGET_DIR,
             "--package",
             "ndo-smc-pil-kernel",
             "--package",
@@ -445,7 +451,7 @@ fn host(name: &str, args: &[&str]) -> Step {
         "run",
         "--quiet",
         "--target-dir",
-        "target",
+        HOST_TARGET_DIR,
         "--package",
         "ndo-smc-pil-host",
         "--",
