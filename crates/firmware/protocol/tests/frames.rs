@@ -342,3 +342,61 @@ fn a_line_error_drops_the_frame_it_hit_and_only_that_one() {
     assert_eq!(decoder.stats().line, 2);
     assert_eq!(decoder.stats().dropped(), 2);
 }
+
+#[test]
+fn a_flood_of_mixed_frames_acts_only_on_the_fresh_valid_ones_in_order() {
+    // 20 000 rounds, each: one fresh reference frame, then (pseudo-randomly) a replay of
+    // it, a copy with one byte corrupted, a truncated copy, or a burst of line noise.
+    let mut decoder = Decoder::new();
+    let mut rng: u64 = 0x2545_F491_4F6C_DD1D;
+    let mut next = || {
+        rng ^= rng << 13;
+        rng ^= rng >> 7;
+        rng ^= rng << 17;
+        rng
+    };
+    let (mut sent_fresh, mut sent_bad) = (0u32, 0u32);
+    let mut accepted = Vec::new();
+    for seq in 1..=20_000u32 {
+        let w = seq as f32 * 1e-3;
+        let good = encode(&reference(seq, [w, -w], [0.0, 0.0])).unwrap();
+        accepted.extend(feed(&mut decoder, &good).into_iter().filter_map(Result::ok));
+        sent_fresh += 1;
+        let bad: Vec<u8> = match next() % 4 {
+            0 => good.to_vec(),
+            1 => {
+                let mut b = good.to_vec();
+                let i = (next() as usize) % (b.len() - 1);
+                // Never create a delimiter: the corrupted frame stays one frame.
+                b[i] = if b[i] == 0x5A { 0xA5 } else { 0x5A };
+                b
+            }
+            2 => {
+                let mut b = good[..good.len() / 2].to_vec();
+                b.push(0);
+                b
+            }
+            _ => (0..(next() % 64))
+                .map(|k| (k as u8) | 1)
+                .chain([0])
+                .collect(),
+        };
+        let results = feed(&mut decoder, &bad);
+        sent_bad += results.len() as u32;
+        assert!(
+            results.iter().all(Result::is_err),
+            "round {seq}: a bad frame was accepted: {results:?}"
+        );
+    }
+    assert_eq!(accepted.len() as u32, sent_fresh);
+    for (i, m) in accepted.iter().enumerate() {
+        assert_eq!(m.seq, i as u32 + 1, "accepted out of order");
+    }
+    let s = decoder.stats();
+    assert_eq!(s.accepted, sent_fresh);
+    assert_eq!(s.dropped(), sent_bad, "{s:?}");
+    assert!(
+        s.replayed > 4_000 && s.checksum + s.cobs + s.payload > 4_000,
+        "{s:?}"
+    );
+}
