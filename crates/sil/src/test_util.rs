@@ -10,7 +10,29 @@ pub fn scratch_dir(name: &str) -> PathBuf {
     dir
 }
 
+use crate::metrics::Metrics;
 use crate::trace::{Trace, TraceRow};
+
+/// Metrics that are all zero (no t_conv, no observer), for tests to override.
+pub fn zero_metrics() -> Metrics {
+    Metrics {
+        dev_rms: 0.0,
+        dev_max: 0.0,
+        dev_max_all: 0.0,
+        iae_ex: 0.0,
+        iae_ey: 0.0,
+        iae_eth: 0.0,
+        tv_u: 0.0,
+        hf_u: 0.0,
+        s_rms: 0.0,
+        t_conv: None,
+        ndo_rms: None,
+        d_rms: 0.0,
+        d_peak: 0.0,
+        energy_u2: 0.0,
+        sat_frac: 0.0,
+    }
+}
 
 /// A trace of `n` periods of `period_s`, row `k` (at `t = k·period_s`) from `row(k, t)`.
 pub fn synthetic(

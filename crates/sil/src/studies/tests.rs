@@ -5,20 +5,7 @@ use super::*;
 fn metrics(dev_rms: f64) -> Metrics {
     Metrics {
         dev_rms,
-        dev_max: 0.0,
-        dev_max_all: 0.0,
-        iae_ex: 0.0,
-        iae_ey: 0.0,
-        iae_eth: 0.0,
-        tv_u: 0.0,
-        hf_u: 0.0,
-        s_rms: 0.0,
-        t_conv: None,
-        ndo_rms: None,
-        d_rms: 0.0,
-        d_peak: 0.0,
-        energy_u2: 0.0,
-        sat_frac: 0.0,
+        ..crate::test_util::zero_metrics()
     }
 }
 
