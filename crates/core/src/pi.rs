@@ -133,13 +133,7 @@ impl<S: Scalar> PiConfig<S> {
         let fault = self.limits.check(input, false);
         state.fault = fault;
         if !fault.is_empty() {
-            return StepRecord {
-                torque: self.safe_torque,
-                torque_unsat: self.safe_torque,
-                s: Wheels::splat(S::ZERO),
-                d_hat: Wheels::splat(S::ZERO),
-                saturated: Wheels::splat(false),
-            };
+            return StepRecord::rejected(self.safe_torque, Wheels::splat(S::ZERO));
         }
         let (w, w_ref) = (input.w, input.w_ref);
         let e = sub(w_ref, w);

@@ -19,6 +19,20 @@ pub struct StepRecord<S> {
     pub saturated: Wheels<bool>,
 }
 
+impl<S: crate::Scalar> StepRecord<S> {
+    /// The record of a rejected step: the safe torque (also as the unsaturated one),
+    /// s = 0, the given d̂ (held, or zero without an observer), no saturation.
+    pub(crate) fn rejected(safe_torque: Wheels<S>, d_hat: Wheels<S>) -> Self {
+        Self {
+            torque: safe_torque,
+            torque_unsat: safe_torque,
+            s: Wheels::splat(S::ZERO),
+            d_hat,
+            saturated: Wheels::splat(false),
+        }
+    }
+}
+
 impl<S> StepRecord<S> {
     /// The same record with every number converted by `f` (e.g. `S::to_f32` for
     /// telemetry), the saturation flags kept. Lets callers convert without naming the

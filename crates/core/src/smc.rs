@@ -147,13 +147,7 @@ impl<S: Scalar> SmcConfig<S> {
         state.fault = fault;
         if !fault.is_empty() {
             state.resume = true;
-            return StepRecord {
-                torque: self.safe_torque,
-                torque_unsat: self.safe_torque,
-                s: Wheels::splat(S::ZERO),
-                d_hat: state.d_hold,
-                saturated: Wheels::splat(false),
-            };
+            return StepRecord::rejected(self.safe_torque, state.d_hold);
         }
         let VelocityInput {
             w,
