@@ -328,18 +328,7 @@ pub fn panic_freedom() -> Vec<Step> {
     for (board, target) in BOARDS {
         v.push(cargo(
             &format!("panic freedom: PIL image for {board} (f32 + Q16.16) links with panic-never"),
-            &[
-                "build",
-                "--target-dir",
-                "target/panic-never",
-                "--release",
-                "--package",
-                "ndo-smc-pil",
-                "--target",
-                target,
-                "--features",
-                "panic-never",
-            ],
+            &image_build("target/panic-never", target, "panic-never"),
         ));
     }
     let (board, target) = BOARDS[0];
@@ -351,32 +340,18 @@ pub fn panic_freedom() -> Vec<Step> {
             PANIC_NEVER_NEEDLE,
             "--",
             "cargo",
-            "build",
-            "--target-dir",
+        ]
+        .into_iter()
+        .chain(image_build(
             "target/panic-never",
-            "--release",
-            "--package",
-            "ndo-smc-pil",
-            "--target",
             target,
-            "--features",
             "panic-never,deliberate-panic",
-        ],
+        ))
+        .collect::<Vec<_>>(),
     ));
     v.push(cargo(
         "panic handler: image with a deliberate panic",
-        &[
-            "build",
-            "--target-dir",
-            "target/deliberate-panic",
-            "--release",
-            "--package",
-            "ndo-smc-pil",
-            "--target",
-            target,
-            "--features",
-            "deliberate-panic",
-        ],
+        &image_build("target/deliberate-panic", target, "deliberate-panic"),
     ));
     let image = format!("target/deliberate-panic/{target}/release/ndo-smc-pil");
     v.push(host(
@@ -438,6 +413,27 @@ fn is_root() -> bool {
         .arg("-u")
         .output()
         .is_ok_and(|o| o.status.success() && o.stdout.trim_ascii() == b"0")
+}
+
+/// `cargo` arguments of a release build of the PIL image for `target` into
+/// `target_dir`, with `features` on top of the defaults.
+fn image_build(
+    target_dir: &'static str,
+    target: &'static str,
+    features: &'static str,
+) -> [&'static str; 10] {
+    [
+        "build",
+        "--target-dir",
+        target_dir,
+        "--release",
+        "--package",
+        "ndo-smc-pil",
+        "--target",
+        target,
+        "--features",
+        features,
+    ]
 }
 
 /// A cargo step in the firmware workspace.

@@ -235,12 +235,7 @@ fn draw(
     let lines = |get: &dyn Fn(&Trace, usize) -> f64| -> Vec<Line> {
         traces
             .iter()
-            .map(|(c, tr)| Line {
-                label: c.label().to_string(),
-                color: color(*c),
-                dashed: false,
-                points: envelope(tr, get),
-            })
+            .map(|(c, tr)| Line::of(*c, envelope(tr, get)))
             .collect()
     };
     match fig {
@@ -282,12 +277,7 @@ fn draw(
             for (i, side) in ["right", "left"].iter().enumerate() {
                 let ls: Vec<Line> = chosen
                     .iter()
-                    .map(|(c, tr)| Line {
-                        label: c.label().to_string(),
-                        color: color(*c),
-                        dashed: false,
-                        points: envelope(tr, &|t, k| t.s[k][i]),
-                    })
+                    .map(|(c, tr)| Line::of(*c, envelope(tr, &|t, k| t.s[k][i])))
                     .collect();
                 panel(&p[i], &format!("s {side} [rad/s]"), &ls)?;
             }
@@ -340,6 +330,18 @@ struct Line {
     color: RGBColor,
     dashed: bool,
     points: Vec<(f64, f64)>,
+}
+
+impl Line {
+    /// A controller's solid line, in its legend label and colour.
+    fn of(c: Controller, points: Vec<(f64, f64)>) -> Self {
+        Self {
+            label: c.label().to_string(),
+            color: color(c),
+            dashed: false,
+            points,
+        }
+    }
 }
 
 /// (t, value) points of `get` over `trace`, thinned to a min/max envelope per bucket.
@@ -463,12 +465,7 @@ fn deviation(area: &Area<'_>, traces: &[(Controller, &Trace)]) -> DrawResult<()>
     const FLOOR_M: f64 = 1e-7;
     let lines: Vec<Line> = traces
         .iter()
-        .map(|(c, tr)| Line {
-            label: c.label().to_string(),
-            color: color(*c),
-            dashed: false,
-            points: envelope(tr, &|t, k| t.deviation[k].max(FLOOR_M)),
-        })
+        .map(|(c, tr)| Line::of(*c, envelope(tr, &|t, k| t.deviation[k].max(FLOOR_M))))
         .collect();
     let hi = lines
         .iter()
@@ -560,12 +557,7 @@ fn trajectory(
     };
     draw_line(&mut chart, &reference).map_err(e)?;
     for (c, tr) in traces {
-        let l = Line {
-            label: c.label().to_string(),
-            color: color(*c),
-            dashed: false,
-            points: thin_xy(&tr.x, &tr.y),
-        };
+        let l = Line::of(*c, thin_xy(&tr.x, &tr.y));
         draw_line(&mut chart, &l).map_err(e)?;
     }
     legend(&mut chart).map_err(e)
@@ -597,12 +589,7 @@ fn regions_over_time(
     let n = names.len().max(1) as f64;
     let lines: Vec<Line> = traces
         .iter()
-        .map(|(c, tr)| Line {
-            label: c.label().to_string(),
-            color: color(*c),
-            dashed: false,
-            points: envelope(tr, &|t, k| t.region[k] as f64),
-        })
+        .map(|(c, tr)| Line::of(*c, envelope(tr, &|t, k| t.region[k] as f64)))
         .collect();
     let mut chart = ChartBuilder::on(area)
         .margin(12)
