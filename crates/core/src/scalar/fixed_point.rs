@@ -45,12 +45,112 @@ impl Scalar for I16F16 {
         self.saturating_sub(rhs)
     }
     fn mul(self, rhs: Self) -> Self {
-        self.saturating_mul(rhs)
+        #[cfg(ndo_smc_no_long_multiply)]
+        let product = split_mul(self, rhs);
+        #[cfg(not(ndo_smc_no_long_multiply))]
+        let product = self.saturating_mul(rhs);
+        product
     }
     fn neg(self) -> Self {
         self.saturating_neg()
     }
     fn sanitize(self) -> Self {
         self
+    }
+}
+
+/// `a.saturating_mul(b)`, bit for bit, from four 16 × 16-bit multiplies and 32-bit
+/// adds.
+///
+/// For cores without a 32 × 32 → 64-bit multiply (Cortex-M0/M0+, see `build.rs`), where
+/// the 64-bit product `fixed` forms is a software `__aeabi_lmul` call that dominated
+/// the fixed-point step. With `a = aₕ·2¹⁶ + aₗ` (aₕ signed, aₗ ∈ [0, 2¹⁶)) and `b` alike,
+///
+/// `⌊a·b / 2¹⁶⌋ = aₕbₕ·2¹⁶ + aₕbₗ + aₗbₕ + ⌊aₗbₗ / 2¹⁶⌋`
+///
+/// exactly (the other terms are whole multiples of 2¹⁶): `fixed`'s floor rounding.
+/// Splitting the two cross products the same way gathers everything into
+/// `top·2¹⁶ + bottom` with `bottom ∈ [0, 2¹⁶)`, and the result fits `i32` exactly when
+/// `top` fits 16 signed bits; otherwise the sign of `top` says which rail.
+#[cfg(any(test, ndo_smc_no_long_multiply))]
+pub(super) fn split_mul(a: I16F16, b: I16F16) -> I16F16 {
+    let (a, b) = (a.to_bits(), b.to_bits());
+    let (a_hi, a_lo) = (a >> 16, a & 0xFFFF);
+    let (b_hi, b_lo) = (b >> 16, b & 0xFFFF);
+    // No `wrapping_` operation below wraps: |aₕbₕ| ≤ 2³⁰, |aₕbₗ|, |aₗbₕ| < 2³¹,
+    // aₗbₗ < 2³² (unsigned; both low halves are ≥ 0, so `unsigned_abs` only changes the
+    // type), `low` < 3·2¹⁶ and |top| < 2³⁰ + 2¹⁷.
+    let hi_hi = a_hi.wrapping_mul(b_hi);
+    let hi_lo = a_hi.wrapping_mul(b_lo);
+    let lo_hi = a_lo.wrapping_mul(b_hi);
+    let lo_lo = a_lo.unsigned_abs().wrapping_mul(b_lo.unsigned_abs()) >> 16;
+    let low = (hi_lo & 0xFFFF)
+        .wrapping_add(lo_hi & 0xFFFF)
+        .wrapping_add(lo_lo.cast_signed());
+    let top = hi_hi
+        .wrapping_add(hi_lo >> 16)
+        .wrapping_add(lo_hi >> 16)
+        .wrapping_add(low >> 16);
+    if top > i32::from(i16::MAX) {
+        I16F16::MAX
+    } else if top < i32::from(i16::MIN) {
+        I16F16::MIN
+    } else {
+        I16F16::from_bits(top.wrapping_shl(16) | (low & 0xFFFF))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    /// The bit patterns where the split's parts change behaviour: 0, ±1 ulp, the
+    /// 16-bit boundaries of both halves, and the ends of the range.
+    const EDGES: [i32; 16] = [
+        0,
+        1,
+        -1,
+        0xFFFF,
+        0x1_0000,
+        -0x1_0000,
+        0x1_0001,
+        -0xFFFF,
+        0x7FFF_FFFF,
+        -0x8000_0000,
+        0x7FFF_0000,
+        -0x7FFF_0000,
+        0x8000,
+        -0x8000,
+        0x0000_B505, // ≈ 0.707, whose square straddles a floor boundary
+        0x00B5_04F3, // ≈ √2¹⁵ ≈ 181.02: its square is at the saturation boundary
+    ];
+
+    #[test]
+    fn split_product_equals_fixed_on_every_edge_pair() {
+        for a in EDGES {
+            for b in EDGES {
+                let (x, y) = (I16F16::from_bits(a), I16F16::from_bits(b));
+                assert_eq!(split_mul(x, y), x.saturating_mul(y), "{a:#x} · {b:#x}");
+            }
+        }
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(20_000))]
+        #[test]
+        fn split_product_equals_fixed(a in any::<i32>(), b in any::<i32>()) {
+            let (x, y) = (I16F16::from_bits(a), I16F16::from_bits(b));
+            prop_assert_eq!(split_mul(x, y), x.saturating_mul(y));
+        }
+
+        /// Products near the ±2¹⁵ rails, where saturation decides the result.
+        #[test]
+        fn split_product_equals_fixed_near_the_rails(a in 0x00B0_0000i32..0x00BA_0000, b in 0x00B0_0000i32..0x00BA_0000, sa: bool, sb: bool) {
+            let a = if sa { -a } else { a };
+            let b = if sb { -b } else { b };
+            let (x, y) = (I16F16::from_bits(a), I16F16::from_bits(b));
+            prop_assert_eq!(split_mul(x, y), x.saturating_mul(y));
+        }
     }
 }
