@@ -259,7 +259,11 @@ const CONTROLLERS: [(&str, &[&str]); 2] = [
 /// On each board: the instruction counter's calibration, the replay of the reference
 /// run's controller inputs and of corner-case inputs (bit for bit against the host
 /// build, which is checked against the SIL's own outputs), the lockstep closed loop
-/// (trajectory bit for bit against the host SIL run), and a HardFault ending the run.
+/// (trajectory bit for bit against the host SIL run), a HardFault ending the run, and
+/// the UART flood (the board's decoder and tick: nothing acted on, tick timing
+/// unchanged, within budget.toml's `[flood]`); on mps2-an386 the watchdog (reset when
+/// the control interrupt hangs, none while it feeds, and a failure when QEMU's
+/// watchdog resets nothing).
 pub fn qemu_runs() -> Vec<Step> {
     let mut v = Vec::new();
     for ((board, target), (_, controllers)) in BOARDS.into_iter().zip(CONTROLLERS) {
@@ -313,6 +317,21 @@ pub fn qemu_runs() -> Vec<Step> {
                 "fault",
             ],
         ));
+        v.push(host(
+            &format!(
+                "PIL on {board}: UART flood dropped and counted, tick timing unchanged, within budget"
+            ),
+            &[
+                "flood", "--board", board, "--image", &image, "--plugin", PLUGIN, "--budget",
+                BUDGET_FILE,
+            ],
+        ));
+        if board == BOARDS[0].0 {
+            v.push(host(
+                &format!("PIL on {board}: watchdog resets a hung control loop, never a fed one"),
+                &["watchdog", "--image", &image],
+            ));
+        }
     }
     v
 }

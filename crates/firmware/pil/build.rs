@@ -31,6 +31,9 @@ fn main() -> ExitCode {
     println!("cargo:rustc-link-arg-bins=--nmagic");
     println!("cargo:rustc-link-arg-bins=-Tlink.x");
     println!("cargo:rustc-env=PIL_BOARD={board}");
+    // `pil_board = "mps2-an386"` gates what only that machine models (its watchdog).
+    println!("cargo::rustc-check-cfg=cfg(pil_board, values(\"mps2-an386\", \"microbit\"))");
+    println!("cargo:rustc-cfg=pil_board=\"{board}\"");
     println!("cargo:rerun-if-changed={map}");
     println!("cargo:rerun-if-changed=build.rs");
     ExitCode::SUCCESS

@@ -107,6 +107,7 @@ fn command(
     image: &Path,
     args: &[&str],
     counter: Option<&Counter>,
+    qemu_extra: &[&str],
 ) -> Result<Command, QemuError> {
     let image_arg = image.display().to_string();
     let mut semihosting = String::from("enable=on,target=native");
@@ -124,6 +125,7 @@ fn command(
         .args(["-nographic", "-monitor", "none", "-serial", "none"])
         .args(["-icount", "shift=0"])
         .args(["-semihosting-config", &semihosting])
+        .args(qemu_extra)
         .arg("-kernel")
         .arg(image);
     if let Some(c) = counter {
@@ -150,7 +152,18 @@ pub fn run(
     args: &[&str],
     counter: Option<&Counter>,
 ) -> Result<Run, QemuError> {
-    let mut child = command(board, image, args, counter)?
+    run_with(board, image, args, counter, &[])
+}
+
+/// [`run`] with further QEMU options (e.g. `-action watchdog=none`).
+pub fn run_with(
+    board: Board,
+    image: &Path,
+    args: &[&str],
+    counter: Option<&Counter>,
+    qemu_extra: &[&str],
+) -> Result<Run, QemuError> {
+    let mut child = command(board, image, args, counter, qemu_extra)?
         .stdin(Stdio::null())
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
@@ -188,7 +201,7 @@ pub fn spawn_piped(
     image: &Path,
     args: &[&str],
 ) -> Result<(std::process::Child, std::thread::JoinHandle<String>), QemuError> {
-    let mut child = command(board, image, args, None)?
+    let mut child = command(board, image, args, None, &[])?
         .stdin(Stdio::piped())
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())

@@ -175,6 +175,9 @@ pub struct BudgetFile {
     pub items: BTreeMap<String, ItemBudget>,
     /// Largest acceptable |w_ref(micromath) − w_ref(libm)| over the replay \[rad/s\].
     pub micromath_w_ref_max_abs_err_rad_s: f64,
+    /// The flood check's limits per board (`[flood.<board>]`).
+    #[serde(default)]
+    pub flood: BTreeMap<String, crate::flood::FloodBudget>,
 }
 
 /// One measured item in the counts file.

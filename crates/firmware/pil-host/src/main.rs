@@ -9,6 +9,8 @@
 //!                            --budget TOML --out JSON [--work DIR]
 //! ndo-smc-pil-host calibrate --board B --image ELF --plugin SO [--work DIR]
 //! ndo-smc-pil-host systick   --board B --image ELF
+//! ndo-smc-pil-host watchdog  --image ELF          (mps2-an386)
+//! ndo-smc-pil-host flood     --board B --image ELF --plugin SO --budget TOML [--work DIR]
 //! ndo-smc-pil-host run       --board B --image ELF [--needle TEXT] -- MODE ARGS…
 //! ndo-smc-pil-host expect-failure --needle TEXT -- COMMAND ARGS…
 //! ```
@@ -20,12 +22,14 @@
 mod board;
 mod budget;
 mod calibrate;
+mod flood;
 mod image;
 mod inputs;
 mod lockstep;
 mod reference;
 mod replay;
 mod systick;
+mod watchdog;
 
 use board::Board;
 use ndo_smc_sil::controller::Controller;
@@ -41,6 +45,8 @@ const USAGE: &str = "usage:
                              --budget TOML --out JSON [--work DIR]
   ndo-smc-pil-host calibrate --board B --image ELF --plugin SO [--work DIR]
   ndo-smc-pil-host systick   --board B --image ELF
+  ndo-smc-pil-host watchdog  --image ELF          (mps2-an386)
+  ndo-smc-pil-host flood     --board B --image ELF --plugin SO --budget TOML [--work DIR]
   ndo-smc-pil-host run       --board B --image ELF [--needle TEXT] -- MODE ARGS...
   ndo-smc-pil-host expect-failure --needle TEXT -- COMMAND ARGS...
 B: mps2-an386 | microbit
@@ -174,6 +180,16 @@ fn run(args: &[String]) -> Result<(), String> {
             Ok(())
         }
         "systick" => systick::run(board()?, &image()?),
+        "watchdog" => watchdog::run(&image()?),
+        "flood" => {
+            let b = board()?;
+            let file = budget::read_budget(&path(&o.budget, "--budget")?)?;
+            let limits = file
+                .flood
+                .get(b.machine())
+                .ok_or(format!("budget file has no [flood.{b}] table"))?;
+            flood::run(b, &image()?, &plugin()?, limits, &work()?)
+        }
         "run" => run_image(board()?, &image()?, o.needle.as_deref(), &o.command),
         "expect-failure" => expect_failure(
             o.needle.as_deref().ok_or("--needle is required")?,

@@ -8,6 +8,7 @@
 //! methods or `mul_add`; the core uses `libm` for its few transcendental calls.
 
 pub mod calibration;
+pub mod flood;
 pub mod header;
 pub mod law;
 pub mod record;

@@ -17,6 +17,13 @@
 //! - `<image> systick`: the same blocks timed with SysTick (for comparison).
 //! - `<image> fault`: executes an undefined instruction, to show that a HardFault
 //!   ends the run with failure instead of hanging.
+//! - `<image> watchdog hang <N>` / `<image> watchdog fed <M>` (mps2-an386): the
+//!   board's application ticks in a 1 kHz control interrupt that feeds the CMSDK
+//!   watchdog; `hang` stops feeding after N periods and must be reset by it, `fed` must
+//!   not be (see `watchdog.rs`).
+//! - `<image> flood <schedule> <output> <tick|link|none>`: the board's link decoder
+//!   and application tick, period by period, on the received bytes a host file lists
+//!   per period; the named part between the probe markers (see `flood.rs`).
 //! - `<image>` alone: a short self test (what `cargo run` does).
 //!
 //! Every run ends with a semihosting exit: 0 on success, 1 on any error, panic or
@@ -27,11 +34,15 @@
 #![no_main]
 
 mod calibrate;
+mod drive;
 mod faults;
+mod flood;
 mod probe;
 mod replay;
 mod selftest;
 mod semihost;
+#[cfg(pil_board = "mps2-an386")]
+mod watchdog;
 
 #[cfg(feature = "panic-never")]
 use panic_never as _;
@@ -78,6 +89,10 @@ fn run(line: &str, console: &mut Console) -> bool {
             true
         }
         (Some("fault"), None, None, None) => cortex_m::asm::udf(),
+        (Some("watchdog"), Some(kind), Some(n), None) => watchdog_mode(kind, n, console),
+        (Some("flood"), Some(schedule), Some(output), Some(probe)) => {
+            flood::run(schedule, output, probe, console)
+        }
         (None, None, None, None) => {
             let ok = selftest::run();
             calibrate::nop_blocks();
@@ -88,10 +103,42 @@ fn run(line: &str, console: &mut Console) -> bool {
         _ => {
             let _ = uwriteln!(
                 console,
-                "ndo-smc-pil: usage: <image> [replay <input> <output> | lockstep | calibrate | systick | fault]"
+                "ndo-smc-pil: usage: <image> [replay <input> <output> | lockstep | calibrate | systick | fault | watchdog hang|fed <periods> | flood <schedule> <output> tick|link|none]"
             );
             false
         }
+    }
+}
+
+/// `watchdog hang <n>` / `watchdog fed <n>`; the watchdog is modelled on mps2-an386 only.
+fn watchdog_mode(kind: &str, periods: &str, console: &mut Console) -> bool {
+    let hang = match kind {
+        "hang" => true,
+        "fed" => false,
+        _ => {
+            let _ = uwriteln!(
+                console,
+                "ndo-smc-pil: watchdog: `hang` or `fed`, not `{}`",
+                kind
+            );
+            return false;
+        }
+    };
+    let Ok(periods) = periods.parse::<u32>() else {
+        let _ = uwriteln!(
+            console,
+            "ndo-smc-pil: watchdog: `{}` is not a period count",
+            periods
+        );
+        return false;
+    };
+    #[cfg(pil_board = "mps2-an386")]
+    return watchdog::run(hang, periods, console);
+    #[cfg(not(pil_board = "mps2-an386"))]
+    {
+        let _ = (hang, periods);
+        let _ = uwriteln!(console, "ndo-smc-pil: watchdog: not modelled on {}", BOARD);
+        false
     }
 }
 

@@ -1,0 +1,343 @@
+//! The flood check (`pil-host flood`): the board's link decoder and control tick in
+//! the image, on a quiet schedule (valid commands only) and on a flood (the same plus
+//! junk at or above the UART's byte rate); see docs/firmware.md, "Loop timing under a
+//! UART flood".
+//!
+//! Pass criteria, all required:
+//! 1. every output record of the flood equals the quiet run's, bit for bit (nothing
+//!    the junk carries was acted on);
+//! 2. the decoder's counters match the schedules by construction (every valid frame
+//!    accepted, every junk frame dropped, replayed/oversize/non-finite exactly);
+//! 3. the tick's instruction count is the same in every period with and without the
+//!    flood;
+//! 4. the tick's worst count and the decoder's worst count per period at line rate are
+//!    within `[flood]` of budget.toml, and so is the whole-buffer burst.
+
+mod schedule;
+
+use crate::board::{self, Board, Counter};
+use crate::calibrate;
+use crate::image;
+use ndo_smc_pil_kernel::flood::{PERIOD_BYTES, TRAILER_WORDS, word};
+use schedule::{Expected, Schedule};
+use serde::Deserialize;
+use std::path::Path;
+
+/// The `[flood]` table of budget.toml: instruction counts, marker overhead removed.
+#[derive(Clone, Copy, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FloodBudget {
+    /// Most instructions of one control tick (drain of up to 7 queued commands
+    /// included), quiet or flooded.
+    pub tick_max: u64,
+    /// Most instructions of the decoder in one period at line rate (junk and valid
+    /// frames, burst excluded).
+    pub link_max: u64,
+    /// The clock \[Hz\] of the board whose 1 ms period the line-rate worst case (tick +
+    /// decoder) must fit, at [`CYCLES_PER_INSTRUCTION`] and within [`PERIOD_SHARE`];
+    /// none: reported, not required.
+    pub fit_clock_hz: Option<u64>,
+    /// Most instructions of the decoder in either burst period (a whole buffer of junk,
+    /// or nine valid frames at once).
+    pub burst_link_max: u64,
+}
+
+/// A pessimistic cycles-per-instruction bound for the fit check (Cortex-M4 loads,
+/// taken branches and flash wait states; docs/firmware.md, "What an instruction count
+/// says about cycles").
+pub const CYCLES_PER_INSTRUCTION: u64 = 3;
+/// Largest share of the control period the tick and the decoder may take together.
+pub const PERIOD_SHARE: f64 = 0.5;
+/// The control period \[s\].
+const PERIOD_S: f64 = 1.0e-3;
+
+/// What one image run produced.
+struct FloodRun {
+    records: Vec<u8>,
+    trailer: [u32; TRAILER_WORDS],
+    counts: Vec<u64>,
+}
+
+fn run_once(
+    board: Board,
+    image: &Path,
+    plugin: &Path,
+    work: &Path,
+    name: &str,
+    schedule: &Schedule,
+    probe: &str,
+) -> Result<FloodRun, String> {
+    let input = work.join(format!("flood-{board}-{name}.bin"));
+    let output = work.join(format!("flood-{board}-{name}-{probe}.out"));
+    std::fs::write(&input, schedule.to_bytes())
+        .map_err(|e| format!("cannot write {}: {e}", input.display()))?;
+    let m = image::markers(image)?;
+    let counter = Counter {
+        plugin: plugin.to_owned(),
+        begin: m.begin,
+        end: m.end,
+        out: work.join(format!("flood-{board}-{name}-{probe}.counts")),
+    };
+    let _ = std::fs::remove_file(&counter.out);
+    let (i, o) = (input.display().to_string(), output.display().to_string());
+    let run = board::run(board, image, &["flood", &i, &o, probe], Some(&counter))
+        .map_err(|e| e.to_string())?;
+    if !run.success || !run.stderr.contains("unmatched=0") {
+        return Err(format!(
+            "flood run `{name}` ({probe}) failed on {board}:\n{}{}",
+            run.stdout, run.stderr
+        ));
+    }
+    let bytes =
+        std::fs::read(&output).map_err(|e| format!("cannot read {}: {e}", output.display()))?;
+    let n = schedule.periods.len();
+    if bytes.len() != n * PERIOD_BYTES + 4 * TRAILER_WORDS {
+        return Err(format!(
+            "flood output {}: {} bytes, expected {n} records and the trailer",
+            output.display(),
+            bytes.len()
+        ));
+    }
+    let (records, tail) = bytes.split_at(n * PERIOD_BYTES);
+    let mut trailer = [0u32; TRAILER_WORDS];
+    for (t, c) in trailer.iter_mut().zip(tail.chunks_exact(4)) {
+        *t = u32::from_le_bytes([c[0], c[1], c[2], c[3]]);
+    }
+    Ok(FloodRun {
+        records: records.to_vec(),
+        trailer,
+        counts: calibrate::read_counts(&counter.out)?,
+    })
+}
+
+/// Checks the decoder's counters (`LinkStats` and queue overflows) against the schedule.
+fn check_counters(name: &str, t: &[u32; TRAILER_WORDS], e: &Expected) -> Result<(), String> {
+    let [
+        accepted,
+        oversize,
+        line,
+        cobs,
+        truncated,
+        checksum,
+        payload,
+        non_finite,
+        replayed,
+        queue_full,
+    ] = *t;
+    let dropped = oversize + line + cobs + truncated + checksum + payload + non_finite + replayed;
+    let checks = [
+        ("accepted = valid frames sent", accepted == e.accepted),
+        ("queue overflows", queue_full == e.queue_full),
+        ("dropped = junk frames sent", dropped == e.junk),
+        ("replayed", replayed == e.replayed),
+        ("oversize", oversize == e.oversize),
+        ("non-finite", non_finite == e.non_finite),
+        ("line errors", line == 0),
+        ("checksum ≥ corrupted frames", checksum >= e.checksum),
+        ("truncated ≥ short frames", truncated >= e.truncated),
+        ("COBS ≥ bad COBS frames", cobs >= e.cobs),
+        ("payload ≥ bad payload frames", payload >= e.payload),
+    ];
+    if let Some((what, _)) = checks.iter().find(|(_, ok)| !ok) {
+        return Err(format!(
+            "{name}: decoder counters wrong ({what}): got {t:?} (accepted, oversize, line, cobs, \
+             truncated, checksum, payload, non_finite, replayed, queue_full), expected {e:?}"
+        ));
+    }
+    println!(
+        "flood {name}: accepted {accepted}, dropped {dropped} (replayed {replayed}, checksum \
+         {checksum}, truncated {truncated}, COBS {cobs}, oversize {oversize}, non-finite \
+         {non_finite}, payload {payload}), queue overflows {queue_full}"
+    );
+    Ok(())
+}
+
+/// Net counts (marker overhead removed), one per period.
+fn net(counts: &[u64], overhead: u64, periods: usize) -> Result<Vec<u64>, String> {
+    if counts.len() != periods {
+        return Err(format!(
+            "expected {periods} windows, the plugin saw {}",
+            counts.len()
+        ));
+    }
+    Ok(counts.iter().map(|c| c.saturating_sub(overhead)).collect())
+}
+
+/// The first period whose records differ, with the word.
+fn first_difference(a: &[u8], b: &[u8]) -> Option<(usize, usize)> {
+    let k = a.iter().zip(b).position(|(x, y)| x != y)?;
+    Some((k / PERIOD_BYTES, (k % PERIOD_BYTES) / 4))
+}
+
+/// Runs the flood check on `board`; budget from `budget`.
+pub fn run(
+    board: Board,
+    image: &Path,
+    plugin: &Path,
+    budget: &FloodBudget,
+    work: &Path,
+) -> Result<(), String> {
+    std::fs::create_dir_all(work).map_err(|e| format!("cannot create {}: {e}", work.display()))?;
+    let overhead = calibrate::overhead(board, image, plugin, work)?;
+    let quiet = schedule::build(false);
+    let flood = schedule::build(true);
+    let n = schedule::PERIODS;
+    let q = run_once(board, image, plugin, work, "quiet", &quiet, "tick")?;
+    let f = run_once(board, image, plugin, work, "flood", &flood, "tick")?;
+    let fl = run_once(board, image, plugin, work, "flood", &flood, "link")?;
+
+    // 1. Never acted on: identical records.
+    if let Some((p, w)) = first_difference(&q.records, &f.records) {
+        return Err(format!(
+            "flood changed the control output: period {p}, record word {w} differs"
+        ));
+    }
+    if fl.records != f.records {
+        return Err("the link-probed flood run's records differ from the tick-probed one".into());
+    }
+    let running = q
+        .records
+        .chunks_exact(PERIOD_BYTES)
+        .filter(|r| r[4 * word::MODE] == 1)
+        .count();
+    println!(
+        "flood on {board}: {n} periods, records bit-identical to the quiet run (drive running in {running})"
+    );
+    if running < n / 2 {
+        return Err(format!("the drive ran in only {running} of {n} periods"));
+    }
+
+    // 2. Counted and dropped.
+    let mut quiet_expected = quiet.expected;
+    quiet_expected.junk = 0;
+    check_counters("quiet", &q.trailer, &quiet_expected)?;
+    check_counters("flood", &f.trailer, &flood.expected)?;
+
+    // 3. Tick timing unaffected.
+    let (tq, tf) = (net(&q.counts, overhead, n)?, net(&f.counts, overhead, n)?);
+    if let Some(p) = tq.iter().zip(&tf).position(|(a, b)| a != b) {
+        return Err(format!(
+            "tick instruction count differs in period {p}: quiet {}, flood {}",
+            tq[p], tf[p]
+        ));
+    }
+    let max_at = |v: &[u64], skip: &[usize]| {
+        v.iter()
+            .enumerate()
+            .filter(|(p, _)| !skip.contains(p))
+            .max_by_key(|(_, c)| **c)
+            .map(|(p, c)| (p, *c))
+            .unwrap_or_default()
+    };
+    let bursts = [schedule::COMMAND_BURST_PERIOD, schedule::JUNK_BURST_PERIOD];
+    let (tick_at, tick_max) = max_at(&tq, &[]);
+    let (_, tick_max_single) = max_at(&tq, &bursts[..1]);
+    let link = net(&fl.counts, overhead, n)?;
+    let (link_at, link_max) = max_at(&link, &bursts);
+    let bytes = flood.periods[link_at].len();
+    let [command_burst, burst] = bursts.map(|p| link[p]);
+    let [command_burst_bytes, burst_bytes] = bursts.map(|p| flood.periods[p].len());
+    println!(
+        "flood on {board}: tick instructions per period identical with and without the flood: \
+         max {tick_max} (period {tick_at}: {} queued commands), max {tick_max_single} with at most one",
+        schedule::COMMAND_BURST.min(ndo_smc_pil_kernel::flood::QUEUE_CAPACITY)
+    );
+    println!(
+        "flood on {board}: decoder per period at line rate: max {link_max} instructions \
+         (period {link_at}, {bytes} bytes); whole-buffer junk burst: {burst} instructions \
+         ({burst_bytes} bytes); command burst: {command_burst} instructions ({command_burst_bytes} bytes)"
+    );
+
+    // 4. Bounded, and the line-rate worst case fits the period.
+    let worst = tick_max + link_max;
+    if let Some(hz) = budget.fit_clock_hz {
+        let cycles = (worst * CYCLES_PER_INSTRUCTION) as f64;
+        let share = cycles / (hz as f64 * PERIOD_S);
+        println!(
+            "flood on {board}: tick + decoder worst case {worst} instructions ≤ {cycles} cycles at \
+             {CYCLES_PER_INSTRUCTION} cycles/instruction = {:.1} % of a 1 ms period at {} MHz \
+             (limit {:.0} %)",
+            100.0 * share,
+            hz / 1_000_000,
+            100.0 * PERIOD_SHARE
+        );
+        if share > PERIOD_SHARE {
+            return Err(format!("flood on {board}: the worst period does not fit"));
+        }
+    } else {
+        println!(
+            "flood on {board}: tick + decoder worst case {worst} instructions (no clock to fit)"
+        );
+    }
+    for (what, got, max) in [
+        ("tick", tick_max, budget.tick_max),
+        ("decoder per period", link_max, budget.link_max),
+        (
+            "decoder, burst",
+            burst.max(command_burst),
+            budget.burst_link_max,
+        ),
+    ] {
+        if got > max {
+            return Err(format!(
+                "flood on {board}: {what} {got} instructions exceeds budget.toml [flood] {max}"
+            ));
+        }
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn expected() -> Expected {
+        Expected {
+            accepted: 10,
+            queue_full: 2,
+            junk: 8,
+            replayed: 1,
+            oversize: 1,
+            non_finite: 1,
+            checksum: 1,
+            truncated: 1,
+            cobs: 1,
+            payload: 1,
+            noise: 1,
+        }
+    }
+
+    /// accepted, oversize, line, cobs, truncated, checksum, payload, non_finite,
+    /// replayed, queue_full: the noise frame counted as a COBS error.
+    const GOOD: [u32; TRAILER_WORDS] = [10, 1, 0, 2, 1, 1, 1, 1, 1, 2];
+
+    #[test]
+    fn counters_by_construction_pass() {
+        assert_eq!(check_counters("t", &GOOD, &expected()), Ok(()));
+    }
+
+    #[test]
+    fn any_counter_off_by_one_fails() {
+        for k in 0..TRAILER_WORDS {
+            for delta in [1i64, -1] {
+                let mut t = GOOD;
+                t[k] = (i64::from(t[k]) + delta).max(0) as u32;
+                if t != GOOD {
+                    assert!(
+                        check_counters("t", &t, &expected()).is_err(),
+                        "word {k} {delta:+}"
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn the_first_differing_record_word_is_named() {
+        let a = vec![0u8; 3 * PERIOD_BYTES];
+        let mut b = a.clone();
+        b[2 * PERIOD_BYTES + 4 * word::FLAGS + 1] = 1;
+        assert_eq!(first_difference(&a, &b), Some((2, word::FLAGS)));
+        assert_eq!(first_difference(&a, &a), None);
+    }
+}
