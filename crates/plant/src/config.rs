@@ -4,8 +4,8 @@ use crate::error::ConfigError;
 use crate::motor::MotorConfig;
 use crate::robot::RobotConfig;
 use crate::sensor::SensorConfig;
-use crate::source_map::{line_of, line_of_path};
 use crate::terrain::TerrainConfig;
+use crate::toml_source::{line_of, line_of_path, message_of};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -54,7 +54,7 @@ impl PlantConfig {
             ConfigError {
                 path: if path == "." { String::new() } else { path },
                 line: inner.span().map(|s| line_of(source, s.start)),
-                message: inner.message().trim().to_owned(),
+                message: message_of(source, &inner),
             }
         })?;
         config.validate().map_err(|mut e| {

@@ -10,8 +10,8 @@ mod noise;
 mod plant;
 mod robot;
 mod sensor;
-mod source_map;
 mod terrain;
+pub mod toml_source;
 
 pub use config::{PlantConfig, REFERENCE_SEED};
 pub use error::ConfigError;

@@ -20,6 +20,12 @@ fn rejects(toml: &str, path: &str, line: usize, says: &str) {
 }
 
 #[test]
+fn a_stray_control_character_is_named_with_its_line() {
+    // `toml` itself gives an empty message here (found by fuzzing the SIL's parser).
+    rejects("[robot]\n# mass\u{b}\nmass = 15.0\n", "", 2, "U+000B");
+}
+
+#[test]
 fn empty_document_is_the_reference_plant() {
     let config = PlantConfig::from_toml_str("").unwrap();
     assert_eq!(config, PlantConfig::default());

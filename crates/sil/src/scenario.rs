@@ -7,7 +7,6 @@
 //! The format is described in `docs/sil.md`.
 
 mod gains;
-mod source_map;
 mod validate;
 
 pub use gains::{
@@ -21,7 +20,7 @@ use crate::fault::FaultSpec;
 use crate::soak::SoakSection;
 use ndo_smc_plant::{
     MotorConfig, PlantConfig, Preset, REFERENCE_SEED, RobotConfig, RobotState, SensorConfig,
-    TerrainConfig,
+    TerrainConfig, toml_source,
 };
 use serde::Deserialize;
 use std::collections::BTreeMap;
@@ -509,13 +508,13 @@ impl Scenario {
             let inner = e.into_inner();
             let mut err = ScenarioError::new(
                 if path == "." { String::new() } else { path },
-                inner.message().trim(),
+                toml_source::message_of(source, &inner),
             );
-            err.line = inner.span().map(|s| source_map::line_of(source, s.start));
+            err.line = inner.span().map(|s| toml_source::line_of(source, s.start));
             err
         })?;
         scenario.validate().map_err(|mut e| {
-            e.line = source_map::line_of_path(source, &e.path);
+            e.line = toml_source::line_of_path(source, &e.path);
             e
         })?;
         Ok(scenario)

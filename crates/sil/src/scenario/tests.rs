@@ -66,6 +66,15 @@ fn parse_errors_name_path_and_line() {
     assert!(err("[plant.terrain.map.hexagons]\nx = 1\n").starts_with("plant.terrain.map"));
 }
 
+/// Found by fuzzing (`fuzz_targets/scenario.rs`): `toml` gives no message for a control
+/// character in a comment, and the error read "(line 9): " with nothing after it.
+#[test]
+fn a_stray_control_character_is_named_with_its_line() {
+    let e = Scenario::from_toml_str("[run]\n# period\u{b}s\nperiod_s = 1e-3\n").unwrap_err();
+    assert_eq!(e.line, Some(2), "{e}");
+    assert!(e.message.contains("U+000B"), "{e}");
+}
+
 #[test]
 fn value_errors_name_path_and_line() {
     let cases = [
