@@ -14,7 +14,13 @@ use std::process::{Command, ExitCode};
 const DIR: &str = "fuzz";
 
 /// Every target in `fuzz/Cargo.toml`, in the order they run.
-const TARGETS: [&str; 4] = ["velocity_steps", "outer_loop", "builders", "plant_config"];
+const TARGETS: [&str; 5] = [
+    "velocity_steps",
+    "outer_loop",
+    "builders",
+    "plant_config",
+    "scenario",
+];
 
 /// Seconds per target when `--seconds` is not given.
 const DEFAULT_SECONDS: u64 = 30;
