@@ -15,8 +15,9 @@ usage: cargo xtask <command> [args]
 
 commands:
   test            the project's full test suite (what CI runs): toolchain, fmt,
-                  clippy, tests, thumb builds of the core, `sil --check`, the
-                  independent cross-check, PIL on QEMU, the board image budget
+                  clippy, tests, thumb builds of the core, PIL on QEMU and the
+                  instruction budget, `sil --check`, the independent
+                  cross-check, the board image budget
   sil [args]      run the software-in-the-loop job (args go to ndo-smc-sil;
                   `cargo xtask sil --help` lists them)
   pil             processor-in-the-loop on QEMU: firmware images, trace replay

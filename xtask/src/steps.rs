@@ -100,12 +100,14 @@ pub fn run_plan(plan: &str, steps: &[Step]) -> ExitCode {
     }
 }
 
-/// The project's full test suite, in the order that fails fastest: static checks,
-/// host tests, thumb builds of the core, the SIL job with its claims and agreement
-/// checks, the independent cross-check of its metrics, then the firmware (QEMU
-/// processor-in-the-loop and the STM32F405 image).
+/// The project's full test suite: static checks, host tests, thumb builds of the core,
+/// the firmware's QEMU processor-in-the-loop runs and instruction budget, the SIL job
+/// with its claims and agreement checks, the independent cross-check of its metrics,
+/// then the STM32F405 image. The budget runs before the SIL job so that the report
+/// shows this run's Cortex-M counts against the cycle-time budget.
 pub fn test_plan() -> Vec<Step> {
     let mut plan = host_plan();
+    plan.extend(crate::firmware::plan());
     plan.push(sil(&["--check".to_owned()]));
     plan.push(Step::new(
         "independent re-implementation of the scenario agrees with metrics.json",
@@ -115,7 +117,6 @@ pub fn test_plan() -> Vec<Step> {
             "target/sil/metrics.json",
         ],
     ));
-    plan.extend(crate::firmware::plan());
     plan.extend(crate::board::fw_steps());
     plan
 }
