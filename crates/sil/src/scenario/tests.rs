@@ -91,6 +91,10 @@ fn value_errors_name_path_and_line() {
             "run.duration_s (line 2): must reach past the 5 s metrics window",
         ),
         (
+            "[run]\nduration_s = 2e5\n",
+            "run.duration_s (line 2): 200000000 periods is more than the 1000000 a run may have",
+        ),
+        (
             "\n[run]\nperiod_s = 0.0\n",
             "run.period_s (line 3): must be > 0",
         ),

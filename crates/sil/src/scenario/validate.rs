@@ -8,6 +8,11 @@ use ndo_smc::{ConfigError, Field, NominalModel};
 
 type Check = Result<(), ScenarioError>;
 
+/// Most periods a run may have: 10⁶ (1 000 s at 1 ms). A scenario's runs keep their
+/// traces in memory, and beyond this a scenario would exhaust it (and abort) instead of
+/// being rejected here.
+const MAX_RUN_PERIODS: f64 = 1.0e6;
+
 fn err(path: impl Into<String>, message: impl Into<String>) -> ScenarioError {
     ScenarioError::new(path, message)
 }
@@ -237,7 +242,17 @@ impl Scenario {
         positive("run.period_s", run.period_s)?;
         positive("run.duration_s", run.duration_s)?;
         let steps = run.duration_s / run.period_s;
-        if (steps - steps.round()).abs() > 1e-6 || steps > 1e9 {
+        if steps > MAX_RUN_PERIODS {
+            return Err(err(
+                "run.duration_s",
+                format!(
+                    "{steps:.0} periods is more than the {MAX_RUN_PERIODS:.0} a run may have \
+                     (every run's trace is kept in memory, ~250 B per period); \
+                     for long runs use [soak], which streams"
+                ),
+            ));
+        }
+        if (steps - steps.round()).abs() > 1e-6 {
             return Err(err(
                 "run.duration_s",
                 format!(
