@@ -194,7 +194,7 @@ impl FaultSpec {
         };
         FaultTiming {
             start_k,
-            end_k: start_k + length,
+            end_k: start_k.saturating_add(length),
             to_the_end,
         }
     }
@@ -216,6 +216,20 @@ impl FaultSpec {
             return err(
                 "start_s",
                 format!("must be a finite time >= one period ({period_s} s)"),
+            );
+        }
+        // Before anything counts periods: a start or length beyond the run would
+        // overflow the period count (found by fuzzing the scenario parser).
+        if self.start_s > duration_s {
+            return err(
+                "start_s",
+                format!("is after the run's end ({duration_s} s)"),
+            );
+        }
+        if self.duration_s.is_some_and(|d| d > duration_s) {
+            return err(
+                "duration_s",
+                format!("is longer than the run ({duration_s} s)"),
             );
         }
         match (self.kind.duration_rule(), self.duration_s) {

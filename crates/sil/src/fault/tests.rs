@@ -99,6 +99,15 @@ fn bad_entries_name_the_field_and_line() {
             "faults[0].recovery_s (line 4): the fault ends at 39.801 s; + recovery_s = 40.801 s \
              is past the run's end (40 s)",
         ),
+        // Found by fuzzing: a start or length this far out overflowed the period count.
+        (
+            "kind = \"overrun\"\nstart_s = 1e300\n",
+            "faults[0].start_s (line 6): is after the run's end (40 s)",
+        ),
+        (
+            "kind = \"encoder_zero\"\nstart_s = 15.0\nduration_s = 1e300\n",
+            "faults[0].duration_s (line 7): is longer than the run (40 s)",
+        ),
         (
             "kind = \"overrun\"\nstart_s = 15.0\nseed = 3\n",
             "faults[0].seed (line 7): only used by noise_ramp, not overrun",
