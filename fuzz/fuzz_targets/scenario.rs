@@ -20,8 +20,9 @@ fuzz_target!(|data: &[u8]| {
         Err(e) => {
             assert!(!e.message.is_empty(), "an error without a message: {e:?}");
             if let Some(line) = e.line {
+                // Line n + 1 after n newlines: an error at the very end of the text.
                 assert!(
-                    (1..=text.lines().count().max(1)).contains(&line),
+                    (1..=text.matches('\n').count() + 1).contains(&line),
                     "error line {line} outside the text: {e}"
                 );
             }
