@@ -259,7 +259,8 @@ const CONTROLLERS: [(&str, &[&str]); 2] = [
 /// On each board: the instruction counter's calibration, the replay of the reference
 /// run's controller inputs and of corner-case inputs (bit for bit against the host
 /// build, which is checked against the SIL's own outputs), the lockstep closed loop
-/// (trajectory bit for bit against the host SIL run), a HardFault ending the run, and
+/// (trajectory bit for bit against the host SIL run; the replays also check the step's
+/// stack depth against budget.toml's `[stack]`), a HardFault ending the run, and
 /// the UART flood (the board's decoder and tick: nothing acted on, tick timing
 /// unchanged, within budget.toml's `[flood]`); on mps2-an386 the watchdog (reset when
 /// the control interrupt hangs, none while it feeds, and a failure when QEMU's
@@ -278,13 +279,29 @@ pub fn qemu_runs() -> Vec<Step> {
         with_controllers(
             &format!("PIL on {board}: reference-run replay bit-identical to the host build"),
             &[
-                "replay", "--board", board, "--image", &image, "--plugin", PLUGIN,
+                "replay",
+                "--board",
+                board,
+                "--image",
+                &image,
+                "--plugin",
+                PLUGIN,
+                "--budget",
+                BUDGET_FILE,
             ],
         );
         with_controllers(
             &format!("PIL on {board}: corner-case replay bit-identical to the host build"),
             &[
-                "replay", "--board", board, "--image", &image, "--inputs", "corners",
+                "replay",
+                "--board",
+                board,
+                "--image",
+                &image,
+                "--inputs",
+                "corners",
+                "--budget",
+                BUDGET_FILE,
             ],
         );
         with_controllers(
@@ -329,7 +346,7 @@ pub fn qemu_runs() -> Vec<Step> {
         if board == BOARDS[0].0 {
             v.push(host(
                 &format!("PIL on {board}: watchdog resets a hung control loop, never a fed one"),
-                &["watchdog", "--image", &image],
+                &["watchdog", "--image", &image, "--budget", BUDGET_FILE],
             ));
         }
     }

@@ -178,6 +178,9 @@ pub struct BudgetFile {
     /// The flood check's limits per board (`[flood.<board>]`).
     #[serde(default)]
     pub flood: BTreeMap<String, crate::flood::FloodBudget>,
+    /// Stack limits per board (`[stack.<board>]`).
+    #[serde(default)]
+    pub stack: BTreeMap<String, crate::stack::StackBudget>,
 }
 
 /// One measured item in the counts file.

@@ -54,6 +54,7 @@ const PERIOD_S: f64 = 1.0e-3;
 /// What one image run produced.
 struct FloodRun {
     records: Vec<u8>,
+    stack: u32,
     trailer: [u32; TRAILER_WORDS],
     counts: Vec<u64>,
 }
@@ -105,6 +106,7 @@ fn run_once(
     }
     Ok(FloodRun {
         records: records.to_vec(),
+        stack: crate::stack::parse(&run.stderr, "flood loop")?,
         trailer,
         counts: calibrate::read_counts(&counter.out)?,
     })
@@ -175,6 +177,7 @@ pub fn run(
     image: &Path,
     plugin: &Path,
     budget: &FloodBudget,
+    stack_max: Option<u32>,
     work: &Path,
 ) -> Result<(), String> {
     std::fs::create_dir_all(work).map_err(|e| format!("cannot create {}: {e}", work.display()))?;
@@ -247,6 +250,15 @@ pub fn run(
          (period {link_at}, {bytes} bytes); whole-buffer junk burst: {burst} instructions \
          ({burst_bytes} bytes); command burst: {command_burst} instructions ({command_burst_bytes} bytes)"
     );
+
+    // Stack: the deepest of the three runs.
+    let used = q.stack.max(f.stack).max(fl.stack);
+    if let Some(max) = stack_max {
+        crate::stack::check(board, "flood loop", used, max)?;
+        println!(
+            "flood on {board}: stack of the flood loop (decoder, tick, semihosting): {used} bytes (max {max})"
+        );
+    }
 
     // 4. Bounded, and the line-rate worst case fits the period.
     let worst = tick_max + link_max;

@@ -2,14 +2,14 @@
 //!
 //! ```text
 //! ndo-smc-pil-host replay    --board B --image ELF [--controller C]... [--inputs reference|corners]
-//!                            [--sil-replay FILE.bin] [--plugin SO] [--work DIR]
+//!                            [--sil-replay FILE.bin] [--plugin SO] [--work DIR] [--budget TOML]
 //! ndo-smc-pil-host lockstep  --board B --image ELF [--controller C]... [--steps N]
 //!                            [--metrics-only yes]
 //! ndo-smc-pil-host budget    --m4 ELF --m4-micromath ELF --m0 ELF --plugin SO
 //!                            --budget TOML --out JSON [--work DIR]
 //! ndo-smc-pil-host calibrate --board B --image ELF --plugin SO [--work DIR]
 //! ndo-smc-pil-host systick   --board B --image ELF
-//! ndo-smc-pil-host watchdog  --image ELF          (mps2-an386)
+//! ndo-smc-pil-host watchdog  --image ELF [--budget TOML]   (mps2-an386)
 //! ndo-smc-pil-host flood     --board B --image ELF --plugin SO --budget TOML [--work DIR]
 //! ndo-smc-pil-host run       --board B --image ELF [--needle TEXT] -- MODE ARGS…
 //! ndo-smc-pil-host expect-failure --needle TEXT -- COMMAND ARGS…
@@ -28,6 +28,7 @@ mod inputs;
 mod lockstep;
 mod reference;
 mod replay;
+mod stack;
 mod systick;
 mod watchdog;
 
@@ -38,14 +39,14 @@ use std::process::ExitCode;
 
 const USAGE: &str = "usage:
   ndo-smc-pil-host replay    --board B --image ELF [--controller C]... [--inputs reference|corners]
-                             [--sil-replay FILE.bin] [--plugin SO] [--work DIR]
+                             [--sil-replay FILE.bin] [--plugin SO] [--work DIR] [--budget TOML]
   ndo-smc-pil-host lockstep  --board B --image ELF [--controller C]... [--steps N]
                              [--metrics-only yes]
   ndo-smc-pil-host budget    --m4 ELF --m4-micromath ELF --m0 ELF --plugin SO
                              --budget TOML --out JSON [--work DIR]
   ndo-smc-pil-host calibrate --board B --image ELF --plugin SO [--work DIR]
   ndo-smc-pil-host systick   --board B --image ELF
-  ndo-smc-pil-host watchdog  --image ELF          (mps2-an386)
+  ndo-smc-pil-host watchdog  --image ELF [--budget TOML]   (mps2-an386)
   ndo-smc-pil-host flood     --board B --image ELF --plugin SO --budget TOML [--work DIR]
   ndo-smc-pil-host run       --board B --image ELF [--needle TEXT] -- MODE ARGS...
   ndo-smc-pil-host expect-failure --needle TEXT -- COMMAND ARGS...
@@ -144,6 +145,17 @@ fn run(args: &[String]) -> Result<(), String> {
         // Absolute, because QEMU opens the image's files relative to its own cwd.
         replay::absolute(&dir).map_err(|e| format!("--work {e}"))
     };
+    // `[stack.<board>]` of the budget file, if one is given.
+    let stack_budget = |b: Board| -> Result<Option<stack::StackBudget>, String> {
+        let Some(p) = &o.budget else { return Ok(None) };
+        let file = budget::read_budget(p)?;
+        Ok(Some(
+            *file
+                .stack
+                .get(b.machine())
+                .ok_or(format!("budget file has no [stack.{b}] table"))?,
+        ))
+    };
     let controllers = if o.controllers.is_empty() {
         Controller::ALL.to_vec()
     } else {
@@ -157,6 +169,7 @@ fn run(args: &[String]) -> Result<(), String> {
             &o.source.clone().unwrap_or(replay::Source::Reference),
             &work()?,
             o.plugin.as_deref(),
+            stack_budget(board()?)?.map(|s| s.replay_max),
         ),
         "lockstep" => lockstep::run(board()?, &image()?, &controllers, o.steps, o.metrics_only),
         "budget" => budget::run(
@@ -180,7 +193,10 @@ fn run(args: &[String]) -> Result<(), String> {
             Ok(())
         }
         "systick" => systick::run(board()?, &image()?),
-        "watchdog" => watchdog::run(&image()?),
+        "watchdog" => watchdog::run(
+            &image()?,
+            stack_budget(Board::Mps2An386)?.and_then(|s| s.interrupt_max),
+        ),
         "flood" => {
             let b = board()?;
             let file = budget::read_budget(&path(&o.budget, "--budget")?)?;
@@ -188,7 +204,8 @@ fn run(args: &[String]) -> Result<(), String> {
                 .flood
                 .get(b.machine())
                 .ok_or(format!("budget file has no [flood.{b}] table"))?;
-            flood::run(b, &image()?, &plugin()?, limits, &work()?)
+            let stack = stack_budget(b)?.map(|s| s.flood_max);
+            flood::run(b, &image()?, &plugin()?, limits, stack, &work()?)
         }
         "run" => run_image(board()?, &image()?, o.needle.as_deref(), &o.command),
         "expect-failure" => expect_failure(

@@ -259,6 +259,7 @@ pub fn run(
     source: &Source,
     work: &Path,
     plugin: Option<&Path>,
+    stack_max: Option<u32>,
 ) -> Result<(), String> {
     if matches!(source, Source::SilFile(_)) && controllers.len() != 1 {
         return Err("--sil-replay needs exactly one --controller (the file's)".into());
@@ -290,6 +291,13 @@ pub fn run(
             p.inputs.len(),
             p.inputs.len() as f64 / run.secs
         );
+        if let Some(max) = stack_max {
+            let used = crate::stack::parse(&run.console, "replay loop")?;
+            crate::stack::check(board, "replay loop", used, max)?;
+            println!(
+                "  stack of the replay loop (step out of line + semihosting): {used} bytes (max {max})"
+            );
+        }
         if let (Some(counts), Some(overhead)) = (&run.counts, overhead) {
             let s = crate::budget::Stats::of(counts, overhead, p.inputs.len())?;
             println!(

@@ -25,7 +25,7 @@ fn expect(
     action: &str,
     success: bool,
     needle: &str,
-) -> Result<String, String> {
+) -> Result<(String, String), String> {
     let run = board::run_with(
         Board::Mps2An386,
         image,
@@ -43,18 +43,20 @@ fn expect(
             run.success
         ));
     }
-    Ok(text
+    let line = text
         .lines()
         .find(|l| l.contains(needle))
         .unwrap_or_default()
         .trim()
-        .to_owned())
+        .to_owned();
+    Ok((line, text))
 }
 
-/// Runs the three cases.
-pub fn run(image: &Path) -> Result<(), String> {
+/// Runs the three cases; with `stack_max`, the fed run's stack (idle loop + control
+/// interrupt) must stay within it.
+pub fn run(image: &Path, stack_max: Option<u32>) -> Result<(), String> {
     let hang = HANG_AFTER.to_string();
-    let line = expect(
+    let (line, _) = expect(
         image,
         &["watchdog", "hang", &hang],
         "reset",
@@ -63,7 +65,7 @@ pub fn run(image: &Path) -> Result<(), String> {
     )?;
     println!("watchdog on mps2-an386: {line}");
     let fed = FED.to_string();
-    let line = expect(
+    let (line, text) = expect(
         image,
         &["watchdog", "fed", &fed],
         "reset",
@@ -71,7 +73,13 @@ pub fn run(image: &Path) -> Result<(), String> {
         &format!("watchdog fed for {FED} periods: early-warning NMIs 0"),
     )?;
     println!("watchdog on mps2-an386: {line}");
-    let line = expect(
+    if let Some(max) = stack_max {
+        let what = "idle loop + control interrupt";
+        let used = crate::stack::parse(&text, what)?;
+        crate::stack::check(Board::Mps2An386, what, used, max)?;
+        println!("watchdog on mps2-an386: stack of the {what}: {used} bytes (max {max})");
+    }
+    let (line, _) = expect(
         image,
         &["watchdog", "hang", &hang],
         "none",

@@ -14,7 +14,8 @@
 use crate::drive::Drive;
 use crate::probe::measure;
 use crate::semihost::{Console, HostError, HostFile, Mode};
-use heapless::spsc::Queue;
+use crate::stack;
+use heapless::spsc::{Consumer, Producer, Queue};
 use ndo_smc_app::{Command, DriveOutput, Fault, Mode as DriveMode, Side, TickRecord, Wheels};
 use ndo_smc_pil_kernel::flood::{MAX_PERIOD_BYTES, PERIOD_WORDS, TRAILER_WORDS, word};
 use ndo_smc_protocol::{Command as Wire, Decoder, Message};
@@ -57,8 +58,9 @@ pub fn run(schedule: &str, output: &str, probe: &str, console: &mut Console) -> 
         }
     };
     match flood(schedule, output, probe) {
-        Ok(periods) => {
+        Ok((periods, used)) => {
             let _ = uwriteln!(console, "ndo-smc-pil: flood ran {} periods", periods);
+            stack::report(console, "flood loop", used);
             true
         }
         Err(e) => {
@@ -85,7 +87,9 @@ fn command(message: &Message) -> Command {
     }
 }
 
-fn flood(schedule: &str, output: &str, probe: Probe) -> Result<u32, FloodError> {
+/// Runs the schedule; returns the periods run and the stack the period loop used below
+/// its own frame \[bytes\].
+fn flood(schedule: &str, output: &str, probe: Probe) -> Result<(u32, Option<u32>), FloodError> {
     let mut src = HostFile::open(schedule, Mode::ReadBinary)?;
     let mut dst = HostFile::open(output, Mode::WriteBinary)?;
     let mut drive = Drive::new().map_err(|_| FloodError::Config)?;
@@ -96,6 +100,7 @@ fn flood(schedule: &str, output: &str, probe: Probe) -> Result<u32, FloodError> 
     let mut queue_full = 0u32;
     let mut bytes = [0u8; MAX_PERIOD_BYTES];
     let mut periods = 0u32;
+    let painted = stack::paint();
     loop {
         let mut head = [0u8; 4];
         match src.read(&mut head)? {
@@ -112,13 +117,7 @@ fn flood(schedule: &str, output: &str, probe: Probe) -> Result<u32, FloodError> 
         drive.sim.advance();
 
         let mut uart = |received: &[u8]| {
-            for &byte in received {
-                if let Some(Ok(message)) = decoder.push(byte)
-                    && commands_out.enqueue(command(&message)).is_err()
-                {
-                    queue_full = queue_full.saturating_add(1);
-                }
-            }
+            uart_task(&mut decoder, &mut commands_out, &mut queue_full, received);
         };
         if probe == Probe::Link {
             measure(received, uart);
@@ -127,13 +126,7 @@ fn flood(schedule: &str, output: &str, probe: Probe) -> Result<u32, FloodError> 
         }
 
         let d = &mut drive;
-        let mut control = |()| {
-            d.config.tick(
-                &mut d.state,
-                &mut d.sim,
-                core::iter::from_fn(|| commands_in.dequeue()),
-            )
-        };
+        let mut control = |()| control_task(d, &mut commands_in);
         let tick = if probe == Probe::Tick {
             measure((), control)
         } else {
@@ -170,8 +163,40 @@ fn flood(schedule: &str, output: &str, probe: Probe) -> Result<u32, FloodError> 
         s.replayed,
         queue_full,
     ];
+    let used = stack::used(painted);
     write_words(&mut dst, &trailer)?;
-    Ok(periods)
+    Ok((periods, used))
+}
+
+// The two tasks are out of line so that their frames lie below the stack pointer the
+// period loop painted from (inlined, they would sit in the loop's own frame).
+
+/// The board's UART task on one period's bytes: decode, queue accepted commands,
+/// count the ones the full queue drops.
+#[inline(never)]
+fn uart_task(
+    decoder: &mut Decoder,
+    commands_out: &mut Producer<'_, Command, 8>,
+    queue_full: &mut u32,
+    received: &[u8],
+) {
+    for &byte in received {
+        if let Some(Ok(message)) = decoder.push(byte)
+            && commands_out.enqueue(command(&message)).is_err()
+        {
+            *queue_full = queue_full.saturating_add(1);
+        }
+    }
+}
+
+/// The board's control task: one tick, draining the queue.
+#[inline(never)]
+fn control_task(drive: &mut Drive, commands_in: &mut Consumer<'_, Command, 8>) -> TickRecord {
+    drive.config.tick(
+        &mut drive.state,
+        &mut drive.sim,
+        core::iter::from_fn(|| commands_in.dequeue()),
+    )
 }
 
 /// The tick record as words (layout: `ndo_smc_pil_kernel::flood::word`).

@@ -34,13 +34,18 @@
 #![no_main]
 
 mod calibrate;
+#[cfg(any(pil_board = "mps2-an386", not(feature = "panic-never")))]
 mod drive;
 mod faults;
+// Left out of the panic-never link check: the protocol decoder's COBS decoding
+// (cobs 0.3 `decode_in_place`) keeps a bounds-check panic branch (docs/firmware.md).
+#[cfg(not(feature = "panic-never"))]
 mod flood;
 mod probe;
 mod replay;
 mod selftest;
 mod semihost;
+mod stack;
 #[cfg(pil_board = "mps2-an386")]
 mod watchdog;
 
@@ -90,6 +95,7 @@ fn run(line: &str, console: &mut Console) -> bool {
         }
         (Some("fault"), None, None, None) => cortex_m::asm::udf(),
         (Some("watchdog"), Some(kind), Some(n), None) => watchdog_mode(kind, n, console),
+        #[cfg(not(feature = "panic-never"))]
         (Some("flood"), Some(schedule), Some(output), Some(probe)) => {
             flood::run(schedule, output, probe, console)
         }
@@ -143,10 +149,15 @@ fn watchdog_mode(kind: &str, periods: &str, console: &mut Console) -> bool {
 }
 
 /// Prints the outcome of a replay; returns whether it succeeded.
-fn report(console: &mut Console, verb: &str, outcome: Result<usize, replay::ReplayError>) -> bool {
+fn report(
+    console: &mut Console,
+    verb: &str,
+    outcome: Result<replay::Replayed, replay::ReplayError>,
+) -> bool {
     match outcome {
-        Ok(n) => {
+        Ok((n, stack)) => {
             let _ = uwriteln!(console, "ndo-smc-pil: {} {} {} records", BOARD, verb, n);
+            stack::report(console, "replay loop", stack);
             true
         }
         Err(e) => {

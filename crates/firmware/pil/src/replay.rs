@@ -3,6 +3,7 @@
 
 use crate::probe;
 use crate::semihost::{HostError, HostFile, Mode};
+use crate::stack;
 use ndo_smc::{ConfigError, VelocityController};
 use ndo_smc_pil_kernel::{
     BuildError, HEADER_BYTES, Header, HeaderError, INPUT_BYTES, Input, Law, OUTPUT_BYTES, Visit,
@@ -85,14 +86,19 @@ struct Replay {
     chunk: usize,
 }
 
+/// Records replayed, and the stack the replay loop used below its own frame \[bytes\]
+/// (`None`: more than the painted window).
+pub type Replayed = (usize, Option<u32>);
+
 impl Visit for Replay {
-    type Out = Result<usize, ReplayError>;
+    type Out = Result<Replayed, ReplayError>;
 
     fn visit<S: WireScalar, C: VelocityController<S>>(mut self, mut law: Law<S, C>) -> Self::Out {
         let mut inbuf = [0u8; CHUNK * INPUT_BYTES];
         let mut outbuf = [0u8; CHUNK * OUTPUT_BYTES];
         let want = self.chunk.clamp(1, CHUNK) * INPUT_BYTES;
         let mut total = 0;
+        let painted = stack::paint();
         loop {
             let buf = inbuf.get_mut(..want).unwrap_or_default();
             let got = self.src.read(buf)?;
@@ -105,22 +111,33 @@ impl Visit for Replay {
             }
             let (outs, _) = outbuf.as_chunks_mut::<OUTPUT_BYTES>();
             for (bytes, out) in records.iter().zip(outs.iter_mut()) {
-                *out = law.step(&Input::from_bytes(bytes), &mut Markers).to_bytes();
+                *out = step(&mut law, bytes);
             }
             let n = records.len();
             self.dst
                 .write_all(outbuf.get(..n * OUTPUT_BYTES).unwrap_or_default())?;
             total += n;
             if got < want {
-                return Ok(total);
+                return Ok((total, stack::used(painted)));
             }
         }
     }
 }
 
+/// One step, out of line: its frame then lies below the stack pointer the replay loop
+/// painted from, so the stack measurement sees it (inlined, it would sit in the
+/// loop's own frame). The probe window inside `Law::step` is unchanged.
+#[inline(never)]
+fn step<S: WireScalar, C: VelocityController<S>>(
+    law: &mut Law<S, C>,
+    bytes: &[u8; INPUT_BYTES],
+) -> [u8; OUTPUT_BYTES] {
+    law.step(&Input::from_bytes(bytes), &mut Markers).to_bytes()
+}
+
 /// Reads the header from `src`, builds its law and replays every record into `dst`;
 /// returns the number of records processed.
-fn replay(mut src: HostFile, dst: HostFile, chunk: usize) -> Result<usize, ReplayError> {
+fn replay(mut src: HostFile, dst: HostFile, chunk: usize) -> Result<Replayed, ReplayError> {
     let mut head = [0u8; HEADER_BYTES];
     let got = src.read(&mut head)?;
     let header =
@@ -132,7 +149,7 @@ fn replay(mut src: HostFile, dst: HostFile, chunk: usize) -> Result<usize, Repla
 }
 
 /// File replay: `input` (header + records) into `output`.
-pub fn run(input: &str, output: &str) -> Result<usize, ReplayError> {
+pub fn run(input: &str, output: &str) -> Result<Replayed, ReplayError> {
     let src = HostFile::open(input, Mode::ReadBinary)?;
     let dst = HostFile::open(output, Mode::WriteBinary)?;
     replay(src, dst, CHUNK)
@@ -141,7 +158,7 @@ pub fn run(input: &str, output: &str) -> Result<usize, ReplayError> {
 /// Lockstep: header and then one input record at a time from QEMU's stdin, each
 /// output record to QEMU's stdout as soon as it is computed, until the host closes
 /// stdin. (`:tt` opened for reading is the host's stdin, for writing its stdout.)
-pub fn lockstep() -> Result<usize, ReplayError> {
+pub fn lockstep() -> Result<Replayed, ReplayError> {
     let src = HostFile::open(":tt", Mode::ReadBinary)?;
     let dst = HostFile::open(":tt", Mode::WriteBinary)?;
     replay(src, dst, 1)

@@ -20,6 +20,7 @@
 
 use crate::drive::Drive;
 use crate::semihost::{self, Console};
+use crate::stack;
 use core::mem::MaybeUninit;
 use core::sync::atomic::{AtomicBool, AtomicU32, Ordering};
 use cortex_m::peripheral::syst::SystClkSource;
@@ -34,8 +35,9 @@ const RESET_TIMEOUT_MS: u32 = 20;
 /// WDOGLOAD: the interrupt after half the timeout, the reset after the whole.
 const LOAD: u32 = SYSCLK_HZ / 1000 * RESET_TIMEOUT_MS / 2;
 /// How long the hung handler waits for the reset before it reports failure
-/// \[periods\]: five reset timeouts.
-pub const HANG_LIMIT_PERIODS: u32 = 5 * RESET_TIMEOUT_MS;
+/// \[periods\]: three reset timeouts (more only slows the failing case: QEMU runs the
+/// polling loop at ~20 M instructions per second of host time).
+pub const HANG_LIMIT_PERIODS: u32 = 3 * RESET_TIMEOUT_MS;
 
 /// The CMSDK APB watchdog's registers (DDI 0479, "APB watchdog").
 mod reg {
@@ -121,6 +123,10 @@ static DONE: AtomicBool = AtomicBool::new(false);
 /// The drive was running (armed, no fault) at the last tick.
 static RUNNING: AtomicBool = AtomicBool::new(false);
 
+/// The drive, built by `run` before the control interrupt starts (as the board builds
+/// it in `init`) and taken by the interrupt at its first period.
+static mut NEW_DRIVE: Option<Drive> = None;
+
 /// Runs `watchdog hang <n>` or `watchdog fed <n>`; returns whether the check passed.
 pub fn run(hang: bool, periods: u32, console: &mut Console) -> bool {
     let m = marker();
@@ -148,12 +154,22 @@ pub fn run(hang: bool, periods: u32, console: &mut Console) -> bool {
         }
         _ => {}
     }
+    let Ok(drive) = Drive::new() else {
+        let _ = uwriteln!(
+            console,
+            "ndo-smc-pil: AppConfig rejected the board's parameters"
+        );
+        return false;
+    };
+    // SAFETY: SysTick is not running yet, so nothing else accesses `NEW_DRIVE`.
+    unsafe { core::ptr::write(&raw mut NEW_DRIVE, Some(drive)) };
     set_marker(Marker {
         phase: FEEDING,
         ..Marker::CLEAR
     });
     FEED_PERIODS.store(periods, Ordering::Relaxed);
     HANG.store(hang, Ordering::Relaxed);
+    let painted = stack::paint();
     arm();
     // SAFETY: this mode uses SysTick alone; no other code touches it.
     let mut p = unsafe { cortex_m::Peripherals::steal() };
@@ -170,6 +186,7 @@ pub fn run(hang: bool, periods: u32, console: &mut Console) -> bool {
     }
     p.SYST.disable_interrupt();
     p.SYST.disable_counter();
+    let used = stack::used(painted);
     let m = marker();
     let running = RUNNING.load(Ordering::Relaxed);
     let ok = DONE.load(Ordering::Relaxed) && m.fed == periods && m.nmi == 0 && running;
@@ -181,7 +198,8 @@ pub fn run(hang: bool, periods: u32, console: &mut Console) -> bool {
         running
     );
     set_marker(Marker::CLEAR);
-    ok
+    stack::report(console, "idle loop + control interrupt", used);
+    ok && used.is_some()
 }
 
 /// The host's commands by period: arm, then a wheel-speed reference every 10 periods
@@ -204,13 +222,9 @@ fn SysTick() {
     static mut DRIVE: Option<Drive> = None;
     let period = PERIODS.load(Ordering::Relaxed);
     if DRIVE.is_none() {
-        match Drive::new() {
-            Ok(d) => *DRIVE = Some(d),
-            Err(_) => {
-                let _ = uwriteln!(Console::open(), "ndo-smc-pil: AppConfig rejected");
-                semihost::exit(false);
-            }
-        }
+        // SAFETY: `run` wrote it before enabling SysTick and does not touch it again;
+        // this handler is the only other user and does not preempt itself.
+        *DRIVE = unsafe { core::ptr::replace(&raw mut NEW_DRIVE, None) };
     }
     let Some(drive) = DRIVE.as_mut() else {
         return;
