@@ -16,7 +16,7 @@ pub struct StackBudget {
     /// of line, and the semihosting I/O between periods.
     pub flood_max: u32,
     /// The watchdog run's idle loop with the control interrupt on top of it (exception
-    /// frame, SysTick handler: `tick` and, on the first period, `AppConfig::new`);
+    /// frame, SysTick handler: `tick` and the feed; the drive is built before it starts);
     /// mps2-an386 only.
     pub interrupt_max: Option<u32>,
 }
