@@ -16,6 +16,7 @@
     )
 )]
 
+mod actuator;
 mod controller;
 mod error;
 mod fault;
@@ -32,6 +33,7 @@ mod scalar;
 mod smc;
 mod wheels;
 
+pub use actuator::TorqueRange;
 pub use controller::VelocityController;
 pub use error::{ConfigError, Field};
 pub use fault::InputFault;

@@ -15,7 +15,7 @@ use crate::matrix::{add, mat_vec, scale, sub};
 use crate::scalar::{quantise, quantise_matrix};
 use crate::{
     ConfigError, Field, InputFault, InputLimits, LimitError, NdoConfig, NominalModel,
-    ObserverGains, Scalar, StepRecord, VelocityController, VelocityInput, Wheels,
+    ObserverGains, Scalar, StepRecord, TorqueRange, VelocityController, VelocityInput, Wheels,
 };
 
 /// The switching term of the sliding-mode law.
@@ -143,11 +143,44 @@ impl<S: Scalar> SmcConfig<S> {
     /// first good step after a fault re-seeds the observer from the held d̂, so it
     /// neither resets nor absorbs the time it could not see.
     pub fn step(&self, state: &mut SmcState<S>, input: &VelocityInput<S>) -> StepRecord<S> {
+        self.step_clamped(
+            state,
+            input,
+            (self.torque_min, self.torque_max),
+            self.safe_torque,
+        )
+    }
+
+    /// [`step`](Self::step) with the torque clamped to what the drive can deliver this
+    /// period, `available` narrowed into the configured limits (see
+    /// [`TorqueRange`]); the observer is fed that torque, so a supply that cannot reach
+    /// the configured limits is not mistaken for a disturbance. `saturated` flags a clamp
+    /// by either bound; a rejected input gives zero torque clamped into the narrowed
+    /// range. With a range at least as wide as the limits this is exactly `step`.
+    pub fn step_within(
+        &self,
+        state: &mut SmcState<S>,
+        input: &VelocityInput<S>,
+        available: &TorqueRange<S>,
+    ) -> StepRecord<S> {
+        let (lo, hi) = available.narrow(self.torque_min, self.torque_max);
+        self.step_clamped(state, input, (lo, hi), safe_torque(lo, hi))
+    }
+
+    /// The step with the clamp `[lo, hi]` and the safe output `safe` (inside it).
+    #[inline(always)]
+    fn step_clamped(
+        &self,
+        state: &mut SmcState<S>,
+        input: &VelocityInput<S>,
+        (lo, hi): (Wheels<S>, Wheels<S>),
+        safe: Wheels<S>,
+    ) -> StepRecord<S> {
         let fault = self.limits.check(input, true);
         state.fault = fault;
         if !fault.is_empty() {
             state.resume = true;
-            return StepRecord::rejected(self.safe_torque, state.d_hold);
+            return StepRecord::rejected(safe, state.d_hold);
         }
         let VelocityInput {
             w,
@@ -173,12 +206,8 @@ impl<S: Scalar> SmcConfig<S> {
         );
         let torque_unsat = add(mat_vec(&self.inertia, accel), scale(self.viscous, w));
         let torque = Wheels::new(
-            torque_unsat
-                .right
-                .clamp_to(self.torque_min.right, self.torque_max.right),
-            torque_unsat
-                .left
-                .clamp_to(self.torque_min.left, self.torque_max.left),
+            torque_unsat.right.clamp_to(lo.right, hi.right),
+            torque_unsat.left.clamp_to(lo.left, hi.left),
         );
         if let Some(o) = &self.observer {
             state.z = o.update(z, w, torque);
@@ -191,10 +220,8 @@ impl<S: Scalar> SmcConfig<S> {
             s,
             d_hat,
             saturated: Wheels::new(
-                torque_unsat.right < self.torque_min.right
-                    || torque_unsat.right > self.torque_max.right,
-                torque_unsat.left < self.torque_min.left
-                    || torque_unsat.left > self.torque_max.left,
+                torque_unsat.right < lo.right || torque_unsat.right > hi.right,
+                torque_unsat.left < lo.left || torque_unsat.left > hi.left,
             ),
         }
     }

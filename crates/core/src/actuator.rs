@@ -1,0 +1,41 @@
+//! The torque the drive can deliver in one period, when that is less than the
+//! configured limits: a motor's duty limit at speed (back-EMF), a sagging supply.
+//!
+//! A law that clamps only to its configured limits feeds its observer a torque the
+//! motor never delivered, and the observer takes the shortfall for a disturbance.
+//! [`SmcConfig::step_within`](crate::SmcConfig::step_within) clamps to the narrower
+//! range instead, so the observer sees what is applied.
+
+use crate::{Scalar, Wheels};
+
+/// Per-wheel torque the drive can deliver this period, `[min, max]` \[N m\].
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct TorqueRange<S> {
+    /// Most negative deliverable torque per wheel \[N m\].
+    pub min: Wheels<S>,
+    /// Most positive deliverable torque per wheel \[N m\].
+    pub max: Wheels<S>,
+}
+
+impl<S: Scalar> TorqueRange<S> {
+    /// The configured limits `[lo, hi]` narrowed to this range, per wheel.
+    ///
+    /// Both of this range's bounds are clamped into `[lo, hi]`, so the result never
+    /// leaves the configured limits, whatever the range holds: a range outside them
+    /// collapses onto the nearer limit. An inverted wheel range (`min > max`, or a NaN
+    /// bound in `f32`) is ignored for that wheel: `[lo, hi]` unchanged.
+    pub(crate) fn narrow(&self, lo: Wheels<S>, hi: Wheels<S>) -> (Wheels<S>, Wheels<S>) {
+        let wheel = |min: S, max: S, lo: S, hi: S| {
+            if min <= max {
+                (min.clamp_to(lo, hi), max.clamp_to(lo, hi))
+            } else {
+                (lo, hi)
+            }
+        };
+        let (r_lo, r_hi) = wheel(self.min.right, self.max.right, lo.right, hi.right);
+        let (l_lo, l_hi) = wheel(self.min.left, self.max.left, lo.left, hi.left);
+        (Wheels::new(r_lo, l_lo), Wheels::new(r_hi, l_hi))
+    }
+}
