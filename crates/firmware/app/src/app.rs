@@ -1,6 +1,6 @@
 //! The control tick: encoders → safety → velocity law → motor map → bridges.
 
-use ndo_smc::{NominalModel, Scalar, SmcConfig, SmcState, VelocityInput, Wheels};
+use ndo_smc::{NominalModel, Scalar, SmcConfig, SmcState, TorqueRange, VelocityInput, Wheels};
 
 use crate::encoder::{SpeedScale, count_delta};
 use crate::error::{in_unit_range, positive};
@@ -169,37 +169,33 @@ impl<S: Scalar> AppConfig<S> {
         record
     }
 
-    /// The velocity law, the motor map and the observer's saturation feedback.
+    /// The velocity law within what the motors can deliver at this speed, and the motor
+    /// map.
     fn drive(&self, state: &mut AppState<S>, record: &mut TickRecord) {
-        let w = record.w.map(S::from_f32);
         let input = VelocityInput {
-            w,
+            w: record.w.map(S::from_f32),
             w_ref: record.w_ref.map(S::from_f32),
             w_ref_dot: record.w_ref_dot.map(S::from_f32),
         };
-        let z = state.controller.z();
-        let step = self.smc.step(&mut state.controller, &input);
+        // At speed the duty limit delivers less than the law's limits (back-EMF, a weak
+        // supply). The core clamps to the deliverable torque and feeds its observer that,
+        // so the estimate does not absorb the shortfall as a "disturbance".
+        let deliverable = record.w.map(|w| self.motor.deliverable(w));
+        let available = TorqueRange {
+            min: deliverable.map(|(lo, _)| S::from_f32(lo)),
+            max: deliverable.map(|(_, hi)| S::from_f32(hi)),
+        };
+        let step = self
+            .smc
+            .step_within(&mut state.controller, &input, &available);
         let torque = step.torque.map(S::to_f32);
+        // Saturation here is only f32 rounding at the range's edge (≪ 10⁻⁵ N m).
         let act = torque.zip_with(record.w, |t, w| self.motor.actuate(t, w));
-        let saturated = act.map(|a| a.saturated);
-
-        // The core fed its observer the law's clamped torque; where the duty limit cut
-        // it, the motor delivered less. Redo the observer update with the delivered
-        // torque, or the estimate absorbs the shortfall as a "disturbance".
-        if let Some(observer) = self.smc.observer()
-            && (saturated.right || saturated.left)
-        {
-            let applied = step.torque.zip_with(act, |law, a| {
-                if a.saturated {
-                    S::from_f32(a.torque)
-                } else {
-                    law
-                }
-            });
-            let z_next = observer.update(z, w, applied);
-            // `with_estimate` sets z = d̂ − c·w; at w = 0 that is z = z_next exactly.
-            state.controller = SmcState::with_estimate(&self.smc, Wheels::splat(S::ZERO), z_next);
-        }
+        let (lo, hi) = self.smc.torque_limits();
+        let requested = Wheels::new(
+            step.torque_unsat.right.clamp_to(lo.right, hi.right),
+            step.torque_unsat.left.clamp_to(lo.left, hi.left),
+        );
 
         let duty = act.map(|a| a.duty);
         record.s = step.s.map(S::to_f32);
@@ -207,7 +203,10 @@ impl<S: Scalar> AppConfig<S> {
         record.torque = torque;
         record.torque_applied = act.map(|a| a.torque);
         record.duty = duty;
-        record.duty_saturated = saturated;
+        record.duty_saturated = Wheels::new(
+            requested.right != step.torque.right || act.right.saturated,
+            requested.left != step.torque.left || act.left.saturated,
+        );
         record.output = DriveOutput::Run(duty.zip_with(self.motor_sign, |d, s| d * s));
     }
 

@@ -84,6 +84,15 @@ impl MotorMap {
         self.torque_per_duty * duty - self.emf_torque_per_speed * w
     }
 
+    /// The torque range [N m] the bridge can deliver at wheel speed `w` [rad/s]:
+    /// `(torque at −max_duty, torque at +max_duty)`, the first below the second.
+    pub fn deliverable(&self, w: f32) -> (f32, f32) {
+        (
+            self.torque_at(-self.max_duty, w),
+            self.torque_at(self.max_duty, w),
+        )
+    }
+
     /// The duty limit [–].
     pub fn max_duty(&self) -> f32 {
         self.max_duty

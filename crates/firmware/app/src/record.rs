@@ -36,14 +36,15 @@ pub struct TickRecord {
     pub s: Wheels<f32>,
     /// Disturbance estimate used this tick d̂ [rad/s²].
     pub d_hat: Wheels<f32>,
-    /// The velocity law's torque, after its own clamp [N m].
+    /// The velocity law's torque [N m], clamped to its limits and to what the motors
+    /// can deliver at this speed (the torque its observer is fed).
     pub torque: Wheels<f32>,
-    /// The torque the motors deliver at the commanded duty [N m] (what the observer is
-    /// fed); below `torque` where the duty saturated.
+    /// The torque the motors deliver at the commanded duty [N m]: `torque` up to `f32`
+    /// rounding.
     pub torque_applied: Wheels<f32>,
     /// Duty in wheel coordinates [–].
     pub duty: Wheels<f32>,
-    /// Where the duty limit cut the requested torque.
+    /// Where the duty limit cut the torque the law asked for within its own limits.
     pub duty_saturated: Wheels<bool>,
     /// `true` while the reference is ramping (or resting) at zero after a timeout.
     pub command_timed_out: bool,

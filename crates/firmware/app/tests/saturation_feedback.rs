@@ -1,5 +1,6 @@
-//! Where the duty limit cuts the torque, the observer must be fed the torque the motor
-//! delivers, not the law's. Checked against the spec §4 observer written out by hand.
+//! Where the duty limit cuts the torque, the law's torque is clamped to what the motor
+//! delivers and the observer is fed that. Checked against the spec §4 observer written
+//! out by hand.
 
 // Tests index, unwrap and panic freely: a panic is a test failure.
 #![allow(
@@ -64,13 +65,19 @@ fn saturated_ticks_feed_the_delivered_torque_to_the_observer() {
     );
     let w = 13.0 * core::f64::consts::TAU / (8192.0 * 20.0 * 1.0e-3);
     assert!((f64::from(r.w.right) - w).abs() < 1e-6);
-    // The law clamps at 3 N m; 3 N m at w needs (3 + w)/1 V > 2 V: duty 1, delivering
-    // g_v·V_s − b_emf·w = 2 − w.
-    assert_eq!(r.torque, Wheels::splat(3.0));
-    assert_eq!(r.duty, Wheels::splat(1.0));
-    assert_eq!(r.duty_saturated, Wheels::splat(true));
+    // The law asks for its 3 N m limit; 3 N m at w needs (3 + w)/1 V > 2 V, so the most
+    // the bridge delivers is g_v·V_s·1 − b_emf·w = 2 − w at duty 1, and the law's
+    // torque is clamped to that.
     let delivered = 2.0 - w;
-    assert!((f64::from(r.torque_applied.right) - delivered).abs() < 1e-5);
+    for torque in [r.torque, r.torque_applied] {
+        for t in [torque.right, torque.left] {
+            assert!((f64::from(t) - delivered).abs() < 1e-5, "{r:?}");
+        }
+    }
+    for d in [r.duty.right, r.duty.left] {
+        assert!((d - 1.0).abs() < 1e-6, "{r:?}");
+    }
+    assert_eq!(r.duty_saturated, Wheels::splat(true));
 
     let expected = observer_update(z_before, [w, w], [delivered, delivered]);
     let law_fed = observer_update(z_before, [w, w], [3.0, 3.0]);
