@@ -97,7 +97,10 @@ fn motor_map_matches_the_dc_motor_equations() {
     // Deliverable at w = 3: ±0.08·12·0.9 − 0.072 = (−0.936, 0.792) N m, and its upper
     // end needs exactly the duty limit.
     let (lo, hi) = m.deliverable(3.0);
-    assert!((lo + 0.936).abs() < 1e-6 && (hi - 0.792).abs() < 1e-6, "{lo} {hi}");
+    assert!(
+        (lo + 0.936).abs() < 1e-6 && (hi - 0.792).abs() < 1e-6,
+        "{lo} {hi}"
+    );
     assert!((m.actuate(hi, 3.0).duty - 0.9).abs() < 1e-6);
 }
 

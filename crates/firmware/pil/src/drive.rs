@@ -77,8 +77,6 @@ impl SimDrive {
     }
 
     /// The simulated wheel speeds \[rad/s\].
-    // Only the flood mode reads them, which the panic-never image leaves out.
-    #[cfg_attr(feature = "panic-never", allow(dead_code))]
     pub fn speed(&self) -> Wheels<f32> {
         self.w
     }

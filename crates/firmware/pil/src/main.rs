@@ -34,12 +34,8 @@
 #![no_main]
 
 mod calibrate;
-#[cfg(any(pil_board = "mps2-an386", not(feature = "panic-never")))]
 mod drive;
 mod faults;
-// Left out of the panic-never link check: the protocol decoder's COBS decoding
-// (cobs 0.3 `decode_in_place`) keeps a bounds-check panic branch (docs/firmware.md).
-#[cfg(not(feature = "panic-never"))]
 mod flood;
 mod probe;
 mod replay;
@@ -95,7 +91,6 @@ fn run(line: &str, console: &mut Console) -> bool {
         }
         (Some("fault"), None, None, None) => cortex_m::asm::udf(),
         (Some("watchdog"), Some(kind), Some(n), None) => watchdog_mode(kind, n, console),
-        #[cfg(not(feature = "panic-never"))]
         (Some("flood"), Some(schedule), Some(output), Some(probe)) => {
             flood::run(schedule, output, probe, console)
         }

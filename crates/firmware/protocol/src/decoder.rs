@@ -56,7 +56,7 @@ impl Decoder {
         } else if self.line_error {
             Err(FrameError::Line)
         } else {
-            frame::decode(&mut self.buf).and_then(|message| {
+            frame::decode(&self.buf).and_then(|message| {
                 self.sequence
                     .accept(message.seq)
                     .map(|()| message)

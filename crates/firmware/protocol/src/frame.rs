@@ -55,11 +55,18 @@ pub fn encode(message: &Message) -> Result<Frame, EncodeError> {
     Ok(frame)
 }
 
-/// Decodes the COBS bytes of one frame (delimiter removed) in place and checks its
-/// checksum, payload and values. The sequence number is not checked here.
-pub(crate) fn decode(encoded: &mut [u8]) -> Result<Message, FrameError> {
-    let len = cobs::decode_in_place(encoded).map_err(|_| FrameError::Cobs)?;
-    let body = encoded.get(..len).ok_or(FrameError::Cobs)?;
+/// Decodes the COBS bytes of one frame (delimiter removed) and checks its checksum,
+/// payload and values. The sequence number is not checked here.
+///
+/// Through `cobs::decode` into a buffer of its own, not `decode_in_place`: the in-place
+/// decoder indexes its buffer with a bounds check the optimiser cannot remove (cobs
+/// 0.3.0 `src/dec.rs:287`; unreachable, but a panic path in the firmware), the streaming
+/// one writes through `get_mut`. The two accept the same frames (`tests/properties.rs`).
+pub(crate) fn decode(encoded: &[u8]) -> Result<Message, FrameError> {
+    // A COBS decoding is never longer than its encoding; a longer frame cannot be ours.
+    let mut decoded = [0u8; MAX_ENCODED];
+    let len = cobs::decode(encoded, &mut decoded).map_err(|_| FrameError::Cobs)?;
+    let body = decoded.get(..len).ok_or(FrameError::Cobs)?;
     if body.len() <= CRC_LEN {
         return Err(FrameError::Truncated);
     }

@@ -55,6 +55,23 @@ proptest! {
         prop_assert_eq!(decoder.stats().dropped() as usize, results.len());
     }
 
+    /// The decoder decodes COBS with `cobs::decode` into a buffer of its own instead of
+    /// `decode_in_place` (which keeps a panic branch): on every delimiter-free body the
+    /// decoder can hold, both give the same bytes or both fail.
+    #[test]
+    fn streaming_cobs_decoding_agrees_with_in_place(
+        body in proptest::collection::vec(1u8..=255, 1..=ndo_smc_protocol::MAX_ENCODED),
+    ) {
+        let mut in_place = body.clone();
+        let a = cobs::decode_in_place(&mut in_place).map(|n| in_place[..n].to_vec());
+        let mut out = [0u8; ndo_smc_protocol::MAX_ENCODED];
+        let b = cobs::decode(&body, &mut out).map(|n| out[..n].to_vec());
+        prop_assert_eq!(a.is_ok(), b.is_ok(), "{:?} vs {:?}", a, b);
+        if let (Ok(a), Ok(b)) = (a, b) {
+            prop_assert_eq!(a, b);
+        }
+    }
+
     /// A valid frame after arbitrary noise and one delimiter is always decoded.
     #[test]
     fn decoder_resynchronises_after_noise(
