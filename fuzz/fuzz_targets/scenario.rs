@@ -33,12 +33,22 @@ fuzz_target!(|data: &[u8]| {
     scenario.run.duration_s = scenario.run.period_s * PERIODS;
     let plan = Plan::new(&scenario, &[], &[]).expect("a validated scenario plans");
     for job in plan.jobs() {
-        let trace = plan.run_job(job).expect("a validated scenario's run starts");
+        let trace = plan
+            .run_job(job)
+            .expect("a validated scenario's run starts");
         let limit = plan.presets[job.0].setup.plant.robot.torque_limit;
-        let pairs = [&trace.w, &trace.w_ref, &trace.torque, &trace.s, &trace.d_hat];
+        let pairs = [
+            &trace.w,
+            &trace.w_ref,
+            &trace.torque,
+            &trace.s,
+            &trace.d_hat,
+        ];
         let columns = [&trace.x, &trace.y, &trace.theta, &trace.deviation];
         assert!(
-            pairs.iter().all(|c| c.iter().flatten().all(|x| x.is_finite()))
+            pairs
+                .iter()
+                .all(|c| c.iter().flatten().all(|x| x.is_finite()))
                 && columns.iter().all(|c| c.iter().all(|x| x.is_finite())),
             "non-finite value in job {job:?}"
         );

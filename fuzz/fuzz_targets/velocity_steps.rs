@@ -1,13 +1,15 @@
 //! Sequences of SMC / SMC-NDO / PI steps (f32 and I16F16) on arbitrary configurations,
 //! inputs, resets and observer retunes. Checks after every step: the torque is within
 //! its limits; a rejected input gives exactly the safe torque and leaves the state alone;
-//! every output and state value is finite.
+//! every output and state value is finite. SMC ops 224–239 run `step_within` with an
+//! arbitrary deliverable range: the torque must also stay inside the range as narrowed
+//! into the limits.
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
 use ndo_smc::{
     I16F16, InputLimits, NominalModel, PiConfig, PiState, Scalar, SmcConfig, SmcState, StepRecord,
-    VelocityInput, Wheels,
+    TorqueRange, VelocityInput, Wheels,
 };
 use ndo_smc_fuzz::{Bytes, input_limits, observer_gains, pi_gains, robot_params, smc_gains};
 
@@ -69,6 +71,32 @@ fn check<S: Scalar>(
     }
 }
 
+/// The limits narrowed to `range`, checked against what `TorqueRange` promises: never
+/// outside the limits, and exactly the range where it lies inside them.
+fn narrowed<S: Scalar>(
+    limits: (Wheels<S>, Wheels<S>),
+    range: &TorqueRange<S>,
+) -> (Wheels<S>, Wheels<S>) {
+    let n = range.narrow(limits.0, limits.1);
+    assert!(
+        within(n.0, limits) && within(n.1, limits),
+        "{n:?} leaves {limits:?}"
+    );
+    let inside = |min: S, max: S, lo: S, hi: S| lo <= min && min <= max && max <= hi;
+    if inside(
+        range.min.right,
+        range.max.right,
+        limits.0.right,
+        limits.1.right,
+    ) {
+        assert!(n.0.right == range.min.right && n.1.right == range.max.right);
+    }
+    if inside(range.min.left, range.max.left, limits.0.left, limits.1.left) {
+        assert!(n.0.left == range.min.left && n.1.left == range.max.left);
+    }
+    n
+}
+
 fn with_limits<C>(
     c: C,
     l: Option<&InputLimits>,
@@ -106,11 +134,29 @@ fn smc<S: Scalar>(
             break;
         }
         match b.u8() {
-            0..240 => {
+            op @ 0..240 => {
+                // Ops 224–239: clamped to an arbitrary deliverable range as well.
+                let available = (op >= 224).then(|| TorqueRange {
+                    min: q(b.wheels(5.0)),
+                    max: q(b.wheels(5.0)),
+                });
                 let before = st;
-                let rec = cur.step(&mut st, &input(b));
+                let input = input(b);
+                let (rec, (lo, hi)) = match &available {
+                    Some(a) => (
+                        cur.step_within(&mut st, &input, a),
+                        narrowed(cur.torque_limits(), a),
+                    ),
+                    None => (cur.step(&mut st, &input), cur.torque_limits()),
+                };
                 let rejected = !st.fault().is_empty();
-                check(&rec, cur.torque_limits(), cur.safe_torque(), rejected);
+                let safe = Wheels::new(
+                    S::ZERO.clamp_to(lo.right, hi.right),
+                    S::ZERO.clamp_to(lo.left, hi.left),
+                );
+                assert!(available.is_some() || safe == cur.safe_torque());
+                check(&rec, cur.torque_limits(), safe, rejected);
+                assert!(within(rec.torque, (lo, hi)), "outside the range: {rec:?}");
                 if rejected {
                     assert_eq!(
                         st.z(),

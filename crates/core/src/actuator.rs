@@ -20,13 +20,14 @@ pub struct TorqueRange<S> {
 }
 
 impl<S: Scalar> TorqueRange<S> {
-    /// The configured limits `[lo, hi]` narrowed to this range, per wheel.
+    /// The configured limits `[lo, hi]` \[N m\] narrowed to this range, per wheel: the
+    /// clamp `step_within` applies.
     ///
     /// Both of this range's bounds are clamped into `[lo, hi]`, so the result never
     /// leaves the configured limits, whatever the range holds: a range outside them
     /// collapses onto the nearer limit. An inverted wheel range (`min > max`, or a NaN
     /// bound in `f32`) is ignored for that wheel: `[lo, hi]` unchanged.
-    pub(crate) fn narrow(&self, lo: Wheels<S>, hi: Wheels<S>) -> (Wheels<S>, Wheels<S>) {
+    pub fn narrow(&self, lo: Wheels<S>, hi: Wheels<S>) -> (Wheels<S>, Wheels<S>) {
         let wheel = |min: S, max: S, lo: S, hi: S| {
             if min <= max {
                 (min.clamp_to(lo, hi), max.clamp_to(lo, hi))
