@@ -44,6 +44,7 @@ pub struct AppState<S = f32> {
     controller: SmcState<S>,
     reference: ReferenceState,
     stale_periods: Wheels<u32>,
+    off_periods: u32,
     last_duty: Wheels<f32>,
     rejected_commands: u32,
 }
@@ -85,10 +86,24 @@ impl<S: Scalar> AppConfig<S> {
         if !(2.0..=f64::from(u32::MAX)).contains(&stale_periods) {
             return Err(AppError::OutOfRange(AppField::StaleTime));
         }
+        let tolerance = positive(s.period_tolerance, AppField::PeriodTolerance)?;
+        if tolerance >= 1.0 {
+            return Err(AppError::OutOfRange(AppField::PeriodTolerance));
+        }
+        let timing_periods = positive(s.timing_fault_time_s, AppField::TimingFaultTime)? / period;
+        if !(2.0..=f64::from(u32::MAX)).contains(&timing_periods) {
+            return Err(AppError::OutOfRange(AppField::TimingFaultTime));
+        }
+        // The period is ≤ 0.1 s, so every bound below is < 2·10⁵ µs.
         #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)] // range checked
-        let (timeout_us, stale_ticks) = (
+        let (timeout_us, stale_ticks, timing_ticks, period_us) = (
             libm::round(timeout * 1.0e6) as u32,
             libm::round(stale_periods) as u32,
+            libm::round(timing_periods) as u32,
+            (
+                libm::floor(period * (1.0 - tolerance) * 1.0e6) as u32,
+                libm::ceil(period * (1.0 + tolerance) * 1.0e6) as u32,
+            ),
         );
         #[allow(clippy::cast_possible_truncation)] // rounding to f32 is the intent
         let decel_step = (decel * period) as f32;
@@ -109,6 +124,8 @@ impl<S: Scalar> AppConfig<S> {
                 over_speed: s.over_speed,
                 stale_duty: s.stale_duty,
                 stale_ticks,
+                period_us,
+                timing_ticks,
             },
             safe_output: s.safe_output,
             period_s: p.period_s,
@@ -140,7 +157,8 @@ impl<S: Scalar> AppConfig<S> {
             let stale = self
                 .safety
                 .stale(&mut state.stale_periods, delta, state.last_duty);
-            if let Some(fault) = self.safety.over_speed(w).or(stale) {
+            let timing = self.safety.timing(&mut state.off_periods, period_us);
+            if let Some(fault) = self.safety.over_speed(w).or(stale).or(timing) {
                 state.mode = Mode::Faulted(fault);
             }
         }
@@ -232,6 +250,7 @@ impl<S: Scalar> AppConfig<S> {
                         state.controller = SmcState::new(&self.smc, w.map(S::from_f32));
                         state.reference = ReferenceState::at_rest();
                         state.stale_periods = Wheels::splat(0);
+                        state.off_periods = 0;
                         Mode::Running
                     }
                 };
@@ -279,6 +298,7 @@ impl<S: Scalar> AppState<S> {
             controller: SmcState::new(&config.smc, Wheels::splat(S::ZERO)),
             reference: ReferenceState::at_rest(),
             stale_periods: Wheels::splat(0),
+            off_periods: 0,
             last_duty: Wheels::splat(0.0),
             rejected_commands: 0,
         }

@@ -40,6 +40,10 @@ pub enum AppField {
     StaleDuty,
     /// `safety.stale_time_s`.
     StaleTime,
+    /// `safety.period_tolerance`.
+    PeriodTolerance,
+    /// `safety.timing_fault_time_s`.
+    TimingFaultTime,
 }
 
 impl AppField {
@@ -62,6 +66,8 @@ impl AppField {
             AppField::OverSpeed => "safety.over_speed",
             AppField::StaleDuty => "safety.stale_duty",
             AppField::StaleTime => "safety.stale_time_s",
+            AppField::PeriodTolerance => "safety.period_tolerance",
+            AppField::TimingFaultTime => "safety.timing_fault_time_s",
         }
     }
 }

@@ -136,6 +136,14 @@ pub struct SafetyParams {
     /// The encoder count unchanged for this long at `stale_duty` or more latches an
     /// encoder-stale fault \[s\]; at least two periods.
     pub stale_time_s: f32,
+    /// Largest deviation of a measured control period from `period_s`, as a fraction
+    /// of it [–], in (0, 1). Speeds are count differences over the nominal period, so
+    /// a tick at the wrong rate misreads every speed, and the over-speed check with them.
+    pub period_tolerance: f32,
+    /// Consecutive periods off by more than `period_tolerance` for this long latch a
+    /// timing fault \[s\]; at least two periods, so one late tick (a skipped interrupt)
+    /// does not.
+    pub timing_fault_time_s: f32,
     /// What the bridges do while not running (disarmed or faulted).
     pub safe_output: SafeOutput,
 }
@@ -143,7 +151,8 @@ pub struct SafetyParams {
 impl Default for SafetyParams {
     /// 100 ms timeout, 20 rad/s² ramp (16 rad/s stops in 0.8 s), 25 rad/s reference
     /// limit, 200 rad/s² rate limit, 40 rad/s over-speed, stale after 50 ms at ≥ 10 %
-    /// duty, brake when safe. (With the default motor the 3 N m torque limit at
+    /// duty, timing fault after 10 ms of periods more than 25 % off, brake when safe.
+    /// (With the default motor the 3 N m torque limit at
     /// standstill needs 3 V = 12.5 % duty, so a blocked wheel or a dead encoder under
     /// full torque trips; a wheel starting from rest moves a count within ~2 ms.)
     fn default() -> Self {
@@ -155,6 +164,8 @@ impl Default for SafetyParams {
             over_speed: 40.0,
             stale_duty: 0.1,
             stale_time_s: 0.05,
+            period_tolerance: 0.25,
+            timing_fault_time_s: 0.01,
             safe_output: SafeOutput::Brake,
         }
     }

@@ -22,6 +22,10 @@ pub enum Fault {
     /// The wheel's count did not change for `safety.stale_time_s` while its duty was at
     /// least `safety.stale_duty` (encoder disconnected, or the wheel blocked).
     EncoderStale(Side),
+    /// The control period was off by more than `safety.period_tolerance` for
+    /// `safety.timing_fault_time_s` (a mis-set timer, a starved or overrunning control
+    /// interrupt): every speed reading was off by the same factor.
+    Timing,
 }
 
 /// Over-speed and stale-encoder thresholds (validated by [`crate::AppConfig::new`]).
@@ -31,6 +35,9 @@ pub(crate) struct SafetyLimits {
     pub(crate) over_speed: f32,
     pub(crate) stale_duty: f32,
     pub(crate) stale_ticks: u32,
+    /// Accepted measured periods, `[min, max]` \[µs\].
+    pub(crate) period_us: (u32, u32),
+    pub(crate) timing_ticks: u32,
 }
 
 impl SafetyLimits {
@@ -57,6 +64,20 @@ impl SafetyLimits {
         };
         *periods = periods.zip_with(delta.zip_with(duty, |d, u| (d, u)), next);
         first(periods.map(|n| n >= self.stale_ticks)).map(Fault::EncoderStale)
+    }
+}
+
+impl SafetyLimits {
+    /// Counts consecutive periods of `period_us` \[µs\] outside the accepted range;
+    /// a timing fault once `timing_ticks` are reached.
+    pub(crate) fn timing(&self, off_periods: &mut u32, period_us: u32) -> Option<Fault> {
+        let (lo, hi) = self.period_us;
+        *off_periods = if (lo..=hi).contains(&period_us) {
+            0
+        } else {
+            off_periods.saturating_add(1)
+        };
+        (*off_periods >= self.timing_ticks).then_some(Fault::Timing)
     }
 }
 

@@ -1,4 +1,5 @@
-//! Arming, the safe state, over-speed and stale-encoder latches, command rejection.
+//! Arming, the safe state, over-speed, stale-encoder and timing latches, command
+//! rejection.
 
 // Tests index, unwrap and panic freely: a panic is a test failure.
 #![allow(
@@ -245,4 +246,52 @@ fn several_commands_in_one_period_apply_in_order() {
     hw.advance(STILL, TICK_US);
     let r = config.tick(&mut state, &mut hw, core::iter::empty());
     assert_eq!(r.mode, Mode::Disarmed);
+}
+
+/// One tick `us` after the previous one, wheels and reference at rest (no stale trip).
+fn tick_after(
+    config: &AppConfig<f32>,
+    state: &mut AppState<f32>,
+    hw: &mut Bench,
+    us: u32,
+) -> ndo_smc_app::TickRecord {
+    hw.advance(STILL, us);
+    config.tick(state, hw, Some(reference(0.0)))
+}
+
+/// Default tolerance 25 % of 1 ms, 10 ms = 10 periods to latch: a tick running at half
+/// the rate trips on its 10th period, one skipped interrupt (a 2 ms period) never does,
+/// and jitter inside ±25 % never counts.
+#[test]
+fn a_control_period_off_for_the_timing_fault_time_latches() {
+    let (config, mut state, mut hw) = setup(&AppParams::default());
+    tick(&config, &mut state, &mut hw, STILL, Some(Command::Arm));
+    for k in 0..200 {
+        // One late tick in every ten, and ±240 µs of jitter on the others.
+        let us = match k % 10 {
+            0 => 2000,
+            1 => 760,
+            _ => 1240,
+        };
+        let r = tick_after(&config, &mut state, &mut hw, us);
+        assert_eq!(r.mode, Mode::Running, "period {k} ({us} µs)");
+    }
+    for k in 1..10 {
+        let r = tick_after(&config, &mut state, &mut hw, 2000);
+        assert_eq!(r.mode, Mode::Running, "tripped early, at slow period {k}");
+    }
+    let r = tick_after(&config, &mut state, &mut hw, 2000);
+    assert_eq!(r.mode, Mode::Faulted(Fault::Timing));
+    assert_eq!(hw.output, Some(DriveOutput::Brake));
+    // Latched at the right rate again, until re-armed; the count starts afresh.
+    let r = tick_after(&config, &mut state, &mut hw, 1000);
+    assert_eq!(r.mode, Mode::Faulted(Fault::Timing));
+    tick(&config, &mut state, &mut hw, STILL, Some(Command::Arm));
+    for _ in 0..9 {
+        let r = tick_after(&config, &mut state, &mut hw, 500);
+        assert_eq!(r.mode, Mode::Running);
+    }
+    // Too fast trips as well (a timer set to 2 kHz).
+    let r = tick_after(&config, &mut state, &mut hw, 500);
+    assert_eq!(r.mode, Mode::Faulted(Fault::Timing));
 }

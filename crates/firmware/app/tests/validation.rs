@@ -144,6 +144,22 @@ fn encoder_and_safety_fields_are_checked() {
         |p| p.safety.stale_time_s = -1.0,
         NonPositive(AppField::StaleTime),
     );
+    check(
+        |p| p.safety.period_tolerance = 1.0,
+        OutOfRange(AppField::PeriodTolerance),
+    );
+    check(
+        |p| p.safety.period_tolerance = f32::NAN,
+        NonFinite(AppField::PeriodTolerance),
+    );
+    check(
+        |p| p.safety.timing_fault_time_s = 0.0015,
+        OutOfRange(AppField::TimingFaultTime),
+    );
+    check(
+        |p| p.safety.timing_fault_time_s = 0.0,
+        NonPositive(AppField::TimingFaultTime),
+    );
 }
 
 #[test]

@@ -210,6 +210,7 @@ fn record(t: &TickRecord, words: &mut [u32; PERIOD_WORDS]) {
         DriveMode::Running => 1,
         DriveMode::Faulted(Fault::OverSpeed(s)) => 2 + side(s),
         DriveMode::Faulted(Fault::EncoderStale(s)) => 4 + side(s),
+        DriveMode::Faulted(Fault::Timing) => 6,
     };
     let (output, duty) = match t.output {
         DriveOutput::Run(d) => (0, d),
