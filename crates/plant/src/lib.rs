@@ -17,7 +17,7 @@ pub use config::{PlantConfig, REFERENCE_SEED};
 pub use error::ConfigError;
 pub use map::{GridMap, Polygon, PolygonMap, RegionMap, SectorMap, UniformMap};
 pub use motor::MotorConfig;
-pub use noise::{NOISE_POLE_RATE, NoiseTable, SplitMix64, TerrainNoise};
+pub use noise::{MAX_PRECOMPUTED, NOISE_POLE_RATE, NoiseTable, SplitMix64, TerrainNoise};
 pub use plant::{Plant, RobotState, StepInfo};
 pub use robot::{Preset, RobotConfig};
 pub use sensor::{EncoderConfig, SensorConfig, SpeedNoiseConfig};

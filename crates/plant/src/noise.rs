@@ -114,11 +114,19 @@ pub struct NoiseTable {
     tail: TerrainNoise,
 }
 
+/// Most samples a [`NoiseTable`] precomputes: 2²² (70 min at 1 ms, 64 MiB). A plant that
+/// runs longer draws the rest from the table's generator, the same stream; so a huge
+/// `steps` costs time, not an allocation the machine may not have.
+pub const MAX_PRECOMPUTED: usize = 1 << 22;
+
 impl NoiseTable {
-    /// The first `steps` samples of `TerrainNoise::new(seed, period_s)`.
+    /// The first `steps` samples of `TerrainNoise::new(seed, period_s)`, at most
+    /// [`MAX_PRECOMPUTED`] of them (the stream continues after the table either way).
     pub fn new(seed: u64, period_s: f64, steps: usize) -> Self {
         let mut tail = TerrainNoise::new(seed, period_s);
-        let samples: Arc<[[f64; 2]]> = (0..steps).map(|_| tail.next()).collect();
+        let samples: Arc<[[f64; 2]]> = (0..steps.min(MAX_PRECOMPUTED))
+            .map(|_| tail.next())
+            .collect();
         Self { samples, tail }
     }
 

@@ -117,6 +117,47 @@ fn precomputed_table_continues_the_same_stream() {
     assert_ne!(table.samples()[9], long.samples()[10]);
 }
 
+/// A run far longer than any table (here 2⁶² periods) gets the capped table, not an
+/// allocation failure, and a plant past the table's end continues the same stream:
+/// the 10 steps after a 5-sample table equal those of a 15-sample one.
+#[test]
+fn a_huge_run_gets_a_capped_table_and_the_stream_goes_on() {
+    let huge = NoiseTable::new(7, 1e-3, 1 << 62);
+    assert_eq!(huge.len(), ndo_smc_plant::MAX_PRECOMPUTED);
+    let full = NoiseTable::new(7, 1e-3, MAX_PRECOMPUTED_TEST_PREFIX);
+    assert_eq!(
+        &huge.samples()[..MAX_PRECOMPUTED_TEST_PREFIX],
+        full.samples()
+    );
+
+    let config = ndo_smc_plant::PlantConfig::default();
+    let x0 = ndo_smc_plant::RobotState {
+        x: 4.0,
+        y: 2.0,
+        theta: core::f64::consts::FRAC_PI_2,
+        w: [0.0; 2],
+    };
+    let run = |table: NoiseTable| {
+        let mut plant = ndo_smc_plant::Plant::with_noise(&config, 1e-3, table, x0).unwrap();
+        for _ in 0..15 {
+            plant.step([1.0, 0.5]);
+        }
+        *plant.state()
+    };
+    assert_eq!(
+        run(NoiseTable::new(7, 1e-3, 5)),
+        run(NoiseTable::new(7, 1e-3, 15))
+    );
+    // The noise does move the state within 15 steps: another seed ends elsewhere.
+    assert_ne!(
+        run(NoiseTable::new(7, 1e-3, 15)),
+        run(NoiseTable::new(8, 1e-3, 15))
+    );
+}
+
+/// Samples compared against a plain table in the test above.
+const MAX_PRECOMPUTED_TEST_PREFIX: usize = 1000;
+
 #[test]
 fn seeds_give_different_streams() {
     let a = NoiseTable::new(1, 1e-3, 100);
