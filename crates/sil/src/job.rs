@@ -6,6 +6,7 @@ use crate::claims::{self, ControllerMetrics};
 use crate::cli::Cli;
 use crate::controller::Controller;
 use crate::fault_run;
+use crate::firmware_faults;
 use crate::golden::{self, GoldenError};
 use crate::metrics::{Metrics, MetricsConfig};
 use crate::output::write_atomic;
@@ -106,7 +107,14 @@ pub(crate) fn run(cli: &Cli) -> Result<Outcome, SilError> {
         Report {
             agreement: Some(agreement),
             studies: Some(studies),
-            faults: Some(fault_run::faults_markdown(&faults)),
+            faults: Some(format!(
+                "{}\n{}",
+                fault_run::faults_markdown(&faults),
+                firmware_faults::markdown(
+                    &scenario.firmware.faults_dir,
+                    &firmware_faults::read_dir(&scenario.firmware.faults_dir)
+                )
+            )),
             soak: soak.as_ref().map(soak::soak_markdown),
             cycle_budget: Some(cycle_budget),
             run_time: Some(clock.markdown()),

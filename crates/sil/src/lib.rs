@@ -17,6 +17,7 @@ pub mod closed_loop;
 pub mod controller;
 pub mod fault;
 pub mod fault_run;
+pub mod firmware_faults;
 pub mod golden;
 mod job;
 pub mod law;

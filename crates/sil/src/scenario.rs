@@ -304,6 +304,23 @@ impl Default for BudgetSection {
     }
 }
 
+/// What the firmware job leaves for the report.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct FirmwareSection {
+    /// Folder of the firmware fault records (`cargo xtask pil`), every `*.json` read if
+    /// present (relative paths are relative to the working directory).
+    pub faults_dir: PathBuf,
+}
+
+impl Default for FirmwareSection {
+    fn default() -> Self {
+        Self {
+            faults_dir: PathBuf::from("target/firmware-faults"),
+        }
+    }
+}
+
 /// The robustness sweep of study 3.
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -434,6 +451,8 @@ pub struct Scenario {
     pub fault_controllers: Vec<Controller>,
     /// The soak run (`[soak]`).
     pub soak: SoakSection,
+    /// Firmware job outputs shown in the report (`[firmware]`).
+    pub firmware: FirmwareSection,
 }
 
 impl Default for Scenario {
@@ -481,6 +500,7 @@ impl Default for Scenario {
             faults: crate::fault::reference_cases(),
             fault_controllers: vec![Controller::Pid, Controller::Smc, Controller::SmcNdo],
             soak: SoakSection::default(),
+            firmware: FirmwareSection::default(),
         }
     }
 }

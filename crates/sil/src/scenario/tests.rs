@@ -51,7 +51,7 @@ fn parse_errors_name_path_and_line() {
         "window (line 2): unknown field `window`, expected one of `presets`, `controllers`, \
          `run`, `reference`, `initial`, `outer_loop`, `smc`, `smc_ndo`, `smc_ndo_fixed`, `pid`, \
          `pid_fwd`, `robots`, `plant`, `outputs`, `budget`, `studies`, `known_deviations`, `faults`, \
-         `fault_controllers`, `soak`"
+         `fault_controllers`, `soak`, `firmware`"
     );
     assert!(
         err("[run]\nperiod_s = \"fast\"\n").starts_with("run.period_s (line 2): invalid type"),
