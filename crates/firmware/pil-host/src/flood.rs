@@ -18,7 +18,10 @@ mod schedule;
 use crate::board::{self, Board, Counter};
 use crate::calibrate;
 use crate::image;
-use ndo_smc_pil_kernel::flood::{PERIOD_BYTES, TRAILER_WORDS, word};
+use crate::record::{self, Cases};
+use ndo_smc_pil_kernel::flood::{
+    MAX_PERIOD_BYTES, PERIOD_BYTES, QUEUE_CAPACITY, TRAILER_WORDS, word,
+};
 use schedule::{Expected, Schedule};
 use serde::Deserialize;
 use std::path::Path;
@@ -112,8 +115,36 @@ fn run_once(
     })
 }
 
-/// Checks the decoder's counters (`LinkStats` and queue overflows) against the schedule.
-fn check_counters(name: &str, t: &[u32; TRAILER_WORDS], e: &Expected) -> Result<(), String> {
+/// The decoder's counters (`LinkStats` and queue overflows) in words.
+fn counters_line(t: &[u32; TRAILER_WORDS]) -> String {
+    let [
+        accepted,
+        oversize,
+        line,
+        cobs,
+        truncated,
+        checksum,
+        payload,
+        non_finite,
+        replayed,
+        queue_full,
+    ] = *t;
+    let dropped = oversize + line + cobs + truncated + checksum + payload + non_finite + replayed;
+    format!(
+        "accepted {accepted}, dropped {dropped} (replayed {replayed}, checksum {checksum}, \
+         truncated {truncated}, COBS {cobs}, oversize {oversize}, non-finite {non_finite}, \
+         payload {payload}, line {line}), queue overflows {queue_full}"
+    )
+}
+
+/// Queue overflows: the trailer's last word.
+fn queue_full(t: &[u32; TRAILER_WORDS]) -> u32 {
+    t[TRAILER_WORDS - 1]
+}
+
+/// Checks the decoder's counters (`LinkStats` and queue overflows) against the schedule;
+/// the counters in words when they match.
+fn check_counters(name: &str, t: &[u32; TRAILER_WORDS], e: &Expected) -> Result<String, String> {
     let [
         accepted,
         oversize,
@@ -142,16 +173,11 @@ fn check_counters(name: &str, t: &[u32; TRAILER_WORDS], e: &Expected) -> Result<
     ];
     if let Some((what, _)) = checks.iter().find(|(_, ok)| !ok) {
         return Err(format!(
-            "{name}: decoder counters wrong ({what}): got {t:?} (accepted, oversize, line, cobs, \
-             truncated, checksum, payload, non_finite, replayed, queue_full), expected {e:?}"
+            "{name}: decoder counters wrong ({what}): got {}, expected {e:?}",
+            counters_line(t)
         ));
     }
-    println!(
-        "flood {name}: accepted {accepted}, dropped {dropped} (replayed {replayed}, checksum \
-         {checksum}, truncated {truncated}, COBS {cobs}, oversize {oversize}, non-finite \
-         {non_finite}, payload {payload}), queue overflows {queue_full}"
-    );
-    Ok(())
+    Ok(counters_line(t))
 }
 
 /// Net counts (marker overhead removed), one per period.
@@ -171,7 +197,74 @@ fn first_difference(a: &[u8], b: &[u8]) -> Option<(usize, usize)> {
     Some((k / PERIOD_BYTES, (k % PERIOD_BYTES) / 4))
 }
 
-/// Runs the flood check on `board`; budget from `budget`.
+/// The cases of the record, in order: name, what is injected, the criterion.
+fn cases(board: Board, budget: &FloodBudget) -> Cases {
+    let fit = budget.fit_clock_hz.map_or_else(
+        || "no clock to fit (reported)".to_owned(),
+        |hz| {
+            format!(
+                "line-rate worst case (tick + decoder) at {CYCLES_PER_INSTRUCTION} cycles/instruction \
+                 ≤ {:.0} % of 1 ms at {} MHz",
+                100.0 * PERIOD_SHARE,
+                hz / 1_000_000
+            )
+        },
+    );
+    Cases::new(vec![
+        (
+            "junk_at_line_rate",
+            format!(
+                "{} junk bytes in each of {} periods on top of the valid commands (the UART \
+                 carries 11.52 bytes a period): replayed, corrupted, truncated, bad-COBS, oversize, \
+                 NaN, bad-payload and noise frames",
+                schedule::JUNK_BYTES_PER_PERIOD,
+                schedule::PERIODS
+            ),
+            "output records bit-identical to the quiet run, drive running in ≥ half the \
+             periods; every valid frame accepted, every junk frame dropped, drops by kind as \
+             constructed"
+                .to_owned(),
+        ),
+        (
+            "junk_burst",
+            format!(
+                "a receive buffer's worth of junk at once in period {} (a period holds at \
+                 most {MAX_PERIOD_BYTES} bytes)",
+                schedule::JUNK_BURST_PERIOD
+            ),
+            format!(
+                "nothing acted on (records identical); decoder ≤ {} instructions \
+                 (budget.toml [flood.{board}] burst_link_max)",
+                budget.burst_link_max
+            ),
+        ),
+        (
+            "command_burst",
+            format!(
+                "{} valid references in period {}; the command queue holds {QUEUE_CAPACITY}",
+                schedule::COMMAND_BURST,
+                schedule::COMMAND_BURST_PERIOD
+            ),
+            format!(
+                "the overflow counted in both runs (by construction); tick ≤ {} and decoder ≤ {} \
+                 instructions (budget.toml tick_max, burst_link_max)",
+                budget.tick_max, budget.burst_link_max
+            ),
+        ),
+        (
+            "tick_timing",
+            "the whole flood (all of the above)".to_owned(),
+            format!(
+                "tick instruction count equal in every period with and without the flood; \
+                 tick ≤ {}, decoder per period ≤ {} (budget.toml); {fit}",
+                budget.tick_max, budget.link_max
+            ),
+        ),
+    ])
+}
+
+/// Runs the flood check on `board`; budget from `budget`; with `record`, writes the
+/// cases there (pass or fail).
 pub fn run(
     board: Board,
     image: &Path,
@@ -179,6 +272,21 @@ pub fn run(
     budget: &FloodBudget,
     stack_max: Option<u32>,
     work: &Path,
+    record: Option<&Path>,
+) -> Result<(), String> {
+    let mut cases = cases(board, budget);
+    let outcome = check(board, image, plugin, budget, stack_max, work, &mut cases);
+    record::finish(record, "flood", board, cases, outcome)
+}
+
+fn check(
+    board: Board,
+    image: &Path,
+    plugin: &Path,
+    budget: &FloodBudget,
+    stack_max: Option<u32>,
+    work: &Path,
+    cases: &mut Cases,
 ) -> Result<(), String> {
     std::fs::create_dir_all(work).map_err(|e| format!("cannot create {}: {e}", work.display()))?;
     let overhead = calibrate::overhead(board, image, plugin, work)?;
@@ -189,41 +297,53 @@ pub fn run(
     let f = run_once(board, image, plugin, work, "flood", &flood, "tick")?;
     let fl = run_once(board, image, plugin, work, "flood", &flood, "link")?;
 
+    // Every criterion is evaluated (for the record), then the first failure returned.
     // 1. Never acted on: identical records.
-    if let Some((p, w)) = first_difference(&q.records, &f.records) {
-        return Err(format!(
+    let identical = match first_difference(&q.records, &f.records) {
+        Some((p, w)) => Err(format!(
             "flood changed the control output: period {p}, record word {w} differs"
-        ));
-    }
-    if fl.records != f.records {
-        return Err("the link-probed flood run's records differ from the tick-probed one".into());
-    }
+        )),
+        None if fl.records != f.records => {
+            Err("the link-probed flood run's records differ from the tick-probed one".to_owned())
+        }
+        None => Ok("records bit-identical to the quiet run".to_owned()),
+    };
     let running = q
         .records
         .chunks_exact(PERIOD_BYTES)
         .filter(|r| r[4 * word::MODE] == 1)
         .count();
-    println!(
-        "flood on {board}: {n} periods, records bit-identical to the quiet run (drive running in {running})"
-    );
-    if running < n / 2 {
-        return Err(format!("the drive ran in only {running} of {n} periods"));
+    if identical.is_ok() {
+        println!(
+            "flood on {board}: {n} periods, records bit-identical to the quiet run (drive running in {running})"
+        );
     }
+    let drive = if running < n / 2 {
+        Err(format!("the drive ran in only {running} of {n} periods"))
+    } else {
+        Ok(())
+    };
 
     // 2. Counted and dropped.
     let mut quiet_expected = quiet.expected;
     quiet_expected.junk = 0;
-    check_counters("quiet", &q.trailer, &quiet_expected)?;
-    check_counters("flood", &f.trailer, &flood.expected)?;
+    let counted_quiet = check_counters("quiet", &q.trailer, &quiet_expected);
+    let counted_flood = check_counters("flood", &f.trailer, &flood.expected);
+    for (name, c) in [("quiet", &counted_quiet), ("flood", &counted_flood)] {
+        if let Ok(line) = c {
+            println!("flood {name}: {line}");
+        }
+    }
 
     // 3. Tick timing unaffected.
     let (tq, tf) = (net(&q.counts, overhead, n)?, net(&f.counts, overhead, n)?);
-    if let Some(p) = tq.iter().zip(&tf).position(|(a, b)| a != b) {
-        return Err(format!(
+    let tick_same = match tq.iter().zip(&tf).position(|(a, b)| a != b) {
+        Some(p) => Err(format!(
             "tick instruction count differs in period {p}: quiet {}, flood {}",
             tq[p], tf[p]
-        ));
-    }
+        )),
+        None => Ok(()),
+    };
     let max_at = |v: &[u64], skip: &[usize]| {
         v.iter()
             .enumerate()
@@ -235,15 +355,16 @@ pub fn run(
     let bursts = [schedule::COMMAND_BURST_PERIOD, schedule::JUNK_BURST_PERIOD];
     let (tick_at, tick_max) = max_at(&tq, &[]);
     let (_, tick_max_single) = max_at(&tq, &bursts[..1]);
+    let (_, tick_max_flood) = max_at(&tf, &[]);
     let link = net(&fl.counts, overhead, n)?;
     let (link_at, link_max) = max_at(&link, &bursts);
     let bytes = flood.periods[link_at].len();
     let [command_burst, burst] = bursts.map(|p| link[p]);
     let [command_burst_bytes, burst_bytes] = bursts.map(|p| flood.periods[p].len());
+    let drained = schedule::COMMAND_BURST.min(QUEUE_CAPACITY);
     println!(
         "flood on {board}: tick instructions per period identical with and without the flood: \
-         max {tick_max} (period {tick_at}: {} queued commands), max {tick_max_single} with at most one",
-        schedule::COMMAND_BURST.min(ndo_smc_pil_kernel::flood::QUEUE_CAPACITY)
+         max {tick_max} (period {tick_at}: {drained} queued commands), max {tick_max_single} with at most one"
     );
     println!(
         "flood on {board}: decoder per period at line rate: max {link_max} instructions \
@@ -251,6 +372,109 @@ pub fn run(
          ({burst_bytes} bytes); command burst: {command_burst} instructions ({command_burst_bytes} bytes)"
     );
 
+    // 4. Bounded, and the line-rate worst case fits the period.
+    let worst = tick_max + link_max;
+    let fit = match budget.fit_clock_hz {
+        Some(hz) => {
+            let cycles = (worst * CYCLES_PER_INSTRUCTION) as f64;
+            let share = cycles / (hz as f64 * PERIOD_S);
+            let text = format!(
+                "tick + decoder worst case {worst} instructions ≤ {cycles} cycles at \
+                 {CYCLES_PER_INSTRUCTION} cycles/instruction = {:.1} % of a 1 ms period at {} MHz \
+                 (limit {:.0} %)",
+                100.0 * share,
+                hz / 1_000_000,
+                100.0 * PERIOD_SHARE
+            );
+            println!("flood on {board}: {text}");
+            if share > PERIOD_SHARE {
+                Err(format!(
+                    "flood on {board}: the worst period does not fit ({text})"
+                ))
+            } else {
+                Ok(text)
+            }
+        }
+        None => {
+            let text = format!("tick + decoder worst case {worst} instructions (no clock to fit)");
+            println!("flood on {board}: {text}");
+            Ok(text)
+        }
+    };
+    let over = |what: &str, got: u64, max: u64| {
+        (got > max).then(|| {
+            format!("flood on {board}: {what} {got} instructions exceeds budget.toml [flood] {max}")
+        })
+    };
+    let bounded: Vec<String> = [
+        over("tick", tick_max, budget.tick_max),
+        over("decoder per period", link_max, budget.link_max),
+        over(
+            "decoder, burst",
+            burst.max(command_burst),
+            budget.burst_link_max,
+        ),
+    ]
+    .into_iter()
+    .flatten()
+    .collect();
+
+    // The record's cases.
+    let text = |r: &Result<String, String>| r.clone().unwrap_or_else(|e| e);
+    cases.set(
+        "junk_at_line_rate",
+        format!(
+            "{}; drive running in {running} of {n} periods; flood: {}; acted on the valid \
+             commands only",
+            text(&identical),
+            text(&counted_flood)
+        ),
+        identical.is_ok() && drive.is_ok() && counted_quiet.is_ok() && counted_flood.is_ok(),
+    );
+    cases.set(
+        "junk_burst",
+        format!(
+            "decoder {burst} instructions for the {burst_bytes} bytes; {}",
+            text(&identical)
+        ),
+        identical.is_ok() && burst <= budget.burst_link_max,
+    );
+    let (qf_quiet, qf_flood) = (queue_full(&q.trailer), queue_full(&f.trailer));
+    cases.set(
+        "command_burst",
+        format!(
+            "queue overflows counted: {qf_quiet} quiet, {qf_flood} flood (expected {}); tick \
+             draining {drained} queued commands: {tick_max} instructions; decoder \
+             {command_burst} instructions for the {command_burst_bytes} bytes",
+            flood.expected.queue_full
+        ),
+        qf_quiet == quiet_expected.queue_full
+            && qf_flood == flood.expected.queue_full
+            && tick_max <= budget.tick_max
+            && command_burst <= budget.burst_link_max,
+    );
+    cases.set(
+        "tick_timing",
+        format!(
+            "{}; tick max {tick_max} quiet, {tick_max_flood} flood ({tick_max_single} with ≤ 1 \
+             command); decoder per period max {link_max} ({bytes} bytes); {}",
+            match &tick_same {
+                Ok(()) => format!("tick instruction count identical in all {n} periods"),
+                Err(e) => e.clone(),
+            },
+            text(&fit)
+        ),
+        tick_same.is_ok()
+            && fit.is_ok()
+            && tick_max <= budget.tick_max
+            && link_max <= budget.link_max,
+    );
+
+    identical?;
+    drive?;
+    counted_quiet?;
+    counted_flood?;
+    tick_same?;
     // Stack: the deepest of the three runs.
     let used = q.stack.max(f.stack).max(fl.stack);
     if let Some(max) = stack_max {
@@ -259,44 +483,11 @@ pub fn run(
             "flood on {board}: stack of the flood loop (decoder, tick, semihosting): {used} bytes (max {max})"
         );
     }
-
-    // 4. Bounded, and the line-rate worst case fits the period.
-    let worst = tick_max + link_max;
-    if let Some(hz) = budget.fit_clock_hz {
-        let cycles = (worst * CYCLES_PER_INSTRUCTION) as f64;
-        let share = cycles / (hz as f64 * PERIOD_S);
-        println!(
-            "flood on {board}: tick + decoder worst case {worst} instructions ≤ {cycles} cycles at \
-             {CYCLES_PER_INSTRUCTION} cycles/instruction = {:.1} % of a 1 ms period at {} MHz \
-             (limit {:.0} %)",
-            100.0 * share,
-            hz / 1_000_000,
-            100.0 * PERIOD_SHARE
-        );
-        if share > PERIOD_SHARE {
-            return Err(format!("flood on {board}: the worst period does not fit"));
-        }
-    } else {
-        println!(
-            "flood on {board}: tick + decoder worst case {worst} instructions (no clock to fit)"
-        );
+    fit?;
+    match bounded.into_iter().next() {
+        Some(e) => Err(e),
+        None => Ok(()),
     }
-    for (what, got, max) in [
-        ("tick", tick_max, budget.tick_max),
-        ("decoder per period", link_max, budget.link_max),
-        (
-            "decoder, burst",
-            burst.max(command_burst),
-            budget.burst_link_max,
-        ),
-    ] {
-        if got > max {
-            return Err(format!(
-                "flood on {board}: {what} {got} instructions exceeds budget.toml [flood] {max}"
-            ));
-        }
-    }
-    Ok(())
 }
 
 #[cfg(test)]
@@ -325,7 +516,15 @@ mod tests {
 
     #[test]
     fn counters_by_construction_pass() {
-        assert_eq!(check_counters("t", &GOOD, &expected()), Ok(()));
+        let line = check_counters("t", &GOOD, &expected()).unwrap();
+        // dropped = oversize 1 + COBS 2 + truncated 1 + checksum 1 + payload 1 +
+        // non-finite 1 + replayed 1 = 8 = the junk frames sent.
+        assert!(
+            line.starts_with("accepted 10, dropped 8 (replayed 1"),
+            "{line}"
+        );
+        assert!(line.ends_with("queue overflows 2"), "{line}");
+        assert_eq!(queue_full(&GOOD), 2);
     }
 
     #[test]

@@ -9,15 +9,17 @@
 //!                            --budget TOML --out JSON [--work DIR]
 //! ndo-smc-pil-host calibrate --board B --image ELF --plugin SO [--work DIR]
 //! ndo-smc-pil-host systick   --board B --image ELF
-//! ndo-smc-pil-host watchdog  --image ELF [--budget TOML]   (mps2-an386)
+//! ndo-smc-pil-host watchdog  --image ELF [--budget TOML] [--record JSON]   (mps2-an386)
 //! ndo-smc-pil-host flood     --board B --image ELF --plugin SO --budget TOML [--work DIR]
+//!                            [--record JSON]
 //! ndo-smc-pil-host run       --board B --image ELF [--needle TEXT] -- MODE ARGS…
 //! ndo-smc-pil-host expect-failure --needle TEXT -- COMMAND ARGS…
 //! ```
 //!
 //! `B` is `mps2-an386` or `microbit`; `C` a controller of the SIL reference scenario
 //! (`pid`, `pid_fwd`, `smc`, `smc_ndo`, `smc_ndo_fixed`; default: all). Exit status 0
-//! means the check passed.
+//! means the check passed. `--record JSON` (flood, watchdog) also writes the check's
+//! fault cases, passed or not, for the SIL report (`record`).
 
 mod board;
 mod budget;
@@ -26,6 +28,7 @@ mod flood;
 mod image;
 mod inputs;
 mod lockstep;
+mod record;
 mod reference;
 mod replay;
 mod stack;
@@ -46,8 +49,9 @@ const USAGE: &str = "usage:
                              --budget TOML --out JSON [--work DIR]
   ndo-smc-pil-host calibrate --board B --image ELF --plugin SO [--work DIR]
   ndo-smc-pil-host systick   --board B --image ELF
-  ndo-smc-pil-host watchdog  --image ELF [--budget TOML]   (mps2-an386)
+  ndo-smc-pil-host watchdog  --image ELF [--budget TOML] [--record JSON]   (mps2-an386)
   ndo-smc-pil-host flood     --board B --image ELF --plugin SO --budget TOML [--work DIR]
+                             [--record JSON]
   ndo-smc-pil-host run       --board B --image ELF [--needle TEXT] -- MODE ARGS...
   ndo-smc-pil-host expect-failure --needle TEXT -- COMMAND ARGS...
 B: mps2-an386 | microbit
@@ -69,6 +73,7 @@ struct Options {
     m0: Option<PathBuf>,
     budget: Option<PathBuf>,
     out: Option<PathBuf>,
+    record: Option<PathBuf>,
     needle: Option<String>,
     command: Vec<String>,
 }
@@ -123,6 +128,7 @@ fn parse(args: &[String]) -> Result<Options, String> {
             "--m0" => o.m0 = Some(value.into()),
             "--budget" => o.budget = Some(value.into()),
             "--out" => o.out = Some(value.into()),
+            "--record" => o.record = Some(value.into()),
             "--needle" => o.needle = Some(value.clone()),
             _ => return Err(format!("unknown option `{flag}`")),
         }
@@ -196,6 +202,7 @@ fn run(args: &[String]) -> Result<(), String> {
         "watchdog" => watchdog::run(
             &image()?,
             stack_budget(Board::Mps2An386)?.and_then(|s| s.interrupt_max),
+            o.record.as_deref(),
         ),
         "flood" => {
             let b = board()?;
@@ -205,7 +212,15 @@ fn run(args: &[String]) -> Result<(), String> {
                 .get(b.machine())
                 .ok_or(format!("budget file has no [flood.{b}] table"))?;
             let stack = stack_budget(b)?.map(|s| s.flood_max);
-            flood::run(b, &image()?, &plugin()?, limits, stack, &work()?)
+            flood::run(
+                b,
+                &image()?,
+                &plugin()?,
+                limits,
+                stack,
+                &work()?,
+                o.record.as_deref(),
+            )
         }
         "run" => run_image(board()?, &image()?, o.needle.as_deref(), &o.command),
         "expect-failure" => expect_failure(

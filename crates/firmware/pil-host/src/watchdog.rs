@@ -12,6 +12,7 @@
 //!    `did NOT reset` — so the check in 1 can fail and cannot hang.
 
 use crate::board::{self, Board};
+use crate::record::{self, Cases};
 use std::path::Path;
 
 /// Periods fed before the hang.
@@ -48,44 +49,109 @@ fn expect(
         .find(|l| l.contains(needle))
         .unwrap_or_default()
         .trim()
+        .trim_start_matches("ndo-smc-pil: ")
         .to_owned();
     Ok((line, text))
 }
 
-/// Runs the three cases; with `stack_max`, the fed run's stack (idle loop + control
-/// interrupt) must stay within it.
-pub fn run(image: &Path, stack_max: Option<u32>) -> Result<(), String> {
+/// The cases of the record, in order: name, what is injected, the criterion.
+fn cases() -> Cases {
+    Cases::new(vec![
+        (
+            "hung_loop_resets",
+            format!("the control interrupt hangs after {HANG_AFTER} fed periods"),
+            format!(
+                "the watchdog resets the MCU; the rebooted image reports `watchdog reset after \
+                 {HANG_AFTER} fed periods` (one early-warning NMI first, drive running at the hang)"
+            ),
+        ),
+        (
+            "fed_loop_never_resets",
+            format!("none: the control interrupt feeds for {FED} periods (ten 20 ms timeouts)"),
+            "no early-warning NMI, no reset".to_owned(),
+        ),
+        (
+            "check_can_fail",
+            "the hang again with QEMU's `-action watchdog=none` (the watchdog resets nothing)"
+                .to_owned(),
+            "the run ends in failure with `did NOT reset`: the hang check can fail and cannot \
+             hang"
+                .to_owned(),
+        ),
+    ])
+}
+
+/// Runs the three cases (all of them, for the record; the first failure is returned);
+/// with `stack_max`, the fed run's stack (idle loop + control interrupt) must stay
+/// within it; with `record`, writes the cases there (pass or fail).
+pub fn run(image: &Path, stack_max: Option<u32>, record: Option<&Path>) -> Result<(), String> {
+    let mut cases = cases();
+    let outcome = check(image, stack_max, &mut cases);
+    record::finish(record, "watchdog", Board::Mps2An386, cases, outcome)
+}
+
+fn check(image: &Path, stack_max: Option<u32>, cases: &mut Cases) -> Result<(), String> {
     let hang = HANG_AFTER.to_string();
-    let (line, _) = expect(
+    let hung = expect(
         image,
         &["watchdog", "hang", &hang],
         "reset",
         true,
         &format!("watchdog reset after {HANG_AFTER} fed periods"),
-    )?;
-    println!("watchdog on mps2-an386: {line}");
+    );
+    match &hung {
+        Ok((line, _)) => {
+            println!("watchdog on mps2-an386: {line}");
+            cases.set("hung_loop_resets", line.clone(), true);
+        }
+        Err(e) => cases.set("hung_loop_resets", record::brief(e), false),
+    }
     let fed = FED.to_string();
-    let (line, text) = expect(
+    let fed = expect(
         image,
         &["watchdog", "fed", &fed],
         "reset",
         true,
         &format!("watchdog fed for {FED} periods: early-warning NMIs 0"),
-    )?;
-    println!("watchdog on mps2-an386: {line}");
+    );
+    match &fed {
+        Ok((line, _)) => {
+            println!("watchdog on mps2-an386: {line}");
+            cases.set("fed_loop_never_resets", line.clone(), true);
+        }
+        Err(e) => cases.set("fed_loop_never_resets", record::brief(e), false),
+    }
+    let control = expect(
+        image,
+        &["watchdog", "hang", &hang],
+        "none",
+        false,
+        "did NOT reset",
+    );
+    match &control {
+        Ok((line, _)) => {
+            println!(
+                "watchdog on mps2-an386, QEMU watchdog action `none`: {line} (fails as it must)"
+            );
+            cases.set(
+                "check_can_fail",
+                format!("check can fail: yes — {line}"),
+                true,
+            );
+        }
+        Err(e) => cases.set(
+            "check_can_fail",
+            format!("check can fail: NO — {}", record::brief(e)),
+            false,
+        ),
+    }
+    hung?;
+    let (_, text) = fed?;
     if let Some(max) = stack_max {
         let what = "idle loop + control interrupt";
         let used = crate::stack::parse(&text, what)?;
         crate::stack::check(Board::Mps2An386, what, used, max)?;
         println!("watchdog on mps2-an386: stack of the {what}: {used} bytes (max {max})");
     }
-    let (line, _) = expect(
-        image,
-        &["watchdog", "hang", &hang],
-        "none",
-        false,
-        "did NOT reset",
-    )?;
-    println!("watchdog on mps2-an386, QEMU watchdog action `none`: {line} (fails as it must)");
-    Ok(())
+    control.map(|_| ())
 }
