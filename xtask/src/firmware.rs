@@ -41,6 +41,16 @@ const BUDGET_FILE: &str = "budget.toml";
 /// root's `target/budget/counts.json`, where the SIL harness reads them.
 const COUNTS_FILE: &str = "../../target/budget/counts.json";
 
+/// Where the flood and watchdog checks record their fault cases (relative to [`DIR`]):
+/// `<check>-<board>.json` in the repository root's `target/firmware-faults/`, which the
+/// SIL report's Faults section reads.
+const FAULTS_DIR: &str = "../../target/firmware-faults";
+
+/// The record file of `check` on `board`.
+fn faults_record(check: &str, board: &str) -> String {
+    format!("{FAULTS_DIR}/{check}-{board}.json")
+}
+
 /// Where the instruction-counting plugin is built, relative to [`DIR`]. Directly
 /// in `target/`, which the cargo steps before it have created (`cc` makes no
 /// directories).
@@ -264,7 +274,8 @@ const CONTROLLERS: [(&str, &[&str]); 2] = [
 /// the UART flood (the board's decoder and tick: nothing acted on, tick timing
 /// unchanged, within budget.toml's `[flood]`); on mps2-an386 the watchdog (reset when
 /// the control interrupt hangs, none while it feeds, and a failure when QEMU's
-/// watchdog resets nothing).
+/// watchdog resets nothing). The flood and watchdog runs record their cases in
+/// [`FAULTS_DIR`] for the SIL report.
 pub fn qemu_runs() -> Vec<Step> {
     let mut v = Vec::new();
     for ((board, target), (_, controllers)) in BOARDS.into_iter().zip(CONTROLLERS) {
@@ -339,14 +350,31 @@ pub fn qemu_runs() -> Vec<Step> {
                 "PIL on {board}: UART flood dropped and counted, tick timing unchanged, within budget"
             ),
             &[
-                "flood", "--board", board, "--image", &image, "--plugin", PLUGIN, "--budget",
+                "flood",
+                "--board",
+                board,
+                "--image",
+                &image,
+                "--plugin",
+                PLUGIN,
+                "--budget",
                 BUDGET_FILE,
+                "--record",
+                &faults_record("flood", board),
             ],
         ));
         if board == BOARDS[0].0 {
             v.push(host(
                 &format!("PIL on {board}: watchdog resets a hung control loop, never a fed one"),
-                &["watchdog", "--image", &image, "--budget", BUDGET_FILE],
+                &[
+                    "watchdog",
+                    "--image",
+                    &image,
+                    "--budget",
+                    BUDGET_FILE,
+                    "--record",
+                    &faults_record("watchdog", board),
+                ],
             ));
         }
     }
