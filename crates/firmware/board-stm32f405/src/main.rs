@@ -79,6 +79,11 @@ mod app {
     ])]
     fn init(cx: init::Context) -> (Shared, Local) {
         let dp = cx.device;
+        // Why the MCU last reset, read before `freeze` takes the RCC; then cleared, so
+        // the next reset reports only its own cause. A watchdog reset means the control
+        // loop stopped: the drive comes up disarmed either way, this says why.
+        let reset_by_watchdog = dp.RCC.csr().read().wdgrstf().bit_is_set();
+        dp.RCC.csr().modify(|_, w| w.rmvf().set_bit());
         let mut rcc = dp.RCC.freeze(
             Config::hse(settings::HSE_HZ.Hz())
                 .sysclk(settings::SYSCLK_HZ.Hz())
@@ -142,6 +147,9 @@ mod app {
         watchdog.stop_on_debug(&dp.DBGMCU, true);
         watchdog.start(settings::WATCHDOG_MS.millis());
 
+        if reset_by_watchdog {
+            defmt::warn!("ndo-smc board: the last reset was the independent watchdog's");
+        }
         defmt::info!(
             "ndo-smc board: control {} Hz, PWM {} Hz, UART {} bit/s, telemetry every {} ticks",
             settings::CONTROL_HZ,
