@@ -115,61 +115,102 @@ fn run_once(
     })
 }
 
-/// The decoder's counters (`LinkStats` and queue overflows) in words.
+/// The decoder's counters (`LinkStats` and queue overflows), in the trailer's order.
+struct Counters {
+    accepted: u32,
+    oversize: u32,
+    line: u32,
+    cobs: u32,
+    truncated: u32,
+    checksum: u32,
+    payload: u32,
+    non_finite: u32,
+    replayed: u32,
+    queue_full: u32,
+}
+
+impl Counters {
+    fn of(t: &[u32; TRAILER_WORDS]) -> Self {
+        let [
+            accepted,
+            oversize,
+            line,
+            cobs,
+            truncated,
+            checksum,
+            payload,
+            non_finite,
+            replayed,
+            queue_full,
+        ] = *t;
+        Self {
+            accepted,
+            oversize,
+            line,
+            cobs,
+            truncated,
+            checksum,
+            payload,
+            non_finite,
+            replayed,
+            queue_full,
+        }
+    }
+
+    /// Every frame the decoder dropped, whatever the cause.
+    fn dropped(&self) -> u32 {
+        self.oversize
+            + self.line
+            + self.cobs
+            + self.truncated
+            + self.checksum
+            + self.payload
+            + self.non_finite
+            + self.replayed
+    }
+}
+
+/// The decoder's counters in words.
 fn counters_line(t: &[u32; TRAILER_WORDS]) -> String {
-    let [
-        accepted,
-        oversize,
-        line,
-        cobs,
-        truncated,
-        checksum,
-        payload,
-        non_finite,
-        replayed,
-        queue_full,
-    ] = *t;
-    let dropped = oversize + line + cobs + truncated + checksum + payload + non_finite + replayed;
+    let c = Counters::of(t);
     format!(
-        "accepted {accepted}, dropped {dropped} (replayed {replayed}, checksum {checksum}, \
-         truncated {truncated}, COBS {cobs}, oversize {oversize}, non-finite {non_finite}, \
-         payload {payload}, line {line}), queue overflows {queue_full}"
+        "accepted {}, dropped {} (replayed {}, checksum {}, truncated {}, COBS {}, \
+         oversize {}, non-finite {}, payload {}, line {}), queue overflows {}",
+        c.accepted,
+        c.dropped(),
+        c.replayed,
+        c.checksum,
+        c.truncated,
+        c.cobs,
+        c.oversize,
+        c.non_finite,
+        c.payload,
+        c.line,
+        c.queue_full
     )
 }
 
 /// Queue overflows: the trailer's last word.
 fn queue_full(t: &[u32; TRAILER_WORDS]) -> u32 {
-    t[TRAILER_WORDS - 1]
+    Counters::of(t).queue_full
 }
 
 /// Checks the decoder's counters (`LinkStats` and queue overflows) against the schedule;
 /// the counters in words when they match.
 fn check_counters(name: &str, t: &[u32; TRAILER_WORDS], e: &Expected) -> Result<String, String> {
-    let [
-        accepted,
-        oversize,
-        line,
-        cobs,
-        truncated,
-        checksum,
-        payload,
-        non_finite,
-        replayed,
-        queue_full,
-    ] = *t;
-    let dropped = oversize + line + cobs + truncated + checksum + payload + non_finite + replayed;
+    let c = Counters::of(t);
     let checks = [
-        ("accepted = valid frames sent", accepted == e.accepted),
-        ("queue overflows", queue_full == e.queue_full),
-        ("dropped = junk frames sent", dropped == e.junk),
-        ("replayed", replayed == e.replayed),
-        ("oversize", oversize == e.oversize),
-        ("non-finite", non_finite == e.non_finite),
-        ("line errors", line == 0),
-        ("checksum ≥ corrupted frames", checksum >= e.checksum),
-        ("truncated ≥ short frames", truncated >= e.truncated),
-        ("COBS ≥ bad COBS frames", cobs >= e.cobs),
-        ("payload ≥ bad payload frames", payload >= e.payload),
+        ("accepted = valid frames sent", c.accepted == e.accepted),
+        ("queue overflows", c.queue_full == e.queue_full),
+        ("dropped = junk frames sent", c.dropped() == e.junk),
+        ("replayed", c.replayed == e.replayed),
+        ("oversize", c.oversize == e.oversize),
+        ("non-finite", c.non_finite == e.non_finite),
+        ("line errors", c.line == 0),
+        ("checksum ≥ corrupted frames", c.checksum >= e.checksum),
+        ("truncated ≥ short frames", c.truncated >= e.truncated),
+        ("COBS ≥ bad COBS frames", c.cobs >= e.cobs),
+        ("payload ≥ bad payload frames", c.payload >= e.payload),
     ];
     if let Some((what, _)) = checks.iter().find(|(_, ok)| !ok) {
         return Err(format!(

@@ -7,19 +7,7 @@
 
 use ndo_smc::{Pose, ReferenceState, Wheels};
 use ndo_smc_pil_kernel::Input;
-
-/// SplitMix64 (Steele, Lea, Flood 2014): a small, well-mixed, seedable stream.
-struct SplitMix64(u64);
-
-impl SplitMix64 {
-    fn next(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-}
+use ndo_smc_plant::SplitMix64;
 
 const SPECIAL: [f32; 10] = [
     0.0,
@@ -35,7 +23,7 @@ const SPECIAL: [f32; 10] = [
 ];
 
 fn value(rng: &mut SplitMix64) -> f32 {
-    let r = rng.next();
+    let r = rng.next_u64();
     match r % 10 {
         // Any finite bit pattern (uniform over encodings, so heavy on extremes).
         0 => {
@@ -55,7 +43,7 @@ fn value(rng: &mut SplitMix64) -> f32 {
 
 /// `n` input records from `seed`.
 pub fn generate(n: usize, seed: u64) -> Vec<Input> {
-    let mut rng = SplitMix64(seed);
+    let mut rng = SplitMix64::new(seed);
     (0..n)
         .map(|_| {
             let mut v = || value(&mut rng);
@@ -105,9 +93,9 @@ mod tests {
     #[test]
     fn splitmix_matches_published_vector() {
         // First outputs for seed 20250930, as listed in the project's scenario spec.
-        let mut r = SplitMix64(20_250_930);
-        assert_eq!(r.next(), 0xfe04_c17d_365f_2adf);
-        assert_eq!(r.next(), 0xcb07_fb34_70ac_7fc0);
+        let mut r = SplitMix64::new(20_250_930);
+        assert_eq!(r.next_u64(), 0xfe04_c17d_365f_2adf);
+        assert_eq!(r.next_u64(), 0xcb07_fb34_70ac_7fc0);
     }
 
     #[test]

@@ -13,6 +13,7 @@
 //! frame first completes the junk frame in progress.
 
 use ndo_smc_pil_kernel::flood::{MAX_PERIOD_BYTES, QUEUE_CAPACITY};
+use ndo_smc_plant::SplitMix64;
 use ndo_smc_protocol::{CRC, Command, MAX_ENCODED, Message, encode};
 
 /// Control periods per schedule (2 s at 1 kHz).
@@ -98,21 +99,15 @@ fn valid_commands(period: usize) -> Vec<Command> {
     }
 }
 
-/// SplitMix64, for the noise.
-struct SplitMix(u64);
-
-impl SplitMix {
-    fn next(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-
+/// Junk bytes from the plant's SplitMix64.
+trait JunkBytes {
     /// A byte in 1..=255 (never the delimiter).
+    fn nonzero(&mut self) -> u8;
+}
+
+impl JunkBytes for SplitMix64 {
     fn nonzero(&mut self) -> u8 {
-        (self.next() % 255) as u8 + 1
+        (self.next_u64() % 255) as u8 + 1
     }
 }
 
@@ -180,7 +175,7 @@ const CYCLE: [Junk; 8] = [
 /// Builds the junk frames on demand, from what the host has sent so far.
 struct JunkStream {
     k: usize,
-    rng: SplitMix,
+    rng: SplitMix64,
     /// The junk frame being delivered and how much of it is out.
     current: Vec<u8>,
     current_kind: Option<Junk>,
@@ -191,7 +186,7 @@ impl JunkStream {
     fn new() -> Self {
         Self {
             k: 0,
-            rng: SplitMix(0x5EED_F100D),
+            rng: SplitMix64::new(0x5EED_F100D),
             current: Vec::new(),
             current_kind: None,
             sent: 0,
@@ -244,7 +239,7 @@ impl JunkStream {
                 checked_frame(&p)
             }
             Junk::Noise => {
-                let n = 1 + (self.rng.next() % 20) as usize;
+                let n = 1 + (self.rng.next_u64() % 20) as usize;
                 let mut f: Vec<u8> = (0..n).map(|_| self.rng.nonzero()).collect();
                 f.push(0);
                 f
