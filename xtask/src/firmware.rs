@@ -62,15 +62,23 @@ const PANIC_NEVER_NEEDLE: &str = "panicking branch";
 /// The exact command that installs QEMU on Debian, for when xtask cannot.
 const QEMU_INSTALL: &str = "sudo apt-get update && sudo apt-get install -y qemu-system-arm";
 
+/// What `pil` and `budget` check first: no arguments, and QEMU installed. `Err` is
+/// the exit code to stop with, the reason already printed.
+fn preflight(command: &str, args: &[String]) -> Result<(), ExitCode> {
+    if let Some(extra) = args.first() {
+        eprintln!("xtask {command}: takes no arguments (got `{extra}`)");
+        return Err(ExitCode::from(2));
+    }
+    ensure_qemu().map_err(|e| {
+        eprintln!("xtask {command}: {e}");
+        ExitCode::FAILURE
+    })
+}
+
 /// `cargo xtask pil`: makes sure QEMU is there, then runs [`plan`].
 pub fn pil(args: &[String]) -> ExitCode {
-    if let Some(extra) = args.first() {
-        eprintln!("xtask pil: takes no arguments (got `{extra}`)");
-        return ExitCode::from(2);
-    }
-    if let Err(e) = ensure_qemu() {
-        eprintln!("xtask pil: {e}");
-        return ExitCode::FAILURE;
+    if let Err(code) = preflight("pil", args) {
+        return code;
     }
     steps::run_plan("pil", &plan())
 }
@@ -79,13 +87,8 @@ pub fn pil(args: &[String]) -> ExitCode {
 /// per-call instruction counts over the reference-run inputs, writes
 /// `target/budget/counts.json` and fails if a count exceeds `crates/firmware/budget.toml`.
 pub fn budget(args: &[String]) -> ExitCode {
-    if let Some(extra) = args.first() {
-        eprintln!("xtask budget: takes no arguments (got `{extra}`)");
-        return ExitCode::from(2);
-    }
-    if let Err(e) = ensure_qemu() {
-        eprintln!("xtask budget: {e}");
-        return ExitCode::FAILURE;
+    if let Err(code) = preflight("budget", args) {
+        return code;
     }
     let mut plan = build_images();
     plan.push(budget_step());
