@@ -1,12 +1,40 @@
-//! The torque the drive can deliver in one period, when that is less than the
-//! configured limits: a motor's duty limit at speed (back-EMF), a sagging supply.
+//! Torque limits: the configured ones every velocity law clamps to, and the torque the
+//! drive can deliver in one period when that is less (a motor's duty limit at speed,
+//! back-EMF; a sagging supply).
 //!
 //! A law that clamps only to its configured limits feeds its observer a torque the
 //! motor never delivered, and the observer takes the shortfall for a disturbance.
 //! [`SmcConfig::step_within`](crate::SmcConfig::step_within) clamps to the narrower
 //! range instead, so the observer sees what is applied.
 
-use crate::{Scalar, Wheels};
+use crate::scalar::quantise;
+use crate::{ConfigError, Field, RobotParams, Scalar, Wheels};
+
+/// The robot's configured torque limits `(min, max)` per wheel \[N m\], quantised to
+/// `S`: what every velocity law clamps to.
+pub(crate) fn configured_limits<S: Scalar>(
+    p: &RobotParams,
+) -> Result<(Wheels<S>, Wheels<S>), ConfigError> {
+    Ok((
+        Wheels::new(
+            quantise(f64::from(p.torque_min.right), Field::TorqueMinRight)?,
+            quantise(f64::from(p.torque_min.left), Field::TorqueMinLeft)?,
+        ),
+        Wheels::new(
+            quantise(f64::from(p.torque_max.right), Field::TorqueMaxRight)?,
+            quantise(f64::from(p.torque_max.left), Field::TorqueMaxLeft)?,
+        ),
+    ))
+}
+
+/// Zero torque clamped into `[lo, hi]` per wheel (0 unless a wheel's limits exclude it):
+/// a velocity law's output on a rejected input.
+pub(crate) fn safe_torque<S: Scalar>(lo: Wheels<S>, hi: Wheels<S>) -> Wheels<S> {
+    Wheels::new(
+        S::ZERO.clamp_to(lo.right, hi.right),
+        S::ZERO.clamp_to(lo.left, hi.left),
+    )
+}
 
 /// Per-wheel torque the drive can deliver this period, `[min, max]` \[N m\].
 #[derive(Clone, Copy, Debug, Default, PartialEq)]

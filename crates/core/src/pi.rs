@@ -15,11 +15,11 @@
 //! zero torque (clamped into the limits) and leaves the integral alone
 //! (`docs/hardening.md`). ẇ_d is not read.
 
+use crate::actuator::{configured_limits, safe_torque};
 use crate::error::{non_negative, positive};
 use crate::limits::VelocityLimits;
 use crate::matrix::sub;
 use crate::scalar::quantise;
-use crate::smc::safe_torque;
 use crate::{
     ConfigError, Field, InputFault, InputLimits, LimitError, NominalModel, Scalar, StepRecord,
     VelocityController, VelocityInput, Wheels,
@@ -94,14 +94,7 @@ impl<S: Scalar> PiConfig<S> {
         let kp = non_negative(gains.kp, Field::Kp)?;
         let ki = non_negative(gains.ki, Field::Ki)?;
         let p = model.params();
-        let torque_min = Wheels::new(
-            quantise(f64::from(p.torque_min.right), Field::TorqueMinRight)?,
-            quantise(f64::from(p.torque_min.left), Field::TorqueMinLeft)?,
-        );
-        let torque_max = Wheels::new(
-            quantise(f64::from(p.torque_max.right), Field::TorqueMaxRight)?,
-            quantise(f64::from(p.torque_max.left), Field::TorqueMaxLeft)?,
-        );
+        let (torque_min, torque_max) = configured_limits(p)?;
         Ok(Self {
             kp: quantise(kp, Field::Kp)?,
             ki_ts: quantise(ki * ts, Field::Ki)?,

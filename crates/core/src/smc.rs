@@ -9,6 +9,7 @@
 //! alone; the first good step after such faults continues from the last good estimate d̂
 //! (`docs/hardening.md`).
 
+use crate::actuator::{configured_limits, safe_torque};
 use crate::error::{non_negative, positive};
 use crate::limits::VelocityLimits;
 use crate::matrix::{add, mat_vec, scale, sub};
@@ -99,14 +100,7 @@ impl<S: Scalar> SmcConfig<S> {
             Some(o) => Some(NdoConfig::new(model, o, period_s)?),
             None => None,
         };
-        let torque_min = Wheels::new(
-            quantise(f64::from(p.torque_min.right), Field::TorqueMinRight)?,
-            quantise(f64::from(p.torque_min.left), Field::TorqueMinLeft)?,
-        );
-        let torque_max = Wheels::new(
-            quantise(f64::from(p.torque_max.right), Field::TorqueMaxRight)?,
-            quantise(f64::from(p.torque_max.left), Field::TorqueMaxLeft)?,
-        );
+        let (torque_min, torque_max) = configured_limits(p)?;
         Ok(Self {
             inertia: quantise_matrix(model.inertia, Field::Inertia)?,
             viscous: quantise(f64::from(p.viscous_friction), Field::ViscousFriction)?,
@@ -252,14 +246,6 @@ impl<S: Scalar> SmcConfig<S> {
     pub fn input_limits(&self) -> InputLimits {
         self.limits.to_input_limits()
     }
-}
-
-/// Zero torque clamped into `[lo, hi]` per wheel (0 unless a wheel's limits exclude it).
-pub(crate) fn safe_torque<S: Scalar>(lo: Wheels<S>, hi: Wheels<S>) -> Wheels<S> {
-    Wheels::new(
-        S::ZERO.clamp_to(lo.right, hi.right),
-        S::ZERO.clamp_to(lo.left, hi.left),
-    )
 }
 
 /// Mutable state of the sliding-mode controller: the observer's z per wheel [rad/s²]
