@@ -1,19 +1,7 @@
-//! The host link: protocol messages → application commands.
+//! The host link's status for telemetry (its messages become commands through
+//! `ndo_smc_app::Command::from`).
 
-use ndo_smc_app::{Command, Wheels};
-use ndo_smc_protocol::{Command as Wire, LinkStats, Message};
-
-/// A decoded, checked message as the application's command.
-pub fn command(message: &Message) -> Command {
-    match message.command {
-        Wire::Reference { w_ref, w_ref_dot } => Command::Reference {
-            w_ref: Wheels::from(w_ref),
-            w_ref_dot: Wheels::from(w_ref_dot),
-        },
-        Wire::Arm => Command::Arm,
-        Wire::Disarm => Command::Disarm,
-    }
-}
+use ndo_smc_protocol::LinkStats;
 
 /// What the UART task reports to the telemetry loop.
 #[derive(Clone, Copy, Debug, Default, defmt::Format)]

@@ -26,7 +26,7 @@ use panic_probe as _;
 #[rtic::app(device = stm32f4xx_hal::pac, peripherals = true)]
 mod app {
     use crate::board::Stm32f405;
-    use crate::link::{self, LinkStatus};
+    use crate::link::LinkStatus;
     use crate::settings::{self, COMMAND_QUEUE, TELEMETRY_QUEUE};
     use heapless::spsc::{Consumer, Producer, Queue};
     use ndo_smc_app::{AppConfig, AppState, Command, Hardware, TickRecord};
@@ -220,7 +220,7 @@ mod app {
                         && cx
                             .local
                             .commands_out
-                            .enqueue(link::command(&message))
+                            .enqueue(ndo_smc_app::Command::from(&message))
                             .is_err()
                     {
                         queue_full += 1;

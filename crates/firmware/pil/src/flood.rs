@@ -18,7 +18,7 @@ use crate::stack;
 use heapless::spsc::{Consumer, Producer, Queue};
 use ndo_smc_app::{Command, DriveOutput, Fault, Mode as DriveMode, Side, TickRecord, Wheels};
 use ndo_smc_pil_kernel::flood::{MAX_PERIOD_BYTES, PERIOD_WORDS, TRAILER_WORDS, word};
-use ndo_smc_protocol::{Command as Wire, Decoder, Message};
+use ndo_smc_protocol::Decoder;
 use ufmt::uwriteln;
 
 /// What lies between the probe markers.
@@ -72,18 +72,6 @@ pub fn run(schedule: &str, output: &str, probe: &str, console: &mut Console) -> 
             let _ = uwriteln!(console, "ndo-smc-pil: flood failed: {}", why);
             false
         }
-    }
-}
-
-/// The board's `link::command`: a checked message as the application's command.
-fn command(message: &Message) -> Command {
-    match message.command {
-        Wire::Reference { w_ref, w_ref_dot } => Command::Reference {
-            w_ref: Wheels::from(w_ref),
-            w_ref_dot: Wheels::from(w_ref_dot),
-        },
-        Wire::Arm => Command::Arm,
-        Wire::Disarm => Command::Disarm,
     }
 }
 
@@ -182,7 +170,7 @@ fn uart_task(
 ) {
     for &byte in received {
         if let Some(Ok(message)) = decoder.push(byte)
-            && commands_out.enqueue(command(&message)).is_err()
+            && commands_out.enqueue(Command::from(&message)).is_err()
         {
             *queue_full = queue_full.saturating_add(1);
         }
