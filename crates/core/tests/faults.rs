@@ -28,17 +28,6 @@ fn nominal<S: Scalar>() -> VelocityInput<S> {
     }
 }
 
-/// The record every velocity law must return on a rejected input, with d̂ = `d_hat`.
-fn safe<S: Scalar>(d_hat: Wheels<S>) -> StepRecord<S> {
-    StepRecord {
-        torque: Wheels::splat(S::ZERO),
-        torque_unsat: Wheels::splat(S::ZERO),
-        s: Wheels::splat(S::ZERO),
-        d_hat,
-        saturated: Wheels::splat(false),
-    }
-}
-
 /// Bad values for a slot, as f32 (quantised with `from_f32` for fixed point): non-finite,
 /// just beyond the default limit, and absurd.
 fn bad_values(limit: f32) -> [f32; 7] {

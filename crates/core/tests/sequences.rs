@@ -73,16 +73,6 @@ fn applied(s: &Sample, reads_accel: bool) -> ([f32; 6], InputFault) {
     (v, flag)
 }
 
-fn safe<S: Scalar>(d_hat: Wheels<S>) -> StepRecord<S> {
-    StepRecord {
-        torque: Wheels::splat(S::ZERO),
-        torque_unsat: Wheels::splat(S::ZERO),
-        s: Wheels::splat(S::ZERO),
-        d_hat,
-        saturated: Wheels::splat(false),
-    }
-}
-
 fn within_limits<S: Scalar>(r: &StepRecord<S>) -> bool {
     let t = wheels_f64(r.torque);
     t.iter().all(|x| x.is_finite() && x.abs() <= 3.0)

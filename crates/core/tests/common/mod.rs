@@ -1,7 +1,9 @@
 //! Shared test helpers: the paper's configurations and an independent f64 plant.
 #![allow(dead_code, missing_docs)]
 
-use ndo_smc::{NominalModel, ObserverGains, RobotParams, Scalar, SmcConfig, SmcGains, Wheels};
+use ndo_smc::{
+    NominalModel, ObserverGains, RobotParams, Scalar, SmcConfig, SmcGains, StepRecord, Wheels,
+};
 
 pub const TS: f32 = 1.0e-3;
 
@@ -68,4 +70,15 @@ pub fn wheels_f64<S: Scalar>(w: Wheels<S>) -> [f64; 2] {
 
 pub fn wheels_from<S: Scalar>(v: [f64; 2]) -> Wheels<S> {
     Wheels::new(S::from_f64(v[0]), S::from_f64(v[1]))
+}
+
+/// The record every velocity law must return on a rejected input, with d̂ = `d_hat`.
+pub fn safe<S: Scalar>(d_hat: Wheels<S>) -> StepRecord<S> {
+    StepRecord {
+        torque: Wheels::splat(S::ZERO),
+        torque_unsat: Wheels::splat(S::ZERO),
+        s: Wheels::splat(S::ZERO),
+        d_hat,
+        saturated: Wheels::splat(false),
+    }
 }
