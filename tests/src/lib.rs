@@ -2,11 +2,11 @@
 //! scenario of the spec; the tests are in `tests/tests/`. This library only shares the
 //! one reference run between the tests of a binary.
 
-use ndo_smc_sil::claims::ControllerMetrics;
-use ndo_smc_sil::metrics::{Metrics, MetricsConfig};
 use ndo_smc_sil::plan::Plan;
-use ndo_smc_sil::run::PresetRun;
+use ndo_smc_sil::plan::PresetRun;
 use ndo_smc_sil::scenario::Scenario;
+use ndo_smc_sil::verdict::metrics::ControllerMetrics;
+use ndo_smc_sil::verdict::metrics::{Metrics, MetricsConfig};
 use std::collections::BTreeMap;
 use std::sync::OnceLock;
 

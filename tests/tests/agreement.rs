@@ -1,11 +1,11 @@
 //! The agreement checks of issue #4 on the reference scenario: f32 vs Q16.16, parallel vs
 //! sequential scheduling, and the committed golden traces.
 
-use ndo_smc_sil::agreement::{
+use ndo_smc_sil::controller::Controller;
+use ndo_smc_sil::verdict::agreement::{
     self, MAX_DEV_RMS_REL_DIFF, MAX_POSITION_DIFF_M, MAX_TORQUE_RMS_DIFF_NM,
 };
-use ndo_smc_sil::controller::Controller;
-use ndo_smc_sil::golden;
+use ndo_smc_sil::verdict::golden;
 use ndo_smc_tests::{reference_metrics, reference_plan, reference_runs};
 
 #[test]

@@ -4,8 +4,8 @@
 //! "of the order of 0.1 m": a limit cycle, not a steady offset; docs/results.md). The
 //! test pins that state: if the claim starts to hold, or another one fails, it fails.
 
-use ndo_smc_sil::claims::{self, Verdict};
 use ndo_smc_sil::controller::Controller;
+use ndo_smc_sil::verdict::{Verdict, claims};
 use ndo_smc_tests::reference_metrics;
 
 /// (preset, claim id) pairs that fail on the reference run, as reported in docs/results.md
@@ -39,20 +39,16 @@ fn every_claim_of_spec_6_is_evaluated_and_holds_except_the_documented_one() {
     );
     for (preset, m) in metrics {
         assert_eq!(m.len(), Controller::ALL.len());
-        let results = claims::evaluate(m);
+        let results = claims::evaluate(preset, m);
         assert_eq!(results.len(), 10);
         for c in &results {
-            let known = KNOWN_FAILURES.contains(&(preset.as_str(), c.id));
+            let known = KNOWN_FAILURES.contains(&(preset.as_str(), c.id.as_str()));
             let want = if known {
                 Verdict::Fails
             } else {
                 Verdict::Holds
             };
-            assert_eq!(
-                c.verdict, want,
-                "{preset}: {} — {}",
-                c.statement, c.evidence
-            );
+            assert_eq!(c.verdict, want, "{preset}: {} — {}", c.statement, c.detail);
         }
     }
 }

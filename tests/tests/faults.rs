@@ -7,10 +7,11 @@
 //! known deviation that `--check` pins); and every fault visibly acts.
 
 use ndo_smc_sil::controller::Controller;
-use ndo_smc_sil::fault::{FaultKind, reference_cases};
-use ndo_smc_sil::fault_run::{FaultOutcome, run_faults};
 use ndo_smc_sil::plan::Plan;
+use ndo_smc_sil::scenario::FaultKind;
 use ndo_smc_sil::scenario::Scenario;
+use ndo_smc_sil::scenario::faults::reference_cases;
+use ndo_smc_sil::verdict::faults::{FaultOutcome, run_faults};
 use std::sync::OnceLock;
 
 fn short_scenario() -> Scenario {

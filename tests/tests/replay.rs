@@ -2,7 +2,7 @@
 //! host controller reproduce the recorded outputs bit for bit, through the file format.
 
 use ndo_smc_sil::controller::Controller;
-use ndo_smc_sil::replay::{self, RECORD_BYTES};
+use ndo_smc_sil::report::replay::{self, RECORD_BYTES};
 use ndo_smc_tests::reference_plan;
 
 #[test]

@@ -6,7 +6,8 @@
 use ndo_smc_sil::controller::Controller;
 use ndo_smc_sil::plan::Plan;
 use ndo_smc_sil::scenario::Scenario;
-use ndo_smc_sil::soak::{SoakSection, run_soak};
+use ndo_smc_sil::scenario::SoakSection;
+use ndo_smc_sil::verdict::soak::run_soak;
 
 #[test]
 fn a_five_minute_soak_is_stable() {
@@ -28,15 +29,18 @@ fn a_five_minute_soak_is_stable() {
         assert_eq!(run.windows[0].samples, 94_248 - 5_000);
         assert!(run.windows[1..].iter().all(|w| w.samples == 94_248));
         for c in &run.checks {
-            assert!(c.passed, "{} {}: {}", run.controller, c.id, c.detail);
+            assert!(c.passed(), "{} {}: {}", run.controller, c.id, c.detail);
         }
     }
     let ndo = &report.runs[0];
     assert_eq!(ndo.controller, Controller::SmcNdo);
-    assert_eq!(ndo.checks.len(), ndo_smc_sil::soak::CHECK_IDS.len());
+    assert_eq!(
+        ndo.checks.len(),
+        ndo_smc_sil::verdict::soak::CHECK_IDS.len()
+    );
     // The observer tracks d: its error is a small fraction of d̂'s own size in every window.
     for w in &ndo.windows {
         assert!(w.ndo_error_rms < 0.2 * w.d_hat_rms[0], "{w:?}");
     }
-    assert!(report.check_failures(&[]).is_empty());
+    assert!(ndo_smc_sil::verdict::unexpected(&report.findings(), &[]).is_empty());
 }

@@ -7,8 +7,8 @@ use crate::{InputFault, StepRecord, VelocityInput, Wheels};
 /// Implemented by [`crate::SmcConfig`] (with or without observer) and [`crate::PiConfig`],
 /// so a harness can run any of them through one generic loop.
 pub trait VelocityController<S> {
-    /// The controller's mutable state.
-    type State;
+    /// The controller's mutable state (plain data: copied, compared, printed).
+    type State: Clone + core::fmt::Debug;
 
     /// A fresh state for a robot whose wheels turn at `w0` [rad/s].
     fn new_state(&self, w0: Wheels<S>) -> Self::State;

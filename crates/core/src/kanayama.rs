@@ -18,6 +18,7 @@ use crate::{
 /// Kanayama gains.
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub struct KanayamaGains {
     /// Longitudinal gain k_x [1/s], > 0.
@@ -26,6 +27,13 @@ pub struct KanayamaGains {
     pub ky: f32,
     /// Heading gain k_θ [1/m] (multiplied by v_r, gives 1/s), > 0.
     pub ktheta: f32,
+}
+
+impl Default for KanayamaGains {
+    /// [`KanayamaGains::paper`].
+    fn default() -> Self {
+        Self::paper()
+    }
 }
 
 impl KanayamaGains {

@@ -17,6 +17,7 @@
 )]
 
 mod actuator;
+mod cascade;
 mod controller;
 mod error;
 mod fault;
@@ -34,6 +35,7 @@ mod smc;
 mod wheels;
 
 pub use actuator::TorqueRange;
+pub use cascade::{Cascade, CascadeStep};
 pub use controller::VelocityController;
 pub use error::{ConfigError, Field};
 pub use fault::InputFault;

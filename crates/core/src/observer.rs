@@ -18,6 +18,7 @@ use crate::{ConfigError, Field, NominalModel, Scalar, Wheels};
 /// How the observer's continuous dynamics are turned into a difference equation.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "kebab-case"))]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub enum Discretisation {
     /// β = exp(−l·T_s): exact for a zero-order-held input; stable for every l·T_s > 0.
@@ -30,12 +31,20 @@ pub enum Discretisation {
 /// Observer tuning in physical units.
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub struct ObserverGains {
     /// Observer gain l [1/s] (error time constant 1/l), > 0.
     pub gain: f32,
     /// Discretisation of the observer dynamics.
     pub discretisation: Discretisation,
+}
+
+impl Default for ObserverGains {
+    /// [`ObserverGains::paper`].
+    fn default() -> Self {
+        Self::paper()
+    }
 }
 
 impl ObserverGains {

@@ -28,6 +28,7 @@ use crate::{
 /// The inertia a PI tuning is matched to.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "kebab-case"))]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub enum InertiaMode {
     /// Turning mode (wheels opposite): `J_yaw = M_n[0,0] − M_n[0,1]`; the `pid` baseline.

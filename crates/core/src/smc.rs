@@ -22,6 +22,7 @@ use crate::{
 /// The switching term of the sliding-mode law.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "kebab-case"))]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub enum SwitchingLaw {
     /// sat(s/Φ), the clamp of s/Φ to [−1, 1]: continuous, no chattering inside |s| < Φ.
@@ -34,6 +35,7 @@ pub enum SwitchingLaw {
 /// Sliding-mode tuning in physical units.
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub struct SmcGains {
     /// Linear reaching gain λ [1/s], ≥ 0.
@@ -44,6 +46,13 @@ pub struct SmcGains {
     pub boundary_layer: f32,
     /// Switching term.
     pub law: SwitchingLaw,
+}
+
+impl Default for SmcGains {
+    /// [`SmcGains::paper`].
+    fn default() -> Self {
+        Self::paper()
+    }
 }
 
 impl SmcGains {

@@ -3,11 +3,11 @@
 #![allow(missing_docs)]
 
 use criterion::{BatchSize, Criterion, Throughput, criterion_group, criterion_main};
-use ndo_smc_sil::closed_loop::{LoopRun, simulate};
 use ndo_smc_sil::controller::Controller;
-use ndo_smc_sil::metrics::{Metrics, MetricsConfig};
 use ndo_smc_sil::plan::Plan;
 use ndo_smc_sil::scenario::Scenario;
+use ndo_smc_sil::sim::closed_loop::{LoopRun, simulate};
+use ndo_smc_sil::verdict::metrics::{Metrics, MetricsConfig};
 use std::hint::black_box;
 
 /// Periods per measured batch: enough that the fresh-run setup is outside the timing.

@@ -33,6 +33,10 @@ pub struct Cli {
     /// Skip the studies (noise, equal accuracy, robustness sweep).
     #[arg(long)]
     pub no_studies: bool,
+    /// Also run every job again in sequence and check the traces are bit-identical to
+    /// the parallel runs (a test does this on every `cargo xtask test`).
+    #[arg(long)]
+    pub scheduling_check: bool,
     /// Run only the soak (`[soak]`: an hour of closed loop with speed noise) and write
     /// soak.md and soak.json; with --check, fail if smc_ndo's soak checks fail.
     #[arg(long)]

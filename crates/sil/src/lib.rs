@@ -1,38 +1,39 @@
 //! Software-in-the-loop harness for the `ndo-smc` wheel-velocity controllers.
 //!
-//! A [`scenario::Scenario`] (TOML, validated up front) becomes a [`plan::Plan`] of
-//! closed-loop runs ([`closed_loop`]) of controllers behind the [`law::ControlLaw`] trait
-//! against the plant. Each run is a [`trace::Trace`], scored with the metrics of the
-//! reference scenario ([`metrics`]) and the paper's claims ([`claims`]), checked against
-//! the other implementations and golden traces ([`agreement`], [`golden`]), extended by
-//! [`studies`] and a cycle-time [`budget`], and written as figures ([`plots`]), replay
-//! files for the firmware ([`replay`]) and a Markdown report ([`report`]), atomically
-//! ([`output`]). [`run::run`] does all of it; `docs/sil.md` describes every format.
+//! Layers, bottom up; a module imports only from the layers below it (and, within a
+//! layer, from the modules before it), checked by `cargo xtask test`:
+//!
+//! 0. [`controller`], [`format`], [`output`], [`progress`]: names, number formatting,
+//!    atomic files, progress bars.
+//! 1. [`scenario`]: what a run simulates, as data with range checks (gains, reference,
+//!    faults, soak, known deviations).
+//! 2. [`sim`]: controllers behind one trait, the closed loop, fault injection, traces.
+//! 3. [`plan`]: a scenario as validated jobs (every controller built once by the core's
+//!    builders, their errors mapped to scenario paths), run in parallel.
+//! 4. [`verdict`]: metrics, claims, agreement, golden traces, faults, soak, studies,
+//!    budget: each returns its data plus [`verdict::Finding`]s.
+//! 5. [`report`]: report.md and its sections, JSON files, figures, replay files.
+//! 6. [`run`] (the job, one step after another) and [`cli`] (its arguments).
+//!
+//! `docs/sil.md` describes every format; `docs/design.md` has the code map.
 
-pub mod agreement;
-pub mod budget;
-pub mod claims;
-pub mod cli;
-pub mod closed_loop;
 pub mod controller;
-pub mod fault;
-pub mod fault_run;
-pub mod firmware_faults;
-pub mod golden;
-mod job;
-pub mod law;
-pub mod metrics;
+pub mod format;
 pub mod output;
-pub mod plan;
-pub mod plots;
 pub mod progress;
-pub mod replay;
-pub mod report;
-pub mod run;
+
 pub mod scenario;
-pub mod soak;
-pub mod studies;
-pub mod trace;
+
+pub mod sim;
+
+pub mod plan;
+
+pub mod verdict;
+
+pub mod report;
+
+pub mod cli;
+pub mod run;
 
 #[cfg(test)]
 mod test_util;

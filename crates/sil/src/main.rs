@@ -13,7 +13,7 @@ fn main() -> ExitCode {
                 print!("{}", report::headline_table(&outcome.report));
             }
             if let Some(s) = &outcome.soak {
-                print!("{}", ndo_smc_sil::soak::summary(s));
+                print!("{}", ndo_smc_sil::report::soak::summary(s));
             }
             println!(
                 "wrote {} in {:.1} s (report.md has the claims, checks, studies and budget)",

@@ -1,13 +1,13 @@
-//! A validated scenario turned into runnable jobs: per preset a loop setup and one
-//! controller factory per selected controller.
+//! A scenario turned into runnable jobs: per preset a loop setup and one controller
+//! factory per selected controller, each built once by the core's own builders, whose
+//! errors are mapped back to the scenario's field paths and lines.
 
-use crate::closed_loop::{LoopError, LoopSetup, simulate};
 use crate::controller::Controller;
-use crate::law::{LawFactory, nominal_params};
-use crate::run::PresetRun;
 use crate::scenario::{LawConfig, Scenario, ScenarioError};
-use crate::trace::Trace;
-use ndo_smc::NominalModel;
+use crate::sim::closed_loop::{LoopError, LoopSetup, simulate};
+use crate::sim::law::{LawFactory, nominal_params};
+use crate::sim::trace::Trace;
+use ndo_smc::{ConfigError, Field, NominalModel};
 use ndo_smc_plant::{NoiseTable, SpeedNoiseConfig};
 use rayon::prelude::*;
 use std::collections::BTreeMap;
@@ -25,6 +25,15 @@ pub struct PresetPlan {
     pub laws: Vec<(Controller, LawFactory)>,
 }
 
+/// The traces of every controller run on one robot preset.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct PresetRun {
+    /// Preset name; also the sub-directory of its outputs.
+    pub preset: String,
+    /// One trace per controller.
+    pub traces: BTreeMap<Controller, Trace>,
+}
+
 /// Everything a harness run simulates.
 #[derive(Debug, Clone)]
 pub struct Plan {
@@ -38,13 +47,61 @@ fn selection_error(path: &str, message: String) -> ScenarioError {
     ScenarioError::new(path, message)
 }
 
+/// Where a core builder's field lives in the scenario, for controller `section`.
+fn core_field_path(field: Field, section: &str, preset: &str) -> String {
+    let robot = |f: &str| format!("robots.{preset}.{f}");
+    match field {
+        Field::Mass => robot("mass"),
+        Field::YawInertia => robot("yaw_inertia"),
+        Field::WheelRadius => robot("wheel_radius"),
+        Field::TrackWidth => robot("track_width"),
+        Field::WheelInertia => robot("wheel_inertia"),
+        Field::ViscousFriction => robot("viscous_friction"),
+        Field::TorqueMinRight
+        | Field::TorqueMinLeft
+        | Field::TorqueMaxRight
+        | Field::TorqueMaxLeft => robot("torque_limit"),
+        Field::Inertia | Field::InertiaInverse | Field::WheelMap => format!("robots.{preset}"),
+        Field::Period => "run.period_s".into(),
+        Field::Lambda => format!("{section}.lambda"),
+        Field::SwitchingGain => format!("{section}.switching_gain"),
+        Field::BoundaryLayer => format!("{section}.boundary_layer"),
+        Field::ObserverGain => format!("{section}.observer.gain"),
+        Field::Kp | Field::Ki => format!("{section}.bandwidth"),
+        Field::Kx => "outer_loop.kx".into(),
+        Field::Ky => "outer_loop.ky".into(),
+        Field::Ktheta => "outer_loop.ktheta".into(),
+    }
+}
+
+/// A core builder's error as a scenario error at the field's path, for controller
+/// `section` (empty: the nominal model) on robot preset `preset`.
+pub fn core_error(e: ConfigError, section: &str, preset: &str) -> ScenarioError {
+    let full = e.to_string();
+    let prefix = format!("{}: ", e.field().name());
+    let message = full.strip_prefix(&prefix).unwrap_or(&full).to_string();
+    let detail = if matches!(
+        e.field(),
+        Field::Inertia | Field::InertiaInverse | Field::WheelMap
+    ) {
+        format!("{message} ({})", e.field().name())
+    } else {
+        message
+    };
+    ScenarioError::new(
+        core_field_path(e.field(), section, preset),
+        format!("{detail} (robot preset `{preset}`)"),
+    )
+}
+
 impl Plan {
     /// The plan for the presets and controllers selected (empty selection: all of the
     /// scenario's). One terrain-noise table is made and shared by every run.
     ///
     /// # Errors
     /// A selected preset or controller that the scenario does not list (path `presets`
-    /// or `controllers`), or a configuration the core rejects (validated scenarios pass).
+    /// or `controllers`), or a configuration the core's builders reject, named by its
+    /// scenario path and line (`smc.lambda (line 31): must not be negative …`).
     pub fn new(
         scenario: &Scenario,
         presets: &[String],
@@ -88,11 +145,11 @@ impl Plan {
                 .plant_config(name)
                 .ok_or_else(|| selection_error("presets", format!("unknown preset `{name}`")))?;
             let model = NominalModel::new(&nominal_params(&plant.robot))
-                .map_err(|e| ScenarioError::new(format!("robots.{name}"), e.to_string()))?;
+                .map_err(|e| scenario.locate(core_error(e, "", name)))?;
             let mut laws = Vec::new();
             for &c in &chosen_controllers {
                 let f = Self::factory(scenario, &model, &scenario.law_config(c))
-                    .map_err(|e| ScenarioError::new(c.name(), e.to_string()))?;
+                    .map_err(|e| scenario.locate(core_error(e, c.name(), name)))?;
                 laws.push((c, f));
             }
             out.push(PresetPlan {
@@ -123,7 +180,7 @@ impl Plan {
     ) -> Result<LawFactory, ndo_smc::ConfigError> {
         #[allow(clippy::cast_possible_truncation)] // the controllers' period is f32
         let period = scenario.run.period_s as f32;
-        LawFactory::new(law, model, &scenario.outer_loop.gains(), period)
+        LawFactory::new(law, model, &scenario.outer_loop, period)
     }
 
     /// The same plan with white wheel-speed noise of σ `std_dev` \[rad/s\] from `seed`.

@@ -1,19 +1,21 @@
-//! The harness run: scenario → closed-loop runs → checks and studies → every output file.
+//! The harness run: scenario → plan → closed-loop runs → verdicts → every output file.
+//! [`job`] sequences the steps; this module holds what the run returns and how it fails.
 
-use crate::claims::{self, Claim};
+mod job;
+mod phases;
+
+pub use job::run;
+
 use crate::cli::Cli;
-use crate::closed_loop::LoopError;
-use crate::controller::Controller;
-use crate::golden::GoldenError;
-use crate::metrics::{Metrics, MetricsConfig, MetricsError};
-use crate::output::{OutputError, write_atomic};
-use crate::plots::{self, Figure, PlotError, RegionMap};
-use crate::progress;
-use crate::report::{self, PresetReport, Report};
-use crate::scenario::{OutputsSection, ScenarioError};
-use crate::trace::Trace;
-use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
+use crate::output::OutputError;
+use crate::plan::Plan;
+use crate::report::{Report, ReportError};
+use crate::scenario::{Scenario, ScenarioError};
+use crate::sim::closed_loop::LoopError;
+use crate::verdict::error::VerdictError;
+use crate::verdict::golden::GoldenError;
+use crate::verdict::known::validate_known_deviations;
+use crate::verdict::soak::SoakReport;
 
 /// Any failure of a harness run.
 #[derive(Debug, thiserror::Error)]
@@ -30,140 +32,49 @@ pub enum SilError {
          it cannot be used with --scenario"
     )]
     BlessUserScenario,
-    /// Metrics of one run could not be computed.
-    #[error("metrics of {preset}/{controller}: {source}")]
-    Metrics {
-        /// Preset name.
-        preset: String,
-        /// Controller.
-        controller: Controller,
-        /// Cause.
-        #[source]
-        source: MetricsError,
-    },
-    /// A trace could not be formatted as CSV.
-    #[error("trace {path}: {source}")]
-    TraceCsv {
-        /// Target file.
-        path: PathBuf,
-        /// Cause.
-        #[source]
-        source: csv::Error,
-    },
-    /// Writing an output file failed.
+    /// A verdict could not be reached.
     #[error(transparent)]
-    Output(#[from] OutputError),
-    /// Drawing a figure failed.
-    #[error(transparent)]
-    Plot(#[from] PlotError),
+    Verdict(#[from] VerdictError),
     /// Reading, comparing or blessing a golden trace failed.
     #[error(transparent)]
     Golden(#[from] GoldenError),
-    /// Formatting metrics.json failed.
-    #[error("metrics.json: {0}")]
+    /// An output file could not be written or formatted.
+    #[error(transparent)]
+    Report(#[from] ReportError),
+    /// Writing an output file failed.
+    #[error(transparent)]
+    Output(#[from] OutputError),
+    /// Formatting a JSON file failed.
+    #[error("json: {0}")]
     Json(#[from] serde_json::Error),
 }
 
-/// The traces of every controller run on one robot preset.
-#[derive(Debug, Clone, PartialEq, Default)]
-pub struct PresetRun {
-    /// Preset name; also the sub-directory of its outputs.
-    pub preset: String,
-    /// One trace per controller.
-    pub traces: BTreeMap<Controller, Trace>,
-}
-
-/// What a harness run found: the report, and every claim or check that failed.
+/// What a harness run found: the report, and every finding `--check` fails on.
 #[derive(Debug, Clone)]
 pub struct Outcome {
-    /// The report (also written as report.md / metrics.json).
+    /// The report (also written as report.md / metrics.json / findings.json).
     pub report: Report,
-    /// One line per failed claim, agreement check, enforced fault case or soak check;
-    /// empty when all hold.
+    /// One line per unexpected finding (an unlisted failure, or a listed known deviation
+    /// that now holds); empty when everything is as the scenario expects.
     pub failures: Vec<String>,
     /// The soak, when it ran.
-    pub soak: Option<crate::soak::SoakReport>,
+    pub soak: Option<SoakReport>,
 }
 
-/// Runs the harness for parsed arguments: everything `cargo xtask sil` does.
-pub fn run(cli: &Cli) -> Result<Outcome, SilError> {
-    crate::job::run(cli)
-}
-
-/// Writes, under `out`: `<preset>/<controller>.csv` traces, `<preset>/fig*.svg`
-/// figures, `metrics.json` and `report.md`; returns the report for the headline table.
+/// The scenario of `cli` (its file, or the reference one) as a plan for the presets and
+/// controllers it selects: every range, every controller builder and every known
+/// deviation checked before anything runs.
 ///
-/// `sections` supplies the agreement/studies/budget parts that the closed loop computes.
-pub fn write_outputs(
-    out: &Path,
-    runs: &[PresetRun],
-    map: &dyn RegionMap,
-    cfg: &MetricsConfig,
-    outputs: &OutputsSection,
-    sections: Report,
-) -> Result<Report, SilError> {
-    let steps: usize = runs.iter().map(|r| r.traces.len() + 1).sum();
-    let bar = progress::bar(steps as u64, "outputs");
-    let mut report = Report {
-        presets: Vec::new(),
-        ..sections
+/// # Errors
+/// The first rejected field, named by its path (and file and line).
+pub fn prepare(cli: &Cli) -> Result<Plan, SilError> {
+    let scenario = match &cli.scenario {
+        Some(file) => Scenario::from_file(file)?,
+        None => Scenario::reference()?,
     };
-    for run in runs {
-        let dir = out.join(&run.preset);
-        let mut metrics = BTreeMap::new();
-        for (&controller, trace) in &run.traces {
-            let m = Metrics::compute(trace, cfg).map_err(|source| SilError::Metrics {
-                preset: run.preset.clone(),
-                controller,
-                source,
-            })?;
-            metrics.insert(controller, m);
-            if outputs.traces {
-                let path = dir.join(format!("{controller}.csv"));
-                let bytes = trace.to_csv_bytes().map_err(|source| SilError::TraceCsv {
-                    path: path.clone(),
-                    source,
-                })?;
-                write_atomic(&path, &bytes)?;
-            }
-            bar.inc(1);
-        }
-        let traces: Vec<(Controller, &Trace)> = run.traces.iter().map(|(c, t)| (*c, t)).collect();
-        let files = if outputs.figures {
-            plots::plot_all(&dir, &traces, map)?
-        } else {
-            Vec::new()
-        };
-        bar.inc(1);
-        let figures = Figure::ALL
-            .iter()
-            .filter(|f| files.iter().any(|p| p.ends_with(f.file_name())))
-            .map(|f| {
-                (
-                    f.caption().to_string(),
-                    Path::new(&run.preset).join(f.file_name()),
-                )
-            })
-            .collect();
-        let claims: Vec<Claim> = claims::evaluate(&metrics);
-        report.presets.push(PresetReport {
-            preset: run.preset.clone(),
-            metrics,
-            claims,
-            figures,
-        });
+    if cli.bless && cli.scenario.is_some() {
+        return Err(SilError::BlessUserScenario);
     }
-    write_atomic(
-        &out.join("metrics.json"),
-        report::metrics_json(&report)?.as_bytes(),
-    )?;
-    write_atomic(
-        &out.join("report.md"),
-        report::render_markdown(&report).as_bytes(),
-    )?;
-    bar.finish_and_clear();
-    Ok(report)
+    validate_known_deviations(&scenario)?;
+    Ok(Plan::new(&scenario, &cli.presets, &cli.controllers)?)
 }
-
-#[cfg(test)]
-mod tests;

@@ -6,18 +6,21 @@
 //! what it changes. Errors name the field path and the line: `smc.lambda (line 31): …`.
 //! The format is described in `docs/sil.md`.
 
+pub mod faults;
 mod gains;
+mod known;
+mod reference;
+mod soak;
 mod validate;
 
-pub use gains::{
-    Discretisation, InertiaMode, LawConfig, NdoSection, ObserverSection, PiSection, SmcSection,
-    SwitchingLaw,
-};
+pub use faults::{FaultKind, FaultSpec, FaultTiming, FaultWheel};
+pub use gains::{LawConfig, NdoSection, PiSection};
+pub use known::KnownDeviation;
+pub use reference::{CircleReference, ReferencePoint};
+pub use soak::SoakSection;
 
-use crate::claims::KnownDeviation;
 use crate::controller::Controller;
-use crate::fault::FaultSpec;
-use crate::soak::SoakSection;
+use ndo_smc::{KanayamaGains, SmcGains};
 use ndo_smc_plant::{
     MotorConfig, PlantConfig, Preset, REFERENCE_SEED, RobotConfig, RobotState, SensorConfig,
     TerrainConfig, toml_source,
@@ -26,6 +29,10 @@ use serde::Deserialize;
 use std::collections::BTreeMap;
 use std::fmt;
 use std::path::{Path, PathBuf};
+
+/// Start of the steady-state window of the metrics \[s\] (spec §5: 5 s); runs and soak
+/// windows must reach past it.
+pub const METRICS_WINDOW_START_S: f64 = 5.0;
 
 /// The reference scenario file (`scenarios/paper.toml`), embedded at build time.
 pub const REFERENCE_TOML: &str = include_str!("../../../scenarios/paper.toml");
@@ -76,6 +83,20 @@ impl fmt::Display for ScenarioError {
 
 impl std::error::Error for ScenarioError {}
 
+/// Where a scenario came from, so that a later check (the controllers' builders in
+/// `plan`) can still name the file and the line. Never makes two scenarios different.
+#[derive(Debug, Clone, Default)]
+pub struct Origin {
+    file: Option<PathBuf>,
+    source: String,
+}
+
+impl PartialEq for Origin {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
+}
+
 /// Run length and control period.
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -99,65 +120,6 @@ impl RunSection {
     /// Number of control periods, duration / period rounded (validated to be whole).
     pub fn steps(&self) -> usize {
         (self.duration_s / self.period_s).round() as usize
-    }
-}
-
-/// The circular reference trajectory, started at angle 0 on the circle.
-///
-/// x_r = c_x + R cos(Ω t), y_r = c_y + R sin(Ω t), θ_r = Ω t + sgn(Ω)·π/2,
-/// v_r = R |Ω|, ω_r = Ω (spec §4 with c = (2, 2), R = 2 m, Ω = 0.4 rad/s).
-#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct CircleReference {
-    /// Centre (c_x, c_y) \[m\].
-    pub center: [f64; 2],
-    /// Radius R \[m\], > 0.
-    pub radius: f64,
-    /// Angular rate Ω \[rad/s\], ≠ 0 (positive: counter-clockwise).
-    pub angular_rate: f64,
-}
-
-impl Default for CircleReference {
-    fn default() -> Self {
-        Self {
-            center: [2.0, 2.0],
-            radius: 2.0,
-            angular_rate: 0.4,
-        }
-    }
-}
-
-/// The reference at one instant, in `f64` (the loop converts it to `f32` for the controller).
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct ReferencePoint {
-    /// x_r \[m\].
-    pub x: f64,
-    /// y_r \[m\].
-    pub y: f64,
-    /// θ_r \[rad\] (not wrapped).
-    pub theta: f64,
-    /// v_r \[m/s\].
-    pub v: f64,
-    /// ω_r \[rad/s\].
-    pub omega: f64,
-}
-
-impl CircleReference {
-    /// The reference at time `t` \[s\] (libm trig: the same bits on every machine).
-    pub fn at(&self, t: f64) -> ReferencePoint {
-        let phase = self.angular_rate * t;
-        let heading_offset = if self.angular_rate >= 0.0 {
-            std::f64::consts::FRAC_PI_2
-        } else {
-            -std::f64::consts::FRAC_PI_2
-        };
-        ReferencePoint {
-            x: self.center[0] + self.radius * libm::cos(phase),
-            y: self.center[1] + self.radius * libm::sin(phase),
-            theta: phase + heading_offset,
-            v: self.radius * self.angular_rate.abs(),
-            omega: self.angular_rate,
-        }
     }
 }
 
@@ -195,39 +157,6 @@ impl InitialState {
             y: self.y,
             theta: self.theta,
             w: self.w,
-        }
-    }
-}
-
-/// Kanayama outer-loop gains (spec §4: k_x = 3, k_y = 25, k_θ = 10).
-#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct OuterLoopSection {
-    /// k_x \[1/s\].
-    pub kx: f32,
-    /// k_y \[1/m²\].
-    pub ky: f32,
-    /// k_θ \[1/m\].
-    pub ktheta: f32,
-}
-
-impl Default for OuterLoopSection {
-    fn default() -> Self {
-        Self {
-            kx: 3.0,
-            ky: 25.0,
-            ktheta: 10.0,
-        }
-    }
-}
-
-impl OuterLoopSection {
-    /// As the core's gain type.
-    pub fn gains(&self) -> ndo_smc::KanayamaGains {
-        ndo_smc::KanayamaGains {
-            kx: self.kx,
-            ky: self.ky,
-            ktheta: self.ktheta,
         }
     }
 }
@@ -415,10 +344,10 @@ pub struct Scenario {
     pub reference: CircleReference,
     /// Initial state X₀.
     pub initial: InitialState,
-    /// Outer-loop gains.
-    pub outer_loop: OuterLoopSection,
-    /// Plain SMC gains.
-    pub smc: SmcSection,
+    /// Outer-loop gains (spec §4: k_x = 3, k_y = 25, k_θ = 10).
+    pub outer_loop: KanayamaGains,
+    /// Plain SMC gains (spec §4, Table 2 as read by erratum 7).
+    pub smc: SmcGains,
     /// SMC-NDO gains (f32).
     pub smc_ndo: NdoSection,
     /// SMC-NDO gains (Q16.16 fixed point).
@@ -453,6 +382,9 @@ pub struct Scenario {
     pub soak: SoakSection,
     /// Firmware job outputs shown in the report (`[firmware]`).
     pub firmware: FirmwareSection,
+    /// The file and text it was read from (empty for a scenario built in code).
+    #[serde(skip)]
+    pub origin: Origin,
 }
 
 impl Default for Scenario {
@@ -464,8 +396,8 @@ impl Default for Scenario {
             run: RunSection::default(),
             reference: CircleReference::default(),
             initial: InitialState::default(),
-            outer_loop: OuterLoopSection::default(),
-            smc: SmcSection::default(),
+            outer_loop: KanayamaGains::paper(),
+            smc: SmcGains::paper(),
             smc_ndo: NdoSection::default(),
             smc_ndo_fixed: NdoSection::default(),
             pid: PiSection::yaw(),
@@ -497,10 +429,11 @@ impl Default for Scenario {
                     reason: SOAK_MAX_REASON.into(),
                 },
             ],
-            faults: crate::fault::reference_cases(),
+            faults: faults::reference_cases(),
             fault_controllers: vec![Controller::Pid, Controller::Smc, Controller::SmcNdo],
             soak: SoakSection::default(),
             firmware: FirmwareSection::default(),
+            origin: Origin::default(),
         }
     }
 }
@@ -533,11 +466,26 @@ impl Scenario {
             err.line = inner.span().map(|s| toml_source::line_of(source, s.start));
             err
         })?;
-        scenario.validate().map_err(|mut e| {
-            e.line = toml_source::line_of_path(source, &e.path);
-            e
-        })?;
+        let scenario = Self {
+            origin: Origin {
+                file: None,
+                source: source.to_string(),
+            },
+            ..scenario
+        };
+        scenario.validate().map_err(|e| scenario.locate(e))?;
         Ok(scenario)
+    }
+
+    /// `e` with the file and the line of its path in the text this scenario was read from.
+    pub fn locate(&self, mut e: ScenarioError) -> ScenarioError {
+        if e.line.is_none() && !self.origin.source.is_empty() {
+            e.line = toml_source::line_of_path(&self.origin.source, &e.path);
+        }
+        if e.file.is_none() {
+            e.file.clone_from(&self.origin.file);
+        }
+        e
     }
 
     /// Reads, parses and validates a scenario file; errors name the file too.
@@ -548,7 +496,9 @@ impl Scenario {
         };
         let source = std::fs::read_to_string(file)
             .map_err(|e| with_file(ScenarioError::new("", format!("cannot read: {e}"))))?;
-        Self::from_toml_str(&source).map_err(with_file)
+        let mut scenario = Self::from_toml_str(&source).map_err(with_file)?;
+        scenario.origin.file = Some(file.to_path_buf());
+        Ok(scenario)
     }
 
     /// The robot of preset `name`: its `[robots.NAME]` table, else the built-in preset.

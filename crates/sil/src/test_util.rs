@@ -10,8 +10,8 @@ pub fn scratch_dir(name: &str) -> PathBuf {
     dir
 }
 
-use crate::metrics::Metrics;
-use crate::trace::{Trace, TraceRow};
+use crate::sim::trace::{Trace, TraceRow};
+use crate::verdict::metrics::Metrics;
 
 /// Metrics that are all zero (no t_conv, no observer), for tests to override.
 pub fn zero_metrics() -> Metrics {

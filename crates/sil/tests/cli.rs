@@ -88,6 +88,7 @@ fn check_passes_where_every_claim_holds_and_writes_every_output() {
         "--preset",
         "paper-table",
         "--no-studies",
+        "--scheduling-check",
         "--check",
         "--out",
         out_dir.to_str().unwrap(),
@@ -103,6 +104,7 @@ fn check_passes_where_every_claim_holds_and_writes_every_output() {
     );
     for f in [
         "metrics.json",
+        "findings.json",
         "report.md",
         "paper-table/smc_ndo.csv",
         "paper-table/fig08_deviation.svg",
@@ -139,7 +141,7 @@ fn check_fails_on_a_failing_claim_and_names_it() {
     assert_eq!(out.status.code(), Some(1));
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(
-        err.contains("paper-figures: claim pid_fwd_steady_deviation_order_0_1m fails"),
+        err.contains("paper-figures: pid_fwd_steady_deviation_order_0_1m fails"),
         "{err}"
     );
     assert!(
@@ -227,7 +229,9 @@ fn soak_alone_writes_only_its_files_and_check_pins_known_deviations() {
     assert_eq!(out.status.code(), Some(1));
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(
-        err.contains("soak: smc_ndo deviation_rms is listed in known_deviations but now holds"),
+        err.contains(
+            "paper-figures/smc_ndo: soak.deviation_rms is listed in known_deviations but now holds"
+        ),
         "{err}"
     );
 }

@@ -40,8 +40,14 @@ fn reference_circle_matches_spec_4() {
     assert_eq!((cw.theta, cw.v), (-std::f64::consts::FRAC_PI_2, 0.8));
 }
 
+/// Every check a run makes before it starts: ranges, the controllers' builders (in the
+/// plan) and the known deviations (against the verdicts' ids).
 fn err(src: &str) -> String {
-    Scenario::from_toml_str(src).unwrap_err().to_string()
+    let checked = Scenario::from_toml_str(src).and_then(|s| {
+        crate::verdict::known::validate_known_deviations(&s)?;
+        crate::plan::Plan::new(&s, &[], &[]).map(|_| ())
+    });
+    checked.unwrap_err().to_string()
 }
 
 #[test]
@@ -150,7 +156,7 @@ fn a_user_robot_is_the_model_and_the_plant() {
     let p = s.plant_config("heavy").unwrap();
     assert_eq!((p.robot.mass, p.robot.wheel_radius), (20.0, 0.03));
     assert_eq!(p.robot.mass_factor, 1.1);
-    assert_eq!(crate::law::nominal_params(&p.robot).mass, 20.0);
+    assert_eq!(crate::sim::law::nominal_params(&p.robot).mass, 20.0);
     assert!(
         s.plant_config("paper-figures").is_some(),
         "built-ins stay available"
@@ -167,24 +173,4 @@ fn missing_file_is_an_error_naming_it() {
             .starts_with("/nonexistent/s.toml: (document): cannot read"),
         "{e}"
     );
-}
-
-#[test]
-fn known_deviations_are_validated_and_default_to_none_in_a_file() {
-    let s = Scenario::from_toml_str("presets = [\"paper-table\"]").unwrap();
-    assert!(s.known_deviations.is_empty());
-
-    let bad_claim =
-        "[[known_deviations]]\npreset = \"paper-figures\"\nclaim = \"nope\"\nreason = \"x\"\n";
-    let e = Scenario::from_toml_str(bad_claim).unwrap_err();
-    assert_eq!(e.path, "known_deviations[0].claim", "{e}");
-    assert!(e.message.contains("smc_ndo_dev_max_below_1mm"), "{e}");
-
-    let bad_preset = "presets = [\"paper-table\"]\n[[known_deviations]]\npreset = \"paper-figures\"\nclaim = \"smc_dev_max_below_20mm\"\nreason = \"x\"\n";
-    let e = Scenario::from_toml_str(bad_preset).unwrap_err();
-    assert_eq!(e.path, "known_deviations[0].preset", "{e}");
-
-    let no_reason = "[[known_deviations]]\npreset = \"paper-figures\"\nclaim = \"smc_dev_max_below_20mm\"\nreason = \" \"\n";
-    let e = Scenario::from_toml_str(no_reason).unwrap_err();
-    assert_eq!(e.path, "known_deviations[0].reason", "{e}");
 }

@@ -1,10 +1,8 @@
-//! Checks a parsed scenario completely, before anything runs; errors name the field path.
+//! Range checks of a parsed scenario, before anything runs; errors name the field path.
+//! The controllers' own builders run when the scenario becomes a plan (`plan`), and the
+//! known deviations are checked against the ids the verdicts declare (`verdict`).
 
-use super::{Scenario, ScenarioError};
-use crate::controller::Controller;
-use crate::law::{LawFactory, nominal_params};
-use crate::metrics::MetricsConfig;
-use ndo_smc::{ConfigError, Field, NominalModel};
+use super::{METRICS_WINDOW_START_S, Scenario, ScenarioError};
 
 type Check = Result<(), ScenarioError>;
 
@@ -55,53 +53,9 @@ fn range(path: &str, [lo, hi]: [f64; 2], min: f64) -> Check {
     Ok(())
 }
 
-/// Where a core builder's field lives in the scenario, for controller `section`.
-fn core_field_path(field: Field, section: &str, preset: &str) -> String {
-    let robot = |f: &str| format!("robots.{preset}.{f}");
-    match field {
-        Field::Mass => robot("mass"),
-        Field::YawInertia => robot("yaw_inertia"),
-        Field::WheelRadius => robot("wheel_radius"),
-        Field::TrackWidth => robot("track_width"),
-        Field::WheelInertia => robot("wheel_inertia"),
-        Field::ViscousFriction => robot("viscous_friction"),
-        Field::TorqueMinRight
-        | Field::TorqueMinLeft
-        | Field::TorqueMaxRight
-        | Field::TorqueMaxLeft => robot("torque_limit"),
-        Field::Inertia | Field::InertiaInverse | Field::WheelMap => robots_table(preset),
-        Field::Period => "run.period_s".into(),
-        Field::Lambda => format!("{section}.lambda"),
-        Field::SwitchingGain => format!("{section}.switching_gain"),
-        Field::BoundaryLayer => format!("{section}.boundary_layer"),
-        Field::ObserverGain => format!("{section}.observer.gain"),
-        Field::Kp | Field::Ki => format!("{section}.bandwidth"),
-        Field::Kx => "outer_loop.kx".into(),
-        Field::Ky => "outer_loop.ky".into(),
-        Field::Ktheta => "outer_loop.ktheta".into(),
-    }
-}
-
-fn robots_table(preset: &str) -> String {
+/// The table of robot preset `preset`.
+pub(crate) fn robots_table(preset: &str) -> String {
     format!("robots.{preset}")
-}
-
-fn core_error(e: ConfigError, section: &str, preset: &str) -> ScenarioError {
-    let full = e.to_string();
-    let prefix = format!("{}: ", e.field().name());
-    let message = full.strip_prefix(&prefix).unwrap_or(&full).to_string();
-    let detail = if matches!(
-        e.field(),
-        Field::Inertia | Field::InertiaInverse | Field::WheelMap
-    ) {
-        format!("{message} ({})", e.field().name())
-    } else {
-        message
-    };
-    err(
-        core_field_path(e.field(), section, preset),
-        format!("{detail} (robot preset `{preset}`)"),
-    )
 }
 
 impl Scenario {
@@ -111,8 +65,7 @@ impl Scenario {
         self.validate_run()?;
         self.validate_presets()?;
         self.validate_extras()?;
-        self.validate_known_deviations()?;
-        crate::fault::validate_all(&self.faults, self.run.duration_s, self.run.period_s)?;
+        super::faults::validate_all(&self.faults, self.run.duration_s, self.run.period_s)?;
         self.validate_soak()
     }
 
@@ -128,7 +81,7 @@ impl Scenario {
         let s = &self.soak;
         let period = self.run.period_s;
         positive("soak.window_s", s.window_s)?;
-        let window = MetricsConfig::default().window_start_s;
+        let window = METRICS_WINDOW_START_S;
         if s.window_s < window + 2.0 * period {
             return Err(err(
                 "soak.window_s",
@@ -159,44 +112,6 @@ impl Scenario {
                 return Err(err(
                     format!("soak.controllers[{i}]"),
                     format!("`{c}` is listed twice"),
-                ));
-            }
-        }
-        Ok(())
-    }
-
-    fn validate_known_deviations(&self) -> Check {
-        let ids = crate::claims::claim_ids();
-        for (i, k) in self.known_deviations.iter().enumerate() {
-            if !self.presets.contains(&k.preset) {
-                return Err(err(
-                    format!("known_deviations[{i}].preset"),
-                    format!("`{}` is not one of `presets`", k.preset),
-                ));
-            }
-            let known_fault = k
-                .claim
-                .strip_prefix("fault.")
-                .is_some_and(|case| self.faults.iter().any(|f| f.name == case));
-            let known_soak = k
-                .claim
-                .strip_prefix("soak.")
-                .is_some_and(|id| crate::soak::CHECK_IDS.contains(&id));
-            if !ids.contains(&k.claim.as_str()) && !known_fault && !known_soak {
-                return Err(err(
-                    format!("known_deviations[{i}].claim"),
-                    format!(
-                        "unknown claim `{}`: one of {}, fault.<a [[faults]] name> or soak.<{}>",
-                        k.claim,
-                        ids.join(", "),
-                        crate::soak::CHECK_IDS.join(" | ")
-                    ),
-                ));
-            }
-            if k.reason.trim().is_empty() {
-                return Err(err(
-                    format!("known_deviations[{i}].reason"),
-                    "must say why the claim fails",
                 ));
             }
         }
@@ -261,7 +176,7 @@ impl Scenario {
                 ),
             ));
         }
-        let window = MetricsConfig::default().window_start_s;
+        let window = METRICS_WINDOW_START_S;
         if run.duration_s < window + 2.0 * run.period_s {
             return Err(err(
                 "run.duration_s",
@@ -298,17 +213,6 @@ impl Scenario {
                 };
                 err(path, e.message)
             })?;
-            let model = NominalModel::new(&nominal_params(&plant.robot))
-                .map_err(|e| core_error(e, "", preset))?;
-            for c in Controller::ALL {
-                LawFactory::new(
-                    &self.law_config(c),
-                    &model,
-                    &self.outer_loop.gains(),
-                    self.run.period_s as f32,
-                )
-                .map_err(|e| core_error(e, c.name(), preset))?;
-            }
         }
         Ok(())
     }

@@ -1,0 +1,115 @@
+//! The Cycle-time budget section: host step timing and the Cortex-M counts.
+
+use crate::scenario::BudgetSection;
+use crate::verdict::budget::{Counts, HostTiming, budget_cycles};
+use std::fmt::Write;
+
+/// The Cycle-time budget section.
+pub fn markdown(
+    b: &BudgetSection,
+    period_s: f64,
+    host: &[HostTiming],
+    counts: &Result<Option<Counts>, String>,
+) -> String {
+    let budget_s = b.step_share * period_s;
+    let cycles = budget_cycles(b, period_s);
+    let mut md = String::new();
+    let _ = writeln!(
+        md,
+        "Budget: {} % of the {} ms control period = {} µs per control step (outer loop + \
+         velocity law), i.e. {} cycles at {} MHz.\n",
+        b.step_share * 100.0,
+        period_s * 1e3,
+        budget_s * 1e6,
+        cycles.round(),
+        b.cpu_clock_hz / 1e6
+    );
+    let _ = writeln!(
+        md,
+        "**Host** (this machine, release build, every step of one closed-loop run of the \
+         first preset timed with `Instant`; times include the clock reads, whose own median \
+         cost is given; the maximum includes OS preemption):\n"
+    );
+    let _ = writeln!(
+        md,
+        "| controller | steps | median [ns] | p99 [ns] | max [ns] | timer overhead [ns] | median / budget |\n\
+         |---|---:|---:|---:|---:|---:|---:|"
+    );
+    for h in host {
+        let _ = writeln!(
+            md,
+            "| `{}` | {} | {:.0} | {:.0} | {:.0} | {:.0} | {:.2e} |",
+            h.controller,
+            h.steps,
+            h.median_ns,
+            h.p99_ns,
+            h.max_ns,
+            h.timer_overhead_ns,
+            h.median_ns * 1e-9 / budget_s
+        );
+    }
+    let _ = writeln!(
+        md,
+        "\nHost times say nothing about the target's: they only show the step is cheap and \
+         has no slow path.\n"
+    );
+    let _ = writeln!(
+        md,
+        "**Cortex-M** (instruction counts from the firmware job, `{}`):\n",
+        b.counts_file.display()
+    );
+    match counts {
+        Ok(Some(c)) => {
+            let _ = writeln!(
+                md,
+                "Unit: {}; written by `{}`. An instruction takes at least one cycle, so \
+                 max / budget is a lower bound on the share of the budget (flash wait states, \
+                 FPU divides and pipeline refills add cycles). Only `outer+velocity` items \
+                 are the whole control step. The budget is at the scenario's {} MHz; a board \
+                 with another clock (the microbit's nRF51 runs at 16 MHz) has a budget \
+                 smaller in proportion.\n",
+                c.unit,
+                c.command,
+                b.cpu_clock_hz / 1e6
+            );
+            let _ = writeln!(
+                md,
+                "| item | what | board | probe | calls | min | mean | max | max / budget | firmware max | goal |\n\
+                 |---|---|---|---|---:|---:|---:|---:|---:|---:|---|"
+            );
+            for (name, s) in &c.items {
+                let goal = match (s.goal, s.goal_met) {
+                    (Some(g), Some(true)) => format!("≤ {g}: met"),
+                    (Some(g), Some(false)) => format!("≤ {g}: **NOT MET**"),
+                    (Some(g), None) => format!("≤ {g}"),
+                    (None, _) => "—".to_string(),
+                };
+                let _ = writeln!(
+                    md,
+                    "| `{name}` | {} | {} | {} | {} | {} | {:.1} | {} | {:.2} % | {} | {goal} |",
+                    s.what,
+                    s.board,
+                    s.probe,
+                    s.calls,
+                    s.min,
+                    s.mean,
+                    s.max,
+                    100.0 * s.max as f64 / cycles,
+                    s.budget_max
+                        .map_or_else(|| "—".to_string(), |b| b.to_string()),
+                );
+            }
+        }
+        Ok(None) => {
+            let _ = writeln!(
+                md,
+                "_Not measured yet: no counts file. The firmware job (`cargo xtask budget`, issue #5) writes it; \
+                 this slot fills in on the next run._"
+            );
+        }
+        Err(e) => {
+            let _ = writeln!(md, "_Counts file unreadable: {e}_");
+        }
+    }
+    md
+}

@@ -1,0 +1,290 @@
+//! `ndo-smc-sil` end to end, one named step after another.
+
+use super::phases::Phases;
+use super::{Outcome, SilError, prepare};
+use crate::cli::Cli;
+use crate::output::write_atomic;
+use crate::plan::{Plan, PresetRun};
+use crate::report::{
+    self, PresetReport, Report, agreement as agreement_md, faults as faults_md,
+    firmware as firmware_md, soak as soak_md, studies as studies_md, write,
+};
+use crate::verdict::metrics::{ControllerMetrics, MetricsConfig};
+use crate::verdict::{
+    Finding, agreement, budget, claims, faults, firmware, golden, score, soak, studies, unexpected,
+};
+use std::collections::BTreeMap;
+use std::fmt::Write;
+
+/// Runs the harness for parsed arguments: everything `cargo xtask sil` does.
+pub fn run(cli: &Cli) -> Result<Outcome, SilError> {
+    let plan = prepare(cli)?;
+    if cli.soak {
+        return soak_only(cli, &plan);
+    }
+    let cfg = MetricsConfig::default();
+    let mut clock = Phases::default();
+
+    let runs = plan.run_parallel()?;
+    let runs_s = clock.lap(format!(
+        "{} closed-loop runs on the rayon pool",
+        plan.jobs().len()
+    ));
+    let metrics = score::score_runs(&runs, &cfg)?;
+    clock.lap("metrics of those runs");
+
+    let mut agreement = agreement_findings(cli, &runs, &metrics)?;
+    clock.lap("f32 vs fixed point and golden checks");
+    if cli.scheduling_check {
+        agreement.push(scheduling_finding(&plan, &runs)?);
+        clock.lap("the same runs in sequence (scheduling check)");
+    }
+    let agreement_section = agreement_markdown(cli, &plan, &agreement, runs_s);
+
+    let studies = if cli.no_studies {
+        "_Skipped (`--no-studies`)._".to_string()
+    } else {
+        run_studies(&plan, &metrics, cli.runs as usize, &cfg, &mut clock)?
+    };
+
+    let scenario = &plan.scenario;
+    let fault_outcomes = faults::run_faults(&plan, &scenario.fault_controllers)?;
+    clock.lap(format!(
+        "fault cases ({} runs)",
+        fault_runs(&plan, &fault_outcomes)
+    ));
+    let soak = soak::run_soak(&plan, &scenario.soak)?;
+    clock.lap("soak");
+
+    let cycle_budget = cycle_budget(&plan)?;
+    clock.lap("host timing of every control step (budget)");
+    if scenario.outputs.replay {
+        write::write_replay(&cli.out, &plan)?;
+        clock.lap("replay files (runs again, recording)");
+    }
+
+    let mut findings = agreement;
+    findings.extend(faults::findings(&fault_outcomes));
+    if let Some(s) = &soak {
+        findings.extend(s.findings());
+    }
+    let firmware_dir = &scenario.firmware.faults_dir;
+    let sections = Report {
+        presets: preset_reports(&metrics),
+        agreement: Some(agreement_section),
+        studies: Some(studies),
+        faults: Some(format!(
+            "{}\n{}",
+            faults_md::faults_markdown(&fault_outcomes),
+            firmware_md::markdown(firmware_dir, &firmware::read_dir(firmware_dir))
+        )),
+        soak: soak.as_ref().map(soak_md::soak_markdown),
+        cycle_budget: Some(cycle_budget),
+        run_time: Some(clock.markdown()),
+        known_deviations: scenario.known_deviations.clone(),
+        findings,
+    };
+    let report = write::write_outputs(
+        &cli.out,
+        &runs,
+        &scenario.plant.terrain,
+        &scenario.outputs,
+        sections,
+    )?;
+    write_atomic(
+        &cli.out.join("faults.json"),
+        faults_md::faults_json(&fault_outcomes)?.as_bytes(),
+    )?;
+    if let Some(s) = &soak {
+        write_atomic(
+            &cli.out.join("soak.json"),
+            soak_md::soak_json(s)?.as_bytes(),
+        )?;
+    }
+    let all: Vec<Finding> = report.all_findings().cloned().collect();
+    Ok(Outcome {
+        failures: unexpected(&all, &scenario.known_deviations),
+        report,
+        soak,
+    })
+}
+
+/// Per preset: its metrics and the paper's claims on them.
+fn preset_reports(metrics: &BTreeMap<String, ControllerMetrics>) -> Vec<PresetReport> {
+    metrics
+        .iter()
+        .map(|(preset, m)| PresetReport {
+            preset: preset.clone(),
+            metrics: m.clone(),
+            claims: claims::evaluate(preset, m),
+            figures: Vec::new(),
+        })
+        .collect()
+}
+
+/// f32 vs fixed point on every preset, and the golden traces for the reference scenario.
+fn agreement_findings(
+    cli: &Cli,
+    runs: &[PresetRun],
+    metrics: &BTreeMap<String, ControllerMetrics>,
+) -> Result<Vec<Finding>, SilError> {
+    let mut out = agreement::fixed_point_findings(runs, metrics);
+    if cli.scenario.is_none() {
+        out.extend(agreement::golden_findings(
+            runs,
+            &golden::default_golden_dir(),
+            cli.bless,
+        )?);
+    }
+    Ok(out)
+}
+
+/// `--scheduling-check`: the same runs one after the other, bit-identical to the pool's.
+fn scheduling_finding(plan: &Plan, parallel: &[PresetRun]) -> Result<Finding, SilError> {
+    let sequential = plan.run_sequential()?;
+    let mut differences = Vec::new();
+    let mut count = 0;
+    for (p, s) in parallel.iter().zip(&sequential) {
+        for (c, t) in &p.traces {
+            count += 1;
+            match s.traces.get(c) {
+                Some(u) => {
+                    if let Some(d) = agreement::first_difference(t, u) {
+                        differences.push(format!("{}/{c}: {d}", p.preset));
+                    }
+                }
+                None => differences.push(format!("{}/{c}: missing in sequence", p.preset)),
+            }
+        }
+    }
+    let detail = if differences.is_empty() {
+        format!("all {count} traces bit-identical in every column")
+    } else {
+        differences.join("; ")
+    };
+    Ok(Finding::new(
+        "agreement.scheduling",
+        "parallel (rayon) = sequential runs, bit for bit",
+        differences.is_empty(),
+    )
+    .with_detail(detail))
+}
+
+fn agreement_markdown(cli: &Cli, plan: &Plan, checks: &[Finding], runs_s: f64) -> String {
+    let mut md = agreement_md::markdown(checks);
+    let golden_note = if cli.scenario.is_some() {
+        "not checked: they belong to the reference scenario, and this run used --scenario"
+    } else {
+        "every 10th period of the first 5 s, per-signal absolute tolerances (`docs/sil.md`); \
+         `cargo xtask sil --bless` rewrites them"
+    };
+    let _ = writeln!(
+        md,
+        "\nGolden traces: {golden_note}. Simulation time of the {} runs: {runs_s:.3} s on the \
+         rayon pool. That the pool's scheduling changes no bit is a test \
+         (`tests/tests/agreement.rs`; `--scheduling-check` adds it to a run).",
+        plan.jobs().len(),
+    );
+    md
+}
+
+/// Closed-loop runs of the fault cases: one per case, plus one fault-free run, for each
+/// fault controller the plan runs on each preset.
+fn fault_runs(plan: &Plan, outcomes: &[faults::FaultOutcome]) -> usize {
+    let controllers = &plan.scenario.fault_controllers;
+    outcomes.len()
+        + plan
+            .presets
+            .iter()
+            .map(|p| {
+                p.laws
+                    .iter()
+                    .filter(|(c, _)| controllers.contains(c))
+                    .count()
+            })
+            .sum::<usize>()
+}
+
+/// `--soak`: the soak alone, written as soak.md and soak.json.
+fn soak_only(cli: &Cli, plan: &Plan) -> Result<Outcome, SilError> {
+    let soak = soak::run_soak(plan, &plan.scenario.soak)?;
+    let mut failures = Vec::new();
+    let body = match &soak {
+        Some(s) => {
+            write_atomic(
+                &cli.out.join("soak.json"),
+                soak_md::soak_json(s)?.as_bytes(),
+            )?;
+            failures = unexpected(&s.findings(), &plan.scenario.known_deviations);
+            soak_md::soak_markdown(s)
+        }
+        None => report::PLACEHOLDER.to_string(),
+    };
+    write_atomic(
+        &cli.out.join("soak.md"),
+        format!("# Soak\n\n{body}").as_bytes(),
+    )?;
+    Ok(Outcome {
+        report: Report {
+            soak: Some(body),
+            ..Report::default()
+        },
+        failures,
+        soak,
+    })
+}
+
+fn run_studies(
+    plan: &Plan,
+    clean: &BTreeMap<String, ControllerMetrics>,
+    runs: usize,
+    cfg: &MetricsConfig,
+    clock: &mut Phases,
+) -> Result<String, SilError> {
+    let s = &plan.scenario.studies;
+    let mut md = String::new();
+    let noisy = studies::noise_study(plan, s.noise_std_dev, s.noise_seed, cfg)?;
+    md.push_str(&studies_md::noise_markdown(s.noise_std_dev, clean, &noisy));
+    clock.lap("study 1: measurement noise");
+    let searches = studies::equal_accuracy(
+        plan,
+        s.target_dev_rms,
+        s.max_switching_gain,
+        (s.noise_std_dev, s.noise_seed),
+        cfg,
+    )?;
+    md.push_str(&studies_md::equal_accuracy_markdown(
+        s.target_dev_rms,
+        s.max_switching_gain,
+        &searches,
+    ));
+    let evaluations: usize = searches.iter().map(|g| g.evaluations).sum();
+    clock.lap(format!("study 2: equal accuracy ({evaluations} runs)"));
+    let (draws, summaries) = studies::sweep(plan, runs, cfg)?;
+    clock.lap(format!(
+        "study 3: robustness sweep ({} runs)",
+        runs * plan.presets.first().map_or(0, |p| p.laws.len())
+    ));
+    if let Some(p) = plan.presets.first() {
+        md.push_str(&studies_md::sweep_markdown(
+            &p.name, &s.sweep, &draws, &summaries,
+        ));
+    }
+    Ok(md)
+}
+
+fn cycle_budget(plan: &Plan) -> Result<String, SilError> {
+    let mut host = Vec::new();
+    if let Some(p) = plan.presets.first() {
+        for (c, f) in &p.laws {
+            host.push(budget::time_control_steps(&p.setup, f, *c)?);
+        }
+    }
+    let b = &plan.scenario.budget;
+    Ok(report::budget::markdown(
+        b,
+        plan.scenario.run.period_s,
+        &host,
+        &budget::read_counts(&b.counts_file),
+    ))
+}

@@ -1,0 +1,161 @@
+//! The controller as the closed loop sees it: one [`ControlLaw::step`] per control period.
+//!
+//! The loop hands every law the same [`Observation`] (reference, true pose, measured
+//! wheel speeds, all `f32`) and applies the torque of the returned [`ControlOutput`].
+//! [`CoreLaw`] runs the `ndo-smc` core on the host (outer loop in `f32`, velocity law in
+//! `f32` or Q16.16). A processor-in-the-loop law (the same core on an emulated
+//! Cortex-M, fed one observation per period in lockstep) implements the same trait and
+//! plugs into `closed_loop::simulate` without any change to the loop.
+
+use crate::scenario::LawConfig;
+use ndo_smc::{
+    Cascade, ConfigError, I16F16, InputFault, KanayamaGains, NominalModel, OuterLoop, PiConfig,
+    PiGains, Pose, ReferenceState, Scalar, SmcConfig, StepRecord, VelocityController,
+    WheelReference, Wheels,
+};
+
+/// Everything a controller reads at the start of period k.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Observation {
+    /// Period index k (t = k·T_s).
+    pub k: usize,
+    /// Reference pose and speeds (x_r \[m\], y_r \[m\], θ_r \[rad\], v_r \[m/s\], ω_r \[rad/s\]).
+    pub reference: ReferenceState,
+    /// The robot's true pose (x \[m\], y \[m\], θ \[rad\]).
+    pub pose: Pose,
+    /// Measured wheel speeds \[rad/s\].
+    pub w: Wheels<f32>,
+}
+
+/// What a controller produced in one period.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ControlOutput {
+    /// The outer loop's wheel references (w_d \[rad/s\], ẇ_d \[rad/s²\]) and pose errors.
+    pub wheel_ref: WheelReference,
+    /// The velocity law's record: applied torque \[N m\] (what the plant gets), torque
+    /// before the clamp, s \[rad/s\], d̂ \[rad/s²\], saturation flags; in `f32`.
+    pub record: StepRecord<f32>,
+}
+
+/// A controller the closed loop can drive: called once per period, in order, k = 0, 1, ….
+///
+/// Implementations must be deterministic (the same observations give the same outputs)
+/// and must not fail: the loop has no error path per step.
+pub trait ControlLaw {
+    /// One control period.
+    fn step(&mut self, obs: &Observation) -> ControlOutput;
+
+    /// The inputs the last [`step`](Self::step) rejected (it then gave its safe output);
+    /// the default is for laws that report nothing.
+    fn input_fault(&self) -> InputFault {
+        InputFault::NONE
+    }
+}
+
+/// The `ndo-smc` core on the host: the core's [`Cascade`] (Kanayama outer loop in `f32`,
+/// then the velocity law `C` over scalar `S`), outputs returned with `to_f32`, so
+/// `S = f32` is exact and `S = I16F16` is the fixed-point build.
+#[derive(Debug, Clone)]
+pub struct CoreLaw<S: Scalar, C: VelocityController<S>> {
+    cascade: Cascade<S, C>,
+    fault: InputFault,
+}
+
+impl<S: Scalar, C: VelocityController<S>> CoreLaw<S, C> {
+    /// A law from an outer loop and a velocity controller, with fresh state.
+    pub fn new(outer: OuterLoop, velocity: C) -> Self {
+        Self {
+            cascade: Cascade::new(outer, velocity),
+            fault: InputFault::NONE,
+        }
+    }
+}
+
+impl<S: Scalar, C: VelocityController<S>> ControlLaw for CoreLaw<S, C> {
+    fn step(&mut self, obs: &Observation) -> ControlOutput {
+        let step = self.cascade.step(&obs.reference, &obs.pose, obs.w);
+        self.fault = step.fault;
+        ControlOutput {
+            wheel_ref: step.wheel_ref,
+            record: step.record.map(S::to_f32),
+        }
+    }
+
+    fn input_fault(&self) -> InputFault {
+        self.fault
+    }
+}
+
+/// A validated velocity law, ready to instantiate.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Velocity {
+    Pi(PiConfig<f32>),
+    Smc(SmcConfig<f32>),
+    SmcFixed(SmcConfig<I16F16>),
+}
+
+/// A validated controller (outer loop + velocity law) that makes fresh [`ControlLaw`]s.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LawFactory {
+    outer: OuterLoop,
+    velocity: Velocity,
+}
+
+impl LawFactory {
+    /// Validates and quantises `law` for the nominal `model` at period `period_s` \[s\].
+    ///
+    /// # Errors
+    /// The core's [`ConfigError`], naming the offending field.
+    pub fn new(
+        law: &LawConfig,
+        model: &NominalModel,
+        outer: &KanayamaGains,
+        period_s: f32,
+    ) -> Result<Self, ConfigError> {
+        let outer = OuterLoop::new(model, outer)?;
+        let velocity = match law {
+            LawConfig::Pi(p) => Velocity::Pi(PiConfig::new(
+                model,
+                &PiGains::tuned_on_mode(model, p.mode, p.bandwidth),
+                period_s,
+            )?),
+            LawConfig::Smc(g) => Velocity::Smc(SmcConfig::new(model, g, None, period_s)?),
+            LawConfig::Ndo { gains, fixed_point } => {
+                let smc = gains.smc();
+                let obs = gains.observer;
+                if *fixed_point {
+                    Velocity::SmcFixed(SmcConfig::new(model, &smc, Some(&obs), period_s)?)
+                } else {
+                    Velocity::Smc(SmcConfig::new(model, &smc, Some(&obs), period_s)?)
+                }
+            }
+        };
+        Ok(Self { outer, velocity })
+    }
+
+    /// A fresh law (state created at its first step).
+    pub fn instantiate(&self) -> Box<dyn ControlLaw + Send> {
+        match self.velocity {
+            Velocity::Pi(c) => Box::new(CoreLaw::<f32, _>::new(self.outer, c)),
+            Velocity::Smc(c) => Box::new(CoreLaw::<f32, _>::new(self.outer, c)),
+            Velocity::SmcFixed(c) => Box::new(CoreLaw::<I16F16, _>::new(self.outer, c)),
+        }
+    }
+}
+
+/// The controller's nominal robot: the plant's nominal parameters (without the mass and
+/// inertia mismatch factors) in the core's units, torque limits ±`torque_limit`.
+pub fn nominal_params(robot: &ndo_smc_plant::RobotConfig) -> ndo_smc::RobotParams {
+    let f = |x: f64| x as f32;
+    let limit = f(robot.torque_limit);
+    ndo_smc::RobotParams {
+        mass: f(robot.mass),
+        yaw_inertia: f(robot.yaw_inertia),
+        wheel_radius: f(robot.wheel_radius),
+        track_width: f(robot.track_width),
+        wheel_inertia: f(robot.wheel_inertia),
+        viscous_friction: f(robot.viscous_friction),
+        torque_min: Wheels::splat(-limit),
+        torque_max: Wheels::splat(limit),
+    }
+}

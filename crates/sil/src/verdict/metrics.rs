@@ -1,0 +1,279 @@
+//! The metrics of spec §5, computed from a recorded [`Trace`].
+//!
+//! Exact definitions (windows, combination over wheels, the FFT) are in `docs/sil.md`.
+
+use crate::controller::Controller;
+use crate::sim::trace::{Trace, WHEELS};
+use rustfft::{FftPlanner, num_complex::Complex};
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+
+/// The metrics of every controller that ran on one preset.
+pub type ControllerMetrics = BTreeMap<Controller, Metrics>;
+
+/// Where the metric windows start and the thresholds that are not in the trace.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct MetricsConfig {
+    /// Start of the steady-state window \[s\] (spec: 5 s).
+    pub window_start_s: f64,
+    /// Start of the `ndo_rms` window \[s\] (spec: 1 s).
+    pub ndo_start_s: f64,
+    /// `hf_u` counts torque power strictly above this frequency \[Hz\] (spec: 50 Hz).
+    pub hf_cutoff_hz: f64,
+    /// Boundary-layer width Φ for `t_conv` \[rad/s\] (spec: 0.1).
+    pub boundary_layer: f64,
+    /// How long |s| must stay within Φ for `t_conv` \[s\] (spec: 1 s).
+    pub conv_hold_s: f64,
+}
+
+impl Default for MetricsConfig {
+    /// The values of spec §4–5.
+    fn default() -> Self {
+        Self {
+            window_start_s: crate::scenario::METRICS_WINDOW_START_S,
+            ndo_start_s: 1.0,
+            hf_cutoff_hz: 50.0,
+            boundary_layer: 0.1,
+            conv_hold_s: 1.0,
+        }
+    }
+}
+
+/// Why metrics cannot be computed.
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+pub enum MetricsError {
+    /// A configuration value is not finite / not in range; names the field.
+    #[error("metrics config field `{field}` is invalid: {value}")]
+    Config {
+        /// The offending [`MetricsConfig`] field.
+        field: &'static str,
+        /// Its value.
+        value: f64,
+    },
+    /// The trace has fewer than two samples at or after `window_start_s`.
+    #[error(
+        "trace of {len} samples ends before the metrics window (t ≥ {window_start_s} s) holds two samples"
+    )]
+    WindowTooShort {
+        /// Trace length \[samples\].
+        len: usize,
+        /// Configured window start \[s\].
+        window_start_s: f64,
+    },
+}
+
+/// The metrics of one run, named exactly as in spec §5, in SI units.
+///
+/// Serialises to a flat JSON object with these field names. The two optional
+/// metrics are omitted from the JSON when absent: `t_conv` when |s| never stays
+/// within Φ for the hold time, `ndo_rms` for controllers without an observer.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Metrics {
+    /// RMS distance to the reference point over the window \[m\].
+    pub dev_rms: f64,
+    /// Maximum distance to the reference point over the window \[m\].
+    pub dev_max: f64,
+    /// Maximum distance to the reference point over the whole run \[m\].
+    pub dev_max_all: f64,
+    /// Σ|e_x|·T_s over the whole run \[m s\].
+    pub iae_ex: f64,
+    /// Σ|e_y|·T_s over the whole run \[m s\].
+    pub iae_ey: f64,
+    /// Σ|e_θ|·T_s over the whole run \[rad s\].
+    pub iae_eth: f64,
+    /// Torque total variation per second over the window, summed over wheels \[N m/s\].
+    pub tv_u: f64,
+    /// RMS of the torque above the cutoff, RMS-combined over wheels \[N m\].
+    pub hf_u: f64,
+    /// RMS of s over the window, both wheels \[rad/s\].
+    pub s_rms: f64,
+    /// Earliest t₀ after which |s_i| ≤ Φ for the hold time, both wheels \[s\].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub t_conv: Option<f64>,
+    /// RMS(d − d̂) for t ≥ `ndo_start_s`, both wheels \[rad/s²\]; observer controllers only.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ndo_rms: Option<f64>,
+    /// RMS of the true disturbance d over the window, both wheels \[rad/s²\].
+    pub d_rms: f64,
+    /// Maximum |d_i| over the window and both wheels \[rad/s²\].
+    pub d_peak: f64,
+    /// Σ_k Σ_i τ²·T_s over the whole run \[N² m² s\].
+    pub energy_u2: f64,
+    /// Fraction of (sample, wheel) pairs in the window with the torque at the limit \[1\].
+    pub sat_frac: f64,
+}
+
+/// First sample index with `k·T_s ≥ t0`, tolerant of the rounding in `t0 / T_s`.
+fn first_index_at(t0: f64, period_s: f64) -> usize {
+    let k = (t0 / period_s - 1e-9).ceil();
+    if k <= 0.0 { 0 } else { k as usize }
+}
+
+fn rms(sum_sq: f64, n: usize) -> f64 {
+    (sum_sq / n as f64).sqrt()
+}
+
+impl Metrics {
+    /// Computes every metric of `trace`; see `docs/sil.md` for the exact definitions.
+    pub fn compute(trace: &Trace, cfg: &MetricsConfig) -> Result<Self, MetricsError> {
+        validate(cfg)?;
+        let ts = trace.period_s();
+        let n = trace.len();
+        let k0 = first_index_at(cfg.window_start_s, ts);
+        if n < k0 + 2 {
+            return Err(MetricsError::WindowTooShort {
+                len: n,
+                window_start_s: cfg.window_start_s,
+            });
+        }
+        let win = k0..n;
+        let nw = n - k0;
+
+        let dev = &trace.deviation[win.clone()];
+        let dev_rms = rms(dev.iter().map(|d| d * d).sum(), nw);
+        let dev_max = dev.iter().copied().fold(0.0, f64::max);
+        let dev_max_all = trace.deviation.iter().copied().fold(0.0, f64::max);
+
+        let iae = |e: &[f64]| e.iter().map(|v| v.abs()).sum::<f64>() * ts;
+
+        let tau = &trace.torque[win.clone()];
+        let tv_sum: f64 = tau
+            .windows(2)
+            .map(|p| (0..WHEELS).map(|i| (p[1][i] - p[0][i]).abs()).sum::<f64>())
+            .sum();
+        let tv_u = tv_sum / (nw as f64 * ts);
+
+        let hf_u = {
+            let power: f64 = (0..WHEELS)
+                .map(|i| {
+                    let x: Vec<f64> = tau.iter().map(|t| t[i]).collect();
+                    power_above(&x, ts, cfg.hf_cutoff_hz)
+                })
+                .sum();
+            (power / WHEELS as f64).sqrt()
+        };
+
+        let sum_sq_pairs =
+            |v: &[[f64; WHEELS]]| v.iter().flat_map(|p| p.iter()).map(|x| x * x).sum::<f64>();
+        let s_rms = rms(sum_sq_pairs(&trace.s[win.clone()]), WHEELS * nw);
+
+        let t_conv = convergence_time(trace, cfg);
+
+        let ndo_rms = trace.has_observer().then(|| {
+            let k1 = first_index_at(cfg.ndo_start_s, ts).min(n);
+            let err: Vec<[f64; WHEELS]> = trace.d[k1..]
+                .iter()
+                .zip(&trace.d_hat[k1..])
+                .map(|(d, h)| [d[0] - h[0], d[1] - h[1]])
+                .collect();
+            rms(sum_sq_pairs(&err), WHEELS * err.len())
+        });
+
+        let d_win = &trace.d[win.clone()];
+        let d_rms = rms(sum_sq_pairs(d_win), WHEELS * nw);
+        let d_peak = d_win
+            .iter()
+            .flat_map(|p| p.iter())
+            .map(|v| v.abs())
+            .fold(0.0, f64::max);
+
+        let energy_u2 = sum_sq_pairs(&trace.torque) * ts;
+        let sat_count = trace.saturated[win]
+            .iter()
+            .flat_map(|p| p.iter())
+            .filter(|&&b| b)
+            .count();
+        let sat_frac = sat_count as f64 / (WHEELS * nw) as f64;
+
+        Ok(Self {
+            dev_rms,
+            dev_max,
+            dev_max_all,
+            iae_ex: iae(&trace.e_x),
+            iae_ey: iae(&trace.e_y),
+            iae_eth: iae(&trace.e_theta),
+            tv_u,
+            hf_u,
+            s_rms,
+            t_conv,
+            ndo_rms,
+            d_rms,
+            d_peak,
+            energy_u2,
+            sat_frac,
+        })
+    }
+}
+
+fn validate(cfg: &MetricsConfig) -> Result<(), MetricsError> {
+    let checks = [
+        (
+            "window_start_s",
+            cfg.window_start_s,
+            cfg.window_start_s >= 0.0,
+        ),
+        ("ndo_start_s", cfg.ndo_start_s, cfg.ndo_start_s >= 0.0),
+        ("hf_cutoff_hz", cfg.hf_cutoff_hz, cfg.hf_cutoff_hz >= 0.0),
+        (
+            "boundary_layer",
+            cfg.boundary_layer,
+            cfg.boundary_layer > 0.0,
+        ),
+        ("conv_hold_s", cfg.conv_hold_s, cfg.conv_hold_s > 0.0),
+    ];
+    for (field, value, ok) in checks {
+        if !(ok && value.is_finite()) {
+            return Err(MetricsError::Config { field, value });
+        }
+    }
+    Ok(())
+}
+
+/// Mean power of `x` (mean removed) in the bins strictly above `cutoff_hz`.
+///
+/// Parseval for the unnormalised DFT X of N samples: (1/N)·Σ x² = (1/N²)·Σ |X_j|²;
+/// bin j has frequency min(j, N − j)/(N·T_s), so both halves of the spectrum count.
+fn power_above(x: &[f64], period_s: f64, cutoff_hz: f64) -> f64 {
+    let n = x.len();
+    let mean = x.iter().sum::<f64>() / n as f64;
+    let mut buf: Vec<Complex<f64>> = x.iter().map(|&v| Complex::new(v - mean, 0.0)).collect();
+    // One planner per thread: it caches plans by length, and every run of a scenario has
+    // the same window length, so sweeps plan the FFT once per thread instead of per run.
+    thread_local! {
+        static PLANNER: std::cell::RefCell<FftPlanner<f64>> =
+            std::cell::RefCell::new(FftPlanner::new());
+    }
+    let fft = PLANNER.with(|p| p.borrow_mut().plan_fft_forward(n));
+    fft.process(&mut buf);
+    let df = 1.0 / (n as f64 * period_s);
+    let power: f64 = buf
+        .iter()
+        .enumerate()
+        .filter(|(j, _)| (*j).min(n - j) as f64 * df > cutoff_hz)
+        .map(|(_, c)| c.norm_sqr())
+        .sum();
+    power / (n as f64 * n as f64)
+}
+
+/// Earliest `t₀ = k₀·T_s` with both |s_i| ≤ Φ at every sample of [t₀, t₀ + hold).
+///
+/// The hold spans `H = round(hold / T_s)` samples, all of which must be in the trace.
+fn convergence_time(trace: &Trace, cfg: &MetricsConfig) -> Option<f64> {
+    let hold = ((cfg.conv_hold_s / trace.period_s()).round() as usize).max(1);
+    let phi = cfg.boundary_layer;
+    let mut run = 0usize;
+    for (k, s) in trace.s.iter().enumerate() {
+        if s.iter().all(|v| v.abs() <= phi) {
+            run += 1;
+            if run == hold {
+                return Some(trace.t[k + 1 - hold]);
+            }
+        } else {
+            run = 0;
+        }
+    }
+    None
+}
+
+#[cfg(test)]
+mod tests;
