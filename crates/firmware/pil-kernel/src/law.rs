@@ -1,8 +1,7 @@
-//! The step under test: the `ndo-smc` Kanayama outer loop (`f32`) feeding a velocity
-//! law over scalar `S`, exactly as the SIL harness's `CoreLaw` runs it: the outer
-//! loop's wheel references and the measured speeds are converted with
-//! `S::from_f32`, the velocity state is created from the first measured speeds
-//! (SMC-NDO: z₀ = −c·w₀, so d̂₀ = 0).
+//! The step under test: the core's `Cascade` (the `ndo-smc` Kanayama outer loop in
+//! `f32` feeding a velocity law over scalar `S`), the same type the SIL harness's
+//! `CoreLaw` runs, so both convert with `S::from_f32` and create the velocity state from
+//! the first measured speeds (SMC-NDO: z₀ = −c·w₀, so d̂₀ = 0) in one place.
 //!
 //! [`build`] turns a [`Header`] into a concrete [`Law`] and hands it to a [`Visit`]or,
 //! so that the replay loop is monomorphised per law and no dispatch happens inside
@@ -10,12 +9,11 @@
 
 use crate::header::{Header, Probe, ScalarKind, VelocityKind};
 use crate::record::{Input, Output};
-use core::marker::PhantomData;
 #[cfg(feature = "fixed-point")]
 use ndo_smc::I16F16;
 use ndo_smc::{
-    ConfigError, NominalModel, OuterLoop, PiConfig, Scalar, SmcConfig, VelocityController,
-    VelocityInput, WheelReference, Wheels,
+    Cascade, ConfigError, NominalModel, OuterLoop, PiConfig, Scalar, SmcConfig, VelocityController,
+    VelocityInput,
 };
 
 /// A scalar with a 32-bit wire form, bit-exact both ways.
@@ -66,68 +64,48 @@ impl Window for Unmeasured {
     }
 }
 
-/// Outer loop + velocity law `C` over `S`, with the velocity law's state.
+/// The core's [`Cascade`] (outer loop + velocity law `C` over `S`, with its state) and
+/// what the probe measures of it.
 #[derive(Clone, Debug)]
 pub struct Law<S: WireScalar, C: VelocityController<S>> {
-    outer: OuterLoop,
-    velocity: C,
-    state: Option<C::State>,
+    cascade: Cascade<S, C>,
     probe: Probe,
-    _scalar: PhantomData<S>,
-}
-
-/// The velocity law's input for measured speeds `w` [rad/s] and the outer loop's result.
-fn velocity_input<S: Scalar>(w: Wheels<f32>, r: &WheelReference) -> VelocityInput<S> {
-    let q = |w: Wheels<f32>| w.map(S::from_f32);
-    VelocityInput {
-        w: q(w),
-        w_ref: q(r.w_ref),
-        w_ref_dot: q(r.w_ref_dot),
-    }
 }
 
 impl<S: WireScalar, C: VelocityController<S>> Law<S, C> {
     /// A law with fresh state; `probe` selects what [`Law::step`] measures.
     pub fn new(outer: OuterLoop, velocity: C, probe: Probe) -> Self {
         Self {
-            outer,
-            velocity,
-            state: None,
+            cascade: Cascade::new(outer, velocity),
             probe,
-            _scalar: PhantomData,
         }
     }
 
     /// One control period. Never fails. The state is created before the window on
     /// the first call, so no window holds that one-off cost.
     pub fn step<W: Window>(&mut self, x: &Input, window: &mut W) -> Output {
-        let Self {
-            outer,
-            velocity,
-            state,
-            probe,
-            ..
-        } = self;
-        let w0 = x.w.map(S::from_f32);
-        let state = state.get_or_insert_with(|| velocity.new_state(w0));
-        let (wheel_ref, record) = match probe {
-            Probe::Step => window.measure(x, |x| {
-                let r = outer.step(&x.reference, &x.pose, x.w);
-                let input = velocity_input(x.w, &r);
-                (r, velocity.step(state, &input))
-            }),
+        let cascade = &mut self.cascade;
+        cascade.prime(x.w);
+        let (wheel_ref, record, fault) = match self.probe {
+            Probe::Step => {
+                let s = window.measure(x, |x| cascade.step(&x.reference, &x.pose, x.w));
+                (s.wheel_ref, s.record, s.fault)
+            }
             Probe::Velocity => {
-                let r = outer.step(&x.reference, &x.pose, x.w);
-                let input = velocity_input(x.w, &r);
-                (r, window.measure(&input, |i| velocity.step(state, i)))
+                let (r, outer_fault) = cascade.outer_step(&x.reference, &x.pose, x.w);
+                let input = VelocityInput::from_f32(x.w, r.w_ref, r.w_ref_dot);
+                let (record, fault) = window.measure(&input, |i| cascade.velocity_step(i));
+                (r, record, outer_fault | fault)
             }
             Probe::Outer => {
-                let r = window.measure(x, |x| outer.step(&x.reference, &x.pose, x.w));
-                let input = velocity_input(x.w, &r);
-                (r, velocity.step(state, &input))
+                let (r, outer_fault) =
+                    window.measure(x, |x| cascade.outer_step(&x.reference, &x.pose, x.w));
+                let input = VelocityInput::from_f32(x.w, r.w_ref, r.w_ref_dot);
+                let (record, fault) = cascade.velocity_step(&input);
+                (r, record, outer_fault | fault)
             }
         };
-        Output::new(&wheel_ref, &record, velocity.fault(state))
+        Output::new(&wheel_ref, &record, fault)
     }
 }
 

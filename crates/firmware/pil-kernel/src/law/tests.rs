@@ -1,4 +1,5 @@
 use super::*;
+use ndo_smc::Wheels;
 use ndo_smc::{
     Field, KanayamaGains, ObserverGains, PiGains, Pose, ReferenceState, RobotParams, SmcGains,
 };
