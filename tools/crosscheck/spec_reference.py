@@ -1,8 +1,8 @@
 #!/usr/bin/env python3
 """An independent implementation of the reference scenario, for cross-checking the Rust harness.
 
-Written from the scenario text alone (errata, model, terrain, noise, control law, metrics), in a
-different language and in f64 throughout, sharing no code with the Rust crates. It re-runs the
+Written from docs/spec.md alone (errata §1, robot §2, plant, terrain and noise §3, control §4,
+metrics §5), in a different language and in f64 throughout, sharing no code with the Rust crates. It re-runs the
 reference scenario and compares its metrics with a `metrics.json` written by `cargo xtask sil`:
 if the two disagree beyond the stated tolerances, one of them does not implement the scenario.
 
@@ -151,6 +151,8 @@ def run(preset, controller, duration_s=40.0, period_s=1e-3):
         else:
             tau = [0.0, 0.0]
             for i in range(2):
+                # spec §4: this period's e·T_s enters the candidate integral first; the output
+                # uses the integral as accepted by conditional integration.
                 e = -s[i]
                 candidate = integral[i] + e * period_s
                 u = k_p * e + k_i * candidate
@@ -194,7 +196,11 @@ def rms(values):
 
 
 def metrics(rows, period_s=1e-3, phi=0.1):
-    """The metrics of the scenario that need no FFT (hf_u is left to the harness)."""
+    """The metrics of the scenario that need no FFT (hf_u is left to the harness).
+
+    phi is the t_conv threshold: the controller's own boundary layer Φ, and 0.1 rad/s (Table 2's Φ)
+    for a PI (spec §5). Every controller compared here has 0.1 in the reference scenario.
+    """
     k0 = next(k for k, row in enumerate(rows) if row[0] >= 5.0 - 1e-9)
     win = rows[k0:]
     dev = [row[1] for row in win]
