@@ -1,8 +1,9 @@
 #!/usr/bin/env python3
 """An independent implementation of the reference scenario, for cross-checking the Rust harness.
 
-Written from docs/spec.md alone (errata §1, robot §2, plant, terrain and noise §3, control §4,
-metrics §5), in a different language and in f64 throughout, sharing no code with the Rust crates. It re-runs the
+Written from the text of the reference scenario alone (docs/spec.md: errata §1, robot §2, plant,
+terrain and noise §3, control §4, metrics §5), in a different language and in f64 throughout, sharing
+no code with the Rust crates. It re-runs the
 reference scenario and compares its metrics with a `metrics.json` written by `cargo xtask sil`:
 if the two disagree beyond the stated tolerances, one of them does not implement the scenario.
 
