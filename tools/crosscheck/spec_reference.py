@@ -3,9 +3,9 @@
 
 Written from the text of the reference scenario alone (docs/spec.md: errata §1, robot §2, plant,
 terrain and noise §3, control §4, metrics §5), in a different language and in f64 throughout, sharing
-no code with the Rust crates. It re-runs the
-reference scenario and compares its metrics with a `metrics.json` written by `cargo xtask sil`:
-if the two disagree beyond the stated tolerances, one of them does not implement the scenario.
+no code with the Rust crates. It re-runs the reference scenario and compares its metrics with a
+`metrics.json` written by `cargo xtask sil`: if the two disagree beyond the stated tolerances, one of
+them does not implement the scenario.
 
     python3 tools/crosscheck/spec_reference.py target/sil/metrics.json
 
