@@ -1,4 +1,4 @@
-//! The agreement checks of issue #4 on the reference scenario: f32 vs Q16.16, parallel vs
+//! The agreement checks (docs/sil.md, *Agreement checks*) on the reference scenario: f32 vs Q16.16, parallel vs
 //! sequential scheduling, and the committed golden traces.
 
 use ndo_smc_sil::controller::Controller;

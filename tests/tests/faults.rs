@@ -1,4 +1,4 @@
-//! Faults in the loop (issue #6) on a shorter horizon: 20 s on `paper-figures`, faults at
+//! Faults in the loop (docs/sil.md, *Faults*) on a shorter horizon: 20 s on `paper-figures`, faults at
 //! t = 8 s (payload at 10 s), the reference cases' kinds, magnitudes and recovery times.
 //!
 //! What must hold: no non-finite value and torque within limits for every controller and

@@ -520,6 +520,16 @@ impl Scenario {
         })
     }
 
+    /// The boundary-layer width Φ \[rad/s\] of `controller`'s law, `None` for a PI (spec §5:
+    /// `t_conv` tests |s| against it).
+    pub fn boundary_layer(&self, controller: Controller) -> Option<f32> {
+        match self.law_config(controller) {
+            LawConfig::Pi(_) => None,
+            LawConfig::Smc(g) => Some(g.boundary_layer),
+            LawConfig::Ndo { gains, .. } => Some(gains.boundary_layer),
+        }
+    }
+
     /// The gains section of `controller`.
     pub fn law_config(&self, controller: Controller) -> LawConfig {
         match controller {

@@ -163,7 +163,7 @@ const ITEMS: [Item; 9] = [
 pub struct ItemBudget {
     /// Most instructions one call may take (enforced).
     pub max: u64,
-    /// The issue's goal, if it names one (reported, met or not).
+    /// The item's goal, if it has one (reported, met or not).
     pub goal: Option<u64>,
 }
 
@@ -407,13 +407,13 @@ mod tests {
     }
 
     #[test]
-    fn the_committed_budget_covers_every_item_with_the_issue_goals() {
+    fn the_committed_budget_covers_every_item_with_the_stated_goals() {
         let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../budget.toml");
         let b = read_budget(&path).unwrap_or_else(|e| panic!("{e}"));
         for item in &ITEMS {
             assert!(b.items.contains_key(item.name), "{}", item.name);
         }
-        // Issue #5 §3 goals, recorded as goals.
+        // The stated goals, recorded as goals.
         let goal = |k: &str| b.items.get(k).and_then(|i| i.goal);
         assert_eq!(goal("smc_ndo_f32_m4f"), Some(300));
         assert_eq!(goal("smc_ndo_i16f16_m0"), Some(1500));

@@ -103,7 +103,7 @@ pub fn markdown(
         Ok(None) => {
             let _ = writeln!(
                 md,
-                "_Not measured yet: no counts file. The firmware job (`cargo xtask budget`, issue #5) writes it; \
+                "_Not measured yet: no counts file. The firmware job (`cargo xtask budget`) writes it; \
                  this slot fills in on the next run._"
             );
         }

@@ -30,7 +30,7 @@ pub fn run(cli: &Cli) -> Result<Outcome, SilError> {
         "{} closed-loop runs on the rayon pool",
         plan.jobs().len()
     ));
-    let metrics = score::score_runs(&runs, &cfg)?;
+    let metrics = score::score_runs(&runs, &plan.scenario, &cfg)?;
     clock.lap("metrics of those runs");
 
     let mut agreement = agreement_findings(cli, &runs, &metrics)?;

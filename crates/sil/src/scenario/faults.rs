@@ -310,7 +310,7 @@ fn case(
     }
 }
 
-/// The reference scenario's fault cases (issue #6), also written in `scenarios/paper.toml`:
+/// The reference scenario's fault cases, also written in `scenarios/paper.toml`:
 /// injected at t = 15 s (the payload at 20 s), each with the recovery time it must meet,
 /// chosen before the runs from the fault's physics (docs/sil.md, *Faults*).
 pub fn reference_cases() -> Vec<FaultSpec> {

@@ -174,3 +174,11 @@ fn missing_file_is_an_error_naming_it() {
         "{e}"
     );
 }
+
+#[test]
+fn t_conv_uses_each_controllers_own_boundary_layer() {
+    let s = Scenario::from_toml_str("[smc]\nboundary_layer = 0.25\n").unwrap();
+    assert_eq!(s.boundary_layer(Controller::Smc), Some(0.25));
+    assert_eq!(s.boundary_layer(Controller::SmcNdo), Some(0.1));
+    assert_eq!(s.boundary_layer(Controller::Pid), None);
+}

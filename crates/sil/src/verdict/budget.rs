@@ -105,7 +105,7 @@ pub struct CountItem {
     pub max: u64,
     /// The firmware job's own enforced maximum.
     pub budget_max: Option<u64>,
-    /// The goal, if it sets one.
+    /// The item's goal, if it has one.
     pub goal: Option<u64>,
     /// Whether `max` meets `goal`.
     pub goal_met: Option<bool>,

@@ -3,6 +3,7 @@
 //! Exact definitions (windows, combination over wheels, the FFT) are in `docs/sil.md`.
 
 use crate::controller::Controller;
+use crate::scenario::Scenario;
 use crate::sim::trace::{Trace, WHEELS};
 use rustfft::{FftPlanner, num_complex::Complex};
 use serde::{Deserialize, Serialize};
@@ -20,7 +21,8 @@ pub struct MetricsConfig {
     pub ndo_start_s: f64,
     /// `hf_u` counts torque power strictly above this frequency \[Hz\] (spec: 50 Hz).
     pub hf_cutoff_hz: f64,
-    /// Boundary-layer width Φ for `t_conv` \[rad/s\] (spec: 0.1).
+    /// t_conv tests |s| against this Φ \[rad/s\]: the controller's own boundary layer, and
+    /// Table 2's 0.1 for a PI, which has none (spec §5; [`Self::for_controller`]).
     pub boundary_layer: f64,
     /// How long |s| must stay within Φ for `t_conv` \[s\] (spec: 1 s).
     pub conv_hold_s: f64,
@@ -35,6 +37,20 @@ impl Default for MetricsConfig {
             hf_cutoff_hz: 50.0,
             boundary_layer: 0.1,
             conv_hold_s: 1.0,
+        }
+    }
+}
+
+impl MetricsConfig {
+    /// This configuration with `t_conv`'s Φ set to `controller`'s boundary layer in
+    /// `scenario` (as the controller holds it, in `f32`), or left as it is for a PI.
+    pub fn for_controller(&self, scenario: &Scenario, controller: Controller) -> Self {
+        match scenario.boundary_layer(controller) {
+            Some(phi) => Self {
+                boundary_layer: f64::from(phi),
+                ..*self
+            },
+            None => *self,
         }
     }
 }

@@ -24,7 +24,7 @@ pub fn noise_study(
     cfg: &MetricsConfig,
 ) -> Result<BTreeMap<String, ControllerMetrics>, VerdictError> {
     let noisy = plan.with_speed_noise(std_dev, seed);
-    score_runs(&noisy.run_parallel()?, cfg)
+    score_runs(&noisy.run_parallel()?, &plan.scenario, cfg)
 }
 
 /// The outcome of one switching-gain search of study 2.
@@ -138,7 +138,13 @@ fn search(
                     e.to_string(),
                 ))
             })?;
-        score(&setup, &factory, controller, &p.name, cfg)
+        score(
+            &setup,
+            &factory,
+            controller,
+            &p.name,
+            &cfg.for_controller(&plan.scenario, controller),
+        )
     };
     let (gain, metrics, evaluations) = smallest_gain(eval, target, max_gain)?;
     Ok(GainSearch {
@@ -251,7 +257,10 @@ pub fn sweep(
             let r = p
                 .laws
                 .iter()
-                .map(|(c, f)| score(&setup, f, *c, &p.name, cfg))
+                .map(|(c, f)| {
+                    let cfg = cfg.for_controller(&plan.scenario, *c);
+                    score(&setup, f, *c, &p.name, &cfg)
+                })
                 .collect::<Result<Vec<_>, _>>();
             bar.inc(1);
             r

@@ -3,6 +3,7 @@
 use super::*;
 use crate::report::PresetReport;
 use crate::report::plots::FnRegionMap;
+use crate::scenario::Scenario;
 use crate::sim::trace::TraceRow;
 use crate::test_util::{scratch_dir, synthetic};
 use crate::verdict::claims::evaluate;
@@ -37,7 +38,7 @@ fn writes_traces_figures_metrics_and_report() {
         region: |_: f64, y: f64| usize::from(y > 3.0),
         names: vec!["rough".into(), "flat".into()],
     };
-    let metrics = score_runs(&runs, &MetricsConfig::default()).unwrap();
+    let metrics = score_runs(&runs, &Scenario::default(), &MetricsConfig::default()).unwrap();
     let report = Report {
         presets: metrics
             .iter()
@@ -92,6 +93,6 @@ fn short_trace_is_a_named_metrics_error() {
         preset: "p".into(),
         traces,
     }];
-    let e = score_runs(&runs, &MetricsConfig::default()).unwrap_err();
+    let e = score_runs(&runs, &Scenario::default(), &MetricsConfig::default()).unwrap_err();
     assert!(e.to_string().starts_with("metrics of p/pid:"), "{e}");
 }

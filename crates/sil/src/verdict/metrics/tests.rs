@@ -265,3 +265,25 @@ fn errors_name_the_problem() {
     ));
     assert!(e.to_string().contains("boundary_layer"));
 }
+
+#[test]
+fn t_conv_tests_s_against_the_controllers_own_boundary_layer() {
+    use crate::controller::Controller;
+    use crate::scenario::Scenario;
+    let s = Scenario::from_toml_str("[smc]\nboundary_layer = 0.25\n").unwrap();
+    let base = MetricsConfig::default();
+    assert_eq!(
+        base.for_controller(&s, Controller::Smc).boundary_layer,
+        0.25
+    );
+    assert_eq!(base.for_controller(&s, Controller::Pid).boundary_layer, 0.1);
+    // |s| = 0.2 throughout: inside Φ = 0.25 from the start, never inside 0.1.
+    let t = synthetic(1e-3, 8000, false, |_, _| TraceRow {
+        s: [0.2, 0.2],
+        ..TraceRow::default()
+    });
+    let wide = Metrics::compute(&t, &base.for_controller(&s, Controller::Smc)).unwrap();
+    let narrow = Metrics::compute(&t, &base.for_controller(&s, Controller::Pid)).unwrap();
+    assert_eq!(wide.t_conv, Some(0.0));
+    assert_eq!(narrow.t_conv, None);
+}
