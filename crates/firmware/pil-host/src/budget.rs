@@ -371,7 +371,7 @@ pub fn run(
     }
     std::fs::write(out, json + "\n").map_err(|e| format!("{}: {e}", out.display()))?;
     // The SIL harness reads this file: check it with the harness's own reader.
-    match ndo_smc_sil::budget::read_counts(out) {
+    match ndo_smc_sil::verdict::budget::read_counts(out) {
         Ok(Some(c)) if c.items.len() == ITEMS.len() => {}
         other => return Err(format!("the SIL cannot read {}: {other:?}", out.display())),
     }

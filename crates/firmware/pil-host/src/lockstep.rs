@@ -9,7 +9,7 @@ use crate::board::{self, Board, TIME_LIMIT};
 use crate::reference::{self, Tape};
 use ndo_smc_pil_kernel::{INPUT_BYTES, OUTPUT_BYTES, Output, ScalarKind};
 use ndo_smc_sil::controller::Controller;
-use ndo_smc_sil::law::{ControlLaw, ControlOutput, Observation};
+use ndo_smc_sil::sim::law::{ControlLaw, ControlOutput, Observation};
 use std::io::{Read, Write};
 use std::path::Path;
 use std::process::{Child, ChildStdin, ChildStdout};
@@ -183,7 +183,7 @@ pub fn first_difference(host: &Tape, qemu: &Tape) -> Option<String> {
 /// The SIL metrics (spec §5) of both runs, side by side, for an image whose control
 /// code differs from the host's on purpose (the micromath outer loop).
 fn metrics_table(c: Controller, host: &Tape, qemu: &Tape) -> Result<String, String> {
-    use ndo_smc_sil::metrics::{Metrics, MetricsConfig};
+    use ndo_smc_sil::verdict::metrics::{Metrics, MetricsConfig};
     let cfg = MetricsConfig::default();
     let h = Metrics::compute(&host.trace, &cfg).map_err(|e| e.to_string())?;
     let q = Metrics::compute(&qemu.trace, &cfg).map_err(|e| e.to_string())?;

@@ -1,10 +1,10 @@
 //! `--record FILE`: the fault cases of a check (`flood`, `watchdog`) as a JSON record
-//! for the SIL report (`ndo_smc_sil::firmware_faults`, format in docs/sil.md). Written
+//! for the SIL report (`ndo_smc_sil::verdict::firmware`, format in docs/sil.md). Written
 //! whether the check passed or not: a case the check did not get to fails with the
 //! reason.
 
 use crate::board::Board;
-use ndo_smc_sil::firmware_faults::{FORMAT, FaultCase, FaultRecord, write_record};
+use ndo_smc_sil::verdict::firmware::{FORMAT, FaultCase, FaultRecord, write_record};
 use std::path::Path;
 
 /// Longest response kept from an error message (QEMU output can be long) \[chars\].
@@ -151,7 +151,7 @@ mod tests {
             Err("boom".into()),
         );
         assert_eq!(out, Err("boom".into()));
-        let r = ndo_smc_sil::firmware_faults::read_record(&path).unwrap();
+        let r = ndo_smc_sil::verdict::firmware::read_record(&path).unwrap();
         assert_eq!(r.cases.len(), 2);
         assert!(r.cases.iter().all(|c| !c.pass));
         let _ = std::fs::remove_dir_all(&dir);

@@ -1,5 +1,5 @@
 //! The reference run's controller inputs, from the SIL harness itself: its embedded
-//! reference scenario, its plan, and `ndo_smc_sil::replay::record_controller_inputs`,
+//! reference scenario, its plan, and `ndo_smc_sil::report::replay::record_controller_inputs`,
 //! the function behind its `<out>/replay/<preset>-<controller>.bin` export (so the
 //! records are the export's, without running the whole SIL job first). An exported
 //! file can be read instead ([`read_sil_replay`]).
@@ -7,11 +7,11 @@
 use ndo_smc::I16F16;
 use ndo_smc::{ObserverGains, PiGains, SmcGains};
 use ndo_smc_pil_kernel::{Header, Input, Output, Probe, ScalarKind, VelocityKind, WireScalar};
-use ndo_smc_sil::closed_loop::LoopSetup;
 use ndo_smc_sil::controller::Controller;
-use ndo_smc_sil::law::{ControlLaw, ControlOutput, Observation, nominal_params};
 use ndo_smc_sil::plan::{Plan, PresetPlan};
 use ndo_smc_sil::scenario::{LawConfig, Scenario};
+use ndo_smc_sil::sim::closed_loop::LoopSetup;
+use ndo_smc_sil::sim::law::{ControlLaw, ControlOutput, Observation, nominal_params};
 use std::path::Path;
 
 /// The preset the PIL runs use (the reference scenario's first, spec §2's default).
@@ -26,7 +26,7 @@ pub struct Reference {
     /// The loop setup (plant, noise, reference, X₀), for lockstep runs.
     pub setup: LoopSetup,
     /// A fresh host law (the SIL's `CoreLaw`), for lockstep comparisons.
-    pub law: ndo_smc_sil::law::LawFactory,
+    pub law: ndo_smc_sil::sim::law::LawFactory,
 }
 
 /// Parses a controller name (`pid`, `pid_fwd`, `smc`, `smc_ndo`, `smc_ndo_fixed`).
@@ -85,12 +85,12 @@ fn header(scenario: &Scenario, preset: &PresetPlan, controller: Controller) -> H
             ScalarKind::F32,
             zero_smc,
             unused_observer,
-            PiGains::tuned_on_mode(&preset.model, p.mode(), p.bandwidth),
+            PiGains::tuned_on_mode(&preset.model, p.mode, p.bandwidth),
         ),
         LawConfig::Smc(g) => (
             VelocityKind::Smc,
             ScalarKind::F32,
-            g.gains(),
+            g,
             unused_observer,
             zero_pi,
         ),
@@ -101,8 +101,8 @@ fn header(scenario: &Scenario, preset: &PresetPlan, controller: Controller) -> H
             } else {
                 ScalarKind::F32
             },
-            gains.smc().gains(),
-            gains.observer.gains(),
+            gains.smc(),
+            gains.observer,
             zero_pi,
         ),
     };
@@ -113,7 +113,7 @@ fn header(scenario: &Scenario, preset: &PresetPlan, controller: Controller) -> H
         scalar,
         probe: Probe::Step,
         robot: nominal_params(&preset.setup.plant.robot),
-        outer: scenario.outer_loop.gains(),
+        outer: scenario.outer_loop,
         smc,
         observer,
         pi,
@@ -130,14 +130,17 @@ pub struct Tape {
     /// The run's trace as CSV (the whole trajectory, shortest round-trip floats).
     pub trace_csv: Vec<u8>,
     /// The run's trace.
-    pub trace: ndo_smc_sil::trace::Trace,
+    pub trace: ndo_smc_sil::sim::trace::Trace,
 }
 
 /// Runs `law` in the reference closed loop, recording every period.
 pub fn record(r: &Reference, law: &mut dyn ControlLaw) -> Result<Tape, String> {
-    let (trace, records) =
-        ndo_smc_sil::replay::record_controller_inputs(&r.setup, law, r.controller.has_observer())
-            .map_err(|e| format!("closed loop: {e}"))?;
+    let (trace, records) = ndo_smc_sil::report::replay::record_controller_inputs(
+        &r.setup,
+        law,
+        r.controller.has_observer(),
+    )
+    .map_err(|e| format!("closed loop: {e}"))?;
     let trace_csv = trace
         .to_csv_bytes()
         .map_err(|e| format!("trace CSV: {e}"))?;
@@ -158,8 +161,8 @@ pub fn host_run(r: &Reference) -> Result<Tape, String> {
 /// observation and the SIL's output.
 pub fn read_sil_replay(path: &Path) -> Result<(Vec<Observation>, Vec<ControlOutput>), String> {
     let bytes = std::fs::read(path).map_err(|e| format!("{}: {e}", path.display()))?;
-    let records =
-        ndo_smc_sil::replay::decode(&bytes).map_err(|e| format!("{}: {e}", path.display()))?;
+    let records = ndo_smc_sil::report::replay::decode(&bytes)
+        .map_err(|e| format!("{}: {e}", path.display()))?;
     Ok((
         records.iter().map(|x| x.input).collect(),
         records.iter().map(|x| x.output).collect(),

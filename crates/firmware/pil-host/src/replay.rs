@@ -12,7 +12,7 @@ use ndo_smc_pil_kernel::{
     Visit, WireScalar, build,
 };
 use ndo_smc_sil::controller::Controller;
-use ndo_smc_sil::law::ControlOutput;
+use ndo_smc_sil::sim::law::ControlOutput;
 use std::path::{Path, PathBuf};
 
 /// Where a replay's inputs come from.

@@ -77,11 +77,11 @@ fn the_kernel_check_against_the_sil_can_fail() {
 fn a_sil_export_file_gives_the_same_inputs_and_outputs() {
     let reference = reference::load(Controller::SmcNdoFixed).unwrap_or_else(|e| panic!("{e}"));
     let tape = reference::host_run(&reference).unwrap_or_else(|e| panic!("{e}"));
-    let records: Vec<ndo_smc_sil::replay::ReplayRecord> = tape
+    let records: Vec<ndo_smc_sil::report::replay::ReplayRecord> = tape
         .observations
         .iter()
         .zip(&tape.outputs)
-        .map(|(i, o)| ndo_smc_sil::replay::ReplayRecord {
+        .map(|(i, o)| ndo_smc_sil::report::replay::ReplayRecord {
             input: *i,
             output: *o,
         })
@@ -89,7 +89,8 @@ fn a_sil_export_file_gives_the_same_inputs_and_outputs() {
     let dir = std::env::temp_dir().join(format!("pil-host-test-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap_or_else(|e| panic!("{e}"));
     let file = dir.join("paper-figures-smc_ndo_fixed.bin");
-    std::fs::write(&file, ndo_smc_sil::replay::encode(&records)).unwrap_or_else(|e| panic!("{e}"));
+    std::fs::write(&file, ndo_smc_sil::report::replay::encode(&records))
+        .unwrap_or_else(|e| panic!("{e}"));
     let from_file = prepare(
         Controller::SmcNdoFixed,
         Source::SilFile(file.clone()),
