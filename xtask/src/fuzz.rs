@@ -1,4 +1,4 @@
-//! `cargo xtask fuzz --seconds N [target…]`: runs the cargo-fuzz targets in `fuzz/` for
+//! `cargo xtask fuzz [--seconds N] [target…]`: runs the cargo-fuzz targets in `fuzz/` for
 //! N seconds each, one after the other (the machine has two cores).
 //!
 //! Not part of `cargo xtask test` or CI: it needs a nightly toolchain and cargo-fuzz
@@ -7,8 +7,9 @@
 //! `fuzz/seeds/<target>` and grows a working corpus in `fuzz/corpus/<target>`
 //! (git-ignored); crashes land in `fuzz/artifacts/<target>/`.
 
-use crate::steps::{self, Step};
-use std::process::{Command, ExitCode};
+use crate::plan::{self, Step};
+use crate::run;
+use std::process::Command;
 
 /// The fuzz project, relative to the repository root.
 const DIR: &str = "fuzz";
@@ -25,62 +26,44 @@ const TARGETS: [&str; 5] = [
 /// Seconds per target when `--seconds` is not given.
 const DEFAULT_SECONDS: u64 = 30;
 
-/// Parses the arguments, makes sure cargo-fuzz is there, then runs [`plan`].
-pub fn fuzz(args: &[String]) -> ExitCode {
-    let (seconds, targets) = match parse(args) {
-        Ok(parsed) => parsed,
-        Err(e) => {
-            eprintln!("xtask fuzz: {e}\nusage: cargo xtask fuzz [--seconds N] [target…]");
-            return ExitCode::from(2);
-        }
+/// `cargo xtask fuzz`'s arguments.
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// Run time per target [s]
+    #[arg(long, value_name = "N", default_value_t = DEFAULT_SECONDS,
+          value_parser = clap::value_parser!(u64).range(1..))]
+    pub seconds: u64,
+    /// Targets to run, in this order (default: all)
+    #[arg(value_name = "TARGET", value_parser = clap::builder::PossibleValuesParser::new(TARGETS))]
+    pub targets: Vec<String>,
+}
+
+/// Makes sure cargo-fuzz is there, then runs [`plan`].
+pub fn run(args: &Args) -> u8 {
+    let targets = if args.targets.is_empty() {
+        TARGETS.iter().map(|t| (*t).to_owned()).collect()
+    } else {
+        args.targets.clone()
     };
     if let Err(e) = ensure_cargo_fuzz() {
         eprintln!("xtask fuzz: {e}");
-        return ExitCode::FAILURE;
+        return 1;
     }
-    let root = steps::repo_root();
+    let root = run::repo_root();
     for t in &targets {
         // libFuzzer writes new inputs into the first corpus folder; it must exist.
         if let Err(e) = std::fs::create_dir_all(root.join(DIR).join("corpus").join(t)) {
             eprintln!("xtask fuzz: cannot create fuzz/corpus/{t}: {e}");
-            return ExitCode::FAILURE;
+            return 1;
         }
     }
-    steps::run_plan("fuzz", &plan(seconds, &targets))
-}
-
-/// `--seconds N` (default [`DEFAULT_SECONDS`]) and the targets to run (default: all).
-fn parse(args: &[String]) -> Result<(u64, Vec<String>), String> {
-    let mut seconds = DEFAULT_SECONDS;
-    let mut targets = Vec::new();
-    let mut it = args.iter();
-    while let Some(a) = it.next() {
-        if a == "--seconds" {
-            let v = it.next().ok_or("--seconds needs a value")?;
-            seconds = v
-                .parse()
-                .ok()
-                .filter(|s| *s > 0)
-                .ok_or_else(|| format!("--seconds: `{v}` is not a positive whole number"))?;
-        } else if TARGETS.contains(&a.as_str()) {
-            targets.push(a.clone());
-        } else {
-            return Err(format!(
-                "unknown argument `{a}` (targets: {})",
-                TARGETS.join(", ")
-            ));
-        }
-    }
-    if targets.is_empty() {
-        targets = TARGETS.iter().map(|t| (*t).to_owned()).collect();
-    }
-    Ok((seconds, targets))
+    plan::run("fuzz", &plan(args.seconds, &targets))
 }
 
 /// One step per target: `cargo +nightly fuzz run <t> corpus/<t> seeds/<t> --
 /// -max_total_time=N`, from `fuzz/`. Builds go to `fuzz/target` whatever
 /// `CARGO_TARGET_DIR` says, so the runs do not rebuild another tree's artefacts.
-pub fn plan(seconds: u64, targets: &[String]) -> Vec<Step> {
+fn plan(seconds: u64, targets: &[String]) -> Vec<Step> {
     let time = format!("-max_total_time={seconds}");
     targets
         .iter()

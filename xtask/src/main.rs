@@ -1,62 +1,186 @@
-//! `cargo xtask`: the project's one entry point for checks and jobs.
+//! `cargo xtask`: the project's one entry point for checks and jobs. It sequences
+//! `cargo`, `rustup`, QEMU and the project's own binaries, and reports what ran.
 //!
-//! Kept dependency-free on purpose: it only sequences `cargo`, `rustup` and
-//! the project's own binaries, and reports what ran.
+//! Layers, lowest first; a module uses only modules of lower layers (checked by
+//! [`LAYERS`]' test):
+//! 0. `run`: starting a program, its exit status as xtask's; `layers`: the check.
+//! 1. `plan`: steps run in order, the summary.
+//! 2. `preflight`: QEMU installed; `firmware`: the firmware workspace's shared steps.
+//! 3. One module per command: `sil`, `pil`, `budget`, `fw`, `fuzz`.
+//! 4. `test`: the CI plan, made of the commands' steps.
+//! 5. This file: the command line.
 
-mod board;
+#[cfg(test)]
+mod layers;
+
+mod budget;
 mod firmware;
 mod fuzz;
-mod steps;
+mod fw;
+mod pil;
+mod plan;
+mod preflight;
+mod run;
+mod sil;
+mod test;
 
+use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
-const USAGE: &str = "\
-usage: cargo xtask <command> [args]
+/// The layer of each module, as the module doc lists them.
+#[cfg(test)]
+const LAYERS: &layers::Layers = &[
+    ("run", 0),
+    ("layers", 0),
+    ("plan", 1),
+    ("preflight", 2),
+    ("firmware", 2),
+    ("sil", 3),
+    ("pil", 3),
+    ("budget", 3),
+    ("fw", 3),
+    ("fuzz", 3),
+    ("test", 4),
+    ("", 5),
+];
 
-commands:
-  test            the project's full test suite (what CI runs): toolchain, fmt,
-                  clippy, tests, thumb builds of the core, PIL on QEMU and the
-                  instruction budget, `sil --check`, the independent
-                  cross-check, the board image budget
-  sil [args]      run the software-in-the-loop job (args go to ndo-smc-sil;
-                  `cargo xtask sil --help` lists them)
-  pil             processor-in-the-loop on QEMU: firmware images, trace replay
-                  against the host build, instruction counts, panic-freedom link check
-  budget          Cortex-M instruction counts of the control steps on QEMU against
-                  crates/firmware/budget.toml (writes target/budget/counts.json)
-  fw [--control-hz HZ]
-                  STM32F405 board firmware: release build, flash/RAM/heap budget
-  fuzz [--seconds N] [target...]
-                  cargo-fuzz the core's steps and builders and the plant's config
-                  parser (nightly, host only; not part of `test`/CI)
-  help            this text
-";
+/// The project's checks and jobs.
+#[derive(Parser, Debug)]
+#[command(
+    name = "cargo xtask",
+    bin_name = "cargo xtask",
+    version,
+    arg_required_else_help = true
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// The full test suite, what CI runs
+    ///
+    /// Toolchain, fmt, clippy, tests, thumb builds of the core, PIL on QEMU and the
+    /// instruction budget, `sil --check`, the independent cross-check of its metrics,
+    /// the board image budget. Stops at the first failure, with a summary.
+    Test,
+    /// The software-in-the-loop job (the SIL harness, release build)
+    ///
+    /// Every argument goes to the harness, ndo-smc-sil: `cargo xtask sil --help`
+    /// prints its options. Its exit status is xtask's.
+    #[command(disable_help_flag = true)]
+    Sil(sil::Args),
+    /// Processor-in-the-loop on QEMU
+    ///
+    /// Firmware images, trace replay and lockstep closed loop bit for bit against
+    /// the host build, fault cases, instruction counts, panic-freedom link check.
+    Pil,
+    /// Instruction counts of the control steps on QEMU, against their budget
+    ///
+    /// Measured on the emulated Cortex-M4F and M0 against crates/firmware/budget.toml;
+    /// writes target/budget/counts.json, which the SIL report shows.
+    Budget,
+    /// STM32F405 board firmware: release build within its flash/RAM budget
+    ///
+    /// Prints the image's flash and RAM use; fails if either is over budget or
+    /// anything allocates.
+    Fw(fw::Args),
+    /// cargo-fuzz the core's steps and builders and the config parsers
+    ///
+    /// Needs nightly (cargo-fuzz is installed when missing); host only, not part of
+    /// `test` or CI.
+    Fuzz(fuzz::Args),
+}
 
 fn main() -> ExitCode {
-    let mut args = std::env::args().skip(1);
-    let command = args.next();
-    let rest: Vec<String> = args.collect();
-    match command.as_deref() {
-        Some("test") => {
-            // QEMU is a system package: install it (or say how) before anything runs.
-            if let Err(e) = firmware::ensure_qemu() {
-                eprintln!("xtask test: {e}");
-                return ExitCode::FAILURE;
-            }
-            steps::run_plan("test", &steps::test_plan())
-        }
-        Some("sil") => steps::run_plan("sil", &[steps::sil(&rest)]),
-        Some("pil") => firmware::pil(&rest),
-        Some("budget") => firmware::budget(&rest),
-        Some("fw") => board::fw(&rest),
-        Some("fuzz") => fuzz::fuzz(&rest),
-        Some("help") | Some("--help") | Some("-h") | None => {
-            print!("{USAGE}");
-            ExitCode::SUCCESS
-        }
-        Some(other) => {
-            eprintln!("xtask: unknown command `{other}`\n\n{USAGE}");
-            ExitCode::from(2)
-        }
+    // Usage errors exit with 2, `--help` and `--version` with 0.
+    let cli = Cli::parse();
+    ExitCode::from(match &cli.command {
+        Command::Test => test::run(),
+        Command::Sil(args) => sil::run(args),
+        Command::Pil => pil::run(),
+        Command::Budget => budget::run(),
+        Command::Fw(args) => fw::run(args),
+        Command::Fuzz(args) => fuzz::run(args),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::CommandFactory;
+    use std::path::Path;
+
+    fn src() -> std::path::PathBuf {
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("src")
+    }
+
+    #[test]
+    fn the_command_line_is_consistent() {
+        Cli::command().debug_assert();
+    }
+
+    #[test]
+    fn modules_use_only_lower_layers() {
+        assert_eq!(
+            layers::layer_violations(&src(), LAYERS),
+            Vec::<String>::new()
+        );
+    }
+
+    #[test]
+    fn the_layer_check_sees_this_crate_s_uses() {
+        // `plan` uses `run`: with the two swapped that is an upward use.
+        let swapped: Vec<_> = LAYERS
+            .iter()
+            .map(|&(m, l)| match m {
+                "run" => (m, 1),
+                "plan" => (m, 0),
+                _ => (m, l),
+            })
+            .collect();
+        let found = layers::layer_violations(&src(), &swapped);
+        assert!(
+            found
+                .iter()
+                .any(|p| p.contains("`plan` (layer 0) uses `crate::run`")),
+            "{found:?}"
+        );
+    }
+
+    #[test]
+    fn sil_passes_every_argument_to_the_harness() {
+        let cli = Cli::try_parse_from(["xtask", "sil", "--help", "--check", "-x"]).unwrap();
+        let Command::Sil(args) = cli.command else {
+            panic!("not sil: {cli:?}");
+        };
+        assert_eq!(args.harness, ["--help", "--check", "-x"]);
+    }
+
+    #[test]
+    fn fw_and_fuzz_arguments_are_validated_by_name() {
+        let err = Cli::try_parse_from(["xtask", "fw", "--control-hz", "20000"]).unwrap_err();
+        assert_eq!(err.exit_code(), 2);
+        assert!(err.to_string().contains("--control-hz"), "{err}");
+        let cli = Cli::try_parse_from(["xtask", "fw", "--control-hz", "10000"]).unwrap();
+        assert!(matches!(
+            cli.command,
+            Command::Fw(fw::Args {
+                control_hz: Some(10_000)
+            })
+        ));
+        let err = Cli::try_parse_from(["xtask", "fuzz", "--seconds", "0"]).unwrap_err();
+        assert!(err.to_string().contains("--seconds"), "{err}");
+        let err = Cli::try_parse_from(["xtask", "fuzz", "no_such_target"]).unwrap_err();
+        assert!(err.to_string().contains("velocity_steps"), "{err}");
+        let cli = Cli::try_parse_from(["xtask", "fuzz", "scenario"]).unwrap();
+        let Command::Fuzz(args) = cli.command else {
+            panic!("not fuzz: {cli:?}");
+        };
+        assert_eq!(
+            (args.seconds, args.targets),
+            (30, vec!["scenario".to_owned()])
+        );
     }
 }

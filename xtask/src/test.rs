@@ -1,0 +1,101 @@
+//! `cargo xtask test`: the project's full test suite, what CI runs. It composes the
+//! host workspace's checks with the steps of the `pil`, `sil` and `fw` commands.
+
+use crate::plan::{self, Step};
+use crate::{fw, pil, preflight, sil};
+
+/// Makes sure QEMU is there (a system package), then runs [`steps`].
+pub fn run() -> u8 {
+    if let Err(status) = preflight::qemu("test") {
+        return status;
+    }
+    plan::run("test", &steps())
+}
+
+/// The project's full test suite: static checks, host tests, thumb builds of the core,
+/// the firmware's QEMU processor-in-the-loop runs and instruction budget, the SIL job
+/// with its claims and agreement checks, the independent cross-check of its metrics,
+/// then the STM32F405 image. The budget runs before the SIL job so that the report
+/// shows this run's Cortex-M counts against the cycle-time budget.
+pub fn steps() -> Vec<Step> {
+    let mut plan = host_steps();
+    plan.extend(pil::steps());
+    plan.extend(sil::check_steps());
+    plan.push(Step::new(
+        "independent re-implementation of the scenario agrees with metrics.json",
+        "python3",
+        &[
+            "tools/crosscheck/spec_reference.py",
+            "target/sil/metrics.json",
+        ],
+    ));
+    plan.extend(fw::steps());
+    plan
+}
+
+/// The host workspace's checks: toolchain, fmt, clippy, tests, thumb builds of the core.
+fn host_steps() -> Vec<Step> {
+    vec![
+        // Installs the pinned toolchain and its thumb targets on a fresh machine.
+        Step::new(
+            "toolchain and thumb targets",
+            "rustup",
+            &["toolchain", "install"],
+        ),
+        Step::new("formatting", "cargo", &["fmt", "--all", "--check"]),
+        Step::new(
+            "clippy (all targets, warnings denied)",
+            "cargo",
+            &[
+                "clippy",
+                "--workspace",
+                "--all-targets",
+                "--all-features",
+                "--",
+                "-D",
+                "warnings",
+            ],
+        ),
+        Step::new("tests", "cargo", &["test", "--workspace"]),
+        Step::new(
+            "core for Cortex-M4F (f32 + fixed point)",
+            "cargo",
+            &[
+                "build",
+                "--package",
+                "ndo-smc",
+                "--target",
+                "thumbv7em-none-eabihf",
+                "--no-default-features",
+                "--features",
+                "fixed-point",
+            ],
+        ),
+        Step::new(
+            "core for Cortex-M4F (all features: serde, defmt, micromath)",
+            "cargo",
+            &[
+                "build",
+                "--package",
+                "ndo-smc",
+                "--target",
+                "thumbv7em-none-eabihf",
+                "--all-features",
+            ],
+        ),
+        Step::new(
+            "core for Cortex-M0+ (fixed point)",
+            "cargo",
+            &[
+                "build",
+                "--package",
+                "ndo-smc",
+                "--target",
+                "thumbv6m-none-eabi",
+                "--no-default-features",
+                "--features",
+                "fixed-point",
+            ],
+        ),
+    ]
+}
