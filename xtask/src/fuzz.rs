@@ -93,32 +93,19 @@ fn plan(seconds: u64, targets: &[String]) -> Vec<Step> {
 
 /// Checks for the nightly toolchain and installs cargo-fuzz if `cargo fuzz` is missing.
 fn ensure_cargo_fuzz() -> Result<(), String> {
-    let nightly = Command::new("rustup")
-        .args(["run", "nightly", "rustc", "--version"])
-        .output()
-        .map(|o| o.status.success())
-        .unwrap_or(false);
-    if !nightly {
+    if !run::succeeds("rustup", &["run", "nightly", "rustc", "--version"]) {
         return Err(
             "cargo-fuzz needs a nightly toolchain (`rustup toolchain install nightly`)".into(),
         );
     }
-    let has_fuzz = Command::new("cargo")
-        .args(["+nightly", "fuzz", "--version"])
-        .output()
-        .map(|o| o.status.success())
-        .unwrap_or(false);
-    if has_fuzz {
+    if run::succeeds("cargo", &["+nightly", "fuzz", "--version"]) {
         return Ok(());
     }
     eprintln!("xtask fuzz: installing cargo-fuzz (cargo install cargo-fuzz --locked)");
-    let status = Command::new("cargo")
-        .args(["install", "cargo-fuzz", "--locked"])
-        .status()
-        .map_err(|e| format!("could not start cargo install: {e}"))?;
-    if status.success() {
-        Ok(())
-    } else {
-        Err("`cargo install cargo-fuzz --locked` failed".into())
+    match run::status(Command::new("cargo").args(["install", "cargo-fuzz", "--locked"])) {
+        0 => Ok(()),
+        status => Err(format!(
+            "`cargo install cargo-fuzz --locked` failed (exit status {status})"
+        )),
     }
 }

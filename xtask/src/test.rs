@@ -99,3 +99,34 @@ fn host_steps() -> Vec<Step> {
         ),
     ]
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn position(plan: &[Step], name: &str) -> usize {
+        plan.iter()
+            .position(|s| s.name.starts_with(name))
+            .unwrap_or_else(|| panic!("no step `{name}`"))
+    }
+
+    #[test]
+    fn the_budget_runs_before_the_sil_report_and_the_harness_is_built_first() {
+        let plan = steps();
+        let budget = position(&plan, "budget: instruction counts");
+        let build = position(&plan, "SIL harness (release build)");
+        let check = position(&plan, "software-in-the-loop run, --check");
+        let crosscheck = position(&plan, "independent re-implementation");
+        assert!(
+            budget < build,
+            "the SIL report would miss this run's counts"
+        );
+        assert_eq!((build + 1, check + 1), (check, crosscheck));
+        assert!(
+            plan.last()
+                .unwrap()
+                .name
+                .starts_with("board: release image")
+        );
+    }
+}
