@@ -9,7 +9,7 @@
 //! followed, so `super::` there means what the compiler takes it to mean.
 
 use proc_macro2::{Delimiter, Spacing, TokenStream, TokenTree};
-use std::collections::BTreeSet;
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 /// Module path prefix (`"plan"`, `"fw"`, `"report::figures"`; `""` is the crate
@@ -25,7 +25,8 @@ pub type Layers<'a> = [(&'a str, usize)];
 /// (by whole segments); `""` covers only what no other entry does. Uses between two
 /// modules of the same entry are that entry's own business and are not checked.
 pub fn layer_violations(src_dir: &Path, layers: &Layers) -> Vec<String> {
-    let mut problems = BTreeSet::new();
+    // By file and line, one per entry used there (not one per item of a `use` group).
+    let mut problems: BTreeMap<(String, usize, &str), String> = BTreeMap::new();
     let mut uses = Vec::new();
     let mut test_only = Vec::new();
     let mut modules = Vec::new();
@@ -43,46 +44,54 @@ pub fn layer_violations(src_dir: &Path, layers: &Layers) -> Vec<String> {
         match tokens {
             Ok(tokens) => {
                 let mut scan = Scan {
-                    file: shown,
+                    file: shown.clone(),
                     uses: &mut uses,
                     test_only: &mut test_only,
                 };
                 scan.items(tokens, &module);
             }
             Err(e) => {
-                problems.insert(format!("{shown}: cannot read: {e}"));
+                problems.insert((shown.clone(), 0, ""), format!("{shown}: cannot read: {e}"));
             }
         }
-        modules.push(module);
+        modules.push((shown, module));
     }
     let is_test = |m: &[String]| test_only.iter().any(|t: &Vec<String>| m.starts_with(t));
-    for module in modules.iter().filter(|m| !is_test(m)) {
-        if entry_of(module, layers)
-            .is_none_or(|(prefix, _)| prefix.is_empty() && !module.is_empty())
-        {
-            problems.insert(format!("module `{}` is in no layer", display(module)));
+    let in_no_layer = |m: &[String]| {
+        entry_of(m, layers).is_none_or(|(prefix, _)| prefix.is_empty() && !m.is_empty())
+    };
+    for (file, module) in modules.iter().filter(|(_, m)| !is_test(m)) {
+        if in_no_layer(module) {
+            problems.insert(
+                (file.clone(), 0, ""),
+                format!("module `{}` is in no layer", display(module)),
+            );
         }
     }
-    for u in uses.iter().filter(|u| !is_test(&u.from)) {
+    for u in uses
+        .iter()
+        .filter(|u| !is_test(&u.from) && !in_no_layer(&u.from))
+    {
         let (Some(from), Some(to)) = (entry_of(&u.from, layers), entry_of(&u.to, layers)) else {
-            continue; // reported above
+            continue;
         };
-        if from.0.is_empty() && !u.from.is_empty() {
-            continue; // in no layer, reported above
-        }
         if from.0 != to.0 && to.1 >= from.1 {
-            problems.insert(format!(
-                "{}:{}: `{}` (layer {}) uses `{}` (layer {}), which is not below it",
-                u.file,
-                u.line,
-                display(&u.from),
-                from.1,
-                u.path,
-                to.1
-            ));
+            problems
+                .entry((u.file.clone(), u.line, to.0))
+                .or_insert_with(|| {
+                    format!(
+                        "{}:{}: `{}` (layer {}) uses `{}` (layer {}), which is not below it",
+                        u.file,
+                        u.line,
+                        display(&u.from),
+                        from.1,
+                        u.path,
+                        to.1
+                    )
+                });
         }
     }
-    problems.into_iter().collect()
+    problems.into_values().collect()
 }
 
 /// The entry of `layers` that `module` belongs to.
@@ -418,16 +427,20 @@ mod tests {
     }
 
     #[test]
-    fn a_use_of_a_higher_layer_is_found_with_its_line() {
+    fn a_use_of_a_higher_layer_is_found_once_per_line() {
         let mut files = CLEAN.to_vec();
         files[1] = (
             "a.rs",
-            "pub fn f() {}\n\npub fn up() { crate::b::g(); }\n#[cfg(test)]\nmod fixture;\n",
+            "pub fn f() {}\n\npub fn up() { crate::b::g(); }\n\
+             use crate::b::{self, g as h};\n#[cfg(test)]\nmod fixture;\n",
         );
         let dir = tree(&files);
         assert_eq!(
             layer_violations(dir.path(), LAYERS),
-            ["a.rs:3: `a` (layer 0) uses `crate::b::g` (layer 1), which is not below it"]
+            [
+                "a.rs:3: `a` (layer 0) uses `crate::b::g` (layer 1), which is not below it",
+                "a.rs:4: `a` (layer 0) uses `crate::b` (layer 1), which is not below it",
+            ]
         );
     }
 
