@@ -39,9 +39,6 @@ pub struct Args {
 
 /// Builds the release harness, then runs it with `args`.
 pub fn run(args: &Args) -> u8 {
-    if !release_binary().exists() {
-        eprintln!("xtask sil: first release build of the SIL harness; this takes minutes");
-    }
     let status = build_release();
     if status != 0 {
         return status;
@@ -65,8 +62,12 @@ pub fn check_steps() -> Vec<Step> {
     ]
 }
 
-/// Where the default target directory keeps the release harness; only for the
-/// first-build notice, so a target directory set in a cargo config just skips it.
+/// Said before the build's first message when there is no harness yet.
+const FIRST_BUILD: &str = "xtask sil: first release build of the SIL harness; this takes minutes";
+
+/// Where the default target directory keeps the release harness (only for
+/// [`FIRST_BUILD`]: with a target directory set in a cargo config instead, any
+/// rebuild is announced as the first).
 fn release_binary() -> PathBuf {
     std::env::var_os("CARGO_TARGET_DIR")
         .map(PathBuf::from)
@@ -75,7 +76,8 @@ fn release_binary() -> PathBuf {
 }
 
 /// `cargo build --release -p ndo-smc-sil`, its messages shown as they come except
-/// a lone `Finished` line (nothing was compiled, so nothing to say).
+/// a lone `Finished` line (nothing was compiled, so nothing to say), and announced
+/// when it is the first.
 fn build_release() -> u8 {
     let mut cargo = Command::new("cargo");
     cargo
@@ -95,7 +97,8 @@ fn build_release() -> u8 {
     };
     if let Some(messages) = child.stderr.take() {
         // A closed terminal is no reason to stop; the build's status still counts.
-        let _ = forward_unless_fresh(BufReader::new(messages), &mut io::stderr());
+        let notice = (!release_binary().exists()).then_some(FIRST_BUILD);
+        let _ = forward_unless_fresh(BufReader::new(messages), &mut io::stderr(), notice);
     }
     match child.wait() {
         Ok(status) => run::exit_code(status),
@@ -107,9 +110,14 @@ fn build_release() -> u8 {
 }
 
 /// Copies cargo's messages from `input` to `out` line by line, leaving out a
-/// `Finished` line that comes first: a build that had nothing to do. Reads `input`
-/// to its end even when `out` fails, since a closed pipe would stop the build.
-fn forward_unless_fresh(input: impl BufRead, out: &mut impl Write) -> io::Result<()> {
+/// `Finished` line that comes first: a build that had nothing to do. Anything else
+/// is preceded by `notice`, if given. Reads `input` to its end even when `out`
+/// fails, since a closed pipe would stop the build.
+fn forward_unless_fresh(
+    input: impl BufRead,
+    out: &mut impl Write,
+    notice: Option<&str>,
+) -> io::Result<()> {
     let mut first = true;
     let mut written = Ok(());
     for line in input.split(b'\n') {
@@ -117,15 +125,22 @@ fn forward_unless_fresh(input: impl BufRead, out: &mut impl Write) -> io::Result
         if first && is_finished(&line) {
             continue;
         }
-        first = false;
         if written.is_ok() {
-            written = out
-                .write_all(&line)
-                .and_then(|()| out.write_all(b"\n"))
-                .and_then(|()| out.flush());
+            written = write_line(out, notice.filter(|_| first), &line);
         }
+        first = false;
     }
     written
+}
+
+/// `line` and a newline, after `before` on a line of its own if given.
+fn write_line(out: &mut impl Write, before: Option<&str>, line: &[u8]) -> io::Result<()> {
+    if let Some(before) = before {
+        writeln!(out, "{before}")?;
+    }
+    out.write_all(line)?;
+    out.write_all(b"\n")?;
+    out.flush()
 }
 
 /// Whether a cargo message is its `Finished` line, with or without colours.
@@ -150,7 +165,7 @@ mod tests {
 
     fn forwarded(messages: &str) -> String {
         let mut out = Vec::new();
-        forward_unless_fresh(messages.as_bytes(), &mut out).unwrap();
+        forward_unless_fresh(messages.as_bytes(), &mut out, None).unwrap();
         String::from_utf8(out).unwrap()
     }
 
@@ -173,6 +188,20 @@ mod tests {
     }
 
     #[test]
+    fn the_first_build_is_announced_before_cargo_speaks() {
+        let announce = |messages: &str| {
+            let mut out = Vec::new();
+            forward_unless_fresh(messages.as_bytes(), &mut out, Some("first")).unwrap();
+            String::from_utf8(out).unwrap()
+        };
+        assert_eq!(announce("    Finished in 0.1s\n"), "");
+        assert_eq!(
+            announce("   Compiling a\n    Finished in 9s\n"),
+            "first\n   Compiling a\n    Finished in 9s\n"
+        );
+    }
+
+    #[test]
     fn cargo_is_read_to_the_end_when_the_terminal_is_gone() {
         struct Closed;
         impl Write for Closed {
@@ -185,7 +214,7 @@ mod tests {
         }
         let messages = "   Compiling a\n   Compiling b\n    Finished in 1s\n";
         let mut input = io::Cursor::new(messages.as_bytes());
-        assert!(forward_unless_fresh(&mut input, &mut Closed).is_err());
+        assert!(forward_unless_fresh(&mut input, &mut Closed, None).is_err());
         assert_eq!(input.position() as usize, messages.len());
     }
 }
