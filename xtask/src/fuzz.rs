@@ -25,16 +25,25 @@ const TARGETS: [&str; 5] = [
 
 /// Seconds per target when `--seconds` is not given.
 const DEFAULT_SECONDS: u64 = 30;
+/// The longest run per target that `--seconds` accepts [s]: a day.
+const MAX_SECONDS: u64 = 86_400;
 
 /// `cargo xtask fuzz`'s arguments.
 #[derive(clap::Args, Debug)]
 pub struct Args {
-    /// Run time per target [s]
-    #[arg(long, value_name = "N", default_value_t = DEFAULT_SECONDS,
-          value_parser = clap::value_parser!(u64).range(1..))]
+    /// Run time per target [s], 1..=86400
+    #[arg(
+        long,
+        value_name = "N",
+        default_value_t = DEFAULT_SECONDS,
+        value_parser = clap::value_parser!(u64).range(1..=MAX_SECONDS)
+    )]
     pub seconds: u64,
     /// Targets to run, in this order (default: all)
-    #[arg(value_name = "TARGET", value_parser = clap::builder::PossibleValuesParser::new(TARGETS))]
+    #[arg(
+        value_name = "TARGET",
+        value_parser = clap::builder::PossibleValuesParser::new(TARGETS)
+    )]
     pub targets: Vec<String>,
 }
 

@@ -170,8 +170,11 @@ mod tests {
                 control_hz: Some(10_000)
             })
         ));
-        let err = Cli::try_parse_from(["xtask", "fuzz", "--seconds", "0"]).unwrap_err();
-        assert!(err.to_string().contains("--seconds"), "{err}");
+        for seconds in ["0", "86401"] {
+            let err = Cli::try_parse_from(["xtask", "fuzz", "--seconds", seconds]).unwrap_err();
+            assert!(err.to_string().contains("--seconds <N>"), "{err}");
+            assert!(err.to_string().contains("1..=86400"), "{err}");
+        }
         let err = Cli::try_parse_from(["xtask", "fuzz", "no_such_target"]).unwrap_err();
         assert!(err.to_string().contains("velocity_steps"), "{err}");
         let cli = Cli::try_parse_from(["xtask", "fuzz", "scenario"]).unwrap();
