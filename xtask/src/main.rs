@@ -129,6 +129,60 @@ mod tests {
         );
     }
 
+    /// `crates/sil/src` bottom up, as its `lib.rs` and `docs/design.md` document the
+    /// layers; inside `sim`, `verdict` and `report` each module has its own rank, so a
+    /// module uses only those before it in its parent's reading order.
+    const SIL_LAYERS: &layers::Layers = &[
+        ("controller", 0),
+        ("format", 0),
+        ("output", 0),
+        ("progress", 0),
+        ("scenario", 10),
+        ("sim::trace", 20),
+        ("sim::law", 21),
+        ("sim::closed_loop", 22),
+        ("sim::inject", 23),
+        ("sim", 24),
+        ("plan", 30),
+        ("verdict::finding", 40),
+        ("verdict::metrics", 41),
+        ("verdict::error", 42),
+        ("verdict::score", 43),
+        ("verdict::claims", 44),
+        ("verdict::golden", 45),
+        ("verdict::agreement", 46),
+        ("verdict::faults", 47),
+        ("verdict::soak", 48),
+        ("verdict::studies", 49),
+        ("verdict::budget", 50),
+        ("verdict::firmware", 51),
+        ("verdict::known", 52),
+        ("verdict", 53),
+        ("report::markdown", 60),
+        ("report::agreement", 61),
+        ("report::faults", 62),
+        ("report::firmware", 63),
+        ("report::soak", 64),
+        ("report::studies", 65),
+        ("report::budget", 66),
+        ("report::plots", 67),
+        ("report::replay", 68),
+        ("report::write", 69),
+        ("report", 70),
+        ("cli", 80),
+        ("run", 81),
+        ("", 90),
+    ];
+
+    #[test]
+    fn the_sil_harness_keeps_to_its_layers() {
+        let sil = run::repo_root().join("crates/sil/src");
+        assert_eq!(
+            layers::layer_violations(&sil, SIL_LAYERS),
+            Vec::<String>::new()
+        );
+    }
+
     #[test]
     fn the_layer_check_sees_this_crate_s_uses() {
         // `plan` uses `run`: with the two swapped that is an upward use.

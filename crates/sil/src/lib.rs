@@ -1,7 +1,8 @@
 //! Software-in-the-loop harness for the `ndo-smc` wheel-velocity controllers.
 //!
 //! Layers, bottom up; a module imports only from the layers below it (and, within a
-//! layer, from the modules before it), checked by `cargo xtask test`:
+//! layer, from the modules before it), checked by `cargo xtask test` (the xtask test
+//! `the_sil_harness_keeps_to_its_layers`):
 //!
 //! 0. [`controller`], [`format`], [`output`], [`progress`]: names, number formatting,
 //!    atomic files, progress bars.
