@@ -49,6 +49,8 @@ fuzz_target!(|data: &[u8]| {
                 },
                 v: 0.8,
                 omega: 0.4,
+                v_dot: 0.0,
+                omega_dot: 0.0,
             };
             let out = o.step(
                 &r,

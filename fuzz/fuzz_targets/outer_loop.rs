@@ -34,6 +34,8 @@ fuzz_target!(|data: &[u8]| {
             },
             v: b.signal(2.0),
             omega: b.signal(2.0),
+            v_dot: 0.0,
+            omega_dot: 0.0,
         };
         let pose = Pose {
             x: b.signal(20.0),

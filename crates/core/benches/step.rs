@@ -41,6 +41,8 @@ fn outer_loop_step(c: &mut Criterion) {
         },
         v: 0.8,
         omega: 0.4,
+        v_dot: 0.0,
+        omega_dot: 0.0,
     };
     let pose = Pose {
         x: 3.91,

@@ -15,6 +15,10 @@ use crate::{
     ConfigError, Field, InputFault, LimitError, LimitField, NominalModel, PoseLimits, Wheels,
 };
 
+/// The reference's accelerations are plausible up to this many times the speed limits
+/// per second \[1/s\]: the limit speed reached within 1 ms.
+const ACCELERATION_PER_SPEED: f32 = 1.0e3;
+
 /// Kanayama gains.
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
@@ -67,10 +71,14 @@ pub struct Pose {
 pub struct ReferenceState {
     /// Reference pose (x_r, y_r, θ_r).
     pub pose: Pose,
-    /// Reference forward speed v_r [m/s] (taken as constant for the derivatives).
+    /// Reference forward speed v_r [m/s].
     pub v: f32,
-    /// Reference yaw rate ω_r [rad/s] (taken as constant for the derivatives).
+    /// Reference yaw rate ω_r [rad/s].
     pub omega: f32,
+    /// Its acceleration v̇_r [m/s²] (0 on a circle or a straight line at constant speed).
+    pub v_dot: f32,
+    /// Its yaw acceleration ω̇_r [rad/s²] (0 on a circle).
+    pub omega_dot: f32,
 }
 
 /// Tracking error in the robot frame.
@@ -164,7 +172,10 @@ impl OuterLoop {
         InputFault::when(!pose_ok(pose), InputFault::POSE)
             | InputFault::when(!pose_ok(&reference.pose), InputFault::REFERENCE_POSE)
             | InputFault::when(
-                !(f32_within(reference.v, l.speed) & f32_within(reference.omega, l.yaw_rate)),
+                !(f32_within(reference.v, l.speed)
+                    & f32_within(reference.omega, l.yaw_rate)
+                    & f32_within(reference.v_dot, l.speed * ACCELERATION_PER_SPEED)
+                    & f32_within(reference.omega_dot, l.yaw_rate * ACCELERATION_PER_SPEED)),
                 InputFault::REFERENCE_SPEED,
             )
             | InputFault::when(
@@ -205,6 +216,7 @@ impl OuterLoop {
     fn law(&self, reference: &ReferenceState, pose: &Pose, w_meas: Wheels<f32>) -> WheelReference {
         let (x_r, y_r, th_r) = (reference.pose.x, reference.pose.y, reference.pose.theta);
         let (v_r, w_r) = (reference.v, reference.omega);
+        let (v_r_dot, w_r_dot) = (reference.v_dot, reference.omega_dot);
         let (x, y, th) = (pose.x, pose.y, pose.theta);
         let w = w_meas;
         let [[t00, t01], [t10, t11]] = self.wheel_map;
@@ -225,8 +237,11 @@ impl OuterLoop {
         let e_x_dot = omega * e_y - v + v_r * cos_e;
         let e_y_dot = -omega * e_x + v_r * sin_e;
         let e_th_dot = w_r - omega;
-        let v_d_dot = -v_r * sin_e * e_th_dot + self.kx * e_x_dot;
-        let omega_d_dot = v_r * (self.ky * e_y_dot + self.ktheta * cos_e * e_th_dot);
+        // d/dt of v_d and ω_d with the reference's own accelerations: exact on any smooth
+        // path (on a circle v̇_r = ω̇_r = 0 and these are the constant-speed terms).
+        let v_d_dot = (-v_r * sin_e * e_th_dot + self.kx * e_x_dot) + v_r_dot * cos_e;
+        let omega_d_dot = (w_r_dot + v_r * (self.ky * e_y_dot + self.ktheta * cos_e * e_th_dot))
+            + v_r_dot * (self.ky * e_y + self.ktheta * sin_e);
 
         WheelReference {
             w_ref: self.wheels_from(v_d, omega_d),

@@ -41,6 +41,8 @@ fn inputs() -> impl Strategy<Value = Vec<Inputs>> {
                 },
                 v,
                 omega: om,
+                v_dot: 0.0,
+                omega_dot: 0.0,
             };
             (reference, Pose { x, y, theta: th }, Wheels::new(wr, wl))
         });
@@ -138,6 +140,8 @@ fn a_rejected_pose_shows_in_the_fault_and_stops_the_outer_loop() {
         },
         v: 0.5,
         omega: 0.0,
+        v_dot: 0.0,
+        omega_dot: 0.0,
     };
     let bad = Pose {
         x: f32::NAN,

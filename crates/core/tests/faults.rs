@@ -452,6 +452,8 @@ fn reference() -> ReferenceState {
         },
         v: 0.8,
         omega: 0.4,
+        v_dot: 0.0,
+        omega_dot: 0.0,
     }
 }
 

@@ -40,6 +40,8 @@ fn on_the_path_at_rest() {
         },
         v: 0.8,
         omega: 0.4,
+        v_dot: 0.0,
+        omega_dot: 0.0,
     };
     let out = outer().step(
         &r,
@@ -81,6 +83,8 @@ fn off_the_path_and_moving() {
         },
         v: 1.0,
         omega: 0.5,
+        v_dot: 0.0,
+        omega_dot: 0.0,
     };
     let out = outer().step(&r, &Pose::default(), Wheels::new(2.0, 1.0));
     assert!((out.error.x - 1.0).abs() < 1e-6 && (out.error.y - 2.0).abs() < 1e-6);
@@ -146,10 +150,67 @@ proptest! {
 
     #[test]
     fn outputs_are_finite_for_any_input(v in proptest::collection::vec(proptest::num::f32::ANY, 10)) {
-        let r = ReferenceState { pose: Pose { x: v[0], y: v[1], theta: v[2] }, v: v[3], omega: v[4] };
+        let r = ReferenceState { pose: Pose { x: v[0], y: v[1], theta: v[2] }, v: v[3], omega: v[4], v_dot: 0.0, omega_dot: 0.0 };
         let out = outer().step(&r, &Pose { x: v[5], y: v[6], theta: v[7] }, Wheels::new(v[8], v[9]));
         let all = [out.w_ref.right, out.w_ref.left, out.w_ref_dot.right, out.w_ref_dot.left,
             out.error.x, out.error.y, out.error.theta, out.v_d, out.omega_d];
         prop_assert!(all.iter().all(|x| x.is_finite()), "{out:?}");
     }
+}
+
+#[test]
+fn on_the_path_the_reference_derivative_is_the_reference_acceleration() {
+    // On the path with the reference's own speeds, e = ė = 0, so v̇_d = v̇_r and
+    // ω̇_d = ω̇_r: the wheel-speed reference accelerates exactly as the path does.
+    let model = model();
+    let [[a, b], [c, d]] = model.wheel_map_inv();
+    let (v, w) = (0.6f32, -0.3f32);
+    let wheels = Wheels::new(a * v + b * w, c * v + d * w);
+    let r = ReferenceState {
+        pose: Pose {
+            x: 1.0,
+            y: 2.0,
+            theta: 0.3,
+        },
+        v,
+        omega: w,
+        v_dot: 0.25,
+        omega_dot: -0.5,
+    };
+    let out = outer().step(&r, &r.pose, wheels);
+    let expect = [a * 0.25 + b * -0.5, c * 0.25 + d * -0.5];
+    assert!(
+        close(out.w_ref_dot, expect, 1e-4),
+        "{:?} vs {expect:?}",
+        out.w_ref_dot
+    );
+    // The constant-speed terms alone would miss it entirely.
+    let steady = outer().step(
+        &ReferenceState {
+            v_dot: 0.0,
+            omega_dot: 0.0,
+            ..r
+        },
+        &r.pose,
+        wheels,
+    );
+    assert!(
+        close(steady.w_ref_dot, [0.0, 0.0], 1e-4),
+        "{:?}",
+        steady.w_ref_dot
+    );
+}
+
+#[test]
+fn an_implausible_reference_acceleration_is_rejected() {
+    let r = ReferenceState {
+        pose: Pose::default(),
+        v: 0.5,
+        omega: 0.0,
+        v_dot: f32::NAN,
+        omega_dot: 0.0,
+    };
+    let (out, fault) = outer().step_flagged(&r, &Pose::default(), Wheels::splat(0.0));
+    assert!(!fault.is_empty());
+    assert_eq!(out.w_ref_dot, Wheels::splat(0.0));
 }

@@ -48,7 +48,7 @@ proptest! {
         drive(&pi, &inputs)?;
         let outer = OuterLoop::new(&model(), &KanayamaGains::paper()).unwrap();
         for (a, b, c) in inputs {
-            let r = ReferenceState { pose: Pose { x: a.right, y: a.left, theta: b.right }, v: b.left, omega: c.right };
+            let r = ReferenceState { pose: Pose { x: a.right, y: a.left, theta: b.right }, v: b.left, omega: c.right, v_dot: 0.0, omega_dot: 0.0 };
             let _ = outer.step(&r, &Pose { x: c.left, y: a.right, theta: b.left }, a);
         }
     }

@@ -214,7 +214,7 @@ proptest! {
             if let Some((i, x)) = bad {
                 v[i] = x;
             }
-            let r = ReferenceState { pose: Pose { x: v[0], y: v[1], theta: v[2] }, v: v[3], omega: v[4] };
+            let r = ReferenceState { pose: Pose { x: v[0], y: v[1], theta: v[2] }, v: v[3], omega: v[4], v_dot: 0.0, omega_dot: 0.0 };
             let p = Pose { x: v[5], y: v[6], theta: v[7] };
             let w = Wheels::new(v[8], v[9]);
             let (out, fault) = outer.step_flagged(&r, &p, w);

@@ -56,6 +56,8 @@ pub fn generate(n: usize, seed: u64) -> Vec<Input> {
                     },
                     v: v(),
                     omega: v(),
+                    v_dot: 0.0,
+                    omega_dot: 0.0,
                 },
                 pose: Pose {
                     x: v(),

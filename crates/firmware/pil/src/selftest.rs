@@ -24,6 +24,8 @@ impl Visit for OnReference {
                 pose,
                 v: 0.8,
                 omega: 0.4,
+                v_dot: 0.0,
+                omega_dot: 0.0,
             },
             pose,
             w: Wheels::new(16.2, 15.8),

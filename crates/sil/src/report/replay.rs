@@ -119,6 +119,8 @@ impl ReplayRecord {
                     },
                     v: f[3],
                     omega: f[4],
+                    v_dot: 0.0,
+                    omega_dot: 0.0,
                 },
                 pose: Pose {
                     x: f[5],

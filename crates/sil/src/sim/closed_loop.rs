@@ -57,6 +57,8 @@ pub fn reference_state(r: &ReferencePoint) -> ReferenceState {
         },
         v: f32_of(r.v),
         omega: f32_of(r.omega),
+        v_dot: 0.0,
+        omega_dot: 0.0,
     }
 }
 

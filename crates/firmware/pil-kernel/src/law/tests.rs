@@ -61,6 +61,8 @@ fn on_reference() -> Input {
             pose,
             v: 0.8,
             omega: 0.4,
+            v_dot: 0.0,
+            omega_dot: 0.0,
         },
         pose,
         w: Wheels::new(16.2, 15.8),
