@@ -3,12 +3,13 @@
 //! errors are mapped back to the scenario's field paths and lines.
 
 use crate::controller::Controller;
-use crate::scenario::{LawConfig, Scenario, ScenarioError};
+use crate::scenario::{InitialState, LawConfig, Scenario, ScenarioError};
 use crate::sim::closed_loop::{LoopError, LoopSetup, simulate};
 use crate::sim::law::{LawFactory, nominal_params};
+use crate::sim::path::Trajectory;
 use crate::sim::trace::Trace;
 use ndo_smc::{ConfigError, Field, NominalModel};
-use ndo_smc_plant::{NoiseTable, SpeedNoiseConfig};
+use ndo_smc_plant::{NoiseTable, RobotState, SpeedNoiseConfig};
 use rayon::prelude::*;
 use std::collections::BTreeMap;
 
@@ -41,6 +42,34 @@ pub struct Plan {
     pub scenario: Scenario,
     /// The selected presets, in scenario order.
     pub presets: Vec<PresetPlan>,
+    /// What the user should know before the results (e.g. a start far from the path).
+    pub warnings: Vec<String>,
+}
+
+/// A start this far from the path's first pose is worth a warning \[m\].
+const FAR_START_M: f64 = 0.1;
+/// Likewise for the heading \[rad\].
+const FAR_START_RAD: f64 = 0.5;
+
+/// X₀: the scenario's `[initial]`, else the path's first pose at rest; with a warning
+/// when the given start is far from the path.
+fn initial_state(scenario: &Scenario, path: &Trajectory) -> (RobotState, Vec<String>) {
+    let start = path.at(0.0);
+    let Some(x0) = &scenario.initial else {
+        return (InitialState::at_rest_on(&start).robot_state(), Vec::new());
+    };
+    let mut warnings = Vec::new();
+    let off = libm::hypot(x0.x - start.x, x0.y - start.y);
+    let turn = (x0.theta - start.theta).rem_euclid(std::f64::consts::TAU);
+    let turn = turn.min(std::f64::consts::TAU - turn);
+    if off > FAR_START_M || turn > FAR_START_RAD {
+        warnings.push(format!(
+            "initial: the robot starts {off:.3} m and {turn:.2} rad from the path's start \
+             ({:.3}, {:.3}, {:.3}); leave [initial] out to start on the path at rest",
+            start.x, start.y, start.theta
+        ));
+    }
+    (x0.robot_state(), warnings)
 }
 
 fn selection_error(path: &str, message: String) -> ScenarioError {
@@ -138,6 +167,9 @@ impl Plan {
             .filter(|c| controllers.is_empty() || controllers.contains(c))
             .collect();
         let steps = scenario.run.steps();
+        let reference = Trajectory::new(&scenario.reference, scenario.base_dir())
+            .map_err(|e| scenario.locate(e))?;
+        let (initial, warnings) = initial_state(scenario, &reference);
         let noise = NoiseTable::new(scenario.plant.seed, scenario.run.period_s, steps);
         let mut out = Vec::new();
         for name in chosen_presets {
@@ -159,8 +191,8 @@ impl Plan {
                     noise: noise.clone(),
                     period_s: scenario.run.period_s,
                     steps,
-                    reference: scenario.reference,
-                    initial: scenario.initial.robot_state(),
+                    reference: reference.clone(),
+                    initial,
                 },
                 model,
                 laws,
@@ -169,6 +201,7 @@ impl Plan {
         Ok(Self {
             scenario: scenario.clone(),
             presets: out,
+            warnings,
         })
     }
 

@@ -16,7 +16,7 @@ mod validate;
 pub use faults::{FaultKind, FaultSpec, FaultTiming, FaultWheel};
 pub use gains::{LawConfig, NdoSection, PiSection};
 pub use known::KnownDeviation;
-pub use reference::{CircleReference, ReferencePoint};
+pub use reference::{PathKind, ReferencePoint, ReferenceSection, Segment};
 pub use soak::SoakSection;
 
 use crate::controller::Controller;
@@ -150,6 +150,16 @@ impl Default for InitialState {
 }
 
 impl InitialState {
+    /// The start of a path at rest: its first pose, wheels still.
+    pub fn at_rest_on(r: &ReferencePoint) -> Self {
+        Self {
+            x: r.x,
+            y: r.y,
+            theta: r.theta,
+            w: [0.0, 0.0],
+        }
+    }
+
     /// As the plant's state type.
     pub fn robot_state(&self) -> RobotState {
         RobotState {
@@ -341,9 +351,10 @@ pub struct Scenario {
     /// Run length and period.
     pub run: RunSection,
     /// Reference trajectory.
-    pub reference: CircleReference,
-    /// Initial state X₀.
-    pub initial: InitialState,
+    pub reference: ReferenceSection,
+    /// Initial state X₀; left out of a file, the start of the path at rest.
+    #[serde(default)]
+    pub initial: Option<InitialState>,
     /// Outer-loop gains (spec §4: k_x = 3, k_y = 25, k_θ = 10).
     pub outer_loop: KanayamaGains,
     /// Plain SMC gains (spec §4, Table 2 as read by erratum 7).
@@ -394,8 +405,8 @@ impl Default for Scenario {
             presets: vec!["paper-figures".into(), "paper-table".into()],
             controllers: Controller::ALL.to_vec(),
             run: RunSection::default(),
-            reference: CircleReference::default(),
-            initial: InitialState::default(),
+            reference: ReferenceSection::default(),
+            initial: Some(InitialState::default()),
             outer_loop: KanayamaGains::paper(),
             smc: SmcGains::paper(),
             smc_ndo: NdoSection::default(),
@@ -499,6 +510,11 @@ impl Scenario {
         let mut scenario = Self::from_toml_str(&source).map_err(with_file)?;
         scenario.origin.file = Some(file.to_path_buf());
         Ok(scenario)
+    }
+
+    /// The folder a `csv` reference is read relative to: the scenario file's.
+    pub fn base_dir(&self) -> Option<&Path> {
+        self.origin.file.as_deref().and_then(Path::parent)
     }
 
     /// The robot of preset `name`: its `[robots.NAME]` table, else the built-in preset.

@@ -9,7 +9,7 @@ fn shipped_reference_file_is_the_spec_scenario() {
     let s = Scenario::reference().unwrap();
     assert_eq!(s, Scenario::default());
     assert_eq!(s.run.steps(), 40_000);
-    assert_eq!(s.initial.theta, std::f64::consts::FRAC_PI_2);
+    assert_eq!(s.initial.unwrap().theta, std::f64::consts::FRAC_PI_2);
     assert_eq!(s.plant.seed, 20_250_930);
     assert_eq!(
         s.plant_config("paper-table").unwrap().robot.wheel_radius,
@@ -19,25 +19,6 @@ fn shipped_reference_file_is_the_spec_scenario() {
         s.plant_config("paper-figures").unwrap(),
         PlantConfig::default()
     );
-}
-
-#[test]
-fn reference_circle_matches_spec_4() {
-    let r = CircleReference::default();
-    let p0 = r.at(0.0);
-    assert_eq!((p0.x, p0.y, p0.v, p0.omega), (4.0, 2.0, 0.8, 0.4));
-    assert_eq!(p0.theta, std::f64::consts::FRAC_PI_2);
-    // A quarter turn later (Ω t = π/2): the top of the circle, heading −x.
-    let q = r.at(std::f64::consts::FRAC_PI_2 / 0.4);
-    assert!((q.x - 2.0).abs() < 1e-12 && (q.y - 4.0).abs() < 1e-12);
-    assert!((q.theta - std::f64::consts::PI).abs() < 1e-12);
-    // Clockwise: the tangent at (4, 2) points to −y, and the speed stays positive.
-    let cw = CircleReference {
-        angular_rate: -0.4,
-        ..r
-    }
-    .at(0.0);
-    assert_eq!((cw.theta, cw.v), (-std::f64::consts::FRAC_PI_2, 0.8));
 }
 
 /// Every check a run makes before it starts: ranges, the controllers' builders (in the

@@ -183,15 +183,10 @@ impl Scenario {
                 format!("must reach past the {window} s metrics window by two periods"),
             ));
         }
-        let r = &self.reference;
-        finite("reference.center[0]", r.center[0])?;
-        finite("reference.center[1]", r.center[1])?;
-        positive("reference.radius", r.radius)?;
-        finite("reference.angular_rate", r.angular_rate)?;
-        if r.angular_rate == 0.0 {
-            return Err(err("reference.angular_rate", "must not be 0"));
-        }
-        let x0 = &self.initial;
+        self.reference.validate()?;
+        let Some(x0) = &self.initial else {
+            return Ok(());
+        };
         finite("initial.x", x0.x)?;
         finite("initial.y", x0.y)?;
         finite("initial.theta", x0.theta)?;

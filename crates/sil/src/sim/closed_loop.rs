@@ -8,7 +8,8 @@
 //! 5. the trace row records the period-start values, with d and the region from the
 //!    plant's [`StepInfo`](ndo_smc_plant::StepInfo) (also at the period start).
 
-use crate::scenario::{CircleReference, ReferencePoint};
+use super::path::Trajectory;
+use crate::scenario::ReferencePoint;
 use crate::sim::law::{ControlLaw, ControlOutput, Observation};
 use crate::sim::trace::{Trace, TraceError, TraceRow};
 use ndo_smc::{InputFault, Pose, ReferenceState, Wheels};
@@ -26,7 +27,7 @@ pub struct LoopSetup {
     /// Number of periods.
     pub steps: usize,
     /// The reference trajectory.
-    pub reference: CircleReference,
+    pub reference: Trajectory,
     /// X₀.
     pub initial: RobotState,
 }
@@ -57,8 +58,8 @@ pub fn reference_state(r: &ReferencePoint) -> ReferenceState {
         },
         v: f32_of(r.v),
         omega: f32_of(r.omega),
-        v_dot: 0.0,
-        omega_dot: 0.0,
+        v_dot: f32_of(r.v_dot),
+        omega_dot: f32_of(r.omega_dot),
     }
 }
 

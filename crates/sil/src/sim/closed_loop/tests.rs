@@ -31,8 +31,8 @@ fn frictionless_setup(steps: usize) -> LoopSetup {
         plant,
         period_s: 1e-3,
         steps,
-        reference: s.reference,
-        initial: s.initial.robot_state(),
+        reference: crate::sim::path::Trajectory::new(&s.reference, None).unwrap(),
+        initial: s.initial.unwrap().robot_state(),
     }
 }
 

@@ -1,0 +1,129 @@
+//! Reference trajectories: at time t, the pose (x_r, y_r, θ_r), v_r, ω_r and their time
+//! derivatives v̇_r, ω̇_r, analytic wherever the path is (`docs/sil.md`, *Reference paths*).
+//!
+//! Every kind is built once from its `[reference]` table ([`Trajectory::new`]); `at` never
+//! fails. Before the start (t < 0) and after the end of a finite path the reference rests
+//! at the end pose.
+
+mod course;
+mod lemniscate;
+mod profile;
+mod spline;
+mod table;
+mod unwrap;
+
+use crate::scenario::{PathKind, ReferencePoint, ReferenceSection, ScenarioError};
+use std::f64::consts::FRAC_PI_2;
+use std::path::Path;
+use std::sync::Arc;
+
+/// The circle of spec §4, started at angle 0 on the circle.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Circle {
+    center: [f64; 2],
+    radius: f64,
+    rate: f64,
+}
+
+impl Circle {
+    /// libm trig: the same bits on every machine.
+    fn at(&self, t: f64) -> ReferencePoint {
+        let phase = self.rate * t;
+        let heading_offset = if self.rate >= 0.0 {
+            FRAC_PI_2
+        } else {
+            -FRAC_PI_2
+        };
+        ReferencePoint {
+            x: self.center[0] + self.radius * libm::cos(phase),
+            y: self.center[1] + self.radius * libm::sin(phase),
+            theta: phase + heading_offset,
+            v: self.radius * self.rate.abs(),
+            omega: self.rate,
+            v_dot: 0.0,
+            omega_dot: 0.0,
+        }
+    }
+}
+
+// Built once per plan and shared behind an `Arc`: the size of a variant costs nothing.
+#[allow(clippy::large_enum_variant)]
+#[derive(Debug)]
+enum Kind {
+    Circle(Circle),
+    Lemniscate(lemniscate::Lemniscate),
+    Course(course::Course),
+    Spline(spline::Spline),
+    Table(table::Table),
+}
+
+/// A built reference path; cheap to clone (shared).
+#[derive(Debug, Clone)]
+pub struct Trajectory(Arc<Kind>);
+
+impl PartialEq for Trajectory {
+    /// The same built path (clones of one another).
+    fn eq(&self, other: &Self) -> bool {
+        Arc::ptr_eq(&self.0, &other.0)
+    }
+}
+
+impl Trajectory {
+    /// Builds the path of `section`; a `csv` file is read relative to `base_dir`.
+    ///
+    /// # Errors
+    /// A field the path cannot be built from, named by its path (`reference.file`,
+    /// `reference.points[3]`, …), e.g. an unreadable table or a non-increasing time.
+    pub fn new(section: &ReferenceSection, base_dir: Option<&Path>) -> Result<Self, ScenarioError> {
+        section.validate()?;
+        let kind = match section.kind {
+            PathKind::Circle => Kind::Circle(Circle {
+                center: section.center,
+                radius: section.radius,
+                rate: section.angular_rate,
+            }),
+            PathKind::Lemniscate => Kind::Lemniscate(lemniscate::Lemniscate::new(
+                section.center,
+                section.size,
+                section.rate,
+            )),
+            PathKind::Segments => Kind::Course(course::Course::new(section)),
+            PathKind::Waypoints => Kind::Spline(spline::Spline::new(section)?),
+            PathKind::Csv => Kind::Table(table::Table::read(section, base_dir)?),
+        };
+        Ok(Self(Arc::new(kind)))
+    }
+
+    /// The circle of spec §4 (the reference scenario's path).
+    pub fn paper_circle() -> Self {
+        Self(Arc::new(Kind::Circle(Circle {
+            center: [2.0, 2.0],
+            radius: 2.0,
+            rate: 0.4,
+        })))
+    }
+
+    /// The reference at time `t` \[s\].
+    pub fn at(&self, t: f64) -> ReferencePoint {
+        match &*self.0 {
+            Kind::Circle(c) => c.at(t),
+            Kind::Lemniscate(l) => l.at(t),
+            Kind::Course(c) => c.at(t),
+            Kind::Spline(s) => s.at(t),
+            Kind::Table(s) => s.at(t),
+        }
+    }
+
+    /// How long the path takes \[s\]; `None` for a closed path that repeats forever.
+    pub fn duration_s(&self) -> Option<f64> {
+        match &*self.0 {
+            Kind::Circle(_) | Kind::Lemniscate(_) => None,
+            Kind::Course(c) => Some(c.duration_s()),
+            Kind::Spline(s) => Some(s.duration_s()),
+            Kind::Table(s) => Some(s.duration_s()),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests;
