@@ -33,6 +33,12 @@ pub struct Cli {
     /// Skip the studies (noise, equal accuracy, robustness sweep).
     #[arg(long)]
     pub no_studies: bool,
+    /// Skip the soak (`[soak]`) for this run.
+    #[arg(long)]
+    pub no_soak: bool,
+    /// Skip the fault cases (`[[faults]]`) for this run.
+    #[arg(long)]
+    pub no_faults: bool,
     /// Also run every job again in sequence and check the traces are bit-identical to
     /// the parallel runs (a test does this on every `cargo xtask test`).
     #[arg(long)]

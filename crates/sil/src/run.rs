@@ -12,6 +12,7 @@ use crate::plan::Plan;
 use crate::report::{Report, ReportError};
 use crate::scenario::{Scenario, ScenarioError};
 use crate::sim::closed_loop::LoopError;
+use crate::verdict::criteria;
 use crate::verdict::error::VerdictError;
 use crate::verdict::golden::GoldenError;
 use crate::verdict::known::validate_known_deviations;
@@ -76,5 +77,6 @@ pub fn prepare(cli: &Cli) -> Result<Plan, SilError> {
         return Err(SilError::BlessUserScenario);
     }
     validate_known_deviations(&scenario)?;
+    criteria::validate(&scenario)?;
     Ok(Plan::new(&scenario, &cli.presets, &cli.controllers)?)
 }

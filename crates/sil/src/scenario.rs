@@ -6,6 +6,7 @@
 //! what it changes. Errors name the field path and the line: `smc.lambda (line 31): …`.
 //! The format is described in `docs/sil.md`.
 
+mod criteria;
 pub mod faults;
 mod gains;
 mod known;
@@ -13,6 +14,7 @@ mod reference;
 mod soak;
 mod validate;
 
+pub use criteria::{Bound, Criterion};
 pub use faults::{FaultKind, FaultSpec, FaultTiming, FaultWheel};
 pub use gains::{LawConfig, NdoSection, PiSection};
 pub use known::KnownDeviation;
@@ -375,8 +377,15 @@ pub struct Scenario {
     pub outputs: OutputsSection,
     /// Cycle-time budget.
     pub budget: BudgetSection,
-    /// Studies.
-    pub studies: StudiesSection,
+    /// Studies (`[studies]`); left out of a file, none run.
+    #[serde(default)]
+    pub studies: Option<StudiesSection>,
+    /// Judge the paper's claims (spec §6) on every preset; left out of a file, `false`.
+    #[serde(default)]
+    pub paper_claims: bool,
+    /// The scenario's own pass criteria (`[[criteria]]`), enforced by `--check`.
+    #[serde(default)]
+    pub criteria: Vec<Criterion>,
     /// Claims of spec §6 expected to fail, each with its reason; `--check` fails when
     /// an unlisted claim fails or a listed one holds. Left out of a file it is empty
     /// (not the reference scenario's list, which names the reference presets).
@@ -389,8 +398,9 @@ pub struct Scenario {
     /// Controllers the fault cases run for (those the run selects; default pid, smc,
     /// smc_ndo).
     pub fault_controllers: Vec<Controller>,
-    /// The soak run (`[soak]`).
-    pub soak: SoakSection,
+    /// The soak run (`[soak]`); left out of a file, no soak.
+    #[serde(default)]
+    pub soak: Option<SoakSection>,
     /// Firmware job outputs shown in the report (`[firmware]`).
     pub firmware: FirmwareSection,
     /// The file and text it was read from (empty for a scenario built in code).
@@ -417,7 +427,9 @@ impl Default for Scenario {
             plant: PlantSection::default(),
             outputs: OutputsSection::default(),
             budget: BudgetSection::default(),
-            studies: StudiesSection::default(),
+            studies: Some(StudiesSection::default()),
+            paper_claims: true,
+            criteria: Vec::new(),
             known_deviations: vec![
                 KnownDeviation {
                     preset: "paper-figures".into(),
@@ -442,7 +454,7 @@ impl Default for Scenario {
             ],
             faults: faults::reference_cases(),
             fault_controllers: vec![Controller::Pid, Controller::Smc, Controller::SmcNdo],
-            soak: SoakSection::default(),
+            soak: Some(SoakSection::default()),
             firmware: FirmwareSection::default(),
             origin: Origin::default(),
         }

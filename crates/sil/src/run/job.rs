@@ -9,9 +9,11 @@ use crate::report::{
     self, PresetReport, Report, agreement as agreement_md, faults as faults_md,
     firmware as firmware_md, soak as soak_md, studies as studies_md, write,
 };
+use crate::scenario::StudiesSection;
 use crate::verdict::metrics::{ControllerMetrics, MetricsConfig};
 use crate::verdict::{
-    Finding, agreement, budget, claims, faults, firmware, golden, score, soak, studies, unexpected,
+    Finding, agreement, budget, claims, criteria, faults, firmware, golden, rejected, score, soak,
+    studies, unexpected,
 };
 use std::collections::BTreeMap;
 use std::fmt::Write;
@@ -19,6 +21,9 @@ use std::fmt::Write;
 /// Runs the harness for parsed arguments: everything `cargo xtask sil` does.
 pub fn run(cli: &Cli) -> Result<Outcome, SilError> {
     let plan = prepare(cli)?;
+    for w in &plan.warnings {
+        eprintln!("ndo-smc-sil: warning: {w}");
+    }
     if cli.soak {
         return soak_only(cli, &plan);
     }
@@ -32,6 +37,15 @@ pub fn run(cli: &Cli) -> Result<Outcome, SilError> {
     ));
     let metrics = score::score_runs(&runs, &plan.scenario, &cfg)?;
     clock.lap("metrics of those runs");
+    let blind = rejected::findings(&runs);
+    for f in blind.iter().filter(|f| !f.detail.starts_with("none")) {
+        if let (Some(p), Some(c)) = (&f.preset, f.controller) {
+            eprintln!(
+                "ndo-smc-sil: warning: {p}/{c}: the controller rejected its inputs in {}",
+                f.detail
+            );
+        }
+    }
 
     let mut agreement = agreement_findings(cli, &runs, &metrics)?;
     clock.lap("f32 vs fixed point and golden checks");
@@ -41,20 +55,28 @@ pub fn run(cli: &Cli) -> Result<Outcome, SilError> {
     }
     let agreement_section = agreement_markdown(cli, &plan, &agreement, runs_s);
 
-    let studies = if cli.no_studies {
-        "_Skipped (`--no-studies`)._".to_string()
-    } else {
-        run_studies(&plan, &metrics, cli.runs as usize, &cfg, &mut clock)?
+    let scenario = &plan.scenario;
+    let studies = match &scenario.studies {
+        _ if cli.no_studies => "_Skipped (`--no-studies`)._".to_string(),
+        None => "_The scenario has no `[studies]`._".to_string(),
+        Some(s) => run_studies(&plan, s, &metrics, cli.runs as usize, &cfg, &mut clock)?,
     };
 
-    let scenario = &plan.scenario;
-    let fault_outcomes = faults::run_faults(&plan, &scenario.fault_controllers)?;
-    clock.lap(format!(
-        "fault cases ({} runs)",
-        fault_runs(&plan, &fault_outcomes)
-    ));
-    let soak = soak::run_soak(&plan, &scenario.soak)?;
-    clock.lap("soak");
+    let fault_outcomes = if cli.no_faults {
+        Vec::new()
+    } else {
+        let o = faults::run_faults(&plan, &scenario.fault_controllers)?;
+        clock.lap(format!("fault cases ({} runs)", fault_runs(&plan, &o)));
+        o
+    };
+    let soak = match &scenario.soak {
+        Some(s) if !cli.no_soak => {
+            let r = soak::run_soak(&plan, s)?;
+            clock.lap("soak");
+            r
+        }
+        _ => None,
+    };
 
     let cycle_budget = cycle_budget(&plan)?;
     clock.lap("host timing of every control step (budget)");
@@ -63,22 +85,32 @@ pub fn run(cli: &Cli) -> Result<Outcome, SilError> {
         clock.lap("replay files (runs again, recording)");
     }
 
-    let mut findings = agreement;
+    let mut findings = blind;
+    findings.extend(criteria::findings(scenario, &metrics));
+    findings.extend(agreement);
     findings.extend(faults::findings(&fault_outcomes));
     if let Some(s) = &soak {
         findings.extend(s.findings());
     }
     let firmware_dir = &scenario.firmware.faults_dir;
     let sections = Report {
-        presets: preset_reports(&metrics),
+        presets: preset_reports(&metrics, scenario.paper_claims),
         agreement: Some(agreement_section),
         studies: Some(studies),
         faults: Some(format!(
             "{}\n{}",
-            faults_md::faults_markdown(&fault_outcomes),
+            if cli.no_faults {
+                "_Skipped (`--no-faults`)._\n".to_string()
+            } else {
+                faults_md::faults_markdown(&fault_outcomes)
+            },
             firmware_md::markdown(firmware_dir, &firmware::read_dir(firmware_dir))
         )),
-        soak: soak.as_ref().map(soak_md::soak_markdown),
+        soak: Some(match &soak {
+            Some(s) => soak_md::soak_markdown(s),
+            None if cli.no_soak => "_Skipped (`--no-soak`)._".to_string(),
+            None => "_The scenario has no `[soak]`._".to_string(),
+        }),
         cycle_budget: Some(cycle_budget),
         run_time: Some(clock.markdown()),
         known_deviations: scenario.known_deviations.clone(),
@@ -109,14 +141,21 @@ pub fn run(cli: &Cli) -> Result<Outcome, SilError> {
     })
 }
 
-/// Per preset: its metrics and the paper's claims on them.
-fn preset_reports(metrics: &BTreeMap<String, ControllerMetrics>) -> Vec<PresetReport> {
+/// Per preset: its metrics and, when the scenario judges them, the paper's claims.
+fn preset_reports(
+    metrics: &BTreeMap<String, ControllerMetrics>,
+    paper_claims: bool,
+) -> Vec<PresetReport> {
     metrics
         .iter()
         .map(|(preset, m)| PresetReport {
             preset: preset.clone(),
             metrics: m.clone(),
-            claims: claims::evaluate(preset, m),
+            claims: if paper_claims {
+                claims::evaluate(preset, m)
+            } else {
+                Vec::new()
+            },
             figures: Vec::new(),
         })
         .collect()
@@ -207,7 +246,13 @@ fn fault_runs(plan: &Plan, outcomes: &[faults::FaultOutcome]) -> usize {
 
 /// `--soak`: the soak alone, written as soak.md and soak.json.
 fn soak_only(cli: &Cli, plan: &Plan) -> Result<Outcome, SilError> {
-    let soak = soak::run_soak(plan, &plan.scenario.soak)?;
+    let Some(section) = &plan.scenario.soak else {
+        return Err(SilError::Scenario(crate::scenario::ScenarioError::new(
+            "soak",
+            "--soak: the scenario has no [soak] section",
+        )));
+    };
+    let soak = soak::run_soak(plan, section)?;
     let mut failures = Vec::new();
     let body = match &soak {
         Some(s) => {
@@ -236,12 +281,12 @@ fn soak_only(cli: &Cli, plan: &Plan) -> Result<Outcome, SilError> {
 
 fn run_studies(
     plan: &Plan,
+    s: &StudiesSection,
     clean: &BTreeMap<String, ControllerMetrics>,
     runs: usize,
     cfg: &MetricsConfig,
     clock: &mut Phases,
 ) -> Result<String, SilError> {
-    let s = &plan.scenario.studies;
     let mut md = String::new();
     let noisy = studies::noise_study(plan, s.noise_std_dev, s.noise_seed, cfg)?;
     md.push_str(&studies_md::noise_markdown(s.noise_std_dev, clean, &noisy));
@@ -260,7 +305,7 @@ fn run_studies(
     ));
     let evaluations: usize = searches.iter().map(|g| g.evaluations).sum();
     clock.lap(format!("study 2: equal accuracy ({evaluations} runs)"));
-    let (draws, summaries) = studies::sweep(plan, runs, cfg)?;
+    let (draws, summaries) = studies::sweep(plan, &s.sweep, runs, cfg)?;
     clock.lap(format!(
         "study 3: robustness sweep ({} runs)",
         runs * plan.presets.first().map_or(0, |p| p.laws.len())

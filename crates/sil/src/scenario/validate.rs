@@ -78,7 +78,9 @@ impl Scenario {
                 ));
             }
         }
-        let s = &self.soak;
+        let Some(s) = &self.soak else {
+            return Ok(());
+        };
         let period = self.run.period_s;
         positive("soak.window_s", s.window_s)?;
         let window = METRICS_WINDOW_START_S;
@@ -222,7 +224,9 @@ impl Scenario {
                 "must be <= 1 (a share of the period)",
             ));
         }
-        let s = &self.studies;
+        let Some(s) = &self.studies else {
+            return Ok(());
+        };
         non_negative("studies.noise_std_dev", s.noise_std_dev)?;
         positive("studies.target_dev_rms", s.target_dev_rms)?;
         positive(

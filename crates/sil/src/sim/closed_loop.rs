@@ -230,6 +230,7 @@ impl<'a> LoopRun<'a> {
     ) -> (Observation, ControlOutput) {
         let p = self.stepper.step(law, hook);
         self.trace.push(&p.row);
+        self.trace.rejected.record(p.obs.k, p.fault);
         (p.obs, p.out)
     }
 

@@ -107,6 +107,32 @@ pub struct Trace {
     pub deviation: Vec<f64>,
     /// Torque clamped at the limit, per wheel.
     pub saturated: Vec<[bool; WHEELS]>,
+    /// The periods in which the controller rejected its inputs (and gave its safe output).
+    pub rejected: Rejected,
+}
+
+/// The periods of a run whose inputs the controller rejected: a loop that is blind, not
+/// a controller that tracks badly.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Rejected {
+    /// How many periods.
+    pub periods: usize,
+    /// The first one.
+    pub first_k: Option<usize>,
+    /// Every input rejected in any of them.
+    pub inputs: ndo_smc::InputFault,
+}
+
+impl Rejected {
+    /// Counts period `k` with the inputs `fault` rejected (none: nothing to count).
+    pub fn record(&mut self, k: usize, fault: ndo_smc::InputFault) {
+        if fault.is_empty() {
+            return;
+        }
+        self.periods += 1;
+        self.first_k.get_or_insert(k);
+        self.inputs |= fault;
+    }
 }
 
 /// CSV header of [`Trace::write_csv`], in column order (units in the names).

@@ -5,10 +5,11 @@
 //! Checks per controller (tolerances fixed here, not in the scenario, so that a file
 //! cannot loosen them; reasons in `docs/sil.md`, *Soak*):
 //! - every value of every period finite;
-//! - deviation RMS of the last window within ×/÷ [`RMS_RATIO`] of the first, its max
-//!   within ×/÷ [`MAX_RATIO`];
+//! - deviation RMS of the last window at most [`RMS_RATIO`] × the first's, its max at most
+//!   [`MAX_RATIO`] × (a last window better than the first is no failure: growth is what a
+//!   soak looks for);
 //! - observer (d̂, per wheel): mean moved by at most [`MEAN_SHIFT`] × the first window's
-//!   d̂ RMS, RMS within ×/÷ [`RMS_RATIO`];
+//!   d̂ RMS, RMS at most [`RMS_RATIO`] × the first's;
 //! - no state grows: the largest |w|, |d̂|, |s|, |τ before the clamp| and |e_θ| of the
 //!   last window at most [`MAX_RATIO`] × the first's. d̂ = z + c·w bounds the observer
 //!   state z, and τ before the clamp = k_p e + k_i ∫e bounds a PI's integrator.
@@ -169,26 +170,18 @@ impl SoakReport {
     }
 }
 
-fn ratio_check(id: &str, name: &str, first: f64, last: f64, tol: f64, both_ways: bool) -> Finding {
+/// The last window's `last` against the first's `first`: at most `tol` × (growth only;
+/// a smaller value is an improvement).
+fn ratio_check(id: &str, name: &str, first: f64, last: f64, tol: f64) -> Finding {
     let r = last / first;
-    let passed = if both_ways {
-        r <= tol && r >= 1.0 / tol
-    } else {
-        r <= tol
-    };
-    let band = if both_ways {
-        format!("[{:.3}, {tol}]", 1.0 / tol)
-    } else {
-        format!("≤ {tol}")
-    };
     // NaN ratios (0/0 on a zero signal) count as stable only if both are exactly 0.
     Finding::new(
         format!("soak.{id}"),
         name,
-        passed || (first == 0.0 && last == 0.0),
+        r <= tol || (first == 0.0 && last == 0.0),
     )
     .with_detail(format!(
-        "first {first:.4e}, last {last:.4e}, ratio {r:.3} (allowed {band})"
+        "first {first:.4e}, last {last:.4e}, ratio {r:.3} (allowed ≤ {tol})"
     ))
 }
 
@@ -200,7 +193,6 @@ fn checks(first: &WindowStats, last: &WindowStats, observer: bool) -> Vec<Findin
             first.dev_rms,
             last.dev_rms,
             RMS_RATIO,
-            true,
         ),
         ratio_check(
             "deviation_max",
@@ -208,7 +200,6 @@ fn checks(first: &WindowStats, last: &WindowStats, observer: bool) -> Vec<Findin
             first.dev_max,
             last.dev_max,
             MAX_RATIO,
-            true,
         ),
     ];
     if observer {
@@ -233,7 +224,6 @@ fn checks(first: &WindowStats, last: &WindowStats, observer: bool) -> Vec<Findin
                 first.d_hat_rms[i],
                 last.d_hat_rms[i],
                 RMS_RATIO,
-                true,
             ));
         }
     }
@@ -264,7 +254,6 @@ fn checks(first: &WindowStats, last: &WindowStats, observer: bool) -> Vec<Findin
             a,
             b,
             MAX_RATIO,
-            false,
         ));
     }
     c

@@ -11,6 +11,7 @@ use super::score::{score, score_runs};
 use crate::controller::Controller;
 use crate::plan::{Plan, PresetPlan};
 use crate::progress;
+use crate::scenario::SweepSection;
 use ndo_smc_plant::{NoiseTable, SpeedNoiseConfig, SplitMix64};
 use rayon::prelude::*;
 use std::collections::BTreeMap;
@@ -233,13 +234,13 @@ pub fn quantile(values: &[f64], p: f64) -> f64 {
 /// each, runs in parallel; returns the draws' metrics and the summary per controller.
 pub fn sweep(
     plan: &Plan,
+    sweep: &SweepSection,
     runs: usize,
     cfg: &MetricsConfig,
 ) -> Result<(Vec<SweepDraw>, Vec<SweepSummary>), VerdictError> {
     let Some(p) = plan.presets.first() else {
         return Ok((Vec::new(), Vec::new()));
     };
-    let sweep = &plan.scenario.studies.sweep;
     let draws = sweep_draws(sweep, runs);
     let bar = progress::bar(runs as u64, "sweep");
     let results: Vec<Vec<Metrics>> = draws

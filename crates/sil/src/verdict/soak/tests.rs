@@ -44,15 +44,12 @@ fn stable_windows_pass_every_check_and_the_ids_are_complete() {
 #[test]
 fn drift_and_growth_fail_the_check_they_belong_to() {
     let a = window(5e-5, 4e-4, -7.6, 0.26);
-    // RMS up 25 % (> 1.2×), and down to 80 % (< 1/1.2).
+    // RMS up 25 % (> 1.2×) fails; down to 80 % is an improvement, not a failure.
     assert_eq!(
         failing(&a, &window(6.25e-5, 4e-4, -7.6, 0.26)),
         ["deviation_rms"]
     );
-    assert_eq!(
-        failing(&a, &window(4e-5, 4e-4, -7.6, 0.26)),
-        ["deviation_rms"]
-    );
+    assert!(failing(&a, &window(4e-5, 3e-4, -7.6, 0.26)).is_empty());
     // Max up 1.6×.
     assert_eq!(
         failing(&a, &window(5e-5, 6.4e-4, -7.6, 0.26)),
