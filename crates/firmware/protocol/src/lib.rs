@@ -4,6 +4,7 @@
 mod decoder;
 mod error;
 mod frame;
+pub mod link;
 mod message;
 mod sequence;
 mod stats;

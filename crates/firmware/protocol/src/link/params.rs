@@ -1,0 +1,265 @@
+//! Run-time parameters on the wire, in groups small enough for one frame each.
+//!
+//! These mirror the board's configuration (`ndo_smc_app::AppParams`) field for field
+//! but belong to the protocol, so a change in the firmware's structs cannot silently
+//! change the wire format. Units as in `AppParams`.
+
+use serde::{Deserialize, Serialize};
+
+/// Which group `GetParams` asks for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub enum ParamGroup {
+    /// [`RobotWire`].
+    Robot,
+    /// [`MotorWire`].
+    Motor,
+    /// [`EncoderWire`].
+    Encoder,
+    /// [`GainsWire`].
+    Gains,
+    /// [`ObserverWire`].
+    Observer,
+    /// [`SafetyWire`].
+    Safety,
+    /// [`TelemetryWire`].
+    Telemetry,
+}
+
+impl ParamGroup {
+    /// Every group, in the order a full configuration is sent.
+    pub const ALL: [ParamGroup; 7] = [
+        ParamGroup::Robot,
+        ParamGroup::Motor,
+        ParamGroup::Encoder,
+        ParamGroup::Gains,
+        ParamGroup::Observer,
+        ParamGroup::Safety,
+        ParamGroup::Telemetry,
+    ];
+}
+
+/// One parameter group with its values.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub enum Params {
+    /// The robot model.
+    Robot(RobotWire),
+    /// Motors, gearboxes and bridges.
+    Motor(MotorWire),
+    /// Encoders.
+    Encoder(EncoderWire),
+    /// Sliding-mode gains.
+    Gains(GainsWire),
+    /// Disturbance observer.
+    Observer(ObserverWire),
+    /// Limits, command timeout and the safe outputs.
+    Safety(SafetyWire),
+    /// Telemetry.
+    Telemetry(TelemetryWire),
+}
+
+impl Params {
+    /// The group this is.
+    pub fn group(&self) -> ParamGroup {
+        match self {
+            Params::Robot(_) => ParamGroup::Robot,
+            Params::Motor(_) => ParamGroup::Motor,
+            Params::Encoder(_) => ParamGroup::Encoder,
+            Params::Gains(_) => ParamGroup::Gains,
+            Params::Observer(_) => ParamGroup::Observer,
+            Params::Safety(_) => ParamGroup::Safety,
+            Params::Telemetry(_) => ParamGroup::Telemetry,
+        }
+    }
+
+    /// `true` if every float is finite (the receiver drops the frame otherwise).
+    pub fn is_finite(&self) -> bool {
+        let all = |xs: &[f32]| xs.iter().all(|x| x.is_finite());
+        match self {
+            Params::Robot(r) => {
+                all(&[
+                    r.mass,
+                    r.yaw_inertia,
+                    r.wheel_radius,
+                    r.track_width,
+                    r.wheel_inertia,
+                    r.viscous_friction,
+                ]) && all(&r.torque_min)
+                    && all(&r.torque_max)
+            }
+            Params::Motor(m) => all(&[
+                m.torque_constant,
+                m.back_emf_constant,
+                m.resistance,
+                m.gear_ratio,
+                m.gear_efficiency,
+                m.supply_voltage,
+                m.max_duty,
+            ]),
+            Params::Encoder(_) | Params::Telemetry(_) => true,
+            Params::Gains(g) => all(&[g.lambda, g.switching_gain, g.boundary_layer]),
+            Params::Observer(o) => o.gain.is_finite(),
+            Params::Safety(s) => all(&[
+                s.command_timeout_s,
+                s.timeout_decel,
+                s.reference_limit,
+                s.reference_rate_limit,
+                s.over_speed,
+                s.stale_duty,
+                s.stale_time_s,
+                s.period_tolerance,
+                s.timing_fault_time_s,
+            ]),
+        }
+    }
+}
+
+/// The robot as the controller's nominal model sees it.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct RobotWire {
+    /// m \[kg\].
+    pub mass: f32,
+    /// I [kg m²].
+    pub yaw_inertia: f32,
+    /// r \[m\].
+    pub wheel_radius: f32,
+    /// b \[m\].
+    pub track_width: f32,
+    /// I_w [kg m²].
+    pub wheel_inertia: f32,
+    /// b_w [N m s/rad].
+    pub viscous_friction: f32,
+    /// `[right, left]` [N m].
+    pub torque_min: [f32; 2],
+    /// `[right, left]` [N m].
+    pub torque_max: [f32; 2],
+}
+
+/// DC motors, gearboxes and H-bridges.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct MotorWire {
+    /// k_t [N m/A].
+    pub torque_constant: f32,
+    /// k_e [V s/rad].
+    pub back_emf_constant: f32,
+    /// R \[Ω\].
+    pub resistance: f32,
+    /// N [–].
+    pub gear_ratio: f32,
+    /// η [–].
+    pub gear_efficiency: f32,
+    /// V_s \[V\].
+    pub supply_voltage: f32,
+    /// Duty limit [–].
+    pub max_duty: f32,
+    /// Mirrored motors `[right, left]`.
+    pub invert: [bool; 2],
+}
+
+/// Quadrature encoders.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct EncoderWire {
+    /// Counts per motor revolution (4 × lines).
+    pub counts_per_rev: u32,
+    /// Mirrored encoders `[right, left]`.
+    pub invert: [bool; 2],
+}
+
+/// The switching term of the sliding-mode law.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub enum LawWire {
+    /// sat(s/Φ).
+    BoundaryLayer,
+    /// sgn(s).
+    Sign,
+}
+
+/// Sliding-mode gains.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct GainsWire {
+    /// λ [1/s].
+    pub lambda: f32,
+    /// K [rad/s²].
+    pub switching_gain: f32,
+    /// Φ [rad/s].
+    pub boundary_layer: f32,
+    /// Switching term.
+    pub law: LawWire,
+}
+
+/// Disturbance observer.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct ObserverWire {
+    /// `false` runs plain SMC (d̂ ≡ 0).
+    pub enabled: bool,
+    /// l [1/s].
+    pub gain: f32,
+    /// `true`: β = 1 − l·T_s (forward Euler); `false`: exact.
+    pub forward_euler: bool,
+}
+
+/// What the bridges do while disarmed or faulted.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub enum SafeOutputWire {
+    /// Both low sides on.
+    Brake,
+    /// All switches off.
+    Coast,
+}
+
+/// What the drive does once the reference has ramped to zero after a command timeout.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub enum LinkLossWire {
+    /// Bridges off.
+    Coast,
+    /// Both low sides on.
+    Brake,
+    /// The velocity loop keeps holding zero speed.
+    HoldZero,
+}
+
+/// Limits, command timeout and safe outputs.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct SafetyWire {
+    /// \[s\].
+    pub command_timeout_s: f32,
+    /// [rad/s²].
+    pub timeout_decel: f32,
+    /// [rad/s].
+    pub reference_limit: f32,
+    /// [rad/s²].
+    pub reference_rate_limit: f32,
+    /// [rad/s].
+    pub over_speed: f32,
+    /// [–].
+    pub stale_duty: f32,
+    /// \[s\].
+    pub stale_time_s: f32,
+    /// [–].
+    pub period_tolerance: f32,
+    /// \[s\].
+    pub timing_fault_time_s: f32,
+    /// Disarmed and faulted.
+    pub safe_output: SafeOutputWire,
+    /// After a link loss.
+    pub link_loss: LinkLossWire,
+}
+
+/// Telemetry settings.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct TelemetryWire {
+    /// Samples per second, in [`super::MIN_TELEMETRY_HZ`] ..= [`super::MAX_TELEMETRY_HZ`]
+    /// and a divisor of the control rate.
+    pub rate_hz: u16,
+}
