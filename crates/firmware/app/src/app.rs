@@ -7,8 +7,8 @@ use crate::error::{in_unit_range, positive};
 use crate::reference::{ReferenceLimits, ReferenceState};
 use crate::safety::SafetyLimits;
 use crate::{
-    AppError, AppField, AppParams, Command, DriveOutput, Fault, Hardware, Mode, MotorMap,
-    SafeOutput, TickRecord,
+    AppError, AppField, AppParams, Command, DriveOutput, Fault, Hardware, LinkLoss, Mode, MotorMap,
+    Refusal, SafeOutput, TickRecord,
 };
 
 /// Shortest control period: 100 µs (10 kHz) \[s\].
@@ -32,6 +32,7 @@ pub struct AppConfig<S = f32> {
     reference: ReferenceLimits,
     safety: SafetyLimits,
     safe_output: SafeOutput,
+    link_loss: LinkLoss,
     period_s: f32,
 }
 
@@ -46,6 +47,9 @@ pub struct AppState<S = f32> {
     stale_periods: Wheels<u32>,
     off_periods: u32,
     last_duty: Wheels<f32>,
+    last_w: Wheels<f32>,
+    brake_override: bool,
+    link_lost: bool,
     rejected_commands: u32,
 }
 
@@ -128,6 +132,7 @@ impl<S: Scalar> AppConfig<S> {
                 timing_ticks,
             },
             safe_output: s.safe_output,
+            link_loss: s.link_loss,
             period_s: p.period_s,
         })
     }
@@ -149,20 +154,29 @@ impl<S: Scalar> AppConfig<S> {
         let period_us = now.wrapping_sub(state.last_now_us);
         state.counts = counts;
         state.last_now_us = now;
+        state.last_w = w;
 
         for command in commands {
-            self.take(state, command, w, now);
+            // A refused command is counted in the state; the tick goes on.
+            let _ = self.command(state, command);
         }
-        if state.mode == Mode::Running {
+        if self.loop_runs(state) {
             let stale = self
                 .safety
                 .stale(&mut state.stale_periods, delta, state.last_duty);
             let timing = self.safety.timing(&mut state.off_periods, period_us);
             if let Some(fault) = self.safety.over_speed(w).or(stale).or(timing) {
                 state.mode = Mode::Faulted(fault);
+                state.link_lost = false;
             }
         }
         let (w_ref, w_ref_dot) = state.reference.update(&self.reference, now);
+        // Silence for the command timeout, then the ramp to zero, then a stop that
+        // only `Arm` ends: a late reference must not move the robot again by itself.
+        if state.mode == Mode::Running && state.reference.stopped() {
+            state.mode = Mode::Disarmed;
+            state.link_lost = true;
+        }
 
         let mut record = TickRecord {
             mode: state.mode,
@@ -177,9 +191,10 @@ impl<S: Scalar> AppConfig<S> {
             duty: Wheels::splat(0.0),
             duty_saturated: Wheels::splat(false),
             command_timed_out: state.reference.timed_out(),
-            output: self.safe(),
+            link_lost: state.link_lost,
+            output: self.safe(state),
         };
-        if state.mode == Mode::Running {
+        if self.loop_runs(state) {
             self.drive(state, &mut record);
         }
         state.last_duty = record.duty;
@@ -228,41 +243,92 @@ impl<S: Scalar> AppConfig<S> {
         record.output = DriveOutput::Run(duty.zip_with(self.motor_sign, |d, s| d * s));
     }
 
-    /// Applies a command received since the last tick.
-    fn take(&self, state: &mut AppState<S>, command: Command, w: Wheels<f32>, now: u32) {
+    /// Applies `command` now (between ticks, or from [`tick`](Self::tick)'s list),
+    /// with the speeds and clock of the last tick.
+    ///
+    /// # Errors
+    /// [`Refusal`] if the command was not carried out: a reference while not running
+    /// or not finite (also counted in [`AppState::rejected_commands`]), an `Arm` while
+    /// a wheel is over speed (the drive then latches that fault).
+    pub fn command(&self, state: &mut AppState<S>, command: Command) -> Result<(), Refusal> {
         match command {
             Command::Reference { w_ref, w_ref_dot } => {
-                let taken = state.mode == Mode::Running
-                    && state
-                        .reference
-                        .command(&self.reference, w_ref, w_ref_dot, now);
-                if !taken {
+                let result = if state.mode != Mode::Running {
+                    Err(Refusal::NotRunning)
+                } else if state.reference.command(
+                    &self.reference,
+                    w_ref,
+                    w_ref_dot,
+                    state.last_now_us,
+                ) {
+                    Ok(())
+                } else {
+                    Err(Refusal::NonFinite)
+                };
+                if result.is_err() {
                     state.rejected_commands = state.rejected_commands.saturating_add(1);
                 }
+                result
             }
             Command::Arm => {
                 if state.mode == Mode::Running {
-                    return;
+                    return Ok(());
                 }
-                state.mode = match self.safety.over_speed(w) {
-                    Some(fault) => Mode::Faulted(fault),
-                    None => {
-                        state.controller = SmcState::new(&self.smc, w.map(S::from_f32));
-                        state.reference = ReferenceState::at_rest();
-                        state.stale_periods = Wheels::splat(0);
-                        state.off_periods = 0;
-                        Mode::Running
-                    }
-                };
+                if let Some(fault) = self.safety.over_speed(state.last_w) {
+                    state.mode = Mode::Faulted(fault);
+                    return Err(Refusal::Faulted(fault));
+                }
+                // Holding zero, the loop already runs: keep its observer (no bump).
+                if !self.loop_runs(state) {
+                    state.controller = SmcState::new(&self.smc, state.last_w.map(S::from_f32));
+                }
+                state.reference = ReferenceState::armed(state.last_now_us);
+                state.stale_periods = Wheels::splat(0);
+                state.off_periods = 0;
+                state.brake_override = false;
+                state.link_lost = false;
+                state.mode = Mode::Running;
+                Ok(())
             }
-            Command::Disarm => state.mode = Mode::Disarmed,
+            Command::Disarm | Command::Brake => {
+                state.mode = Mode::Disarmed;
+                state.brake_override = command == Command::Brake;
+                state.link_lost = false;
+                Ok(())
+            }
+            Command::ClearFaults => {
+                if matches!(state.mode, Mode::Faulted(_)) {
+                    state.mode = Mode::Disarmed;
+                }
+                state.link_lost = false;
+                Ok(())
+            }
         }
     }
 
-    fn safe(&self) -> DriveOutput {
-        match self.safe_output {
+    /// `true` where the velocity loop drives the bridges: running, or holding zero
+    /// after a link loss.
+    fn loop_runs(&self, state: &AppState<S>) -> bool {
+        state.mode == Mode::Running
+            || (state.mode == Mode::Disarmed
+                && state.link_lost
+                && self.link_loss == LinkLoss::HoldZero)
+    }
+
+    /// The bridges' state when the loop does not drive them.
+    fn safe(&self, state: &AppState<S>) -> DriveOutput {
+        let configured = match self.safe_output {
             SafeOutput::Brake => DriveOutput::Brake,
             SafeOutput::Coast => DriveOutput::Coast,
+        };
+        match state.mode {
+            Mode::Disarmed if state.brake_override => DriveOutput::Brake,
+            Mode::Disarmed if state.link_lost => match self.link_loss {
+                LinkLoss::Coast => DriveOutput::Coast,
+                // Holding zero drives the bridges; brake if it ever stops doing so.
+                LinkLoss::Brake | LinkLoss::HoldZero => DriveOutput::Brake,
+            },
+            _ => configured,
         }
     }
 
@@ -300,8 +366,39 @@ impl<S: Scalar> AppState<S> {
             stale_periods: Wheels::splat(0),
             off_periods: 0,
             last_duty: Wheels::splat(0.0),
+            last_w: Wheels::splat(0.0),
+            brake_override: false,
+            link_lost: false,
             rejected_commands: 0,
         }
+    }
+
+    /// Moves the state from configuration `from` to `to` (new parameters set at run
+    /// time) so that the next disturbance estimate is unchanged: no bump in the torque
+    /// from the swap itself. Counters, mode and reference carry over.
+    pub fn retune(&mut self, from: &AppConfig<S>, to: &AppConfig<S>) {
+        self.controller
+            .retune(&from.smc, &to.smc, self.last_w.map(S::from_f32));
+    }
+
+    /// The raw encoder counters read at the last tick \[counts\].
+    pub fn counts(&self) -> Wheels<u16> {
+        self.counts
+    }
+
+    /// The clock at the last tick \[µs\].
+    pub fn now_us(&self) -> u32 {
+        self.last_now_us
+    }
+
+    /// `true` once the drive stopped after a link loss, until the host acts.
+    pub fn link_lost(&self) -> bool {
+        self.link_lost
+    }
+
+    /// The reference state (command age, timeout).
+    pub fn reference(&self) -> &ReferenceState {
+        &self.reference
     }
 
     /// The current mode.

@@ -20,6 +20,34 @@ pub enum Command {
     Arm,
     /// Stop driving: bridges to the safe state.
     Disarm,
+    /// Stop driving and brake, whatever `safety.safe_output` says (until the next
+    /// `Arm` or `Disarm`).
+    Brake,
+    /// Clear a latched fault or a link-loss stop, staying disarmed.
+    ClearFaults,
+}
+
+/// Why [`crate::AppConfig::command`] did not carry out a command.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub enum Refusal {
+    /// A reference while the drive is not running (disarmed, faulted, stopped after a
+    /// link loss): `Arm` first.
+    NotRunning,
+    /// A reference value is NaN or infinite.
+    NonFinite,
+    /// `Arm` while a wheel is over speed: the fault is latched again.
+    Faulted(crate::Fault),
+}
+
+impl core::fmt::Display for Refusal {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            Refusal::NotRunning => f.write_str("drive not running (arm first)"),
+            Refusal::NonFinite => f.write_str("reference not finite"),
+            Refusal::Faulted(fault) => write!(f, "fault latched: {fault:?}"),
+        }
+    }
 }
 
 /// A decoded, checked link message as the drive's command (the board's UART task and

@@ -17,12 +17,12 @@ pub use app::{
     AppConfig, AppState, MAX_COMMAND_TIMEOUT_S, MAX_COUNTS_PER_PERIOD, MAX_PERIOD_S, MIN_PERIOD_S,
 };
 pub use bridge::{BridgeInputs, compare_value};
-pub use command::Command;
+pub use command::{Command, Refusal};
 pub use encoder::{SpeedScale, count_delta};
 pub use error::{AppError, AppField};
 pub use hardware::{DriveOutput, Hardware};
 pub use motor::{Actuation, MotorMap};
-pub use params::{AppParams, EncoderParams, MotorParams, SafeOutput, SafetyParams};
+pub use params::{AppParams, EncoderParams, LinkLoss, MotorParams, SafeOutput, SafetyParams};
 pub use record::{Mode, TickRecord};
 pub use reference::ReferenceState;
 pub use safety::{Fault, Side};

@@ -114,6 +114,22 @@ pub enum SafeOutput {
     Coast,
 }
 
+/// What the drive does once the reference has ramped to zero after a command timeout.
+/// Whichever it is, the drive has stopped ([`crate::TickRecord::link_lost`]) and drives again
+/// only after an `Arm`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub enum LinkLoss {
+    /// Bridges off: the robot rolls to a stop.
+    Coast,
+    /// Both low sides on: dynamic braking.
+    #[default]
+    Brake,
+    /// The velocity loop keeps running at zero reference (holds the wheels against a
+    /// slope; needs working encoders, and stops on any fault like a running drive).
+    HoldZero,
+}
+
 /// Command timeout and fault detection.
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
@@ -146,12 +162,15 @@ pub struct SafetyParams {
     pub timing_fault_time_s: f32,
     /// What the bridges do while not running (disarmed or faulted).
     pub safe_output: SafeOutput,
+    /// What the drive does after a command timeout, once the reference is at zero.
+    pub link_loss: LinkLoss,
 }
 
 impl Default for SafetyParams {
     /// 100 ms timeout, 20 rad/s² ramp (16 rad/s stops in 0.8 s), 25 rad/s reference
     /// limit, 200 rad/s² rate limit, 40 rad/s over-speed, stale after 50 ms at ≥ 10 %
-    /// duty, timing fault after 10 ms of periods more than 25 % off, brake when safe.
+    /// duty, timing fault after 10 ms of periods more than 25 % off, brake when safe
+    /// and after a link loss.
     /// (With the default motor the 3 N m torque limit at
     /// standstill needs 3 V = 12.5 % duty, so a blocked wheel or a dead encoder under
     /// full torque trips; a wheel starting from rest moves a count within ~2 ms.)
@@ -167,6 +186,7 @@ impl Default for SafetyParams {
             period_tolerance: 0.25,
             timing_fault_time_s: 0.01,
             safe_output: SafeOutput::Brake,
+            link_loss: LinkLoss::Brake,
         }
     }
 }

@@ -48,6 +48,9 @@ pub struct TickRecord {
     pub duty_saturated: Wheels<bool>,
     /// `true` while the reference is ramping (or resting) at zero after a timeout.
     pub command_timed_out: bool,
+    /// `true` once the drive stopped after a link loss (mode `Disarmed`, output as
+    /// `safety.link_loss` says) until the next `Arm`, `Disarm`, `Brake` or `ClearFaults`.
+    pub link_lost: bool,
     /// What was written to the bridges.
     pub output: DriveOutput,
 }

@@ -34,6 +34,16 @@ impl ReferenceState {
         }
     }
 
+    /// At rest and freshly commanded at `now_us` \[µs\] (the state after `Arm`): the
+    /// command timeout runs from the arming, so a host that arms and then falls silent
+    /// is caught like one that stops sending references.
+    pub fn armed(now_us: u32) -> Self {
+        Self {
+            last_command_us: now_us,
+            ..Self::default()
+        }
+    }
+
     /// Takes a new reference at time `now_us` \[µs\], clamped to the limits. Returns
     /// `false` and changes nothing if a value is NaN or infinite.
     pub(crate) fn command(
@@ -82,6 +92,16 @@ impl ReferenceState {
     /// `true` once the last command is older than the timeout (or there was none).
     pub fn timed_out(&self) -> bool {
         self.timed_out
+    }
+
+    /// `true` once timed out and the ramp has reached zero on both wheels.
+    pub fn stopped(&self) -> bool {
+        self.timed_out && self.w_ref == Wheels::splat(0.0)
+    }
+
+    /// Time since the last accepted command (or the arming) at `now_us` \[µs\].
+    pub fn age_us(&self, now_us: u32) -> u32 {
+        now_us.wrapping_sub(self.last_command_us)
     }
 }
 
