@@ -7,6 +7,8 @@ mod command;
 mod encoder;
 mod error;
 mod hardware;
+#[cfg(feature = "protocol")]
+pub mod link;
 mod motor;
 mod params;
 mod record;

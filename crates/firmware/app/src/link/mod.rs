@@ -1,0 +1,17 @@
+//! The drive behind the two-way host link (feature `protocol`): requests in, answers
+//! and telemetry out, parameters set at run time and kept in a flash store.
+//!
+//! The board runs [`Service`] in its control task; the host crate's tests run the same
+//! code over a loopback transport.
+
+mod service;
+mod settings;
+mod store;
+mod wire;
+
+pub use service::{Answer, BoardInfo, Service};
+pub use settings::Settings;
+pub use store::{
+    Flash, FlashError, Loaded, ParamStore, RECORD_MAX, RamFlash, STORE_FORMAT, StoreError,
+};
+pub use wire::{apply_group, group_of};

@@ -1,0 +1,308 @@
+//! Requests → drive, drive → answers and telemetry.
+
+use core::fmt::Write as _;
+
+use ndo_smc_protocol::link::{
+    Ack, BoardMessage, DriveState, FaultFlags, Identity, LinkCounters, MAX_TELEMETRY_HZ,
+    MIN_TELEMETRY_HZ, PROTOCOL_VERSION, ParamsSource, Reason, Rejection, Request, Telemetry,
+};
+
+use super::{Settings, apply_group, group_of};
+use crate::{AppConfig, AppError, AppState, Command, Fault, Hardware, Mode, Side, TickRecord};
+
+/// Fixed facts about the board, for `Identify`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct BoardInfo {
+    /// Board name (at most 24 bytes).
+    pub board: &'static str,
+    /// Firmware version (at most 16 bytes).
+    pub firmware: &'static str,
+    /// Control rate \[Hz\].
+    pub control_hz: u32,
+}
+
+/// What a request asks the caller to do.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Answer {
+    /// Send this.
+    Reply(BoardMessage),
+    /// Nothing to send (a reference taken).
+    Silent,
+    /// Save these settings to the store (slow; the caller does it outside the control
+    /// task), then answer `seq` with [`Service::saved`].
+    Save {
+        /// The request's sequence number.
+        seq: u32,
+        /// What to write.
+        settings: Settings,
+    },
+}
+
+/// The drive and everything the link needs around it.
+#[derive(Clone, Debug)]
+pub struct Service {
+    settings: Settings,
+    config: AppConfig<f32>,
+    state: AppState<f32>,
+    info: BoardInfo,
+    source: ParamsSource,
+    start_faults: FaultFlags,
+    every: u32,
+    decimation: u32,
+}
+
+impl Service {
+    /// Starts the drive with `stored` settings if the store had valid ones that the
+    /// configuration builder accepts, otherwise with `defaults` (and the
+    /// [`FaultFlags::DEFAULT_PARAMS`] flag). `source` says what the store held;
+    /// `start_faults` carries the board's start-up flags (watchdog reset, crystal).
+    ///
+    /// # Errors
+    /// [`AppError`] if the defaults themselves are invalid (a build error).
+    pub fn start(
+        stored: Option<(Settings, u32)>,
+        blank: bool,
+        defaults: &Settings,
+        info: BoardInfo,
+        start_faults: FaultFlags,
+        counts: crate::Wheels<u16>,
+        now_us: u32,
+    ) -> Result<Self, AppError> {
+        let candidate = stored.and_then(|(s, generation)| {
+            let config = AppConfig::new(&s.params).ok()?;
+            telemetry_every(info.control_hz, s.telemetry_hz).ok()?;
+            Some((s, config, generation))
+        });
+        let (settings, config, source) = match candidate {
+            Some((s, config, generation)) => (s, config, ParamsSource::Stored { generation }),
+            None => {
+                let source = match (stored, blank) {
+                    (Some(_), _) => ParamsSource::DefaultsInvalid,
+                    (None, true) => ParamsSource::DefaultsBlank,
+                    (None, false) => ParamsSource::DefaultsCorrupt,
+                };
+                (*defaults, AppConfig::new(&defaults.params)?, source)
+            }
+        };
+        let start_faults = if matches!(source, ParamsSource::Stored { .. }) {
+            start_faults
+        } else {
+            start_faults.with(FaultFlags::DEFAULT_PARAMS)
+        };
+        // The defaults' telemetry rate is a build constant; fall back to every tick's
+        // 50th if even that does not divide (checked at build time on the board).
+        let every = telemetry_every(info.control_hz, settings.telemetry_hz).unwrap_or(1);
+        Ok(Self {
+            state: AppState::new(&config, counts, now_us),
+            settings,
+            config,
+            info,
+            source,
+            start_faults,
+            every,
+            decimation: 0,
+        })
+    }
+
+    /// Carries out one admitted request (see `ndo_smc_protocol::link::Receiver`).
+    pub fn handle(&mut self, seq: u32, request: Request) -> Answer {
+        let done = || {
+            Answer::Reply(BoardMessage::Ack {
+                seq,
+                ack: Ack::Done,
+            })
+        };
+        let refuse = |reason| Answer::Reply(BoardMessage::Rejected { seq, reason });
+        match request {
+            Request::Reference { w_ref, w_ref_dot } => {
+                let command = Command::Reference {
+                    w_ref: w_ref.into(),
+                    w_ref_dot: w_ref_dot.into(),
+                };
+                match self.config.command(&mut self.state, command) {
+                    Ok(()) => Answer::Silent,
+                    Err(r) => refuse(Rejection::WrongState(reason(&r))),
+                }
+            }
+            Request::Identify => Answer::Reply(BoardMessage::Ack {
+                seq,
+                ack: Ack::Identity(self.identity()),
+            }),
+            Request::Arm | Request::Disarm | Request::Brake | Request::ClearFaults => {
+                let command = match request {
+                    Request::Arm => Command::Arm,
+                    Request::Disarm => Command::Disarm,
+                    Request::Brake => Command::Brake,
+                    _ => Command::ClearFaults,
+                };
+                match self.config.command(&mut self.state, command) {
+                    Ok(()) => done(),
+                    Err(r) => refuse(Rejection::WrongState(reason(&r))),
+                }
+            }
+            Request::GetParams(group) => Answer::Reply(BoardMessage::Ack {
+                seq,
+                ack: Ack::Params(group_of(&self.settings, group)),
+            }),
+            Request::SetParams(params) => {
+                let candidate = apply_group(&self.settings, &params);
+                match self.adopt(candidate) {
+                    Ok(()) => done(),
+                    Err(reason) => refuse(Rejection::Invalid(reason)),
+                }
+            }
+            Request::SaveParams => {
+                if self.state.mode() == Mode::Running {
+                    refuse(Rejection::WrongState(reason(
+                        &"saving while running (disarm first)",
+                    )))
+                } else {
+                    Answer::Save {
+                        seq,
+                        settings: self.settings,
+                    }
+                }
+            }
+        }
+    }
+
+    /// Validates `candidate` like the builder at start-up and switches to it without a
+    /// bump in the law's output; on error nothing changes.
+    fn adopt(&mut self, candidate: Settings) -> Result<(), Reason> {
+        let every = telemetry_every(self.info.control_hz, candidate.telemetry_hz)?;
+        let config = AppConfig::new(&candidate.params).map_err(|e| reason(&e))?;
+        self.state.retune(&self.config, &config);
+        self.config = config;
+        self.settings = candidate;
+        self.every = every;
+        Ok(())
+    }
+
+    /// The answer to a save the caller carried out (`result`: the generation written,
+    /// or the store's error text).
+    pub fn saved(seq: u32, result: Result<u32, super::StoreError>) -> BoardMessage {
+        match result {
+            Ok(generation) => BoardMessage::Ack {
+                seq,
+                ack: Ack::Saved { generation },
+            },
+            Err(e) => BoardMessage::Rejected {
+                seq,
+                reason: Rejection::Store(reason(&e)),
+            },
+        }
+    }
+
+    /// One control period. Never fails.
+    pub fn tick<H: Hardware>(&mut self, hw: &mut H) -> TickRecord {
+        self.config.tick(&mut self.state, hw, None)
+    }
+
+    /// The telemetry of `record` if this tick is one the telemetry rate samples.
+    /// `link` carries the board's counters.
+    pub fn telemetry(&mut self, record: &TickRecord, link: LinkCounters) -> Option<Telemetry> {
+        self.decimation += 1;
+        if self.decimation < self.every {
+            return None;
+        }
+        self.decimation = 0;
+        Some(self.sample(record, link))
+    }
+
+    /// The telemetry sample of `record` (undecimated).
+    pub fn sample(&self, record: &TickRecord, link: LinkCounters) -> Telemetry {
+        let now = self.state.now_us();
+        let age_ms = self.state.reference().age_us(now) / 1000;
+        Telemetry {
+            t_us: now,
+            state: match record.mode {
+                Mode::Running => DriveState::Running,
+                Mode::Faulted(_) => DriveState::Faulted,
+                Mode::Disarmed if record.link_lost => DriveState::LinkLost,
+                Mode::Disarmed => DriveState::Disarmed,
+            },
+            faults: self.faults(record),
+            w: record.w.into(),
+            counts: self.state.counts().into(),
+            w_ref: record.w_ref.into(),
+            torque: record.torque.into(),
+            duty: record.duty.into(),
+            d_hat: record.d_hat.into(),
+            s: record.s.into(),
+            command_age_ms: u16::try_from(age_ms).unwrap_or(u16::MAX),
+            link,
+        }
+    }
+
+    fn faults(&self, record: &TickRecord) -> FaultFlags {
+        let mut f = self.start_faults;
+        if let Mode::Faulted(fault) = record.mode {
+            f = f.with(match fault {
+                Fault::OverSpeed(Side::Right) => FaultFlags::OVER_SPEED_RIGHT,
+                Fault::OverSpeed(Side::Left) => FaultFlags::OVER_SPEED_LEFT,
+                Fault::EncoderStale(Side::Right) => FaultFlags::ENCODER_STALE_RIGHT,
+                Fault::EncoderStale(Side::Left) => FaultFlags::ENCODER_STALE_LEFT,
+                Fault::Timing => FaultFlags::TIMING,
+            });
+        }
+        if record.link_lost {
+            f = f.with(FaultFlags::LINK_LOST);
+        }
+        f
+    }
+
+    fn identity(&self) -> Identity {
+        let mut firmware = heapless::String::new();
+        let _ = firmware.push_str(self.info.firmware);
+        let mut board = heapless::String::new();
+        let _ = board.push_str(self.info.board);
+        Identity {
+            protocol: PROTOCOL_VERSION,
+            firmware,
+            board,
+            control_hz: self.info.control_hz,
+            telemetry_hz: self.settings.telemetry_hz,
+            params: self.source,
+            faults: self.start_faults,
+        }
+    }
+
+    /// The running settings.
+    pub fn settings(&self) -> &Settings {
+        &self.settings
+    }
+
+    /// The drive's state.
+    pub fn state(&self) -> &AppState<f32> {
+        &self.state
+    }
+
+    /// Where the start-up settings came from.
+    pub fn source(&self) -> ParamsSource {
+        self.source
+    }
+}
+
+/// Control ticks per telemetry sample.
+fn telemetry_every(control_hz: u32, rate_hz: u16) -> Result<u32, Reason> {
+    let rate = u32::from(rate_hz);
+    if !(MIN_TELEMETRY_HZ..=MAX_TELEMETRY_HZ).contains(&rate_hz) || rate > control_hz {
+        return Err(reason(&format_args!(
+            "telemetry.rate_hz: {rate_hz} not in {MIN_TELEMETRY_HZ}..={MAX_TELEMETRY_HZ} \
+             or above control rate"
+        )));
+    }
+    if !control_hz.is_multiple_of(rate) {
+        return Err(reason(&format_args!(
+            "telemetry.rate_hz: {rate_hz} does not divide the control rate {control_hz}"
+        )));
+    }
+    Ok(control_hz / rate)
+}
+
+/// A reason text (cut at 64 bytes).
+fn reason(text: &dyn core::fmt::Display) -> Reason {
+    let mut r = Reason::new();
+    let _ = write!(r, "{text}");
+    r
+}

@@ -1,0 +1,222 @@
+//! The link service: requests answered, parameters validated and applied or rejected
+//! with nothing changed, telemetry at its rate.
+
+// Tests index, unwrap and panic freely: a panic is a test failure.
+#![allow(clippy::indexing_slicing, clippy::unwrap_used, clippy::panic)]
+
+mod common;
+
+use common::Bench;
+use ndo_smc_app::Wheels;
+use ndo_smc_app::link::{Answer, BoardInfo, Service, Settings, StoreError, group_of};
+use ndo_smc_protocol::link::{
+    Ack, BoardMessage, DriveState, FaultFlags, LinkCounters, ParamGroup, Params, ParamsSource,
+    Rejection, Request, TelemetryWire,
+};
+
+const INFO: BoardInfo = BoardInfo {
+    board: "test-bench",
+    firmware: "0.1.0",
+    control_hz: 1000,
+};
+
+fn start() -> (Service, Bench) {
+    let hw = Bench::new();
+    let s = Service::start(
+        None,
+        true,
+        &Settings::defaults(0.001),
+        INFO,
+        FaultFlags::default(),
+        hw.counts,
+        hw.now,
+    )
+    .unwrap();
+    (s, hw)
+}
+
+fn reply(answer: Answer) -> BoardMessage {
+    match answer {
+        Answer::Reply(m) => m,
+        other => panic!("{other:?}"),
+    }
+}
+
+fn rejection(answer: Answer) -> Rejection {
+    match reply(answer) {
+        BoardMessage::Rejected { reason, .. } => reason,
+        other => panic!("{other:?}"),
+    }
+}
+
+#[test]
+fn identify_reports_the_defaults_and_why() {
+    let (mut s, _) = start();
+    match reply(s.handle(1, Request::Identify)) {
+        BoardMessage::Ack {
+            seq: 1,
+            ack: Ack::Identity(id),
+        } => {
+            assert_eq!(id.board.as_str(), "test-bench");
+            assert_eq!(id.control_hz, 1000);
+            assert_eq!(id.params, ParamsSource::DefaultsBlank);
+            assert!(id.faults.has(FaultFlags::DEFAULT_PARAMS));
+        }
+        other => panic!("{other:?}"),
+    }
+}
+
+#[test]
+fn an_invalid_parameter_is_rejected_by_name_and_nothing_changes() {
+    let (mut s, _) = start();
+    let before = *s.settings();
+    let Params::Robot(mut robot) = group_of(&before, ParamGroup::Robot) else {
+        panic!()
+    };
+    robot.mass = -1.0;
+    match rejection(s.handle(2, Request::SetParams(Params::Robot(robot)))) {
+        Rejection::Invalid(r) => assert!(r.contains("mass"), "{r}"),
+        other => panic!("{other:?}"),
+    }
+    assert_eq!(*s.settings(), before);
+    // A telemetry rate that does not divide 1 kHz.
+    let bad = Params::Telemetry(TelemetryWire { rate_hz: 300 });
+    match rejection(s.handle(3, Request::SetParams(bad))) {
+        Rejection::Invalid(r) => assert!(r.contains("rate_hz"), "{r}"),
+        other => panic!("{other:?}"),
+    }
+    assert_eq!(*s.settings(), before);
+}
+
+#[test]
+fn a_valid_parameter_is_applied_and_reads_back() {
+    let (mut s, _) = start();
+    let Params::Gains(mut gains) = group_of(s.settings(), ParamGroup::Gains) else {
+        panic!()
+    };
+    gains.switching_gain = 7.5;
+    let done = reply(s.handle(4, Request::SetParams(Params::Gains(gains))));
+    assert_eq!(
+        done,
+        BoardMessage::Ack {
+            seq: 4,
+            ack: Ack::Done
+        }
+    );
+    assert_eq!(
+        reply(s.handle(5, Request::GetParams(ParamGroup::Gains))),
+        BoardMessage::Ack {
+            seq: 5,
+            ack: Ack::Params(Params::Gains(gains))
+        }
+    );
+    assert_eq!(s.settings().params.gains.switching_gain, 7.5);
+}
+
+#[test]
+fn telemetry_comes_at_the_set_rate_and_says_what_the_drive_does() {
+    let (mut s, mut hw) = start();
+    let rate = Params::Telemetry(TelemetryWire { rate_hz: 250 });
+    assert!(matches!(
+        reply(s.handle(1, Request::SetParams(rate))),
+        BoardMessage::Ack { .. }
+    ));
+    assert!(matches!(
+        reply(s.handle(2, Request::Arm)),
+        BoardMessage::Ack { .. }
+    ));
+    let r = Request::Reference {
+        w_ref: [2.0, 2.0],
+        w_ref_dot: [0.0, 0.0],
+    };
+    assert_eq!(s.handle(3, r.clone()), Answer::Silent);
+    let mut samples = vec![];
+    for _ in 0..1000 {
+        hw.advance(Wheels::new(1, -1), 1000);
+        let record = s.tick(&mut hw);
+        if let Some(t) = s.telemetry(&record, LinkCounters::default()) {
+            samples.push(t);
+        }
+    }
+    assert_eq!(samples.len(), 250);
+    assert_eq!(samples[0].state, DriveState::Running);
+    assert_eq!(samples[0].w_ref, [2.0, 2.0]);
+    // No reference after the first: stopped after the timeout and the ramp.
+    let last = samples.last().unwrap();
+    assert_eq!(last.state, DriveState::LinkLost);
+    assert!(last.faults.has(FaultFlags::LINK_LOST));
+    assert!(last.command_age_ms > 900, "{}", last.command_age_ms);
+    // A reference now is refused and answered.
+    assert!(matches!(
+        s.handle(9, r),
+        Answer::Reply(BoardMessage::Rejected { .. })
+    ));
+}
+
+#[test]
+fn saving_is_refused_while_running_and_answered_after() {
+    let (mut s, _) = start();
+    reply(s.handle(1, Request::Arm));
+    assert!(matches!(
+        rejection(s.handle(2, Request::SaveParams)),
+        Rejection::WrongState(_)
+    ));
+    reply(s.handle(3, Request::Disarm));
+    match s.handle(4, Request::SaveParams) {
+        Answer::Save { seq: 4, settings } => assert_eq!(settings, *s.settings()),
+        other => panic!("{other:?}"),
+    }
+    assert_eq!(
+        Service::saved(4, Ok(7)),
+        BoardMessage::Ack {
+            seq: 4,
+            ack: Ack::Saved { generation: 7 }
+        }
+    );
+    assert!(matches!(
+        Service::saved(4, Err(StoreError::Flash)),
+        BoardMessage::Rejected {
+            reason: Rejection::Store(_),
+            ..
+        }
+    ));
+}
+
+#[test]
+fn stored_settings_the_builder_rejects_fall_back_to_the_defaults() {
+    let hw = Bench::new();
+    let mut bad = Settings::defaults(0.001);
+    bad.params.motor.resistance = 0.0;
+    let s = Service::start(
+        Some((bad, 3)),
+        false,
+        &Settings::defaults(0.001),
+        INFO,
+        FaultFlags::default().with(FaultFlags::WATCHDOG_RESET),
+        hw.counts,
+        hw.now,
+    )
+    .unwrap();
+    assert_eq!(s.source(), ParamsSource::DefaultsInvalid);
+    assert_eq!(*s.settings(), Settings::defaults(0.001));
+    let t = s.sample(
+        &ndo_smc_app::TickRecord {
+            mode: ndo_smc_app::Mode::Disarmed,
+            period_us: 1000,
+            w: Wheels::splat(0.0),
+            w_ref: Wheels::splat(0.0),
+            w_ref_dot: Wheels::splat(0.0),
+            s: Wheels::splat(0.0),
+            d_hat: Wheels::splat(0.0),
+            torque: Wheels::splat(0.0),
+            torque_applied: Wheels::splat(0.0),
+            duty: Wheels::splat(0.0),
+            duty_saturated: Wheels::splat(false),
+            command_timed_out: true,
+            link_lost: false,
+            output: ndo_smc_app::DriveOutput::Brake,
+        },
+        LinkCounters::default(),
+    );
+    assert!(t.faults.has(FaultFlags::WATCHDOG_RESET) && t.faults.has(FaultFlags::DEFAULT_PARAMS));
+}
