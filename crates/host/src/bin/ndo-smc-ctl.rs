@@ -1,0 +1,413 @@
+//! `ndo-smc-ctl`: talk to an ndo-smc wheel-driver board over a serial port or TCP.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::{Duration, Instant};
+
+use clap::{Parser, Subcommand};
+use ndo_smc_host::kinematics::Geometry;
+use ndo_smc_host::protocol::{Identity, LINK_BAUD, ParamGroup, Params, ParamsSource};
+use ndo_smc_host::trace::{CsvLog, fault_names, state_name};
+use ndo_smc_host::{
+    Client, ClientOptions, HostError, SerialTransport, TcpTransport, Transport, list_ports, load,
+    profile, sim,
+};
+
+#[derive(Parser)]
+#[command(
+    name = "ndo-smc-ctl",
+    version,
+    about = "Control and inspect an ndo-smc wheel-driver board"
+)]
+struct Cli {
+    /// Serial port of the board (e.g. /dev/ttyUSB0); or set NDO_SMC_PORT.
+    #[arg(long, env = "NDO_SMC_PORT", global = true, conflicts_with = "tcp")]
+    port: Option<String>,
+    /// TCP address instead of a serial port (emulator or `sim`), e.g. 127.0.0.1:4000.
+    #[arg(long, global = true)]
+    tcp: Option<String>,
+    /// Baud rate [bit/s].
+    #[arg(long, default_value_t = LINK_BAUD, global = true)]
+    baud: u32,
+    /// How long a request waits for its answer [ms].
+    #[arg(long, default_value_t = 500, global = true)]
+    timeout_ms: u64,
+    #[command(subcommand)]
+    command: Cmd,
+}
+
+#[derive(Subcommand)]
+enum Cmd {
+    /// List serial ports.
+    Ports,
+    /// Identify the board: firmware, protocol, control rate, where its parameters came from.
+    Info,
+    /// Enable the drive (from a zero reference).
+    Arm,
+    /// Stop driving (the configured safe output).
+    Disarm,
+    /// Stop driving and brake.
+    Brake,
+    /// Clear a latched fault or a link-loss stop.
+    Clear,
+    /// Drive for a while: a body twist (--v, --omega) or wheel speeds (--wheels R L).
+    Drive {
+        /// Forward speed [m/s].
+        #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+        v: f64,
+        /// Yaw rate [rad/s], counter-clockwise positive.
+        #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+        omega: f64,
+        /// Wheel speeds right, left [rad/s] instead of a twist.
+        #[arg(long, num_args = 2, value_names = ["RIGHT", "LEFT"], allow_negative_numbers = true)]
+        wheels: Option<Vec<f64>>,
+        /// For how long [s].
+        #[arg(long, default_value_t = 1.0)]
+        seconds: f64,
+        /// References per second.
+        #[arg(long, default_value_t = 50.0)]
+        rate: f64,
+        /// Arm first.
+        #[arg(long)]
+        arm: bool,
+    },
+    /// Print parameter groups as TOML (all, or the ones named).
+    Get {
+        /// robot, motor, encoder, gains, observer, safety, telemetry.
+        groups: Vec<String>,
+    },
+    /// Set parameters: `section.field=value`, e.g. gains.lambda=20 safety.link_loss=HoldZero.
+    Set {
+        /// Assignments.
+        #[arg(required = true)]
+        assignments: Vec<String>,
+    },
+    /// Save the running parameters on the board (disarm first).
+    Save,
+    /// Set parameters from a TOML file (tables robot, motor, encoder, gains, observer, safety, telemetry).
+    Load {
+        /// The file.
+        file: PathBuf,
+    },
+    /// Record telemetry to CSV.
+    Log {
+        /// Output file.
+        #[arg(long)]
+        csv: PathBuf,
+        /// For how long [s].
+        #[arg(long, default_value_t = 5.0)]
+        seconds: f64,
+    },
+    /// Play a timed profile (CSV: t_s and w_r_rad_s, w_l_rad_s or v_m_s, omega_rad_s).
+    Play {
+        /// The profile.
+        file: PathBuf,
+        /// Arm first.
+        #[arg(long)]
+        arm: bool,
+        /// References per second.
+        #[arg(long, default_value_t = 50.0)]
+        rate: f64,
+    },
+    /// Run a simulated board (the firmware's service on the host) on a TCP port.
+    Sim {
+        /// Address to listen on.
+        #[arg(long, default_value = "127.0.0.1:4000")]
+        listen: String,
+    },
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match run(&cli) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("ndo-smc-ctl: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn run(cli: &Cli) -> Result<(), HostError> {
+    match &cli.command {
+        Cmd::Ports => {
+            let ports = list_ports();
+            if ports.is_empty() {
+                println!("no serial ports found");
+            }
+            for p in ports {
+                println!("{p}");
+            }
+            return Ok(());
+        }
+        Cmd::Sim { listen } => return serve_sim(listen),
+        _ => {}
+    }
+    let transport = open(cli)?;
+    let options = ClientOptions {
+        timeout: Duration::from_millis(cli.timeout_ms),
+        record: matches!(cli.command, Cmd::Log { .. }),
+        ..ClientOptions::default()
+    };
+    let (mut client, identity) = Client::connect(transport, options)?;
+    match &cli.command {
+        Cmd::Info => print_identity(&identity),
+        Cmd::Arm => client.arm()?,
+        Cmd::Disarm => client.disarm()?,
+        Cmd::Brake => client.brake()?,
+        Cmd::Clear => client.clear_faults()?,
+        Cmd::Drive {
+            v,
+            omega,
+            wheels,
+            seconds,
+            rate,
+            arm,
+        } => {
+            let w = match wheels {
+                Some(w) => [w[0], w[1]],
+                None => geometry(&mut client)?.wheels(*v, *omega),
+            };
+            if *arm {
+                client.arm()?;
+            }
+            let steps = [profile::Step { t_s: 0.0, w }];
+            play(&mut client, &steps, *seconds, *rate)?;
+        }
+        Cmd::Get { groups } => {
+            let groups = if groups.is_empty() {
+                ParamGroup::ALL.to_vec()
+            } else {
+                groups
+                    .iter()
+                    .map(|g| {
+                        load::group_named(g)
+                            .ok_or_else(|| file_error("get", format!("unknown group {g}")))
+                    })
+                    .collect::<Result<_, _>>()?
+            };
+            let mut doc = toml::Table::new();
+            for g in groups {
+                let p = client.get(g)?;
+                let table = load::to_table(&p).map_err(|e| file_error("get", e))?;
+                doc.insert(load::section_of(g).to_owned(), toml::Value::Table(table));
+            }
+            print!("{doc}");
+        }
+        Cmd::Set { assignments } => {
+            let mut doc = toml::Table::new();
+            for a in assignments {
+                let (path, value) = a
+                    .split_once('=')
+                    .ok_or_else(|| file_error(a, "expected section.field=value".to_owned()))?;
+                let (section, field) = path
+                    .split_once('.')
+                    .ok_or_else(|| file_error(a, "expected section.field=value".to_owned()))?;
+                // A TOML value if it parses as one (numbers, booleans), else a string.
+                let value = toml::from_str::<toml::Table>(&format!("v = {value}"))
+                    .ok()
+                    .and_then(|mut t| t.remove("v"))
+                    .unwrap_or_else(|| toml::Value::String(value.to_owned()));
+                doc.entry(section.to_owned())
+                    .or_insert_with(|| toml::Value::Table(toml::Table::new()))
+                    .as_table_mut()
+                    .map(|t| t.insert(field.to_owned(), value));
+            }
+            apply_file(&mut client, &doc, "command line")?;
+        }
+        Cmd::Save => {
+            let generation = client.save()?;
+            println!("saved (generation {generation})");
+        }
+        Cmd::Load { file } => {
+            let name = file.display().to_string();
+            let text =
+                std::fs::read_to_string(file).map_err(|e| file_error(&name, e.to_string()))?;
+            let doc: toml::Table =
+                toml::from_str(&text).map_err(|e| file_error(&name, e.to_string()))?;
+            apply_file(&mut client, &doc, &name)?;
+        }
+        Cmd::Log { csv, seconds } => {
+            let name = csv.display().to_string();
+            let geometry = geometry(&mut client)?;
+            let file = std::fs::File::create(csv).map_err(|e| file_error(&name, e.to_string()))?;
+            let mut log =
+                CsvLog::new(file, geometry).map_err(|e| file_error(&name, e.to_string()))?;
+            client.take_telemetry();
+            let start = Instant::now();
+            let mut rows = 0u64;
+            let mut last = None;
+            while start.elapsed().as_secs_f64() < *seconds {
+                client.pump(Duration::from_millis(20))?;
+                for t in client.take_telemetry() {
+                    log.push(&t).map_err(|e| file_error(&name, e.to_string()))?;
+                    rows += 1;
+                    last = Some(t);
+                }
+            }
+            log.finish().map_err(|e| file_error(&name, e.to_string()))?;
+            let secs = start.elapsed().as_secs_f64();
+            #[allow(clippy::cast_precision_loss)]
+            let rate = rows as f64 / secs;
+            println!("{rows} samples in {secs:.2} s ({rate:.1} /s) to {name}");
+            if let Some(t) = last {
+                println!(
+                    "board counters: accepted {}, dropped {}, refused {}, queue full {}, telemetry dropped {}; host dropped {}",
+                    t.link.accepted,
+                    t.link.dropped,
+                    t.link.refused,
+                    t.link.queue_full,
+                    t.link.telemetry_dropped,
+                    client.counters().dropped
+                );
+            }
+        }
+        Cmd::Play { file, arm, rate } => {
+            let name = file.display().to_string();
+            let text =
+                std::fs::read_to_string(file).map_err(|e| file_error(&name, e.to_string()))?;
+            let geometry = geometry(&mut client)?;
+            let steps = profile::parse(&text, &geometry).map_err(|e| file_error(&name, e))?;
+            if *arm {
+                client.arm()?;
+            }
+            let end = steps.last().map_or(0.0, |s| s.t_s) + 1.0 / rate;
+            play(&mut client, &steps, end, *rate)?;
+        }
+        Cmd::Ports | Cmd::Sim { .. } => {}
+    }
+    Ok(())
+}
+
+fn open(cli: &Cli) -> Result<Box<dyn Transport>, HostError> {
+    match (&cli.tcp, &cli.port) {
+        (Some(addr), _) => Ok(Box::new(TcpTransport::connect(addr)?)),
+        (None, Some(port)) => Ok(Box::new(SerialTransport::open(port, cli.baud)?)),
+        (None, None) => Err(HostError::Port {
+            port: "(none given)".to_owned(),
+            reason: "pass --port PATH, --tcp ADDR or set NDO_SMC_PORT".to_owned(),
+            available: {
+                let p = list_ports();
+                if p.is_empty() {
+                    "none".to_owned()
+                } else {
+                    p.join(", ")
+                }
+            },
+        }),
+    }
+}
+
+fn file_error(path: &str, reason: String) -> HostError {
+    HostError::File {
+        path: path.to_owned(),
+        reason,
+    }
+}
+
+fn geometry<T: Transport>(client: &mut Client<T>) -> Result<Geometry, HostError> {
+    match client.get(ParamGroup::Robot)? {
+        Params::Robot(r) => Ok(Geometry::from(&r)),
+        other => Err(HostError::Unexpected {
+            what: "get robot".to_owned(),
+            answer: format!("{other:?}"),
+        }),
+    }
+}
+
+/// Sends each group the document sets, merged over the board's current values, in
+/// dependency order; stops at the first rejection (earlier groups stay applied).
+fn apply_file<T: Transport>(
+    client: &mut Client<T>,
+    doc: &toml::Table,
+    name: &str,
+) -> Result<(), HostError> {
+    for (group, table) in load::groups(doc).map_err(|e| file_error(name, e))? {
+        let section = load::section_of(group);
+        let current = client.get(group)?;
+        let merged = load::merge(&current, section, table).map_err(|e| file_error(name, e))?;
+        client.set(merged)?;
+        println!("[{section}] set");
+    }
+    Ok(())
+}
+
+/// Sends the profile's references at `rate` until `seconds`, printing the state once a
+/// second.
+fn play<T: Transport>(
+    client: &mut Client<T>,
+    steps: &[profile::Step],
+    seconds: f64,
+    rate: f64,
+) -> Result<(), HostError> {
+    let period = Duration::from_secs_f64(1.0 / rate.clamp(1.0, 1000.0));
+    let start = Instant::now();
+    let mut next = start;
+    let mut printed = 0u64;
+    while start.elapsed().as_secs_f64() < seconds {
+        let t = start.elapsed().as_secs_f64();
+        #[allow(clippy::cast_possible_truncation)] // rad/s to the wire's f32
+        let w = profile::at(steps, t).map(|x| x as f32);
+        client.write(w, [0.0, 0.0])?;
+        if let Some(tel) = client.read()? {
+            #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+            let second = t as u64;
+            if second >= printed {
+                printed = second + 1;
+                println!(
+                    "t {t:5.2} s  {}  w {:7.3} {:7.3} rad/s  w_ref {:7.3} {:7.3}  {}",
+                    state_name(tel.state),
+                    tel.w[0],
+                    tel.w[1],
+                    tel.w_ref[0],
+                    tel.w_ref[1],
+                    fault_names(tel.faults)
+                );
+            }
+        }
+        next += period;
+        std::thread::sleep(next.saturating_duration_since(Instant::now()));
+    }
+    if let Some(reason) = client.last_reference_refusal() {
+        eprintln!(
+            "ndo-smc-ctl: {} references refused; last: {reason}",
+            client.counters().references_refused
+        );
+    }
+    Ok(())
+}
+
+fn print_identity(id: &Identity) {
+    println!("board      {}", id.board);
+    println!("firmware   {}", id.firmware);
+    println!("protocol   {}", id.protocol);
+    println!("control    {} Hz", id.control_hz);
+    println!("telemetry  {} Hz", id.telemetry_hz);
+    let source = match id.params {
+        ParamsSource::Stored { generation } => format!("stored (generation {generation})"),
+        ParamsSource::DefaultsBlank => "defaults (store blank)".to_owned(),
+        ParamsSource::DefaultsCorrupt => "defaults (store corrupt)".to_owned(),
+        ParamsSource::DefaultsInvalid => "defaults (stored parameters rejected)".to_owned(),
+    };
+    println!("parameters {source}");
+    let faults = fault_names(id.faults);
+    println!(
+        "start-up   {}",
+        if faults.is_empty() { "ok" } else { &faults }
+    );
+}
+
+fn serve_sim(listen: &str) -> Result<(), HostError> {
+    let listener = std::net::TcpListener::bind(listen)?;
+    eprintln!("simulated board on {listen} (Ctrl-C to stop)");
+    loop {
+        let (mut stream, peer) = listener.accept()?;
+        stream.set_nodelay(true)?;
+        eprintln!("host connected from {peer}");
+        // The board keeps running between connections, as a real one does.
+        let mut board = sim::SimBoard::new();
+        if let Err(e) = board.serve(&mut stream, 1.0, None) {
+            eprintln!("connection ended: {e}");
+        }
+    }
+}

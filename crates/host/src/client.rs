@@ -1,0 +1,413 @@
+//! The board's client: acknowledged requests, and a read/write pair for control loops.
+
+use std::collections::VecDeque;
+use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
+
+use ndo_smc_protocol::link::{
+    Ack, BoardMessage, BoardReader, HostMessage, Identity, LinkError, PROTOCOL_VERSION, ParamGroup,
+    Params, Rejection, Request, Telemetry, encode_host,
+};
+
+use crate::{HostError, Transport};
+
+/// How the client waits and identifies itself.
+#[derive(Clone, Copy, Debug)]
+pub struct ClientOptions {
+    /// How long a request waits for its answer.
+    pub timeout: Duration,
+    /// The session number; `None` picks one from the clock and the process id, so a
+    /// restarted host never reuses its predecessor's.
+    pub session: Option<u32>,
+    /// Keep every telemetry sample for [`Client::take_telemetry`] (logging), not only
+    /// the latest.
+    pub record: bool,
+}
+
+impl Default for ClientOptions {
+    fn default() -> Self {
+        Self {
+            timeout: Duration::from_millis(500),
+            session: None,
+            record: false,
+        }
+    }
+}
+
+/// Frames the host dropped (a noisy line, or a board of another version).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct HostCounters {
+    /// Board frames decoded.
+    pub frames: u64,
+    /// Board frames dropped unread.
+    pub dropped: u64,
+    /// References the board refused (not armed, stopped after a link loss, …).
+    pub references_refused: u64,
+}
+
+/// A connection to one board.
+pub struct Client<T> {
+    transport: T,
+    reader: BoardReader,
+    session: u32,
+    seq: u32,
+    options: ClientOptions,
+    latest: Option<Telemetry>,
+    recorded: VecDeque<Telemetry>,
+    counters: HostCounters,
+    last_reference_refusal: Option<Rejection>,
+    other_version: Option<u8>,
+}
+
+impl<T: Transport> Client<T> {
+    /// Opens a session on `transport` and identifies the board.
+    ///
+    /// # Errors
+    /// [`HostError::Incompatible`] if the board speaks another protocol version;
+    /// [`HostError::Timeout`] if it does not answer; transport errors.
+    pub fn connect(transport: T, options: ClientOptions) -> Result<(Self, Identity), HostError> {
+        let session = options.session.unwrap_or_else(fresh_session);
+        let mut client = Self {
+            transport,
+            reader: BoardReader::new(),
+            session,
+            seq: 0,
+            options,
+            latest: None,
+            recorded: VecDeque::new(),
+            counters: HostCounters::default(),
+            last_reference_refusal: None,
+            other_version: None,
+        };
+        let identity = client.identify()?;
+        Ok((client, identity))
+    }
+
+    /// Re-opens the session and asks who the board is.
+    ///
+    /// # Errors
+    /// As [`connect`](Self::connect).
+    pub fn identify(&mut self) -> Result<Identity, HostError> {
+        match self.request("identify", Request::Identify)? {
+            Ack::Identity(id) if id.protocol == PROTOCOL_VERSION => Ok(id),
+            Ack::Identity(id) => Err(HostError::Incompatible {
+                board: id.protocol,
+                host: PROTOCOL_VERSION,
+            }),
+            other => Err(unexpected("identify", &other)),
+        }
+    }
+
+    /// Enables the drive from a zero reference.
+    ///
+    /// # Errors
+    /// [`HostError::Rejected`] (e.g. a fault still latched), timeouts, I/O.
+    pub fn arm(&mut self) -> Result<(), HostError> {
+        self.done("arm", Request::Arm)
+    }
+
+    /// Stops driving (the configured safe output).
+    ///
+    /// # Errors
+    /// Timeouts, I/O.
+    pub fn disarm(&mut self) -> Result<(), HostError> {
+        self.done("disarm", Request::Disarm)
+    }
+
+    /// Stops driving and brakes.
+    ///
+    /// # Errors
+    /// Timeouts, I/O.
+    pub fn brake(&mut self) -> Result<(), HostError> {
+        self.done("brake", Request::Brake)
+    }
+
+    /// Clears a latched fault or a link-loss stop (stays disarmed).
+    ///
+    /// # Errors
+    /// Timeouts, I/O.
+    pub fn clear_faults(&mut self) -> Result<(), HostError> {
+        self.done("clear faults", Request::ClearFaults)
+    }
+
+    /// Reads one parameter group.
+    ///
+    /// # Errors
+    /// Timeouts, I/O.
+    pub fn get(&mut self, group: ParamGroup) -> Result<Params, HostError> {
+        let what = format!("get {group:?}");
+        match self.request(&what, Request::GetParams(group))? {
+            Ack::Params(p) if p.group() == group => Ok(p),
+            other => Err(unexpected(&what, &other)),
+        }
+    }
+
+    /// Replaces one parameter group.
+    ///
+    /// # Errors
+    /// [`HostError::Rejected`] with the field and reason if the board's builder refuses
+    /// it (nothing changed on the board); timeouts, I/O.
+    pub fn set(&mut self, params: Params) -> Result<(), HostError> {
+        let what = format!("set {:?}", params.group());
+        self.done(&what, Request::SetParams(params))
+    }
+
+    /// Saves the running parameters on the board; returns the record's generation.
+    ///
+    /// # Errors
+    /// [`HostError::Rejected`] while the drive runs or if the store fails.
+    pub fn save(&mut self) -> Result<u32, HostError> {
+        // Erasing a flash sector takes up to a few seconds on the STM32F4.
+        let timeout = self.options.timeout.max(Duration::from_secs(5));
+        match self.request_with("save", Request::SaveParams, timeout)? {
+            Ack::Saved { generation } => Ok(generation),
+            other => Err(unexpected("save", &other)),
+        }
+    }
+
+    /// Sends a wheel-speed reference w_d `[right, left]` [rad/s] with its derivative
+    /// [rad/s²]. Not acknowledged: call it at the command rate, faster than the board's
+    /// command timeout. A refusal shows in [`counters`](Self::counters) and
+    /// [`last_reference_refusal`](Self::last_reference_refusal).
+    ///
+    /// # Errors
+    /// [`HostError::Encode`] for a NaN or infinite value; I/O.
+    pub fn write(&mut self, w_ref: [f32; 2], w_ref_dot: [f32; 2]) -> Result<(), HostError> {
+        self.send("reference", Request::Reference { w_ref, w_ref_dot })
+            .map(|_| ())
+    }
+
+    /// Takes in what has arrived without waiting and returns the newest telemetry.
+    ///
+    /// # Errors
+    /// [`HostError::Incompatible`] if the board speaks another version; I/O.
+    pub fn read(&mut self) -> Result<Option<Telemetry>, HostError> {
+        for answer in self.pump(Duration::ZERO)? {
+            self.note_stray(answer);
+        }
+        Ok(self.latest)
+    }
+
+    /// An answer nobody waits for: a refused reference (references are not waited for).
+    fn note_stray(&mut self, answer: BoardMessage) {
+        if let BoardMessage::Rejected { reason, .. } = answer {
+            self.counters.references_refused += 1;
+            self.last_reference_refusal = Some(reason);
+        }
+    }
+
+    /// Waits up to `timeout` for the next telemetry sample.
+    ///
+    /// # Errors
+    /// [`HostError::Timeout`] if none comes; I/O.
+    pub fn next_telemetry(&mut self, timeout: Duration) -> Result<Telemetry, HostError> {
+        self.latest = None;
+        let deadline = Instant::now() + timeout;
+        loop {
+            let left = deadline.saturating_duration_since(Instant::now());
+            self.pump(left.min(Duration::from_millis(20)))?;
+            if let Some(t) = self.latest {
+                return Ok(t);
+            }
+            if left.is_zero() {
+                return Err(HostError::Timeout {
+                    what: "telemetry".to_owned(),
+                    ms: timeout.as_millis(),
+                });
+            }
+        }
+    }
+
+    /// Every sample received since the last call (with `ClientOptions::record`).
+    pub fn take_telemetry(&mut self) -> Vec<Telemetry> {
+        self.recorded.drain(..).collect()
+    }
+
+    /// Reads and decodes for up to `wait`.
+    ///
+    /// # Errors
+    /// I/O; [`HostError::Incompatible`].
+    pub fn pump(&mut self, wait: Duration) -> Result<Vec<BoardMessage>, HostError> {
+        let mut answers = Vec::new();
+        let mut buf = [0u8; 512];
+        let mut wait = wait;
+        loop {
+            let n = self.transport.receive(&mut buf, wait)?;
+            if n == 0 {
+                break;
+            }
+            for &byte in &buf[..n] {
+                match self.reader.push(byte) {
+                    None => {}
+                    Some(Ok(message)) => {
+                        self.counters.frames += 1;
+                        self.take(message, &mut answers);
+                    }
+                    Some(Err(LinkError::Version { got })) => {
+                        self.counters.dropped += 1;
+                        self.other_version = Some(got);
+                    }
+                    Some(Err(_)) => self.counters.dropped += 1,
+                }
+            }
+            wait = Duration::ZERO;
+        }
+        if let Some(board) = self.other_version
+            && self.counters.frames == 0
+        {
+            return Err(HostError::Incompatible {
+                board,
+                host: PROTOCOL_VERSION,
+            });
+        }
+        Ok(answers)
+    }
+
+    fn take(&mut self, message: BoardMessage, answers: &mut Vec<BoardMessage>) {
+        match message {
+            BoardMessage::Telemetry(t) => {
+                self.latest = Some(t);
+                if self.options.record {
+                    self.recorded.push_back(t);
+                }
+            }
+            other => answers.push(other),
+        }
+    }
+
+    fn done(&mut self, what: &str, request: Request) -> Result<(), HostError> {
+        match self.request(what, request)? {
+            Ack::Done => Ok(()),
+            other => Err(unexpected(what, &other)),
+        }
+    }
+
+    fn request(&mut self, what: &str, request: Request) -> Result<Ack, HostError> {
+        let timeout = self.options.timeout;
+        self.request_with(what, request, timeout)
+    }
+
+    /// Sends `request` and waits for its answer. If the board no longer knows the
+    /// session (it restarted), identifies again and resends once.
+    fn request_with(
+        &mut self,
+        what: &str,
+        request: Request,
+        timeout: Duration,
+    ) -> Result<Ack, HostError> {
+        match self.exchange(what, request.clone(), timeout) {
+            Err(HostError::Rejected {
+                reason: Rejection::UnknownSession,
+                ..
+            }) if request != Request::Identify => {
+                self.exchange("identify", Request::Identify, timeout)?;
+                self.exchange(what, request, timeout)
+            }
+            other => other,
+        }
+    }
+
+    fn exchange(
+        &mut self,
+        what: &str,
+        request: Request,
+        timeout: Duration,
+    ) -> Result<Ack, HostError> {
+        let seq = self.send(what, request)?;
+        let deadline = Instant::now() + timeout;
+        loop {
+            let left = deadline.saturating_duration_since(Instant::now());
+            for answer in self.pump(left.min(Duration::from_millis(20)))? {
+                match answer {
+                    BoardMessage::Ack { seq: s, ack } if s == seq => return Ok(ack),
+                    BoardMessage::Rejected { seq: s, reason } if s == seq => {
+                        return Err(HostError::Rejected {
+                            what: what.to_owned(),
+                            reason,
+                        });
+                    }
+                    other => self.note_stray(other),
+                }
+            }
+            if let Some(board) = self.other_version
+                && self.counters.frames == 0
+            {
+                return Err(HostError::Incompatible {
+                    board,
+                    host: PROTOCOL_VERSION,
+                });
+            }
+            if left.is_zero() {
+                return Err(HostError::Timeout {
+                    what: what.to_owned(),
+                    ms: timeout.as_millis(),
+                });
+            }
+        }
+    }
+
+    fn send(&mut self, what: &str, request: Request) -> Result<u32, HostError> {
+        self.seq = self.seq.wrapping_add(1);
+        let frame = encode_host(&HostMessage {
+            session: self.session,
+            seq: self.seq,
+            request,
+        })
+        .map_err(|reason| HostError::Encode {
+            what: what.to_owned(),
+            reason,
+        })?;
+        // A leading delimiter ends whatever the line carried before (noise, a frame
+        // cut short), so this frame is never glued to junk; the board ignores empty
+        // frames.
+        let mut bytes = Vec::with_capacity(frame.len() + 1);
+        bytes.push(0);
+        bytes.extend_from_slice(&frame);
+        self.transport.send(&bytes)?;
+        Ok(self.seq)
+    }
+
+    /// Frames and refusals counted on this side.
+    pub fn counters(&self) -> HostCounters {
+        self.counters
+    }
+
+    /// The reason the board gave for the last refused reference.
+    pub fn last_reference_refusal(&self) -> Option<&Rejection> {
+        self.last_reference_refusal.as_ref()
+    }
+
+    /// This client's session number.
+    pub fn session(&self) -> u32 {
+        self.session
+    }
+
+    /// The transport (to inject bytes in tests).
+    pub fn transport_mut(&mut self) -> &mut T {
+        &mut self.transport
+    }
+
+    /// Ends the client, returning its transport (a host restart in tests).
+    pub fn into_transport(self) -> T {
+        self.transport
+    }
+}
+
+fn unexpected(what: &str, ack: &Ack) -> HostError {
+    HostError::Unexpected {
+        what: what.to_owned(),
+        answer: format!("{ack:?}"),
+    }
+}
+
+/// A session number from the wall clock and the process id: different at every start.
+fn fresh_session() -> u32 {
+    let nanos = SystemTime::now()
+        .duration_since(UNIX_EPOCH)
+        .map(|d| d.as_nanos())
+        .unwrap_or(0);
+    #[allow(clippy::cast_possible_truncation)] // mixing bits, truncation intended
+    let mixed = (nanos as u64) ^ (u64::from(std::process::id()) << 32);
+    #[allow(clippy::cast_possible_truncation)]
+    let folded = (mixed ^ (mixed >> 32)) as u32;
+    folded
+}

@@ -1,0 +1,25 @@
+//! Host side of the ndo-smc wheel-driver link.
+//!
+//! [`Client`] speaks the board's two-way protocol (`ndo_smc_protocol::link`) over any
+//! [`Transport`]: a serial port ([`SerialTransport`]), TCP ([`TcpTransport`], for the
+//! emulated board and tests) or an in-process pipe ([`pipe`]). Its
+//! [`read`](Client::read) / [`write`](Client::write) pair is what a fixed-rate control
+//! loop (a ROS 2 `ros2_control` hardware interface, say) calls once per cycle; the other
+//! methods are the acknowledged requests. [`sim`] is a simulated board running the
+//! firmware's own service, for trying the tool without hardware.
+
+mod client;
+mod error;
+pub mod kinematics;
+pub mod load;
+pub mod pipe;
+pub mod profile;
+pub mod sim;
+pub mod trace;
+mod transport;
+
+pub use client::{Client, ClientOptions};
+pub use error::HostError;
+pub use transport::{SerialTransport, TcpTransport, Transport, list_ports};
+
+pub use ndo_smc_protocol::link as protocol;

@@ -1,0 +1,161 @@
+//! The host library against the firmware's own service, receiver and store, over an
+//! in-process pipe (the simulated board of `ndo_smc_host::sim`, in real time).
+
+// Tests unwrap and panic freely: a panic is a test failure.
+#![allow(clippy::unwrap_used, clippy::panic, clippy::indexing_slicing)]
+
+use std::thread;
+use std::time::{Duration, Instant};
+
+use ndo_smc_host::pipe::{PipeEnd, pair};
+use ndo_smc_host::protocol::{
+    DriveState, GainsWire, ParamGroup, Params, ParamsSource, Rejection, TelemetryWire,
+};
+use ndo_smc_host::sim::SimBoard;
+use ndo_smc_host::{Client, ClientOptions, HostError};
+
+fn start() -> (Client<PipeEnd>, thread::JoinHandle<()>) {
+    let (host, mut board_end) = pair();
+    let board = thread::spawn(move || {
+        let mut board = SimBoard::new();
+        board
+            .serve(&mut board_end, 1.0, Some(Duration::from_secs(60)))
+            .unwrap();
+    });
+    let (client, identity) = Client::connect(host, ClientOptions::default()).unwrap();
+    assert_eq!(identity.board.as_str(), "simulated");
+    assert_eq!(identity.control_hz, 1000);
+    assert_eq!(identity.params, ParamsSource::DefaultsBlank);
+    (client, board)
+}
+
+/// Sends `w` every 10 ms for `seconds`, returning the last telemetry.
+fn drive(
+    client: &mut Client<PipeEnd>,
+    w: [f32; 2],
+    seconds: f64,
+) -> ndo_smc_host::protocol::Telemetry {
+    let start = Instant::now();
+    while start.elapsed().as_secs_f64() < seconds {
+        client.write(w, [0.0, 0.0]).unwrap();
+        thread::sleep(Duration::from_millis(10));
+        client.read().unwrap();
+    }
+    client.next_telemetry(Duration::from_secs(1)).unwrap()
+}
+
+#[test]
+fn parameters_drive_telemetry_and_link_loss_over_the_loopback() {
+    let (mut client, board) = start();
+
+    // Set and read back.
+    let gains = GainsWire {
+        lambda: 20.0,
+        switching_gain: 10.0,
+        boundary_layer: 0.2,
+        law: ndo_smc_host::protocol::LawWire::BoundaryLayer,
+    };
+    client.set(Params::Gains(gains)).unwrap();
+    assert_eq!(client.get(ParamGroup::Gains).unwrap(), Params::Gains(gains));
+
+    // A bad value: rejected by name, nothing changed.
+    let Params::Robot(mut robot) = client.get(ParamGroup::Robot).unwrap() else {
+        panic!()
+    };
+    let good_robot = robot;
+    robot.track_width = 0.0;
+    match client.set(Params::Robot(robot)) {
+        Err(HostError::Rejected {
+            reason: Rejection::Invalid(r),
+            ..
+        }) => {
+            assert!(r.contains("track_width"), "{r}");
+        }
+        other => panic!("{other:?}"),
+    }
+    assert_eq!(
+        client.get(ParamGroup::Robot).unwrap(),
+        Params::Robot(good_robot)
+    );
+
+    // Telemetry at 200 Hz: samples 5 ms apart on the board clock.
+    client
+        .set(Params::Telemetry(TelemetryWire { rate_hz: 200 }))
+        .unwrap();
+    let a = client.next_telemetry(Duration::from_secs(1)).unwrap();
+    let b = client.next_telemetry(Duration::from_secs(1)).unwrap();
+    assert_eq!(b.t_us.wrapping_sub(a.t_us), 5000);
+    assert_eq!(a.state, DriveState::Disarmed);
+
+    // Not armed: references are refused and counted on both sides.
+    client.write([3.0, 3.0], [0.0, 0.0]).unwrap();
+    thread::sleep(Duration::from_millis(50));
+    client.read().unwrap();
+    assert_eq!(client.counters().references_refused, 1);
+
+    // Arm and drive: the wheels follow.
+    client.arm().unwrap();
+    let t = drive(&mut client, [5.0, 4.0], 1.0);
+    assert_eq!(t.state, DriveState::Running);
+    assert!(
+        (t.w[0] - 5.0).abs() < 0.3 && (t.w[1] - 4.0).abs() < 0.3,
+        "{:?}",
+        t.w
+    );
+    assert_eq!(t.w_ref, [5.0, 4.0]);
+    assert!(t.command_age_ms <= 50, "{}", t.command_age_ms);
+
+    // Silence: 100 ms timeout, 5 rad/s at 20 rad/s² (250 ms), then stopped.
+    let silent = Instant::now();
+    let stopped = loop {
+        let t = client.next_telemetry(Duration::from_secs(1)).unwrap();
+        if t.state != DriveState::Running {
+            break t;
+        }
+        assert!(silent.elapsed() < Duration::from_secs(2), "never stopped");
+    };
+    assert_eq!(stopped.state, DriveState::LinkLost);
+    let took = silent.elapsed().as_secs_f64();
+    assert!((0.3..1.0).contains(&took), "{took} s");
+    // A late reference does not move it.
+    let t = drive(&mut client, [5.0, 5.0], 0.2);
+    assert_eq!(t.state, DriveState::LinkLost);
+    assert_eq!(t.w_ref, [0.0, 0.0]);
+
+    // A flood of junk and corrupted frames changes nothing.
+    let before = client.next_telemetry(Duration::from_secs(1)).unwrap();
+    let mut junk = Vec::new();
+    let mut x: u32 = 0x1234_5678;
+    for _ in 0..20_000 {
+        x ^= x << 13;
+        x ^= x >> 17;
+        x ^= x << 5;
+        junk.push(x.to_le_bytes()[0]);
+    }
+    ndo_smc_host::Transport::send(client.transport_mut(), &junk).unwrap();
+    thread::sleep(Duration::from_millis(100));
+    let after = client.next_telemetry(Duration::from_secs(1)).unwrap();
+    assert!(
+        after.link.dropped > before.link.dropped + 50,
+        "{:?}",
+        after.link
+    );
+    assert_eq!(after.link.accepted, before.link.accepted);
+    assert_eq!(after.state, DriveState::LinkLost);
+    assert_eq!(client.get(ParamGroup::Gains).unwrap(), Params::Gains(gains));
+
+    // Save while stopped.
+    assert_eq!(client.save().unwrap(), 1);
+
+    // The host restarts: new session, sequence numbers from 1 again. It is not
+    // silently ignored: identify opens the new session, and arming works.
+    let transport = client.into_transport();
+    let (mut client, identity) = Client::connect(transport, ClientOptions::default()).unwrap();
+    assert_eq!(identity.protocol, ndo_smc_host::protocol::PROTOCOL_VERSION);
+    client.arm().unwrap();
+    let t = drive(&mut client, [2.0, 2.0], 0.3);
+    assert_eq!(t.state, DriveState::Running);
+
+    drop(client);
+    board.join().unwrap();
+}
