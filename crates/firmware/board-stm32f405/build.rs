@@ -31,5 +31,6 @@ fn main() -> ExitCode {
     println!("cargo:rerun-if-changed={MAP}");
     println!("cargo:rerun-if-changed=build.rs");
     println!("cargo:rerun-if-env-changed=NDO_SMC_CONTROL_HZ");
+    println!("cargo:rerun-if-env-changed=NDO_SMC_HSE_HZ");
     ExitCode::SUCCESS
 }

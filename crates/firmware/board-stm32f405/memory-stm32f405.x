@@ -4,6 +4,6 @@
    the package root, which the linker would find first. */
 MEMORY
 {
-  FLASH : ORIGIN = 0x08000000, LENGTH = 1024K
+  FLASH : ORIGIN = 0x08000000, LENGTH = 768K  /* sectors 10-11 (0x080C0000..) hold the parameter store */
   RAM   : ORIGIN = 0x20000000, LENGTH = 128K
 }

@@ -55,3 +55,23 @@ impl Hardware for Stm32f405 {
         self.clock.cnt().read().bits()
     }
 }
+
+/// Sets both encoder timers' input filters to f_CK_INT, N = 8 (ICxF = 0b0011): an edge
+/// must hold for 8 timer clocks (95 ns at 84 MHz) to count, which rejects ringing on a
+/// long cable yet passes the fastest legitimate edges (40 rad/s over-speed limit ×
+/// 20 : 1 × 8192 counts per revolution ≈ 1 M edges/s, ≥ 1 µs apart).
+pub fn filter_encoder_inputs() {
+    // SAFETY: TIM3 and TIM4 are owned by the two `Qei`s, which never write CCMR1 after
+    // `Qei::new`; this runs once in `init`, before any interrupt is enabled.
+    let (tim3, tim4) = unsafe {
+        (
+            &*stm32f4xx_hal::pac::TIM3::ptr(),
+            &*stm32f4xx_hal::pac::TIM4::ptr(),
+        )
+    };
+    for tim in [tim3, tim4] {
+        // SAFETY: 0b0011 is a valid 4-bit ICxF value (RM0090 §18.4.7).
+        tim.ccmr1_input()
+            .modify(|_, w| unsafe { w.ic1f().bits(0b0011).ic2f().bits(0b0011) });
+    }
+}

@@ -1,13 +1,52 @@
-//! The host link's status for telemetry (its messages become commands through
-//! `ndo_smc_app::Command::from`).
+//! The host link's plumbing between the tasks: what crosses the queues, and the
+//! counters the UART task keeps for the telemetry (atomics: read lock-free by the
+//! control task).
 
-use ndo_smc_protocol::LinkStats;
+use core::sync::atomic::{AtomicU32, Ordering};
 
-/// What the UART task reports to the telemetry loop.
-#[derive(Clone, Copy, Debug, Default, defmt::Format)]
-pub struct LinkStatus {
-    /// Frames accepted and dropped by cause.
-    pub frames: LinkStats,
-    /// Accepted commands dropped because the command queue was full.
-    pub queue_full: u32,
+use ndo_smc_app::link::Settings;
+use ndo_smc_protocol::link::{BoardMessage, LinkCounters};
+
+/// From the control task to the transmitter (idle).
+pub enum Outgoing {
+    /// A frame to send.
+    Message(BoardMessage),
+    /// Save these settings, then answer request `seq`.
+    Save {
+        /// The request's sequence number.
+        seq: u32,
+        /// What to write.
+        settings: Settings,
+    },
+}
+
+/// Requests accepted by the session rule (UART task).
+pub static ACCEPTED: AtomicU32 = AtomicU32::new(0);
+/// Frames dropped unread (UART task).
+pub static DROPPED: AtomicU32 = AtomicU32::new(0);
+/// Requests refused by the session rule (UART task).
+pub static REFUSED: AtomicU32 = AtomicU32::new(0);
+/// Requests lost to a full request queue (UART task).
+pub static QUEUE_FULL: AtomicU32 = AtomicU32::new(0);
+
+/// Publishes the receiver's counters (UART task).
+pub fn publish(c: &LinkCounters, queue_full: u32) {
+    ACCEPTED.store(c.accepted, Ordering::Relaxed);
+    DROPPED.store(c.dropped, Ordering::Relaxed);
+    REFUSED.store(c.refused, Ordering::Relaxed);
+    if queue_full > 0 {
+        let before = QUEUE_FULL.load(Ordering::Relaxed);
+        QUEUE_FULL.store(before.saturating_add(queue_full), Ordering::Relaxed);
+    }
+}
+
+/// The counters for a telemetry sample (control task); `telemetry_dropped` is its own.
+pub fn counters(telemetry_dropped: u32) -> LinkCounters {
+    LinkCounters {
+        accepted: ACCEPTED.load(Ordering::Relaxed),
+        dropped: DROPPED.load(Ordering::Relaxed),
+        refused: REFUSED.load(Ordering::Relaxed),
+        queue_full: QUEUE_FULL.load(Ordering::Relaxed),
+        telemetry_dropped,
+    }
 }

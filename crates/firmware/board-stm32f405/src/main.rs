@@ -1,24 +1,26 @@
 //! STM32F405RG two-wheel driver: the SMC-NDO velocity loop of `ndo-smc-app` in a
-//! hardware-timer interrupt, wheel-speed references from a host over UART.
+//! hardware-timer interrupt, driven over a two-way UART link (`ndo_smc_protocol::link`).
 //!
 //! Tasks (RTIC 2; a higher number preempts a lower one):
 //!
 //! | task | bound to | priority | does |
 //! |---|---|---|---|
-//! | `control` | TIM7 update, [`settings::CONTROL_HZ`] | 16, the device's highest (NVIC level 0) | one `AppConfig::tick`, feeds the watchdog, queues every [`settings::TELEMETRY_EVERY`]-th record |
-//! | `uart` | USART2 RX not empty | 2 | bytes → protocol decoder → command queue |
-//! | `idle` | — | 0 | telemetry over defmt-rtt |
+//! | `control` | TIM7 update, [`settings::CONTROL_HZ`] | 16, the device's highest (NVIC level 0) | the queued requests (`Service::handle`), one tick, feeds the watchdog, queues answers and telemetry |
+//! | `uart` | USART2 RX not empty | 2 | bytes → receiver (frames, session rule) → request queue |
+//! | `idle` | — | 0 | encodes and transmits answers and telemetry on USART2 TX; parameter saves |
 //!
-//! The control task shares nothing that needs a lock: commands and telemetry cross
-//! between priorities through lock-free single-producer/single-consumer queues, so no
-//! other task can mask it. Wiring: `docs/firmware.md` ("Board firmware").
+//! The control task shares nothing that needs a lock: requests and frames cross
+//! between priorities through lock-free single-producer/single-consumer queues and the
+//! link counters are atomics, so no other task can mask it. Wiring: `docs/board.md`.
 
 #![no_std]
 #![no_main]
 
 mod board;
+mod clock;
 mod link;
 mod settings;
+mod store;
 
 use defmt_rtt as _;
 use panic_probe as _;
@@ -26,76 +28,82 @@ use panic_probe as _;
 #[rtic::app(device = stm32f4xx_hal::pac, peripherals = true)]
 mod app {
     use crate::board::Stm32f405;
-    use crate::link::LinkStatus;
-    use crate::settings::{self, COMMAND_QUEUE, TELEMETRY_QUEUE};
+    use crate::clock::{self, Source};
+    use crate::link::{self, Outgoing};
+    use crate::settings::{self, OUTGOING_QUEUE, REQUEST_QUEUE};
+    use crate::store::BoardFlash;
     use heapless::spsc::{Consumer, Producer, Queue};
-    use ndo_smc_app::{AppConfig, AppState, Command, Hardware, TickRecord};
-    use ndo_smc_protocol::Decoder;
+    use ndo_smc_app::link::{Answer, BoardInfo, Loaded, ParamStore, Service};
+    use ndo_smc_app::{DriveOutput, Hardware};
+    use ndo_smc_protocol::link::{BoardMessage, FaultFlags, Incoming, Receiver, encode_board};
     use stm32f4xx_hal::{
         pac,
         prelude::*,
         qei::Qei,
-        rcc::{self, Config},
-        serial::{self, Rx, Serial},
+        rcc,
+        serial::{self, Rx, Serial, Tx},
         timer::{CounterHz, Event, Flag},
         watchdog::IndependentWatchdog,
     };
 
-    /// One telemetry line: the tick and the references the drive refused so far.
-    #[derive(Clone, Copy, Debug, defmt::Format)]
-    pub struct Telemetry {
-        tick: TickRecord,
-        rejected_commands: u32,
-    }
-
-    /// The drive: validated configuration, state and hardware.
+    /// The drive: the link service (configuration, state) and the hardware.
     pub struct Drive {
-        config: AppConfig<f32>,
-        state: AppState<f32>,
+        service: Service,
         board: Stm32f405,
     }
 
     #[shared]
-    struct Shared {
-        link: LinkStatus,
-    }
+    struct Shared {}
 
     #[local]
     struct Local {
         drive: Drive,
         tick_timer: CounterHz<pac::TIM7>,
         watchdog: IndependentWatchdog,
-        commands_in: Consumer<'static, Command, COMMAND_QUEUE>,
-        commands_out: Producer<'static, Command, COMMAND_QUEUE>,
-        telemetry_in: Producer<'static, Telemetry, TELEMETRY_QUEUE>,
-        telemetry_out: Consumer<'static, Telemetry, TELEMETRY_QUEUE>,
+        requests_in: Consumer<'static, Incoming, REQUEST_QUEUE>,
+        requests_out: Producer<'static, Incoming, REQUEST_QUEUE>,
+        outgoing_in: Producer<'static, Outgoing, OUTGOING_QUEUE>,
+        outgoing_out: Consumer<'static, Outgoing, OUTGOING_QUEUE>,
         rx: Rx<pac::USART2>,
-        decoder: Decoder,
+        tx: Tx<pac::USART2>,
+        receiver: Receiver,
+        store: ParamStore<BoardFlash>,
     }
 
     #[init(local = [
-        commands: Queue<Command, COMMAND_QUEUE> = Queue::new(),
-        telemetry: Queue<Telemetry, TELEMETRY_QUEUE> = Queue::new(),
+        requests: Queue<Incoming, REQUEST_QUEUE> = Queue::new(),
+        outgoing: Queue<Outgoing, OUTGOING_QUEUE> = Queue::new(),
     ])]
     fn init(cx: init::Context) -> (Shared, Local) {
         let dp = cx.device;
         // Why the MCU last reset, read before `freeze` takes the RCC; then cleared, so
-        // the next reset reports only its own cause. A watchdog reset means the control
-        // loop stopped: the drive comes up disarmed either way, this says why.
+        // the next reset reports only its own cause.
         let reset_by_watchdog = dp.RCC.csr().read().wdgrstf().bit_is_set();
         dp.RCC.csr().modify(|_, w| w.rmvf().set_bit());
-        let mut rcc = dp.RCC.freeze(
-            Config::hse(settings::HSE_HZ.Hz())
-                .sysclk(settings::SYSCLK_HZ.Hz())
-                .pclk1(settings::PCLK1_HZ.Hz())
-                .pclk2(settings::PCLK2_HZ.Hz()),
-        );
+        let (clock_config, source) = clock::start(&dp.RCC);
+        let mut rcc = dp.RCC.freeze(clock_config);
+        if rcc.clocks.sysclk().raw() != settings::SYSCLK_HZ {
+            halt_with("the clock tree did not reach SYSCLK_HZ");
+        }
+        let mut faults = FaultFlags::default();
+        if reset_by_watchdog {
+            faults = faults.with(FaultFlags::WATCHDOG_RESET);
+        }
+        if source == Source::Internal {
+            faults = faults.with(FaultFlags::CRYSTAL_FAILED);
+        }
 
-        // Validate before any output is enabled: with a bad configuration the bridge
-        // pins stay in their reset state (inputs; the bridges' pull-downs coast).
-        let config = match AppConfig::<f32>::new(&settings::app_params()) {
-            Ok(config) => config,
-            Err(e) => halt_with(e),
+        // Parameters: the store's if valid and accepted by the builder, else defaults.
+        // Validated before any output is enabled.
+        let defaults = settings::defaults();
+        let (store, loaded) = ParamStore::open(BoardFlash::new(dp.FLASH), &defaults);
+        let (stored, blank) = match loaded {
+            Loaded::Stored {
+                settings,
+                generation,
+            } => (Some((settings, generation)), false),
+            Loaded::Blank => (None, true),
+            Loaded::Corrupt => (None, false),
         };
 
         let gpioa = dp.GPIOA.split(&mut rcc);
@@ -103,36 +111,76 @@ mod app {
         let gpioc = dp.GPIOC.split(&mut rcc);
 
         let (_pwm, (c1, c2, c3, c4)) = dp.TIM8.pwm_hz(settings::PWM_HZ.Hz(), &mut rcc);
+        // Encoder inputs with pull-ups (open-collector encoders and an unplugged cable
+        // read high, not floating) and a digital filter (below).
         let mut board = Stm32f405 {
-            right_encoder: Qei::new(dp.TIM3, (gpioa.pa6, gpioa.pa7), &mut rcc),
-            left_encoder: Qei::new(dp.TIM4, (gpiob.pb6, gpiob.pb7), &mut rcc),
+            right_encoder: Qei::new(
+                dp.TIM3,
+                (
+                    gpioa.pa6.into_alternate().internal_pull_up(true),
+                    gpioa.pa7.into_alternate().internal_pull_up(true),
+                ),
+                &mut rcc,
+            ),
+            left_encoder: Qei::new(
+                dp.TIM4,
+                (
+                    gpiob.pb6.into_alternate().internal_pull_up(true),
+                    gpiob.pb7.into_alternate().internal_pull_up(true),
+                ),
+                &mut rcc,
+            ),
             right_in1: c1.with(gpioc.pc6),
             right_in2: c2.with(gpioc.pc7),
             left_in1: c3.with(gpioc.pc8),
             left_in2: c4.with(gpioc.pc9),
             clock: microsecond_clock(dp.TIM5, &mut rcc),
         };
-        let state = AppState::new(&config, board.read_encoders(), board.now_us());
+        crate::board::filter_encoder_inputs();
+
+        let info = BoardInfo {
+            board: settings::BOARD_NAME,
+            firmware: env!("CARGO_PKG_VERSION"),
+            control_hz: settings::CONTROL_HZ,
+        };
+        let service = match Service::start(
+            stored,
+            blank,
+            &defaults,
+            info,
+            faults,
+            board.read_encoders(),
+            board.now_us(),
+        ) {
+            Ok(service) => service,
+            Err(e) => halt_with(e),
+        };
         // Safe state before the outputs are enabled; the first tick keeps it (disarmed).
-        board.write_outputs(ndo_smc_app::DriveOutput::Brake);
+        board.write_outputs(DriveOutput::Brake);
         board.right_in1.enable();
         board.right_in2.enable();
         board.left_in1.enable();
         board.left_in2.enable();
 
-        let mut rx: Rx<pac::USART2> = match Serial::rx(
+        // RX with a pull-up: an unplugged adapter leaves the line idle (high) instead
+        // of floating into framing errors and noise frames.
+        let serial = match Serial::new(
             dp.USART2,
-            gpioa.pa3,
+            (
+                gpioa.pa2.into_alternate(),
+                gpioa.pa3.into_alternate().internal_pull_up(true),
+            ),
             serial::config::Config::default().baudrate(settings::BAUD.bps()),
             &mut rcc,
         ) {
-            Ok(rx) => rx,
+            Ok(serial) => serial,
             Err(_) => halt_with("USART2 configuration"),
         };
+        let (tx, mut rx) = serial.split();
         rx.listen();
 
-        let (commands_out, commands_in) = cx.local.commands.split();
-        let (telemetry_in, telemetry_out) = cx.local.telemetry.split();
+        let (requests_out, requests_in) = cx.local.requests.split();
+        let (outgoing_in, outgoing_out) = cx.local.outgoing.split();
 
         let mut tick_timer = dp.TIM7.counter_hz(&mut rcc);
         if tick_timer.start(settings::CONTROL_HZ.Hz()).is_err() {
@@ -140,41 +188,39 @@ mod app {
         }
         tick_timer.listen(Event::Update);
 
-        // Last, so that a set-up error above halts without a watchdog reset loop. The
-        // first tick comes after `init` returns (RTIC runs it with interrupts off).
+        // Last, so that a set-up error above halts without a watchdog reset loop.
         let mut watchdog = IndependentWatchdog::new(dp.IWDG);
         // Frozen while a debugger halts the core, so a breakpoint does not reset it.
         watchdog.stop_on_debug(&dp.DBGMCU, true);
         watchdog.start(settings::WATCHDOG_MS.millis());
 
-        if reset_by_watchdog {
-            defmt::warn!("ndo-smc board: the last reset was the independent watchdog's");
-        }
+        let pll = clock::pll_for(source);
         defmt::info!(
-            "ndo-smc board: control {} Hz, PWM {} Hz, UART {} bit/s, telemetry every {} ticks",
+            "ndo-smc board: {} clock, PLL M {} N {} P {} Q {}; control {} Hz, UART {} bit/s, parameters {}, start-up flags {=u16:#x}",
+            source,
+            pll.m,
+            pll.n,
+            pll.p,
+            pll.q,
             settings::CONTROL_HZ,
-            settings::PWM_HZ,
             settings::BAUD,
-            settings::TELEMETRY_EVERY
+            defmt::Debug2Format(&service.source()),
+            faults.0
         );
         (
-            Shared {
-                link: LinkStatus::default(),
-            },
+            Shared {},
             Local {
-                drive: Drive {
-                    config,
-                    state,
-                    board,
-                },
+                drive: Drive { service, board },
                 tick_timer,
                 watchdog,
-                commands_in,
-                commands_out,
-                telemetry_in,
-                telemetry_out,
+                requests_in,
+                requests_out,
+                outgoing_in,
+                outgoing_out,
                 rx,
-                decoder: Decoder::new(),
+                tx,
+                receiver: Receiver::new(),
+                store,
             },
         )
     }
@@ -185,69 +231,123 @@ mod app {
     #[task(
         binds = TIM7,
         priority = 16,
-        local = [drive, tick_timer, watchdog, commands_in, telemetry_in, decimation: u32 = 0]
+        local = [drive, tick_timer, watchdog, requests_in, outgoing_in, telemetry_dropped: u32 = 0]
     )]
     fn control(cx: control::Context) {
         cx.local.tick_timer.clear_flags(Flag::Update);
         let drive = cx.local.drive;
-        let commands = &mut *cx.local.commands_in;
-        let tick = drive.config.tick(
-            &mut drive.state,
-            &mut drive.board,
-            core::iter::from_fn(|| commands.dequeue()),
-        );
+        let out = &mut *cx.local.outgoing_in;
+        // Requests first (at most the queue's depth), so a reference acts this period.
+        while let Some(incoming) = cx.local.requests_in.dequeue() {
+            let next = match incoming {
+                Incoming::Request { seq, request } => match drive.service.handle(seq, request) {
+                    Answer::Reply(message) => Some(Outgoing::Message(message)),
+                    Answer::Silent => None,
+                    Answer::Save { seq, settings } => Some(Outgoing::Save { seq, settings }),
+                },
+                Incoming::Refused { seq, reason } => {
+                    Some(Outgoing::Message(BoardMessage::Rejected { seq, reason }))
+                }
+                Incoming::Dropped(_) => None,
+            };
+            // An answer that does not fit is lost; the host times out and retries.
+            if let Some(next) = next {
+                let _ = out.enqueue(next);
+            }
+        }
+        let record = drive.service.tick(&mut drive.board);
         cx.local.watchdog.feed();
-        *cx.local.decimation += 1;
-        if *cx.local.decimation >= settings::TELEMETRY_EVERY {
-            *cx.local.decimation = 0;
-            // A full queue (idle starved or the probe slow) drops the record.
-            let _ = cx.local.telemetry_in.enqueue(Telemetry {
-                tick,
-                rejected_commands: drive.state.rejected_commands(),
-            });
+        let counters = link::counters(*cx.local.telemetry_dropped);
+        if let Some(t) = drive.service.telemetry(&record, counters)
+            && out
+                .enqueue(Outgoing::Message(BoardMessage::Telemetry(t)))
+                .is_err()
+        {
+            *cx.local.telemetry_dropped = cx.local.telemetry_dropped.saturating_add(1);
         }
     }
 
-    /// Host link: every received byte through the decoder; accepted messages to the
-    /// control task's queue.
-    #[task(binds = USART2, priority = 2, local = [rx, decoder, commands_out], shared = [link])]
-    fn uart(mut cx: uart::Context) {
+    /// Host link: every received byte through the receiver; requests (and refusals to
+    /// answer) to the control task's queue.
+    #[task(binds = USART2, priority = 2, local = [rx, receiver, requests_out])]
+    fn uart(cx: uart::Context) {
         let mut queue_full = 0u32;
         loop {
             match cx.local.rx.read() {
-                Ok(byte) => {
-                    if let Some(Ok(message)) = cx.local.decoder.push(byte)
-                        && cx
-                            .local
-                            .commands_out
-                            .enqueue(ndo_smc_app::Command::from(&message))
-                            .is_err()
-                    {
-                        queue_full += 1;
+                Ok(byte) => match cx.local.receiver.push(byte) {
+                    None | Some(Incoming::Dropped(_)) => {}
+                    Some(incoming) => {
+                        if cx.local.requests_out.enqueue(incoming).is_err() {
+                            queue_full += 1;
+                        }
                     }
-                }
+                },
                 Err(nb::Error::WouldBlock) => break,
                 // Overrun, framing, noise or parity: a byte of this frame is lost.
-                Err(nb::Error::Other(_)) => cx.local.decoder.line_error(),
+                Err(nb::Error::Other(_)) => cx.local.receiver.line_error(),
             }
         }
-        let frames = cx.local.decoder.stats();
-        cx.shared.link.lock(|link| {
-            link.frames = frames;
-            link.queue_full = link.queue_full.saturating_add(queue_full);
-        });
+        link::publish(&cx.local.receiver.counters(), queue_full);
     }
 
-    /// Telemetry: the only place that logs, so logging never delays the control task
-    /// (defmt-rtt with `drop-on-contention` takes no critical section).
-    #[idle(local = [telemetry_out], shared = [link])]
-    fn idle(mut cx: idle::Context) -> ! {
+    /// The transmitter: answers and telemetry out on USART2 (blocking writes, at the
+    /// lowest priority), and parameter saves.
+    #[idle(local = [outgoing_out, tx, store])]
+    fn idle(cx: idle::Context) -> ! {
         loop {
-            if let Some(t) = cx.local.telemetry_out.dequeue() {
-                let link = cx.shared.link.lock(|link| *link);
-                defmt::info!("{} {}", t, link);
+            let Some(next) = cx.local.outgoing_out.dequeue() else {
+                continue;
+            };
+            let message = match next {
+                Outgoing::Message(message) => message,
+                Outgoing::Save { seq, settings } => {
+                    let stretched = stretch_watchdog();
+                    let result = cx.local.store.save(&settings);
+                    restore_watchdog(stretched);
+                    Service::saved(seq, result)
+                }
+            };
+            if let Ok(frame) = encode_board(&message) {
+                for &byte in frame.iter() {
+                    // Blocks only until the transmit register is free (≤ 10 µs at 1 Mbit/s).
+                    let _ = nb::block!(cx.local.tx.write(byte));
+                }
             }
         }
+    }
+
+    /// Sets the IWDG to its longest timeout, 4096 × 256 LSI periods (22–62 s for the LSI's
+    /// 17–47 kHz), for a flash erase (1–2 s per 128 KiB sector, during which the CPU
+    /// stalls on flash reads and the control task cannot feed it); returns the PR and RLR to
+    /// restore. In a critical section, so the control task's feed (which relocks the
+    /// registers) cannot fall between the unlock and the writes.
+    fn stretch_watchdog() -> (u8, u16) {
+        cortex_m::interrupt::free(|_| {
+            // SAFETY: register access in a critical section; the only other user is the
+            // control task's feed (a write of the reload key), which cannot run here.
+            let iwdg = unsafe { &*pac::IWDG::ptr() };
+            let saved = (iwdg.pr().read().pr().bits(), iwdg.rlr().read().rl().bits());
+            iwdg.kr().write(|w| w.key().unlock());
+            iwdg.pr().write(|w| w.pr().divide_by256());
+            iwdg.rlr().write(|w| w.rl().set(0x0FFF));
+            iwdg.kr().write(|w| w.key().feed());
+            saved
+        })
+    }
+
+    /// Puts the IWDG back to the timeout `stretch_watchdog` saved.
+    fn restore_watchdog((pr, rlr): (u8, u16)) {
+        cortex_m::interrupt::free(|_| {
+            // SAFETY: as in `stretch_watchdog`.
+            let iwdg = unsafe { &*pac::IWDG::ptr() };
+            // Wait until the stretched values have been taken over (PVU/RVU clear).
+            while iwdg.sr().read().bits() != 0 {}
+            iwdg.kr().write(|w| w.key().unlock());
+            // SAFETY: `pr` was read from this register, so it is a valid divider.
+            iwdg.pr().write(|w| unsafe { w.pr().bits(pr) });
+            iwdg.rlr().write(|w| w.rl().set(rlr));
+            iwdg.kr().write(|w| w.key().feed());
+        });
     }
 
     /// TIM5 as a free-running 1 MHz counter over the full 32-bit range (the HAL's

@@ -1,20 +1,43 @@
-//! Build-time settings of the board: rates, clocks and the drive's parameters.
+//! Build-time settings of the board: rates, clocks, and the checks that make a bad
+//! choice fail the build instead of `init`.
 
-use ndo_smc_app::AppParams;
+use ndo_smc_app::link::Settings;
 
 /// Control rate \[Hz\]: 1 kHz unless `NDO_SMC_CONTROL_HZ` is set at build time
-/// (10 Hz ..= 10 kHz, decimal digits, e.g. `NDO_SMC_CONTROL_HZ=10000 cargo build --release`).
+/// (decimal digits, e.g. `NDO_SMC_CONTROL_HZ=10000 cargo build --release`).
 pub const CONTROL_HZ: u32 = match option_env!("NDO_SMC_CONTROL_HZ") {
-    Some(text) => parse_hz(text),
+    Some(text) => parse_decimal(text),
     None => 1_000,
 };
+
+/// Lowest control rate the default parameters accept \[Hz\]: `AppConfig::new` wants
+/// `safety.timing_fault_time_s` (10 ms) to span at least two periods, so 200 Hz.
+/// (Its other period rules, stale time 50 ms and command timeout 100 ms, allow 40 and
+/// 20 Hz.) Below this the image would build and then stop in `init`.
+pub const MIN_CONTROL_HZ: u32 = 200;
+/// Highest control rate: the app's shortest period, 100 µs.
+pub const MAX_CONTROL_HZ: u32 = 10_000;
 const _: () = assert!(
-    CONTROL_HZ >= 10 && CONTROL_HZ <= 10_000,
-    "NDO_SMC_CONTROL_HZ must be in 10 ..= 10000"
+    CONTROL_HZ >= MIN_CONTROL_HZ && CONTROL_HZ <= MAX_CONTROL_HZ,
+    "NDO_SMC_CONTROL_HZ must be in 200 ..= 10000: the default safety parameters need two \
+     periods within timing_fault_time_s = 10 ms"
+);
+/// Default telemetry rate \[Hz\]; must divide the control rate.
+pub const TELEMETRY_HZ: u16 = 50;
+const _: () = assert!(
+    CONTROL_HZ.is_multiple_of(TELEMETRY_HZ as u32),
+    "NDO_SMC_CONTROL_HZ must be a multiple of the 50 Hz default telemetry rate"
 );
 
-/// External crystal \[Hz\] (8 MHz on most STM32F405 boards; change with the board).
-pub const HSE_HZ: u32 = 8_000_000;
+/// External crystal \[Hz\]: 8 MHz unless `NDO_SMC_HSE_HZ` is set (12 MHz on the
+/// pyboard and the Feather STM32F405; any 4–26 MHz crystal the PLL can use).
+pub const HSE_HZ: u32 = match option_env!("NDO_SMC_HSE_HZ") {
+    Some(text) => parse_decimal(text),
+    None => 8_000_000,
+};
+/// The internal oscillator, the fallback when the crystal does not start \[Hz\].
+pub const HSI_HZ: u32 = 16_000_000;
+
 /// Core clock \[Hz\].
 pub const SYSCLK_HZ: u32 = 168_000_000;
 /// APB1 clock \[Hz\] (42 MHz max): TIM3/4/5/7 and USART2 run from 2 × PCLK1 = 84 MHz.
@@ -22,50 +45,115 @@ pub const PCLK1_HZ: u32 = 42_000_000;
 /// APB2 clock \[Hz\] (84 MHz max): TIM8 runs from 2 × PCLK2 = 168 MHz.
 pub const PCLK2_HZ: u32 = 84_000_000;
 
+/// Main PLL settings: f_VCO = f_in / M · N, SYSCLK = f_VCO / P, 48 MHz = f_VCO / Q.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Pll {
+    /// Input divider M (2 ..= 63), so that f_in / M = 2 MHz (least jitter).
+    pub m: u32,
+    /// Multiplier N (50 ..= 432).
+    pub n: u32,
+    /// System divider P (2, 4, 6 or 8).
+    pub p: u32,
+    /// USB/SDIO divider Q (2 ..= 15).
+    pub q: u32,
+}
+
+impl Pll {
+    /// The settings for input `f_in` \[Hz\] giving exactly `sysclk` \[Hz\] and 48 MHz,
+    /// with the VCO input at 2 MHz and its output in 100–432 MHz (RM0090 §6.3.2);
+    /// fails the build (in a `const`) if there are none.
+    pub const fn for_input(f_in: u32, sysclk: u32) -> Self {
+        assert!(
+            f_in.is_multiple_of(2_000_000),
+            "PLL: the clock input must be a multiple of 2 MHz"
+        );
+        let m = f_in / 2_000_000;
+        assert!(m >= 2 && m <= 63, "PLL: M out of 2..=63");
+        let vco_in = f_in / m;
+        let mut p = 2;
+        while p <= 8 {
+            let vco = sysclk * p;
+            let n = vco / vco_in;
+            if vco.is_multiple_of(vco_in)
+                && vco.is_multiple_of(48_000_000)
+                && vco >= 100_000_000
+                && vco <= 432_000_000
+                && n >= 50
+                && n <= 432
+            {
+                let q = vco / 48_000_000;
+                assert!(q >= 2 && q <= 15, "PLL: Q out of 2..=15");
+                return Self { m, n, p, q };
+            }
+            p += 2;
+        }
+        panic!("PLL: no N and P give SYSCLK and 48 MHz from this input")
+    }
+
+    /// f_VCO \[Hz\] for input `f_in`.
+    pub const fn vco(&self, f_in: u32) -> u32 {
+        f_in / self.m * self.n
+    }
+}
+
+/// The PLL from the crystal, checked at build time.
+pub const PLL_HSE: Pll = Pll::for_input(HSE_HZ, SYSCLK_HZ);
+/// The PLL from the internal oscillator (the fallback), checked at build time.
+pub const PLL_HSI: Pll = Pll::for_input(HSI_HZ, SYSCLK_HZ);
+const _: () = assert!(PLL_HSE.vco(HSE_HZ) / PLL_HSE.p == SYSCLK_HZ);
+const _: () = assert!(PLL_HSI.vco(HSI_HZ) / PLL_HSI.p == SYSCLK_HZ);
+// 8 MHz and 12 MHz, the common crystals, both work (the build fails otherwise).
+const _: () = assert!(Pll::for_input(8_000_000, SYSCLK_HZ).n == 168);
+const _: () = assert!(Pll::for_input(12_000_000, SYSCLK_HZ).m == 6);
+
+/// How long `init` waits for the crystal before falling back to the HSI \[HSI
+/// cycles\]: the HSE needs ~2 ms to start (datasheet t_SU(HSE), 8 MHz); 5 ms here.
+pub const HSE_TIMEOUT_CYCLES: u32 = HSI_HZ / 200;
+
 /// H-bridge PWM frequency \[Hz\]: above hearing; 168 MHz / 20 kHz = 8400 steps of duty.
 pub const PWM_HZ: u32 = 20_000;
-/// Host link baud rate [bit/s] (8N1).
-pub const BAUD: u32 = 115_200;
+/// Host link baud rate [bit/s] (8N1): the protocol's, exact on USART2 at 42 MHz.
+pub const BAUD: u32 = ndo_smc_protocol::link::LINK_BAUD;
 /// Independent-watchdog timeout \[ms\]: 20 control periods at 1 kHz. The LSI that
 /// clocks it is 17–47 kHz (32 kHz nominal), so the real timeout is 14–38 ms.
 pub const WATCHDOG_MS: u32 = 20;
-/// Telemetry records per second (decimated from the control rate).
-pub const TELEMETRY_HZ: u32 = 50;
-/// Control periods per telemetry record.
-pub const TELEMETRY_EVERY: u32 = if CONTROL_HZ > TELEMETRY_HZ {
-    CONTROL_HZ / TELEMETRY_HZ
-} else {
-    1
-};
-/// Commands that may wait between two control ticks (the UART task drops and counts more).
-pub const COMMAND_QUEUE: usize = 8;
-/// Telemetry records that may wait for the idle loop (the control task drops more).
-pub const TELEMETRY_QUEUE: usize = 8;
+/// Requests that may wait between two control ticks (the UART task drops and counts more).
+pub const REQUEST_QUEUE: usize = 8;
+/// Frames that may wait for the transmitter (the control task drops and counts more).
+pub const OUTGOING_QUEUE: usize = 8;
 
-/// The drive: the paper's robot and SMC-NDO gains, the default motor, encoder and
-/// safety parameters (see `ndo-smc-app`), at [`CONTROL_HZ`].
-pub fn app_params() -> AppParams {
+/// The board's name in `Identify`.
+pub const BOARD_NAME: &str = if cfg!(feature = "emulation") {
+    "stm32f405-qemu"
+} else {
+    "stm32f405"
+};
+
+/// The compiled-in defaults: the paper's robot and SMC-NDO gains, the default motor,
+/// encoder and safety parameters (see `ndo-smc-app`), at [`CONTROL_HZ`], telemetry at
+/// [`TELEMETRY_HZ`]. Used when the store is blank, corrupt or rejected.
+pub fn defaults() -> Settings {
     #[allow(clippy::cast_precision_loss)] // ≤ 10 000, exact in f32
     let period_s = 1.0 / CONTROL_HZ as f32;
-    AppParams {
-        period_s,
-        ..AppParams::default()
+    Settings {
+        telemetry_hz: TELEMETRY_HZ,
+        ..Settings::defaults(period_s)
     }
 }
 
 /// Decimal digits → number, at compile time; anything else fails the build.
-const fn parse_hz(text: &str) -> u32 {
+const fn parse_decimal(text: &str) -> u32 {
     let bytes = text.as_bytes();
-    assert!(!bytes.is_empty(), "NDO_SMC_CONTROL_HZ is empty");
+    assert!(!bytes.is_empty(), "a numeric build setting is empty");
     let mut value: u32 = 0;
     let mut i = 0;
     while i < bytes.len() {
         let digit = bytes[i];
         assert!(
             digit.is_ascii_digit(),
-            "NDO_SMC_CONTROL_HZ must be decimal digits"
+            "a numeric build setting must be decimal digits"
         );
-        assert!(value <= 100_000, "NDO_SMC_CONTROL_HZ is too large");
+        assert!(value <= 100_000_000, "a numeric build setting is too large");
         value = value * 10 + (digit - b'0') as u32;
         i += 1;
     }

@@ -1,0 +1,67 @@
+//! Clock start-up: the crystal if it starts in time, the internal oscillator if not.
+//!
+//! stm32f4xx-hal's `freeze` waits for HSERDY without a timeout, so a board without a
+//! working crystal (or with another frequency than the image expects, whose PLL then
+//! never locks in range) would hang there. The crystal is started here first, with a
+//! bounded wait; `freeze` is asked for it only once it runs.
+
+use stm32f4xx_hal::pac::RCC;
+use stm32f4xx_hal::prelude::*;
+use stm32f4xx_hal::rcc::Config;
+
+use crate::settings::{
+    HSE_HZ, HSE_TIMEOUT_CYCLES, PCLK1_HZ, PCLK2_HZ, PLL_HSE, PLL_HSI, SYSCLK_HZ,
+};
+
+/// Which oscillator the clock tree runs from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, defmt::Format)]
+pub enum Source {
+    /// The crystal, `HSE_HZ`.
+    Crystal,
+    /// The internal 16 MHz RC oscillator (±1 % over temperature, so every rate and
+    /// the UART are off by up to that): the crystal did not start.
+    Internal,
+}
+
+/// Starts the crystal and waits at most [`HSE_TIMEOUT_CYCLES`] for it; returns the
+/// clock configuration to freeze and its source. Runs on the reset HSI.
+pub fn start(rcc: &RCC) -> (Config, Source) {
+    rcc.cr().modify(|_, w| w.hseon().set_bit());
+    let mut ready = false;
+    // Each poll is a few cycles, so this waits at most HSE_TIMEOUT_CYCLES.
+    for _ in 0..HSE_TIMEOUT_CYCLES / 4 {
+        if rcc.cr().read().hserdy().bit_is_set() {
+            ready = true;
+            break;
+        }
+    }
+    let base = if ready {
+        Config::hse(HSE_HZ.Hz())
+    } else {
+        // Off again, so the clock security system never sees a half-started crystal.
+        rcc.cr().modify(|_, w| w.hseon().clear_bit());
+        Config::hsi()
+    };
+    let config = base
+        .sysclk(SYSCLK_HZ.Hz())
+        .pclk1(PCLK1_HZ.Hz())
+        .pclk2(PCLK2_HZ.Hz())
+        .require_pll48clk();
+    (
+        config,
+        if ready {
+            Source::Crystal
+        } else {
+            Source::Internal
+        },
+    )
+}
+
+/// The PLL M, N, P, Q the build checked for `source` (logged at start-up; the HAL
+/// computes the same values from the same inputs).
+pub fn pll_for(source: Source) -> crate::settings::Pll {
+    match source {
+        Source::Crystal => PLL_HSE,
+        Source::Internal => PLL_HSI,
+    }
+}
