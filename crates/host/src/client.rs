@@ -10,6 +10,9 @@ use ndo_smc_protocol::link::{
 
 use crate::{HostError, Transport};
 
+/// Identify attempts before [`Client::connect`] reports a timeout.
+const CONNECT_ATTEMPTS: u32 = 3;
+
 /// How the client waits and identifies itself.
 #[derive(Clone, Copy, Debug)]
 pub struct ClientOptions {
@@ -78,7 +81,16 @@ impl<T: Transport> Client<T> {
             last_reference_refusal: None,
             other_version: None,
         };
-        let identity = client.identify()?;
+        // A board that is still starting (or was reset by the connection, as USB
+        // adapters do) misses the first frame: ask again before giving up.
+        let mut attempt = 0;
+        let identity = loop {
+            attempt += 1;
+            match client.identify() {
+                Err(HostError::Timeout { .. }) if attempt < CONNECT_ATTEMPTS => {}
+                other => break other?,
+            }
+        };
         Ok((client, identity))
     }
 

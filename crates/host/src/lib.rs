@@ -9,6 +9,7 @@
 //! firmware's own service, for trying the tool without hardware.
 
 mod client;
+pub mod emulator;
 mod error;
 pub mod kinematics;
 pub mod load;

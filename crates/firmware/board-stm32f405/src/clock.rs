@@ -42,11 +42,17 @@ pub fn start(rcc: &RCC) -> (Config, Source) {
         rcc.cr().modify(|_, w| w.hseon().clear_bit());
         Config::hsi()
     };
-    let config = base
-        .sysclk(SYSCLK_HZ.Hz())
-        .pclk1(PCLK1_HZ.Hz())
-        .pclk2(PCLK2_HZ.Hz())
-        .require_pll48clk();
+    // QEMU models no RCC: its PLL would never report lock, so the emulated image
+    // stays on the 16 MHz HSI without PLL (the crystal poll above still runs and times
+    // out, which is how the emulated run checks the fallback).
+    let config = if cfg!(feature = "emulation") {
+        base
+    } else {
+        base.sysclk(SYSCLK_HZ.Hz())
+            .pclk1(PCLK1_HZ.Hz())
+            .pclk2(PCLK2_HZ.Hz())
+            .require_pll48clk()
+    };
     (
         config,
         if ready {
@@ -55,6 +61,25 @@ pub fn start(rcc: &RCC) -> (Config, Source) {
             Source::Internal
         },
     )
+}
+
+/// The core clock `freeze` must reach \[Hz\].
+pub const fn expected_sysclk() -> u32 {
+    if cfg!(feature = "emulation") {
+        crate::settings::HSI_HZ
+    } else {
+        SYSCLK_HZ
+    }
+}
+
+/// The clock of TIM2–TIM5 \[Hz\]: 2 × PCLK1 on the board; QEMU's timer model counts
+/// at a fixed 1 GHz whatever the RCC says.
+pub fn timer_clock_hz(clocks: &stm32f4xx_hal::rcc::Clocks) -> u32 {
+    if cfg!(feature = "emulation") {
+        1_000_000_000
+    } else {
+        clocks.timclk1().raw()
+    }
 }
 
 /// The PLL M, N, P, Q the build checked for `source` (logged at start-up; the HAL

@@ -5,7 +5,7 @@
 //!
 //! | task | bound to | priority | does |
 //! |---|---|---|---|
-//! | `control` | TIM7 update, [`settings::CONTROL_HZ`] | 16, the device's highest (NVIC level 0) | the queued requests (`Service::handle`), one tick, feeds the watchdog, queues answers and telemetry |
+//! | `control` | TIM2 update, [`settings::CONTROL_HZ`] | 16, the device's highest (NVIC level 0) | the queued requests (`Service::handle`), one tick, feeds the watchdog, queues answers and telemetry |
 //! | `uart` | USART2 RX not empty | 2 | bytes → receiver (frames, session rule) → request queue |
 //! | `idle` | — | 0 | encodes and transmits answers and telemetry on USART2 TX; parameter saves |
 //!
@@ -16,10 +16,14 @@
 #![no_std]
 #![no_main]
 
+#[cfg(not(feature = "emulation"))]
 mod board;
 mod clock;
+#[cfg(feature = "emulation")]
+mod emulated;
 mod link;
 mod settings;
+#[cfg(not(feature = "emulation"))]
 mod store;
 
 use defmt_rtt as _;
@@ -27,29 +31,33 @@ use panic_probe as _;
 
 #[rtic::app(device = stm32f4xx_hal::pac, peripherals = true)]
 mod app {
-    use crate::board::Stm32f405;
+    #[cfg(not(feature = "emulation"))]
+    use crate::board::Stm32f405 as Board;
     use crate::clock::{self, Source};
+    #[cfg(feature = "emulation")]
+    use crate::emulated::{Emulated as Board, StoreFlash};
     use crate::link::{self, Outgoing};
     use crate::settings::{self, OUTGOING_QUEUE, REQUEST_QUEUE};
-    use crate::store::BoardFlash;
+    #[cfg(not(feature = "emulation"))]
+    use crate::store::BoardFlash as StoreFlash;
     use heapless::spsc::{Consumer, Producer, Queue};
     use ndo_smc_app::link::{Answer, BoardInfo, Loaded, ParamStore, Service};
     use ndo_smc_app::{DriveOutput, Hardware};
     use ndo_smc_protocol::link::{BoardMessage, FaultFlags, Incoming, Receiver, encode_board};
+    #[cfg(not(feature = "emulation"))]
+    use stm32f4xx_hal::qei::Qei;
     use stm32f4xx_hal::{
         pac,
         prelude::*,
-        qei::Qei,
         rcc,
         serial::{self, Rx, Serial, Tx},
-        timer::{CounterHz, Event, Flag},
         watchdog::IndependentWatchdog,
     };
 
     /// The drive: the link service (configuration, state) and the hardware.
     pub struct Drive {
         service: Service,
-        board: Stm32f405,
+        board: Board,
     }
 
     #[shared]
@@ -58,7 +66,7 @@ mod app {
     #[local]
     struct Local {
         drive: Drive,
-        tick_timer: CounterHz<pac::TIM7>,
+        tick_timer: TickTimer,
         watchdog: IndependentWatchdog,
         requests_in: Consumer<'static, Incoming, REQUEST_QUEUE>,
         requests_out: Producer<'static, Incoming, REQUEST_QUEUE>,
@@ -67,8 +75,13 @@ mod app {
         rx: Rx<pac::USART2>,
         tx: Tx<pac::USART2>,
         receiver: Receiver,
-        store: ParamStore<BoardFlash>,
+        store: ParamStore<StoreFlash>,
     }
+
+    /// The control tick's timer. In QEMU its update interrupt is pended by SysTick
+    /// instead: QEMU 7.2's TIM2–5 model re-arms each update alarm at the instant it
+    /// fired, a storm of events that starves the guest.
+    type TickTimer = pac::TIM2;
 
     #[init(local = [
         requests: Queue<Incoming, REQUEST_QUEUE> = Queue::new(),
@@ -82,7 +95,7 @@ mod app {
         dp.RCC.csr().modify(|_, w| w.rmvf().set_bit());
         let (clock_config, source) = clock::start(&dp.RCC);
         let mut rcc = dp.RCC.freeze(clock_config);
-        if rcc.clocks.sysclk().raw() != settings::SYSCLK_HZ {
+        if rcc.clocks.sysclk().raw() != clock::expected_sysclk() {
             halt_with("the clock tree did not reach SYSCLK_HZ");
         }
         let mut faults = FaultFlags::default();
@@ -96,7 +109,11 @@ mod app {
         // Parameters: the store's if valid and accepted by the builder, else defaults.
         // Validated before any output is enabled.
         let defaults = settings::defaults();
-        let (store, loaded) = ParamStore::open(BoardFlash::new(dp.FLASH), &defaults);
+        #[cfg(not(feature = "emulation"))]
+        let flash = StoreFlash::new(dp.FLASH);
+        #[cfg(feature = "emulation")]
+        let flash = StoreFlash::new();
+        let (store, loaded) = ParamStore::open(flash, &defaults);
         let (stored, blank) = match loaded {
             Loaded::Stored {
                 settings,
@@ -107,13 +124,23 @@ mod app {
         };
 
         let gpioa = dp.GPIOA.split(&mut rcc);
+        let timer_hz = clock::timer_clock_hz(&rcc.clocks);
+        #[cfg(feature = "emulation")]
+        let mut board = Board::new(
+            microsecond_clock(dp.TIM5, timer_hz, &mut rcc),
+            defaults.params.period_s,
+        );
+        #[cfg(not(feature = "emulation"))]
         let gpiob = dp.GPIOB.split(&mut rcc);
+        #[cfg(not(feature = "emulation"))]
         let gpioc = dp.GPIOC.split(&mut rcc);
 
+        #[cfg(not(feature = "emulation"))]
         let (_pwm, (c1, c2, c3, c4)) = dp.TIM8.pwm_hz(settings::PWM_HZ.Hz(), &mut rcc);
         // Encoder inputs with pull-ups (open-collector encoders and an unplugged cable
         // read high, not floating) and a digital filter (below).
-        let mut board = Stm32f405 {
+        #[cfg(not(feature = "emulation"))]
+        let mut board = Board {
             right_encoder: Qei::new(
                 dp.TIM3,
                 (
@@ -134,8 +161,9 @@ mod app {
             right_in2: c2.with(gpioc.pc7),
             left_in1: c3.with(gpioc.pc8),
             left_in2: c4.with(gpioc.pc9),
-            clock: microsecond_clock(dp.TIM5, &mut rcc),
+            clock: microsecond_clock(dp.TIM5, timer_hz, &mut rcc),
         };
+        #[cfg(not(feature = "emulation"))]
         crate::board::filter_encoder_inputs();
 
         let info = BoardInfo {
@@ -157,10 +185,13 @@ mod app {
         };
         // Safe state before the outputs are enabled; the first tick keeps it (disarmed).
         board.write_outputs(DriveOutput::Brake);
-        board.right_in1.enable();
-        board.right_in2.enable();
-        board.left_in1.enable();
-        board.left_in2.enable();
+        #[cfg(not(feature = "emulation"))]
+        {
+            board.right_in1.enable();
+            board.right_in2.enable();
+            board.left_in1.enable();
+            board.left_in2.enable();
+        }
 
         // RX with a pull-up: an unplugged adapter leaves the line idle (high) instead
         // of floating into framing errors and noise frames.
@@ -182,11 +213,9 @@ mod app {
         let (requests_out, requests_in) = cx.local.requests.split();
         let (outgoing_in, outgoing_out) = cx.local.outgoing.split();
 
-        let mut tick_timer = dp.TIM7.counter_hz(&mut rcc);
-        if tick_timer.start(settings::CONTROL_HZ.Hz()).is_err() {
-            halt_with("TIM7 cannot run at CONTROL_HZ");
-        }
-        tick_timer.listen(Event::Update);
+        let tick_timer = control_timer(dp.TIM2, timer_hz, &mut rcc);
+        #[cfg(feature = "emulation")]
+        start_systick(cx.core.SYST, &board.clock);
 
         // Last, so that a set-up error above halts without a watchdog reset loop.
         let mut watchdog = IndependentWatchdog::new(dp.IWDG);
@@ -229,16 +258,40 @@ mod app {
     /// allow: no interrupt but faults and NMI preempts it, and nothing it touches is
     /// locked by another task.
     #[task(
-        binds = TIM7,
+        binds = TIM2,
         priority = 16,
         local = [drive, tick_timer, watchdog, requests_in, outgoing_in, telemetry_dropped: u32 = 0]
     )]
     fn control(cx: control::Context) {
-        cx.local.tick_timer.clear_flags(Flag::Update);
-        let drive = cx.local.drive;
-        let out = &mut *cx.local.outgoing_in;
+        // Clear the update flag (rc_w0: the zeros written elsewhere clear nothing set).
+        cx.local.tick_timer.sr().write(|w| w.uif().clear_bit());
+        control_period(
+            cx.local.drive,
+            cx.local.watchdog,
+            cx.local.requests_in,
+            cx.local.outgoing_in,
+            cx.local.telemetry_dropped,
+        );
+    }
+
+    /// QEMU's stand-in for the TIM2 update event: SysTick pends the control interrupt
+    /// (see [`TickTimer`]); the control task itself is the board's.
+    #[cfg(feature = "emulation")]
+    #[task(binds = SysTick, priority = 16)]
+    fn emulated_tick(_: emulated_tick::Context) {
+        rtic::pend(pac::Interrupt::TIM2);
+    }
+
+    /// One control period: the queued requests, one tick, the watchdog, the telemetry.
+    fn control_period(
+        drive: &mut Drive,
+        watchdog: &mut IndependentWatchdog,
+        requests_in: &mut Consumer<'static, Incoming, REQUEST_QUEUE>,
+        out: &mut Producer<'static, Outgoing, OUTGOING_QUEUE>,
+        telemetry_dropped: &mut u32,
+    ) {
         // Requests first (at most the queue's depth), so a reference acts this period.
-        while let Some(incoming) = cx.local.requests_in.dequeue() {
+        while let Some(incoming) = requests_in.dequeue() {
             let next = match incoming {
                 Incoming::Request { seq, request } => match drive.service.handle(seq, request) {
                     Answer::Reply(message) => Some(Outgoing::Message(message)),
@@ -256,14 +309,14 @@ mod app {
             }
         }
         let record = drive.service.tick(&mut drive.board);
-        cx.local.watchdog.feed();
-        let counters = link::counters(*cx.local.telemetry_dropped);
+        watchdog.feed();
+        let counters = link::counters(*telemetry_dropped);
         if let Some(t) = drive.service.telemetry(&record, counters)
             && out
                 .enqueue(Outgoing::Message(BoardMessage::Telemetry(t)))
                 .is_err()
         {
-            *cx.local.telemetry_dropped = cx.local.telemetry_dropped.saturating_add(1);
+            *telemetry_dropped = telemetry_dropped.saturating_add(1);
         }
     }
 
@@ -350,13 +403,58 @@ mod app {
         });
     }
 
+    /// SysTick as the control tick's trigger in QEMU, its rate measured against TIM5
+    /// first (QEMU models TIM5's count in virtual nanoseconds, but SysTick's clock is
+    /// whatever the emulator makes of the unmodelled RCC).
+    #[cfg(feature = "emulation")]
+    fn start_systick(mut syst: cortex_m::peripheral::SYST, clock: &pac::TIM5) {
+        use cortex_m::peripheral::{SYST, syst::SystClkSource};
+        const FULL: u32 = 0x00FF_FFFF;
+        const WINDOW_US: u32 = 20_000;
+        syst.set_clock_source(SystClkSource::Core);
+        syst.set_reload(FULL);
+        syst.clear_current();
+        syst.enable_counter();
+        let now = || clock.cnt().read().bits();
+        let (t0, c0) = (now(), SYST::get_current());
+        while now().wrapping_sub(t0) < WINDOW_US {}
+        let (t1, c1) = (now(), SYST::get_current());
+        // SysTick counts down; 20 ms stay within its 24 bits below 800 MHz.
+        let cycles = u64::from(c0.wrapping_sub(c1) & FULL);
+        let hz = cycles * 1_000_000 / u64::from(t1.wrapping_sub(t0).max(1));
+        let reload = hz / u64::from(settings::CONTROL_HZ);
+        syst.set_reload(u32::try_from(reload.clamp(2, u64::from(FULL))).unwrap_or(FULL) - 1);
+        syst.clear_current();
+        syst.enable_interrupt();
+    }
+
+    /// TIM2 (32-bit) as the control tick: an update interrupt every 1/CONTROL_HZ, from
+    /// the timer clock `timer_hz` \[Hz\] (84 MHz; 1 GHz in QEMU), no prescaler.
+    fn control_timer(tim: pac::TIM2, timer_hz: u32, rcc: &mut rcc::Rcc) -> pac::TIM2 {
+        use stm32f4xx_hal::rcc::{Enable, Reset};
+        pac::TIM2::enable(rcc);
+        pac::TIM2::reset(rcc);
+        tim.psc().write(|w| w.psc().set(0));
+        tim.arr()
+            .write(|w| w.arr().set(timer_hz / settings::CONTROL_HZ - 1));
+        tim.egr().write(|w| w.ug().set_bit());
+        // The UG event above set UIF: clear it, so the first tick is a full period late.
+        tim.sr().write(|w| w.uif().clear_bit());
+        // In QEMU the timer stays off (see `TickTimer`); SysTick pends its interrupt.
+        if cfg!(not(feature = "emulation")) {
+            tim.dier().write(|w| w.uie().set_bit());
+            tim.cr1().write(|w| w.cen().set_bit());
+        }
+        tim
+    }
+
     /// TIM5 as a free-running 1 MHz counter over the full 32-bit range (the HAL's
     /// counters stop one short of 2³², which would break wrapping differences).
-    fn microsecond_clock(tim: pac::TIM5, rcc: &mut rcc::Rcc) -> pac::TIM5 {
+    fn microsecond_clock(tim: pac::TIM5, timer_hz: u32, rcc: &mut rcc::Rcc) -> pac::TIM5 {
         use stm32f4xx_hal::rcc::{Enable, Reset};
         pac::TIM5::enable(rcc);
         pac::TIM5::reset(rcc);
-        let prescaler = rcc.clocks.timclk1().raw() / 1_000_000 - 1;
+        let prescaler = timer_hz / 1_000_000 - 1;
         tim.psc().write(|w| w.psc().set(prescaler as u16));
         tim.arr().write(|w| w.arr().set(u32::MAX));
         // Load the prescaler now rather than at the first overflow.
@@ -369,7 +467,7 @@ mod app {
     fn halt_with(error: impl defmt::Format) -> ! {
         loop {
             defmt::error!("ndo-smc board not started: {}", error);
-            cortex_m::asm::delay(settings::SYSCLK_HZ);
+            cortex_m::asm::delay(clock::expected_sysclk());
         }
     }
 }

@@ -110,6 +110,7 @@ const _: () = assert!(Pll::for_input(12_000_000, SYSCLK_HZ).m == 6);
 /// cycles\]: the HSE needs ~2 ms to start (datasheet t_SU(HSE), 8 MHz); 5 ms here.
 pub const HSE_TIMEOUT_CYCLES: u32 = HSI_HZ / 200;
 
+#[cfg(not(feature = "emulation"))]
 /// H-bridge PWM frequency \[Hz\]: above hearing; 168 MHz / 20 kHz = 8400 steps of duty.
 pub const PWM_HZ: u32 = 20_000;
 /// Host link baud rate [bit/s] (8N1): the protocol's, exact on USART2 at 42 MHz.

@@ -1,0 +1,87 @@
+//! Stand-ins for what QEMU's `netduinoplus2` does not model (feature `emulation`):
+//! the encoders and bridges (a simulated pair of wheels fed by the duty the drive
+//! writes) and the parameter store's flash (RAM). The clock, the link, the service
+//! and the tick are the shipped ones. What each stand-in leaves untested:
+//! `docs/emulation.md`.
+
+use ndo_smc_app::link::{RECORD_MAX, RamFlash};
+use ndo_smc_app::{DriveOutput, Hardware, Wheels};
+use stm32f4xx_hal::pac::TIM5;
+
+/// The parameter store's stand-in: two RAM slots, blank at every start.
+pub type StoreFlash = RamFlash<RECORD_MAX>;
+
+/// Reflected inertia per wheel [kg m²].
+const J: f32 = 0.02;
+/// Viscous friction [N m s/rad].
+const B: f32 = 0.005;
+/// Wheel torque per volt and back-EMF damping at the wheel: the default motor
+/// (`ndo-smc-app`): 1 N m/V, 1 N m s/rad, 24 V supply.
+const SUPPLY_V: f32 = 24.0;
+/// Encoder counts per wheel radian: 8192 counts per motor revolution × 20 : 1 / 2π.
+const COUNTS_PER_RAD: f32 = 8192.0 * 20.0 / core::f32::consts::TAU;
+
+/// Two wheels J·ẇ = τ − b·w, τ = V_s·duty − w, integrated over one control period at
+/// every `write_outputs`, read through encoder counts
+/// as the QEI would count them (left encoder and motor mounted mirrored, as the
+/// default parameters say).
+pub struct Emulated {
+    /// TIM5 counting microseconds.
+    pub clock: TIM5,
+    w: [f32; 2],
+    angle: [f32; 2],
+    duty: [f32; 2],
+    period_s: f32,
+}
+
+impl Emulated {
+    /// At rest; the wheels advance `period_s` \[s\] per control period.
+    pub fn new(clock: TIM5, period_s: f32) -> Self {
+        Self {
+            clock,
+            w: [0.0; 2],
+            angle: [0.0; 2],
+            duty: [0.0; 2],
+            period_s,
+        }
+    }
+
+    fn advance(&mut self, dt: f32) {
+        // Four Euler substeps: at 1 kHz, dt/4 = 250 µs ≪ J / (1 + b) = 20 ms.
+        let h = dt / 4.0;
+        for _ in 0..4 {
+            for i in 0..2 {
+                let torque = SUPPLY_V * self.duty[i] - self.w[i];
+                self.w[i] += (torque - B * self.w[i]) / J * h;
+                self.angle[i] += self.w[i] * h;
+            }
+        }
+    }
+}
+
+impl Hardware for Emulated {
+    fn read_encoders(&mut self) -> Wheels<u16> {
+        #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)] // wrapping 16-bit
+        let count = |a: f32| (a * COUNTS_PER_RAD) as i32 as u16;
+        Wheels::new(count(self.angle[0]), count(-self.angle[1]))
+    }
+
+    fn write_outputs(&mut self, output: DriveOutput) {
+        // One nominal period per tick, not the measured time since the last one: the
+        // drive turns counts into speeds over the nominal period, and QEMU's timing
+        // jitters with the host's load (a 10 ms stall would read as 10× the speed).
+        self.advance(self.period_s);
+        self.duty = match output {
+            // Bridge coordinates → wheel coordinates (left motor mirrored).
+            DriveOutput::Run(d) => [d.right, -d.left],
+            // Braking shorts the motor: zero volts, the back-EMF damps.
+            DriveOutput::Brake => [0.0; 2],
+            // Coasting: no current, i.e. the bridge voltage equals the back-EMF.
+            DriveOutput::Coast => [self.w[0] / SUPPLY_V, self.w[1] / SUPPLY_V],
+        };
+    }
+
+    fn now_us(&mut self) -> u32 {
+        self.clock.cnt().read().bits()
+    }
+}

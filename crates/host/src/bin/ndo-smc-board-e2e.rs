@@ -1,0 +1,322 @@
+//! `ndo-smc-board-e2e`: boots the STM32F405 board image (feature `emulation`) on QEMU
+//! `netduinoplus2` and drives it through the host library over USART2 on a loopback
+//! TCP port. Exits non-zero if any check fails. `docs/emulation.md` lists the checks
+//! and the stand-ins.
+
+use std::process::ExitCode;
+use std::thread;
+use std::time::{Duration, Instant};
+
+use ndo_smc_host::emulator::{self, Emulator};
+use ndo_smc_host::protocol::{
+    DriveState, FaultFlags, GainsWire, LawWire, ParamGroup, Params, ParamsSource, Rejection,
+    Telemetry, TelemetryWire,
+};
+use ndo_smc_host::trace::fault_names;
+use ndo_smc_host::{Client, ClientOptions, HostError, TcpTransport, Transport};
+
+/// Command timeout set for the run \[s\].
+const COMMAND_TIMEOUT_S: f32 = 0.5;
+
+/// Bytes of noise sent in the flood check.
+const JUNK_BYTES: usize = 8_000;
+
+/// One check's outcome.
+struct Outcome {
+    failures: Vec<String>,
+}
+
+impl Outcome {
+    fn check(&mut self, ok: bool, what: &str, detail: String) {
+        println!("{} {what}: {detail}", if ok { "PASS" } else { "FAIL" });
+        if !ok {
+            self.failures.push(what.to_owned());
+        }
+    }
+}
+
+fn main() -> ExitCode {
+    let start = Instant::now();
+    let root = emulator::repo_root();
+    eprintln!("==> building the emulation image");
+    let image = match emulator::build_image(&root) {
+        Ok(p) => p,
+        Err(e) => {
+            eprintln!("board-e2e: {e}");
+            return ExitCode::FAILURE;
+        }
+    };
+    let built = start.elapsed();
+    eprintln!(
+        "==> booting {} on qemu-system-arm -M netduinoplus2",
+        image.display()
+    );
+    let mut emu = match Emulator::boot(&image) {
+        Ok(e) => e,
+        Err(e) => {
+            eprintln!("board-e2e: {e}");
+            return ExitCode::FAILURE;
+        }
+    };
+    let mut outcome = Outcome {
+        failures: Vec::new(),
+    };
+    let run_start = Instant::now();
+    let result = emu.connect().and_then(|t| run(t, &mut outcome));
+    if let Err(e) = result {
+        outcome.check(false, "the run", e.to_string());
+    }
+    match emu.stack_depth() {
+        Ok(Some(depth)) => outcome.check(
+            depth < 8 * 1024,
+            "stack depth (painted stack, QEMU monitor)",
+            format!("{depth} bytes used below the top of SRAM"),
+        ),
+        Ok(None) => outcome.check(
+            false,
+            "stack depth",
+            "not readable or over 16 KiB".to_owned(),
+        ),
+        Err(e) => outcome.check(false, "stack depth", e.to_string()),
+    }
+    emu.stop();
+    println!(
+        "board-e2e: image build {:.1} s, emulated run {:.1} s, total {:.1} s",
+        built.as_secs_f64(),
+        run_start.elapsed().as_secs_f64(),
+        start.elapsed().as_secs_f64()
+    );
+    if outcome.failures.is_empty() {
+        println!("board-e2e: all checks passed");
+        ExitCode::SUCCESS
+    } else {
+        println!("board-e2e: FAILED: {}", outcome.failures.join(", "));
+        ExitCode::FAILURE
+    }
+}
+
+fn telemetry(c: &mut Client<TcpTransport>) -> Result<Telemetry, HostError> {
+    c.next_telemetry(Duration::from_secs(2))
+}
+
+/// Sends `w` every 10 ms for `seconds`; the last telemetry.
+fn drive(c: &mut Client<TcpTransport>, w: [f32; 2], seconds: f64) -> Result<Telemetry, HostError> {
+    let start = Instant::now();
+    while start.elapsed().as_secs_f64() < seconds {
+        c.write(w, [0.0, 0.0])?;
+        thread::sleep(Duration::from_millis(10));
+        c.read()?;
+    }
+    telemetry(c)
+}
+
+fn run(transport: TcpTransport, o: &mut Outcome) -> Result<(), HostError> {
+    let options = ClientOptions {
+        timeout: Duration::from_secs(2),
+        record: true,
+        ..ClientOptions::default()
+    };
+    let (mut c, id) = Client::connect(transport, options)?;
+    o.check(
+        id.board.as_str() == "stm32f405-qemu" && id.control_hz == 1000,
+        "identify",
+        format!(
+            "board {}, firmware {}, protocol {}, {} Hz, parameters {:?}",
+            id.board, id.firmware, id.protocol, id.control_hz, id.params
+        ),
+    );
+    o.check(
+        id.faults.has(FaultFlags::CRYSTAL_FAILED)
+            && id.faults.has(FaultFlags::DEFAULT_PARAMS)
+            && id.params == ParamsSource::DefaultsBlank,
+        "start-up: no crystal in QEMU → HSI fallback reported; blank store → defaults reported",
+        fault_names(id.faults),
+    );
+
+    // Parameters: set, read back.
+    let gains = GainsWire {
+        lambda: 20.0,
+        switching_gain: 10.0,
+        boundary_layer: 0.2,
+        law: LawWire::BoundaryLayer,
+    };
+    c.set(Params::Gains(gains))?;
+    let back = c.get(ParamGroup::Gains)?;
+    o.check(
+        back == Params::Gains(gains),
+        "set and read back gains",
+        format!("{back:?}"),
+    );
+
+    // A bad parameter: rejected by name, nothing changed.
+    let before = c.get(ParamGroup::Robot)?;
+    let Params::Robot(mut robot) = before else {
+        return Err(HostError::Unexpected {
+            what: "get robot".to_owned(),
+            answer: format!("{before:?}"),
+        });
+    };
+    robot.mass = -15.0;
+    let rejected = c.set(Params::Robot(robot));
+    let after = c.get(ParamGroup::Robot)?;
+    let named = matches!(&rejected, Err(HostError::Rejected { reason: Rejection::Invalid(r), .. }) if r.contains("mass"));
+    o.check(
+        named && after == before,
+        "bad parameter rejected with its name, nothing changed",
+        format!("{rejected:?}"),
+    );
+
+    // Telemetry at 500 Hz for 2 s.
+    c.set(Params::Telemetry(TelemetryWire { rate_hz: 500 }))?;
+    c.take_telemetry();
+    let window = Instant::now();
+    while window.elapsed() < Duration::from_secs(2) {
+        c.pump(Duration::from_millis(20))?;
+    }
+    let samples = c.take_telemetry();
+    let secs = window.elapsed().as_secs_f64();
+    let last = samples.last().copied().unwrap_or_default();
+    let first = samples.first().copied().unwrap_or_default();
+    #[allow(clippy::cast_precision_loss)]
+    let rate = samples.len() as f64 / secs;
+    // The board clock's view: mean spacing of the samples received.
+    #[allow(clippy::cast_precision_loss)]
+    let spacing_us =
+        f64::from(last.t_us.wrapping_sub(first.t_us)) / (samples.len().max(2) - 1) as f64;
+    let plausible = samples.iter().all(|t| {
+        t.state == DriveState::Disarmed
+            && t.w == [0.0, 0.0]
+            && t.faults.has(FaultFlags::CRYSTAL_FAILED)
+    });
+    // QEMU runs in real time on a shared host: half the rate is the pass mark, the
+    // achieved rate is the number reported. Every frame sent must arrive.
+    o.check(
+        rate >= 250.0 && plausible && last.link.telemetry_dropped == 0 && c.counters().dropped == 0,
+        "telemetry at 500 Hz",
+        format!(
+            "{} frames in {secs:.2} s = {rate:.0} /s (board clock: one per {spacing_us:.0} µs), \
+             board dropped {}, host dropped {}, values plausible: {plausible}",
+            samples.len(),
+            last.link.telemetry_dropped,
+            c.counters().dropped
+        ),
+    );
+    c.set(Params::Telemetry(TelemetryWire { rate_hz: 100 }))?;
+
+    // A longer command timeout (QEMU on a loaded host delays frames by tens of ms).
+    let Params::Safety(mut safety) = c.get(ParamGroup::Safety)? else {
+        return Err(HostError::Unexpected {
+            what: "get safety".to_owned(),
+            answer: String::new(),
+        });
+    };
+    safety.command_timeout_s = COMMAND_TIMEOUT_S;
+    c.set(Params::Safety(safety))?;
+
+    // Arm and drive.
+    c.arm()?;
+    let t = drive(&mut c, [5.0, 4.0], 1.5)?;
+    o.check(
+        t.state == DriveState::Running && (t.w[0] - 5.0).abs() < 0.5 && (t.w[1] - 4.0).abs() < 0.5,
+        "arm and drive 5 / 4 rad/s",
+        format!(
+            "state {:?}, w {:?}, torque {:?}, d_hat {:?}",
+            t.state, t.w, t.torque, t.d_hat
+        ),
+    );
+
+    // Silence: ramp, then stop; a late reference does not move it.
+    let silent = Instant::now();
+    let mut stopped = None;
+    while silent.elapsed() < Duration::from_secs(4) {
+        let t = telemetry(&mut c)?;
+        if t.state != DriveState::Running {
+            stopped = Some((t, silent.elapsed()));
+            break;
+        }
+    }
+    match stopped {
+        Some((t, after)) => o.check(
+            // The timeout, then 5 rad/s at 20 rad/s² (0.25 s).
+            t.state == DriveState::LinkLost
+                && (f64::from(COMMAND_TIMEOUT_S) + 0.2..3.0).contains(&after.as_secs_f64()),
+            "silence → ramp → stop",
+            format!(
+                "{:?} after {:.2} s, flags {}",
+                t.state,
+                after.as_secs_f64(),
+                fault_names(t.faults)
+            ),
+        ),
+        None => o.check(
+            false,
+            "silence → ramp → stop",
+            "still running after 4 s".to_owned(),
+        ),
+    }
+    let t = drive(&mut c, [5.0, 5.0], 0.3)?;
+    o.check(
+        t.state == DriveState::LinkLost && t.w_ref == [0.0, 0.0],
+        "a late reference does not move it",
+        format!(
+            "{:?}, w_ref {:?}, refused by board: {}",
+            t.state,
+            t.w_ref,
+            c.counters().references_refused
+        ),
+    );
+
+    // A flood of junk changes nothing.
+    let before = telemetry(&mut c)?;
+    let mut junk = Vec::with_capacity(JUNK_BYTES);
+    let mut x: u32 = 0x9E37_79B9;
+    while junk.len() < JUNK_BYTES {
+        x ^= x << 13;
+        x ^= x >> 17;
+        x ^= x << 5;
+        junk.extend_from_slice(&x.to_le_bytes());
+    }
+    c.transport_mut().send(&junk)?;
+    // QEMU's USART takes one byte per read of its data register: wait until the board
+    // has taken them all in (its dropped count stops moving).
+    let mut seen = before.link.dropped;
+    let settle = Instant::now();
+    loop {
+        thread::sleep(Duration::from_millis(300));
+        let now = telemetry(&mut c)?.link.dropped;
+        if now == seen && now > before.link.dropped || settle.elapsed() > Duration::from_secs(20) {
+            break;
+        }
+        seen = now;
+    }
+    let gains_after = c.get(ParamGroup::Gains)?;
+    let after = telemetry(&mut c)?;
+    o.check(
+        after.link.dropped > before.link.dropped
+            && after.state == before.state
+            && gains_after == Params::Gains(gains)
+            && after.link.accepted == before.link.accepted + 1,
+        "junk bytes: dropped, counted, nothing changed",
+        format!(
+            "{JUNK_BYTES} bytes: dropped {} → {}, accepted {} → {} (the one get after), state {:?}",
+            before.link.dropped,
+            after.link.dropped,
+            before.link.accepted,
+            after.link.accepted,
+            after.state
+        ),
+    );
+
+    // The host restarts: a new session is heard at once.
+    let transport = c.into_transport();
+    let (mut c, _) = Client::connect(transport, ClientOptions::default())?;
+    c.arm()?;
+    let t = drive(&mut c, [2.0, 2.0], 0.5)?;
+    o.check(
+        t.state == DriveState::Running,
+        "a restarted host (new session, sequence from 1) arms and drives",
+        format!("{:?}, w {:?}", t.state, t.w),
+    );
+    c.disarm()?;
+    Ok(())
+}
