@@ -6,7 +6,7 @@ use ndo_smc_protocol::link::Rejection;
 #[derive(Debug, thiserror::Error)]
 pub enum HostError {
     /// The serial port does not exist or cannot be opened.
-    #[error("cannot open serial port {port}: {reason} (ports found: {available})")]
+    #[error("cannot open {port}: {reason} (serial ports found: {available})")]
     Port {
         /// The port asked for.
         port: String,

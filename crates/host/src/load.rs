@@ -120,7 +120,25 @@ pub fn to_table(params: &Params) -> Result<toml::Table, String> {
         Params::Safety(v) => toml::Table::try_from(v),
         Params::Telemetry(v) => toml::Table::try_from(v),
     };
-    t.map_err(|e| e.to_string())
+    t.map(|mut t| {
+        shortest_floats(&mut t);
+        t
+    })
+    .map_err(|e| e.to_string())
+}
+
+/// The wire's `f32`s, widened to TOML's `f64`, printed as the `f32` they are (0.1, not
+/// 0.10000000149011612).
+fn shortest_floats(table: &mut toml::Table) {
+    for (_, value) in table.iter_mut() {
+        if let toml::Value::Float(x) = value {
+            #[allow(clippy::cast_possible_truncation)] // the value came from an f32
+            let narrow = *x as f32;
+            if let Ok(short) = narrow.to_string().parse::<f64>() {
+                *x = short;
+            }
+        }
+    }
 }
 
 #[cfg(test)]

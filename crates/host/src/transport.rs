@@ -100,7 +100,8 @@ impl TcpTransport {
         let failed = |reason: String| HostError::Port {
             port: format!("tcp:{address}"),
             reason,
-            available: "(TCP: start the emulator or `ndo-smc-ctl sim` first)".to_owned(),
+            available: "not applicable; for TCP start the emulator or `ndo-smc-ctl sim` first"
+                .to_owned(),
         };
         let addr = address
             .to_socket_addrs()

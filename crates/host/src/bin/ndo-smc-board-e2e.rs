@@ -307,6 +307,14 @@ fn run(transport: TcpTransport, o: &mut Outcome) -> Result<(), HostError> {
         ),
     );
 
+    // Save while stopped (the emulated store is RAM: the record logic runs, no flash).
+    let saved = c.save();
+    o.check(
+        matches!(saved, Ok(1)),
+        "save parameters while stopped",
+        format!("{saved:?}"),
+    );
+
     // The host restarts: a new session is heard at once.
     let transport = c.into_transport();
     let (mut c, _) = Client::connect(transport, ClientOptions::default())?;

@@ -316,17 +316,24 @@ fn geometry<T: Transport>(client: &mut Client<T>) -> Result<Geometry, HostError>
 }
 
 /// Sends each group the document sets, merged over the board's current values, in
-/// dependency order; stops at the first rejection (earlier groups stay applied).
+/// dependency order. Every table is checked before anything is sent; a group the board
+/// rejects stops the rest (the groups before it stay applied, and are named).
 fn apply_file<T: Transport>(
     client: &mut Client<T>,
     doc: &toml::Table,
     name: &str,
 ) -> Result<(), HostError> {
+    let mut merged = Vec::new();
     for (group, table) in load::groups(doc).map_err(|e| file_error(name, e))? {
         let section = load::section_of(group);
         let current = client.get(group)?;
-        let merged = load::merge(&current, section, table).map_err(|e| file_error(name, e))?;
-        client.set(merged)?;
+        merged.push((
+            section,
+            load::merge(&current, section, table).map_err(|e| file_error(name, e))?,
+        ));
+    }
+    for (section, params) in merged {
+        client.set(params)?;
         println!("[{section}] set");
     }
     Ok(())
@@ -400,12 +407,13 @@ fn print_identity(id: &Identity) {
 fn serve_sim(listen: &str) -> Result<(), HostError> {
     let listener = std::net::TcpListener::bind(listen)?;
     eprintln!("simulated board on {listen} (Ctrl-C to stop)");
+    // One board for every connection, so settings persist as on a real board (it is
+    // paused while no host is connected).
+    let mut board = sim::SimBoard::new();
     loop {
         let (mut stream, peer) = listener.accept()?;
         stream.set_nodelay(true)?;
         eprintln!("host connected from {peer}");
-        // The board keeps running between connections, as a real one does.
-        let mut board = sim::SimBoard::new();
         if let Err(e) = board.serve(&mut stream, 1.0, None) {
             eprintln!("connection ended: {e}");
         }
