@@ -83,7 +83,18 @@ impl Emulator {
         let serial_port = free_port()?;
         let monitor_port = free_port()?;
         let child = Command::new("qemu-system-arm")
-            .args(["-M", "netduinoplus2", "-display", "none", "-kernel"])
+            // Virtual time from the instruction count (16 ns each): the guest's clocks
+            // then run evenly whatever the host's load, so the checks can time the
+            // board by its own clock.
+            .args([
+                "-M",
+                "netduinoplus2",
+                "-display",
+                "none",
+                "-icount",
+                "shift=4",
+                "-kernel",
+            ])
             .arg(image)
             .args(["-serial", "null", "-serial"])
             .arg(format!(

@@ -177,26 +177,32 @@ fn run(transport: TcpTransport, o: &mut Outcome) -> Result<(), HostError> {
     let secs = window.elapsed().as_secs_f64();
     let last = samples.last().copied().unwrap_or_default();
     let first = samples.first().copied().unwrap_or_default();
+    // On the board's clock: one sample every 2 ms, so the span says how many it sent.
+    let span_us = last.t_us.wrapping_sub(first.t_us);
+    let sent = span_us / 2000 + 1;
+    let received = u32::try_from(samples.len()).unwrap_or(u32::MAX);
     #[allow(clippy::cast_precision_loss)]
-    let rate = samples.len() as f64 / secs;
-    // The board clock's view: mean spacing of the samples received.
+    let per_board_s = f64::from(received.saturating_sub(1)) * 1e6 / f64::from(span_us.max(1));
     #[allow(clippy::cast_precision_loss)]
-    let spacing_us =
-        f64::from(last.t_us.wrapping_sub(first.t_us)) / (samples.len().max(2) - 1) as f64;
+    let per_wall_s = samples.len() as f64 / secs;
     let plausible = samples.iter().all(|t| {
         t.state == DriveState::Disarmed
             && t.w == [0.0, 0.0]
             && t.faults.has(FaultFlags::CRYSTAL_FAILED)
     });
-    // QEMU runs in real time on a shared host: half the rate is the pass mark, the
-    // achieved rate is the number reported. Every frame sent must arrive.
     o.check(
-        rate >= 250.0 && plausible && last.link.telemetry_dropped == 0 && c.counters().dropped == 0,
+        received >= 200
+            && received + 1 >= sent
+            && (495.0..=505.0).contains(&per_board_s)
+            && plausible
+            && last.link.telemetry_dropped == 0
+            && c.counters().dropped == 0,
         "telemetry at 500 Hz",
         format!(
-            "{} frames in {secs:.2} s = {rate:.0} /s (board clock: one per {spacing_us:.0} µs), \
-             board dropped {}, host dropped {}, values plausible: {plausible}",
-            samples.len(),
+            "{received} frames received of {sent} sent in {:.3} s of board time \
+             ({per_board_s:.1} /s; {per_wall_s:.0} /s of wall time), board dropped {}, \
+             host dropped {}, values plausible: {plausible}",
+            f64::from(span_us) * 1e-6,
             last.link.telemetry_dropped,
             c.counters().dropped
         ),
@@ -225,33 +231,35 @@ fn run(transport: TcpTransport, o: &mut Outcome) -> Result<(), HostError> {
         ),
     );
 
-    // Silence: ramp, then stop; a late reference does not move it.
+    // Silence: ramp, then stop; timed on the board by the command age at the stop.
     let silent = Instant::now();
     let mut stopped = None;
-    while silent.elapsed() < Duration::from_secs(4) {
+    while silent.elapsed() < Duration::from_secs(20) {
         let t = telemetry(&mut c)?;
         if t.state != DriveState::Running {
-            stopped = Some((t, silent.elapsed()));
+            stopped = Some(t);
             break;
         }
     }
+    // The timeout, then 5 rad/s at 20 rad/s² (250 ms); ± 25 ms: the 10 ms telemetry
+    // period and the age of the last reference when it was taken.
+    #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+    let expected_ms = (COMMAND_TIMEOUT_S * 1000.0) as u16 + 250;
     match stopped {
-        Some((t, after)) => o.check(
-            // The timeout, then 5 rad/s at 20 rad/s² (0.25 s).
-            t.state == DriveState::LinkLost
-                && (f64::from(COMMAND_TIMEOUT_S) + 0.2..3.0).contains(&after.as_secs_f64()),
+        Some(t) => o.check(
+            t.state == DriveState::LinkLost && t.command_age_ms.abs_diff(expected_ms) <= 15,
             "silence → ramp → stop",
             format!(
-                "{:?} after {:.2} s, flags {}",
+                "{:?} {} ms after the last reference (expected {expected_ms}), flags {}",
                 t.state,
-                after.as_secs_f64(),
+                t.command_age_ms,
                 fault_names(t.faults)
             ),
         ),
         None => o.check(
             false,
             "silence → ramp → stop",
-            "still running after 4 s".to_owned(),
+            "still running after 20 s".to_owned(),
         ),
     }
     let t = drive(&mut c, [5.0, 5.0], 0.3)?;
