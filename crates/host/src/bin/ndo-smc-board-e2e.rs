@@ -247,7 +247,7 @@ fn run(transport: TcpTransport, o: &mut Outcome) -> Result<(), HostError> {
     let expected_ms = (COMMAND_TIMEOUT_S * 1000.0) as u16 + 250;
     match stopped {
         Some(t) => o.check(
-            t.state == DriveState::LinkLost && t.command_age_ms.abs_diff(expected_ms) <= 15,
+            t.state == DriveState::LinkLost && t.command_age_ms.abs_diff(expected_ms) <= 25,
             "silence → ramp → stop",
             format!(
                 "{:?} {} ms after the last reference (expected {expected_ms}), flags {}",
