@@ -84,15 +84,16 @@ impl Emulator {
         let monitor_port = free_port()?;
         let child = Command::new("qemu-system-arm")
             // Virtual time from the instruction count (16 ns each): the guest's clocks
-            // then run evenly whatever the host's load, so the checks can time the
-            // board by its own clock.
+            // then run evenly whatever the host's load, so the checks time the board by
+            // its own clock; `align` keeps virtual time from running ahead of real time
+            // (the host's 10 ms reference period must stay inside the command timeout).
             .args([
                 "-M",
                 "netduinoplus2",
                 "-display",
                 "none",
                 "-icount",
-                "shift=4",
+                "shift=4,align=on",
                 "-kernel",
             ])
             .arg(image)

@@ -79,8 +79,8 @@ mod app {
     }
 
     /// The control tick's timer. In QEMU its update interrupt is pended by SysTick
-    /// instead: QEMU 7.2's TIM2–5 model re-arms each update alarm at the instant it
-    /// fired, a storm of events that starves the guest.
+    /// instead: with QEMU 7.2's TIM2–5 model the counter runs past ARR and the update
+    /// interrupts come a few per second, irregularly (measured; `docs/emulation.md`).
     type TickTimer = pac::TIM2;
 
     #[init(local = [

@@ -16,7 +16,7 @@ use ndo_smc_host::trace::fault_names;
 use ndo_smc_host::{Client, ClientOptions, HostError, TcpTransport, Transport};
 
 /// Command timeout set for the run \[s\].
-const COMMAND_TIMEOUT_S: f32 = 0.5;
+const COMMAND_TIMEOUT_S: f32 = 2.0;
 
 /// Bytes of noise sent in the flood check.
 const JUNK_BYTES: usize = 8_000;
@@ -209,7 +209,8 @@ fn run(transport: TcpTransport, o: &mut Outcome) -> Result<(), HostError> {
     );
     c.set(Params::Telemetry(TelemetryWire { rate_hz: 100 }))?;
 
-    // A longer command timeout (QEMU on a loaded host delays frames by tens of ms).
+    // A longer command timeout: QEMU on a loaded host has been seen to hold the host's
+    // frames back for over 0.5 s of board time.
     let Params::Safety(mut safety) = c.get(ParamGroup::Safety)? else {
         return Err(HostError::Unexpected {
             what: "get safety".to_owned(),
@@ -226,28 +227,39 @@ fn run(transport: TcpTransport, o: &mut Outcome) -> Result<(), HostError> {
         t.state == DriveState::Running && (t.w[0] - 5.0).abs() < 0.5 && (t.w[1] - 4.0).abs() < 0.5,
         "arm and drive 5 / 4 rad/s",
         format!(
-            "state {:?}, w {:?}, torque {:?}, d_hat {:?}",
-            t.state, t.w, t.torque, t.d_hat
+            "state {:?}, w {:?}, torque {:?}, d_hat {:?}, command age {} ms, references \
+             refused {} (last: {:?}), requests accepted {}",
+            t.state,
+            t.w,
+            t.torque,
+            t.d_hat,
+            t.command_age_ms,
+            c.counters().references_refused,
+            c.last_reference_refusal(),
+            t.link.accepted
         ),
     );
 
     // Silence: ramp, then stop; timed on the board by the command age at the stop.
     let silent = Instant::now();
     let mut stopped = None;
-    while silent.elapsed() < Duration::from_secs(20) {
-        let t = telemetry(&mut c)?;
-        if t.state != DriveState::Running {
-            stopped = Some(t);
-            break;
-        }
+    c.take_telemetry();
+    while stopped.is_none() && silent.elapsed() < Duration::from_secs(20) {
+        c.pump(Duration::from_millis(20))?;
+        // The first sample that is not running, not the newest one.
+        stopped = c
+            .take_telemetry()
+            .into_iter()
+            .find(|t| t.state != DriveState::Running);
     }
-    // The timeout, then 5 rad/s at 20 rad/s² (250 ms); ± 25 ms: the 10 ms telemetry
-    // period and the age of the last reference when it was taken.
+    // The timeout, then 5 rad/s at 20 rad/s² (250 ms), then up to one 10 ms telemetry
+    // period until the first sample that shows it.
     #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
     let expected_ms = (COMMAND_TIMEOUT_S * 1000.0) as u16 + 250;
     match stopped {
         Some(t) => o.check(
-            t.state == DriveState::LinkLost && t.command_age_ms.abs_diff(expected_ms) <= 25,
+            t.state == DriveState::LinkLost
+                && (expected_ms..=expected_ms + 15).contains(&t.command_age_ms),
             "silence → ramp → stop",
             format!(
                 "{:?} {} ms after the last reference (expected {expected_ms}), flags {}",
