@@ -220,3 +220,50 @@ fn stored_settings_the_builder_rejects_fall_back_to_the_defaults() {
     );
     assert!(t.faults.has(FaultFlags::WATCHDOG_RESET) && t.faults.has(FaultFlags::DEFAULT_PARAMS));
 }
+
+#[test]
+fn a_new_observer_gain_while_running_does_not_bump_the_estimate() {
+    let (mut s, mut hw) = start();
+    reply(s.handle(1, Request::Arm));
+    let r = Request::Reference {
+        w_ref: [3.0, 3.0],
+        w_ref_dot: [0.0, 0.0],
+    };
+    // The wheels creep at a constant speed far below the reference: the law pushes
+    // and the observer builds up an estimate.
+    for k in 0..300u32 {
+        if k % 20 == 0 {
+            s.handle(2 + k, r.clone());
+        }
+        hw.advance(Wheels::new(2, -2), 1000);
+        s.tick(&mut hw);
+    }
+    let mut same = s.clone();
+    let mut hw_same = Bench::new();
+    (hw_same.counts, hw_same.now) = (hw.counts, hw.now);
+    let Params::Observer(mut observer) = group_of(s.settings(), ParamGroup::Observer) else {
+        panic!()
+    };
+    observer.gain = 80.0;
+    let answer = reply(s.handle(400, Request::SetParams(Params::Observer(observer))));
+    assert_eq!(
+        answer,
+        BoardMessage::Ack {
+            seq: 400,
+            ack: Ack::Done
+        }
+    );
+    hw.advance(Wheels::new(2, -2), 1000);
+    hw_same.advance(Wheels::new(2, -2), 1000);
+    let retuned = s.tick(&mut hw);
+    let unchanged = same.tick(&mut hw_same);
+    assert!(unchanged.d_hat.right.abs() > 0.1, "{:?}", unchanged.d_hat);
+    let jump = (retuned.d_hat.right - unchanged.d_hat.right).abs();
+    assert!(
+        jump < 1e-4,
+        "d_hat {:?} vs {:?}",
+        retuned.d_hat,
+        unchanged.d_hat
+    );
+    assert_eq!(retuned.mode, ndo_smc_app::Mode::Running);
+}
