@@ -22,7 +22,11 @@ fn start() -> (Client<PipeEnd>, thread::JoinHandle<()>) {
             .serve(&mut board_end, 1.0, Some(Duration::from_secs(60)))
             .unwrap();
     });
-    let (client, identity) = Client::connect(host, ClientOptions::default()).unwrap();
+    let options = ClientOptions {
+        record: true,
+        ..ClientOptions::default()
+    };
+    let (client, identity) = Client::connect(host, options).unwrap();
     assert_eq!(identity.board.as_str(), "simulated");
     assert_eq!(identity.control_hz, 1000);
     assert_eq!(identity.params, ParamsSource::DefaultsBlank);
@@ -93,6 +97,14 @@ fn parameters_drive_telemetry_and_link_loss_over_the_loopback() {
     client.read().unwrap();
     assert_eq!(client.counters().references_refused, 1);
 
+    // A command timeout of 0.5 s: the simulated board runs in real time, and a loaded
+    // test machine may stall this thread for longer than the default 100 ms.
+    let Params::Safety(mut safety) = client.get(ParamGroup::Safety).unwrap() else {
+        panic!()
+    };
+    safety.command_timeout_s = 0.5;
+    client.set(Params::Safety(safety)).unwrap();
+
     // Arm and drive: the wheels follow.
     client.arm().unwrap();
     let t = drive(&mut client, [5.0, 4.0], 1.0);
@@ -103,20 +115,29 @@ fn parameters_drive_telemetry_and_link_loss_over_the_loopback() {
         t.w
     );
     assert_eq!(t.w_ref, [5.0, 4.0]);
-    assert!(t.command_age_ms <= 50, "{}", t.command_age_ms);
+    assert!(t.command_age_ms <= 200, "{}", t.command_age_ms);
 
-    // Silence: 100 ms timeout, 5 rad/s at 20 rad/s² (250 ms), then stopped.
+    // Silence: the timeout (0.5 s, set above), 5 rad/s at 20 rad/s² (250 ms), then
+    // stopped; timed on the board by the command age of the first stopped sample.
     let silent = Instant::now();
+    client.take_telemetry();
     let stopped = loop {
-        let t = client.next_telemetry(Duration::from_secs(1)).unwrap();
-        if t.state != DriveState::Running {
+        client.pump(Duration::from_millis(20)).unwrap();
+        if let Some(t) = client
+            .take_telemetry()
+            .into_iter()
+            .find(|t| t.state != DriveState::Running)
+        {
             break t;
         }
-        assert!(silent.elapsed() < Duration::from_secs(2), "never stopped");
+        assert!(silent.elapsed() < Duration::from_secs(5), "never stopped");
     };
     assert_eq!(stopped.state, DriveState::LinkLost);
-    let took = silent.elapsed().as_secs_f64();
-    assert!((0.3..1.0).contains(&took), "{took} s");
+    assert!(
+        (750..=775).contains(&stopped.command_age_ms),
+        "{} ms",
+        stopped.command_age_ms
+    );
     // A late reference does not move it.
     let t = drive(&mut client, [5.0, 5.0], 0.2);
     assert_eq!(t.state, DriveState::LinkLost);
