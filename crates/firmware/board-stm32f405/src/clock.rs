@@ -18,8 +18,9 @@ use crate::settings::{
 pub enum Source {
     /// The crystal, `HSE_HZ`.
     Crystal,
-    /// The internal 16 MHz RC oscillator (±1 % over temperature, so every rate and
-    /// the UART are off by up to that): the crystal did not start.
+    /// The internal 16 MHz RC oscillator (±1 % at 25 °C, −8 / +4.5 % over −40…105 °C
+    /// per the datasheet, so every rate and the UART are off by up to that): the crystal
+    /// did not start.
     Internal,
 }
 
@@ -82,8 +83,8 @@ pub fn timer_clock_hz(clocks: &stm32f4xx_hal::rcc::Clocks) -> u32 {
     }
 }
 
-/// The PLL M, N, P, Q the build checked for `source` (logged at start-up; the HAL
-/// computes the same values from the same inputs).
+/// The PLL M, N, P, Q the build checked for `source` (logged at start-up). The HAL
+/// computes its own from the same inputs; `init` checks the core clock it reached.
 pub fn pll_for(source: Source) -> crate::settings::Pll {
     match source {
         Source::Crystal => PLL_HSE,
