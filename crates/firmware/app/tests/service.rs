@@ -146,11 +146,16 @@ fn telemetry_comes_at_the_set_rate_and_says_what_the_drive_does() {
     assert_eq!(last.state, DriveState::LinkLost);
     assert!(last.faults.has(FaultFlags::LINK_LOST));
     assert!(last.command_age_ms > 900, "{}", last.command_age_ms);
-    // A reference now is refused and answered.
-    assert!(matches!(
-        s.handle(9, r),
-        Answer::Reply(BoardMessage::Rejected { .. })
-    ));
+    // A reference now is refused and answered, once: the next ones until one is taken
+    // are refused silently (the line stays free; the telemetry says link_lost).
+    let refused = |a: Answer| matches!(a, Answer::Reply(BoardMessage::Rejected { .. }));
+    assert!(refused(s.handle(9, r.clone())));
+    assert_eq!(s.handle(10, r.clone()), Answer::Silent);
+    assert_eq!(s.handle(11, r.clone()), Answer::Silent);
+    reply(s.handle(12, Request::Arm));
+    assert_eq!(s.handle(13, r.clone()), Answer::Silent, "taken");
+    reply(s.handle(14, Request::Disarm));
+    assert!(refused(s.handle(15, r)));
 }
 
 #[test]

@@ -49,6 +49,10 @@ pub struct Service {
     start_faults: FaultFlags,
     every: u32,
     decimation: u32,
+    /// The last reference was refused: further refusals go unanswered until one is
+    /// taken, so a host streaming references to a stopped drive does not get one answer
+    /// per reference on the line (the telemetry's state says why).
+    refusing_references: bool,
 }
 
 impl Service {
@@ -101,6 +105,7 @@ impl Service {
             start_faults,
             every,
             decimation: 0,
+            refusing_references: false,
         })
     }
 
@@ -120,8 +125,15 @@ impl Service {
                     w_ref_dot: w_ref_dot.into(),
                 };
                 match self.config.command(&mut self.state, command) {
-                    Ok(()) => Answer::Silent,
-                    Err(r) => refuse(Rejection::WrongState(reason(&r))),
+                    Ok(()) => {
+                        self.refusing_references = false;
+                        Answer::Silent
+                    }
+                    Err(_) if self.refusing_references => Answer::Silent,
+                    Err(r) => {
+                        self.refusing_references = true;
+                        refuse(Rejection::WrongState(reason(&r)))
+                    }
                 }
             }
             Request::Identify => Answer::Reply(BoardMessage::Ack {
