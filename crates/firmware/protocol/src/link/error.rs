@@ -71,8 +71,6 @@ pub enum Rejection {
     WrongState(Reason),
     /// The parameter store failed.
     Store(Reason),
-    /// The board's request queue was full; send it again.
-    Busy,
 }
 
 impl fmt::Display for Rejection {
@@ -90,7 +88,6 @@ impl fmt::Display for Rejection {
             Rejection::Invalid(r) => write!(f, "invalid parameter: {r}"),
             Rejection::WrongState(r) => write!(f, "not now: {r}"),
             Rejection::Store(r) => write!(f, "parameter store: {r}"),
-            Rejection::Busy => f.write_str("board busy, request queue full"),
         }
     }
 }
