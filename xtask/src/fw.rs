@@ -33,10 +33,23 @@ const DEFAULT_CONTROL_HZ: u32 = 1000;
 /// `cargo xtask fw`'s arguments.
 #[derive(clap::Args, Debug)]
 pub struct Args {
-    /// Control rate of the image [Hz], 10..=10000 (through NDO_SMC_CONTROL_HZ;
-    /// default 1000)
-    #[arg(long, value_name = "HZ", value_parser = clap::value_parser!(u32).range(10..=10_000))]
+    /// Control rate of the image [Hz]: 200..=10000 and a multiple of 50, the rates the
+    /// board's timer and the app accept (through NDO_SMC_CONTROL_HZ; default 1000)
+    #[arg(long, value_name = "HZ", value_parser = control_rate)]
     pub control_hz: Option<u32>,
+}
+
+/// A control rate the board builds for: 200..=10000 Hz, a multiple of 50 (the board's
+/// build script asserts the same, so a rate the app would reject never reaches `init`).
+fn control_rate(text: &str) -> Result<u32, String> {
+    let hz: u32 = text
+        .parse()
+        .map_err(|_| format!("`{text}` is not a whole number of Hz"))?;
+    if (200..=10_000).contains(&hz) && hz.is_multiple_of(50) {
+        Ok(hz)
+    } else {
+        Err(format!("{hz} Hz: the board runs at 200..=10000 Hz in steps of 50"))
+    }
 }
 
 /// Builds the board firmware in release (at the control rate of `args`), prints its
@@ -157,6 +170,28 @@ pub fn steps() -> Vec<Step> {
             ],
         )
         .in_dir(BOARD),
+        Step::new(
+            "board: clippy, the emulation image (QEMU netduinoplus2, warnings denied)",
+            "cargo",
+            &[
+                "clippy",
+                "--release",
+                "--features",
+                "emulation",
+                "--target-dir",
+                "target/emulation",
+                "--",
+                "-D",
+                "warnings",
+            ],
+        )
+        .in_dir(BOARD),
+        Step::new(
+            "board: the real image on QEMU netduinoplus2, driven by the host client over TCP \
+             (identify, parameters, arm, drive, telemetry, link loss, bad input)",
+            "cargo",
+            &["run", "--package", "ndo-smc-host", "--bin", "ndo-smc-board-e2e"],
+        ),
         Step::new(
             "board: release image at 10 kHz within the flash/RAM budget",
             "cargo",
