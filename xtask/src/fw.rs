@@ -48,7 +48,9 @@ fn control_rate(text: &str) -> Result<u32, String> {
     if (200..=10_000).contains(&hz) && hz.is_multiple_of(50) {
         Ok(hz)
     } else {
-        Err(format!("{hz} Hz: the board runs at 200..=10000 Hz in steps of 50"))
+        Err(format!(
+            "{hz} Hz: the board runs at 200..=10000 Hz in steps of 50"
+        ))
     }
 }
 
@@ -190,7 +192,13 @@ pub fn steps() -> Vec<Step> {
             "board: the real image on QEMU netduinoplus2, driven by the host client over TCP \
              (identify, parameters, arm, drive, telemetry, link loss, bad input)",
             "cargo",
-            &["run", "--package", "ndo-smc-host", "--bin", "ndo-smc-board-e2e"],
+            &[
+                "run",
+                "--package",
+                "ndo-smc-host",
+                "--bin",
+                "ndo-smc-board-e2e",
+            ],
         ),
         Step::new(
             "board: release image at 10 kHz within the flash/RAM budget",

@@ -126,8 +126,14 @@ fn bad_values_name_their_flag() {
     refuses(&["fw", "--control-hz", "20000"], "'--control-hz <HZ>'");
     refuses(&["fw", "--control-hz", "fast"], "'--control-hz <HZ>'");
     // 199 Hz and 1010 Hz build no image: the app rejects the first, the timer the second.
-    refuses(&["fw", "--control-hz", "199"], "200..=10000 Hz in steps of 50");
-    refuses(&["fw", "--control-hz", "1010"], "200..=10000 Hz in steps of 50");
+    refuses(
+        &["fw", "--control-hz", "199"],
+        "200..=10000 Hz in steps of 50",
+    );
+    refuses(
+        &["fw", "--control-hz", "1010"],
+        "200..=10000 Hz in steps of 50",
+    );
     refuses(&["fw", "--control-hz"], "'--control-hz <HZ>'");
     refuses(&["fuzz", "--seconds", "0"], "'--seconds <N>'");
 }

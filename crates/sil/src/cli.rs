@@ -1,13 +1,22 @@
 //! Command-line arguments of `ndo-smc-sil` (also reached as `cargo xtask sil`).
 
 use crate::controller::Controller;
-use clap::Parser;
+use crate::scenario::PathKind;
+use clap::{Parser, Subcommand};
 use std::path::PathBuf;
 
 /// Reproduce the paper's results in simulation and report them honestly.
-#[derive(Debug, Clone, PartialEq, Eq, Parser)]
-#[command(name = "ndo-smc-sil", version, about)]
+#[derive(Debug, Clone, PartialEq, Parser)]
+#[command(
+    name = "ndo-smc-sil",
+    version,
+    about,
+    args_conflicts_with_subcommands = true
+)]
 pub struct Cli {
+    /// Instead of a run: write a starter scenario.
+    #[command(subcommand)]
+    pub command: Option<Command>,
     /// Output directory for metrics.json, traces, figures and report.md.
     #[arg(long, value_name = "DIR", default_value = "target/sil")]
     pub out: PathBuf,
@@ -47,6 +56,45 @@ pub struct Cli {
     /// soak.md and soak.json; with --check, fail if smc_ndo's soak checks fail.
     #[arg(long)]
     pub soak: bool,
+}
+
+/// What `ndo-smc-sil` does besides a run.
+#[derive(Debug, Clone, PartialEq, Subcommand)]
+pub enum Command {
+    /// Write a commented starter scenario for your robot and path that runs as written.
+    New(NewArgs),
+}
+
+/// `ndo-smc-sil new`'s arguments (SI units).
+#[derive(Debug, Clone, PartialEq, clap::Args)]
+pub struct NewArgs {
+    /// The scenario file to write (refused if it exists, unless --force).
+    #[arg(long, value_name = "FILE", default_value = "scenario.toml")]
+    pub out: PathBuf,
+    /// Overwrite the file if it exists.
+    #[arg(long)]
+    pub force: bool,
+    /// Name of the robot (its `[robots.NAME]` table).
+    #[arg(long, default_value = "mybot")]
+    pub name: String,
+    /// Body mass [kg].
+    #[arg(long, default_value_t = 15.0)]
+    pub mass: f64,
+    /// Yaw inertia about the axle midpoint [kg m²] (default m·b²/6).
+    #[arg(long)]
+    pub yaw_inertia: Option<f64>,
+    /// Wheel radius [m].
+    #[arg(long, default_value_t = 0.05)]
+    pub wheel_radius: f64,
+    /// Track width [m].
+    #[arg(long, default_value_t = 0.3)]
+    pub track_width: f64,
+    /// Torque limit per wheel [N m] (default: the paper robot's 3 N m scaled with the radius and, above 15 kg, the mass).
+    #[arg(long)]
+    pub torque_limit: Option<f64>,
+    /// The path.
+    #[arg(long, value_enum, default_value = "lemniscate")]
+    pub path: PathKind,
 }
 
 #[cfg(test)]

@@ -1,11 +1,28 @@
 //! `ndo-smc-sil`: the SIL harness binary; all logic lives in the library.
 
 use clap::Parser;
-use ndo_smc_sil::{cli::Cli, report, run};
+use ndo_smc_sil::cli::{Cli, Command};
+use ndo_smc_sil::{report, run};
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    if let Some(Command::New(args)) = &cli.command {
+        return match run::write_starter(args) {
+            Ok(()) => {
+                println!(
+                    "wrote {}: run it with `cargo xtask sil --scenario {} --check`",
+                    args.out.display(),
+                    args.out.display()
+                );
+                ExitCode::SUCCESS
+            }
+            Err(e) => {
+                eprintln!("ndo-smc-sil new: error: {e}");
+                ExitCode::FAILURE
+            }
+        };
+    }
     let started = std::time::Instant::now();
     match run::run(&cli) {
         Ok(outcome) => {

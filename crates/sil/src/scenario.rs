@@ -12,6 +12,7 @@ mod gains;
 mod known;
 mod reference;
 mod soak;
+pub mod starter;
 mod validate;
 
 pub use criteria::{Bound, Criterion};

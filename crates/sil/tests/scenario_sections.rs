@@ -74,3 +74,56 @@ fn the_soak_runs_when_listed_and_no_soak_skips_it() {
     let o = run_scenario("soak-off", &format!("{SHORT}{soak}"), &["--no-soak"]);
     assert!(o.soak.is_none());
 }
+
+#[test]
+fn a_starter_scenario_for_a_40_kg_robot_runs_as_written_and_passes_its_criteria() {
+    let dir = std::env::temp_dir().join(format!("ndo-smc-starter-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("mybot.toml");
+    let _ = std::fs::remove_file(&file);
+    let new = |extra: &[&str]| {
+        let mut args = vec![
+            "ndo-smc-sil",
+            "new",
+            "--mass",
+            "40",
+            "--yaw-inertia",
+            "1.6",
+            "--wheel-radius",
+            "0.08",
+            "--track-width",
+            "0.4",
+            "--path",
+            "waypoints",
+            "--out",
+        ];
+        args.push(file.to_str().unwrap());
+        args.extend_from_slice(extra);
+        let cli = Cli::try_parse_from(args).unwrap();
+        let Some(ndo_smc_sil::cli::Command::New(a)) = cli.command else {
+            panic!("not new");
+        };
+        run::write_starter(&a)
+    };
+    new(&[]).unwrap();
+    let e = new(&[]).unwrap_err().to_string();
+    assert!(e.contains("exists (--force overwrites it)"), "{e}");
+    new(&["--force"]).unwrap();
+    let out = dir.join("out");
+    let cli = Cli::try_parse_from([
+        "ndo-smc-sil",
+        "--scenario",
+        file.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ])
+    .unwrap();
+    let o = run::run(&cli).unwrap();
+    assert!(o.failures.is_empty(), "{:?}", o.failures);
+    let criteria = o
+        .report
+        .all_findings()
+        .filter(|f| f.id.starts_with("criterion."))
+        .count();
+    assert_eq!(criteria, 2);
+}

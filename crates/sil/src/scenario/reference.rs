@@ -9,7 +9,7 @@ use serde::Deserialize;
 use std::path::PathBuf;
 
 /// Which path the reference follows.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize, clap::ValueEnum)]
 #[serde(rename_all = "snake_case")]
 pub enum PathKind {
     /// x_r = c_x + R cos(Ω t), y_r = c_y + R sin(Ω t), θ_r = Ω t + sgn(Ω)·π/2.

@@ -1,0 +1,145 @@
+//! `ndo-smc-sil new`: a commented starter scenario for the user's own robot and path that
+//! runs as written.
+
+use super::PathKind;
+use std::fmt::Write;
+
+/// What the starter is written for; every field has a plausible default.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Starter {
+    /// Name of the robot table (`[robots.NAME]`).
+    pub name: String,
+    /// Body mass \[kg\].
+    pub mass: f64,
+    /// Yaw inertia about the axle midpoint \[kg m²\]; `None`: a uniform box as long as it
+    /// is wide, m·b²/6.
+    pub yaw_inertia: Option<f64>,
+    /// Wheel radius \[m\].
+    pub wheel_radius: f64,
+    /// Track width \[m\].
+    pub track_width: f64,
+    /// Torque limit per wheel \[N m\]; `None`: the paper robot's 3 N m scaled with r and,
+    /// above 15 kg, with m.
+    pub torque_limit: Option<f64>,
+    /// The path.
+    pub path: PathKind,
+}
+
+impl Default for Starter {
+    fn default() -> Self {
+        Self {
+            name: "mybot".into(),
+            mass: 15.0,
+            yaw_inertia: None,
+            wheel_radius: 0.05,
+            track_width: 0.3,
+            torque_limit: None,
+            path: PathKind::Lemniscate,
+        }
+    }
+}
+
+impl Starter {
+    /// The scenario text.
+    pub fn toml(&self) -> String {
+        let b = self.track_width;
+        let yaw = self.yaw_inertia.unwrap_or(self.mass * b * b / 6.0);
+        // The paper robot's 3 N m (15 kg, r = 0.05 m), scaled with the lever and, above
+        // 15 kg, the weight: the terrain's viscous and noise forces do not shrink with a
+        // lighter robot.
+        let torque = self
+            .torque_limit
+            .unwrap_or(3.0 * (self.wheel_radius / 0.05) * (self.mass / 15.0).max(1.0));
+        let mut t = String::new();
+        let _ = writeln!(
+            t,
+            "# A starter scenario for `{name}` (written by `ndo-smc-sil new`). Run it with\n\
+             #   cargo xtask sil --scenario THIS_FILE --check\n\
+             # Units: SI (m, s, rad, N m, kg). Everything left out takes the reference\n\
+             # scenario's value (docs/sil.md lists every field). Wheel index 0 = right.\n\n\
+             presets = [\"{name}\"]\n\
+             # f32 controllers; add \"smc_ndo_fixed\" for the Q16.16 build, \"pid_fwd\" for the\n\
+             # paper's forward-tuned PI.\n\
+             controllers = [\"pid\", \"smc\", \"smc_ndo\"]\n\n\
+             [run]\nduration_s = 40.0\nperiod_s = 0.001\n",
+            name = self.name
+        );
+        let _ = writeln!(
+            t,
+            "# Your robot: the controllers' nominal model. The simulated plant is this robot too,\n\
+             # 10 % heavier than the model (mass_factor, inertia_factor) so that the model is\n\
+             # not exact, as on a real robot.\n\
+             [robots.{name}]\n\
+             mass = {mass}                 # [kg]\n\
+             yaw_inertia = {yaw:.6}        # [kg m²] about the axle midpoint\n\
+             wheel_radius = {r}            # [m]\n\
+             track_width = {b}             # [m]\n\
+             wheel_inertia = {iw:.6}       # [kg m²] motor + gearbox + wheel, per wheel\n\
+             viscous_friction = 0.005      # [N m s/rad] per wheel\n\
+             torque_limit = {torque:.3}    # [N m] per wheel\n\
+             mass_factor = 1.1\n\
+             inertia_factor = 1.1\n",
+            name = self.name,
+            mass = self.mass,
+            r = self.wheel_radius,
+            // The paper robot's reflected inertia, scaled with mass and r².
+            iw = 0.0075 * (self.mass / 15.0) * (self.wheel_radius / 0.05).powi(2),
+        );
+        t.push_str("# The path (docs/sil.md, Reference paths). The robot starts on it, at rest.\n");
+        t.push_str(match self.path {
+            PathKind::Circle => {
+                "[reference]\nkind = \"circle\"\ncenter = [2.0, 2.0]\nradius = 1.5          # [m]\nangular_rate = 0.3    # [rad/s]; negative: clockwise\n"
+            }
+            PathKind::Lemniscate => {
+                "[reference]\nkind = \"lemniscate\"\ncenter = [2.0, 2.0]\nsize = 1.5            # half-width a [m]\nrate = 0.2            # [rad/s]: one figure-eight every 31 s\n"
+            }
+            PathKind::Segments => {
+                "[reference]\nkind = \"segments\"\nstart = [0.5, 0.5, 0.0]   # x, y [m], heading [rad]\nspeed = 0.4               # cruise [m/s]; ω jumps by speed/radius at a line–arc joint\naccel = 0.3               # [m/s²]\nsegments = [\n  { line = 3.0 },\n  { radius = 1.5, angle = 3.14159 },\n  { line = 3.0 },\n  { radius = 1.5, angle = 3.14159 },\n]\n"
+            }
+            PathKind::Waypoints => {
+                "[reference]\nkind = \"waypoints\"\npoints = [[0.5, 0.5], [2.0, 1.0], [3.5, 2.5], [2.0, 3.5], [0.5, 2.5]]\nspeed = 0.5           # top speed [m/s]\naccel = 0.5           # [m/s²]\nlateral_accel = 0.5   # v²·κ [m/s²]\n"
+            }
+            PathKind::Csv => {
+                "[reference]\nkind = \"csv\"\nfile = \"path.csv\"    # t, x, y, theta, v, omega [, v_dot, omega_dot]; next to this file\n"
+            }
+        });
+        t.push_str(
+            "\n# Your pass criteria, enforced by --check (metrics as in metrics.json, SI units).\n\
+             [[criteria]]\nname = \"tracks\"\nmetric = \"dev_max\"\ncontroller = \"smc_ndo\"\nmax = 0.02   # 20 mm after the first 5 s\n\n\
+             [[criteria]]\nname = \"rarely_saturated\"\nmetric = \"sat_frac\"\ncontroller = \"smc_ndo\"\nmax = 0.001   # at the torque limit in at most 0.1 % of the periods\n\n\
+             # Sections you may add (docs/sil.md): [smc], [smc_ndo], [pid] gains; [plant] terrain,\n\
+             # sensors and motor; [[faults]]; [soak]; [studies]; [[known_deviations]].\n",
+        );
+        t
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scenario::Scenario;
+
+    #[test]
+    fn every_path_kind_but_csv_parses_as_written() {
+        for path in [
+            PathKind::Circle,
+            PathKind::Lemniscate,
+            PathKind::Segments,
+            PathKind::Waypoints,
+        ] {
+            let s = Starter {
+                path,
+                mass: 40.0,
+                wheel_radius: 0.08,
+                track_width: 0.4,
+                ..Starter::default()
+            };
+            let scenario = Scenario::from_toml_str(&s.toml())
+                .unwrap_or_else(|e| panic!("{path:?}: {e}\n{}", s.toml()));
+            assert_eq!(scenario.reference.kind, path);
+            assert_eq!(scenario.robots["mybot"].mass, 40.0);
+            assert_eq!(scenario.criteria.len(), 2);
+            assert!(scenario.soak.is_none() && scenario.faults.is_empty());
+        }
+    }
+}
