@@ -62,6 +62,23 @@ pub fn check_steps() -> Vec<Step> {
     ]
 }
 
+/// The second shipped scenario, `scenarios/course.toml`, judged by its own criteria.
+pub fn course_step() -> Step {
+    let mut course = RUN.to_vec();
+    course.extend([
+        "--scenario",
+        "scenarios/course.toml",
+        "--out",
+        "target/sil-course",
+        "--check",
+    ]);
+    Step::new(
+        "the figure-eight course across all three terrains, its own criteria, --check",
+        "cargo",
+        &course,
+    )
+}
+
 /// Said before the build's first message when there is no harness yet.
 const FIRST_BUILD: &str = "xtask sil: first release build of the SIL harness; this takes minutes";
 

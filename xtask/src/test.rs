@@ -29,6 +29,7 @@ pub fn steps() -> Vec<Step> {
             "target/sil/metrics.json",
         ],
     ));
+    plan.push(sil::course_step());
     plan.extend(fw::steps());
     plan
 }
