@@ -48,13 +48,21 @@ fn f32_of(x: f64) -> f32 {
     x as f32
 }
 
+/// A heading reduced to [−π, π] in `f64`, before it becomes `f32`: the f32 rounding of an
+/// unreduced heading grows with |θ| (2·10⁻⁶ rad at 16 rad, 3·10⁻⁵ rad at 400 rad), and
+/// the high-gain velocity law turns it into torque jitter over a long run. Both headings
+/// are reduced alike, so e_θ = wrap(θ_r − θ) is the same angle.
+pub fn heading_f32(theta: f64) -> f32 {
+    f32_of(theta - std::f64::consts::TAU * libm::round(theta / std::f64::consts::TAU))
+}
+
 /// The reference point as the controller sees it.
 pub fn reference_state(r: &ReferencePoint) -> ReferenceState {
     ReferenceState {
         pose: Pose {
             x: f32_of(r.x),
             y: f32_of(r.y),
-            theta: f32_of(r.theta),
+            theta: heading_f32(r.theta),
         },
         v: f32_of(r.v),
         omega: f32_of(r.omega),
@@ -155,7 +163,7 @@ impl<'a> LoopStepper<'a> {
             pose: Pose {
                 x: f32_of(x.x),
                 y: f32_of(x.y),
-                theta: f32_of(x.theta),
+                theta: heading_f32(x.theta),
             },
             w: Wheels::new(f32_of(w[0]), f32_of(w[1])),
         };
