@@ -1,7 +1,9 @@
 //! Kanayama et al. (1990) outer loop: pose tracking → wheel-speed references (spec §4).
 //!
-//! f32 only. Trig is `libm` (bit-identical on host and target) unless the `micromath`
-//! feature selects its faster approximations (absolute error of order 10⁻³).
+//! f32 only. Trig is the crate's own f32 polynomial sin/cos (`trig.rs`: below 1 ulp,
+//! +, −, × only, so bit-identical on host and target, and no f64 on the target) unless
+//! the `micromath` feature selects micromath's approximations (absolute error of order
+//! 10⁻³).
 //!
 //! An input that is NaN, ±∞ or beyond the configured [`PoseLimits`] makes the step
 //! command a stop (every field of [`WheelReference`] 0: the velocity law brakes to
@@ -285,7 +287,7 @@ pub fn wrap_angle(angle: f32) -> f32 {
 
 #[cfg(not(feature = "micromath"))]
 fn sin_cos(x: f32) -> (f32, f32) {
-    libm::sincosf(x)
+    crate::trig::sin_cos(x)
 }
 
 #[cfg(feature = "micromath")]

@@ -32,6 +32,7 @@ mod pi;
 mod record;
 mod scalar;
 mod smc;
+pub mod trig;
 mod wheels;
 
 pub use actuator::TorqueRange;
