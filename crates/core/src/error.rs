@@ -108,8 +108,9 @@ pub enum ConfigError {
     /// The observer gain times the period is outside the stable range of the chosen
     /// discretisation (forward Euler needs 0 < l·T_s < 2).
     Unstable(Field),
-    /// Outside the scalar type's signal range, or non-zero but below its resolution.
-    Unrepresentable(Field),
+    /// Outside the scalar type's signal range, or non-zero but below its resolution: the
+    /// coefficient, its value and what the type can hold.
+    Unrepresentable(Unrepresentable),
     /// A derived matrix is singular (cannot happen for finite positive parameters
     /// unless they under- or overflow).
     Singular(Field),
@@ -124,8 +125,8 @@ impl ConfigError {
             | ConfigError::Negative(f)
             | ConfigError::InvertedLimits(f)
             | ConfigError::Unstable(f)
-            | ConfigError::Unrepresentable(f)
             | ConfigError::Singular(f) => f,
+            ConfigError::Unrepresentable(u) => u.field,
         }
     }
 }
@@ -140,9 +141,8 @@ impl fmt::Display for ConfigError {
             ConfigError::Unstable(_) => {
                 "times the period is outside the discretisation's stable range"
             }
-            ConfigError::Unrepresentable(_) => {
-                "is out of range or below the resolution of the scalar type"
-            }
+            // Its own text carries the value, the range and what to do.
+            ConfigError::Unrepresentable(u) => return u.fmt(f),
             ConfigError::Singular(_) => "is singular",
         };
         write!(f, "{}: {problem}", self.field())
@@ -150,6 +150,69 @@ impl fmt::Display for ConfigError {
 }
 
 impl core::error::Error for ConfigError {}
+
+/// A coefficient the scalar type cannot hold. Numbers are stored, not text, so the error
+/// stays `Copy` and `no_std`; [`Display`](fmt::Display) says what to do.
+#[derive(Clone, Copy, Debug)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct Unrepresentable {
+    /// The coefficient.
+    pub field: Field,
+    /// Its value as the builder computed it (f64, in the field's units).
+    pub value: f64,
+    /// The scalar type's smallest value.
+    pub min: f64,
+    /// The scalar type's largest value.
+    pub max: f64,
+    /// The scalar type's resolution: non-zero values below half of it round to zero.
+    pub resolution: f64,
+}
+
+impl Unrepresentable {
+    /// Whether the value is beyond the range (rather than below the resolution).
+    pub fn out_of_range(&self) -> bool {
+        !(self.min..=self.max).contains(&self.value)
+    }
+}
+
+/// Equal when every number has the same bits (so `Eq` and `Hash` hold, NaN included).
+impl PartialEq for Unrepresentable {
+    fn eq(&self, other: &Self) -> bool {
+        self.field == other.field
+            && self.value.to_bits() == other.value.to_bits()
+            && self.min.to_bits() == other.min.to_bits()
+            && self.max.to_bits() == other.max.to_bits()
+            && self.resolution.to_bits() == other.resolution.to_bits()
+    }
+}
+
+impl Eq for Unrepresentable {}
+
+impl core::hash::Hash for Unrepresentable {
+    fn hash<H: core::hash::Hasher>(&self, state: &mut H) {
+        self.field.hash(state);
+        for x in [self.value, self.min, self.max, self.resolution] {
+            x.to_bits().hash(state);
+        }
+    }
+}
+
+impl fmt::Display for Unrepresentable {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let problem = if self.out_of_range() {
+            "is outside the range"
+        } else {
+            "is non-zero but below the resolution"
+        };
+        write!(
+            f,
+            "{}: {:e} {problem} of the scalar type ([{:e}, {:e}], resolution {:e}); \
+             use the f32 controller or rescale the parameters or gains",
+            self.field, self.value, self.min, self.max, self.resolution
+        )
+    }
+}
 
 /// Checks that `x` is finite and > 0.
 pub(crate) fn positive(x: f32, field: Field) -> Result<f64, ConfigError> {

@@ -120,14 +120,19 @@ fn check_limits(lo: f32, hi: f32, lo_field: Field, hi_field: Field) -> Result<()
 /// Row-major copy of `m`, rejecting entries that are not finite `f32`s.
 fn fits_f32(m: Matrix2<f64>, field: Field) -> Result<[[f64; 2]; 2], ConfigError> {
     let rows = [[m.m11, m.m12], [m.m21, m.m22]];
-    let ok = rows
+    match rows
         .iter()
         .flatten()
-        .all(|x| x.is_finite() && libm::fabs(*x) <= f64::from(f32::MAX));
-    if ok {
-        Ok(rows)
-    } else {
-        Err(ConfigError::Unrepresentable(field))
+        .find(|x| !(x.is_finite() && libm::fabs(**x) <= f64::from(f32::MAX)))
+    {
+        None => Ok(rows),
+        Some(x) => Err(ConfigError::Unrepresentable(crate::Unrepresentable {
+            field,
+            value: *x,
+            min: f64::from(f32::MIN),
+            max: f64::from(f32::MAX),
+            resolution: <f32 as crate::Scalar>::RESOLUTION,
+        })),
     }
 }
 

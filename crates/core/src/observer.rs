@@ -98,11 +98,15 @@ impl<S: Scalar> NdoConfig<S> {
             }
         };
         // |β| < 1 fits every scalar; β rounding to 0 is a valid deadbeat observer.
+        let beta_exact = beta;
         let beta = S::from_f64(beta);
         let one_minus_beta = S::ONE.sub(beta);
         if one_minus_beta <= S::ZERO {
             // l·T_s below the resolution of S: the observer would never move.
-            return Err(ConfigError::Unrepresentable(Field::ObserverGain));
+            return Err(crate::scalar::unrepresentable::<S>(
+                1.0 - beta_exact,
+                Field::ObserverGain,
+            ));
         }
         let c = quantise(one_minus_beta.to_f64() / ts, Field::ObserverGain)?;
         Ok(Self {

@@ -31,7 +31,7 @@
 #[cfg(feature = "fixed-point")]
 mod fixed_point;
 
-use crate::{ConfigError, Field};
+use crate::{ConfigError, Field, Unrepresentable};
 
 /// A real-number type for the control laws: plain `f32` or saturating fixed point.
 pub trait Scalar: Copy + PartialOrd + PartialEq + Default + core::fmt::Debug {
@@ -43,6 +43,9 @@ pub trait Scalar: Copy + PartialOrd + PartialEq + Default + core::fmt::Debug {
     const SIGNAL_MAX: Self;
     /// Smallest value a signal, state or coefficient may take.
     const SIGNAL_MIN: Self;
+    /// The spacing of representable values near zero (f32: the smallest subnormal,
+    /// I16F16: 2⁻¹⁶): a non-zero value below half of it quantises to zero.
+    const RESOLUTION: f64;
 
     /// Quantises an `f32`: round to nearest; fixed point saturates (±∞ → `MAX`/`MIN`)
     /// and maps NaN to `MIN`, which every step's range check rejects.
@@ -104,6 +107,7 @@ impl Scalar for f32 {
     /// three such values stay finite.
     const SIGNAL_MAX: Self = 1.0e6;
     const SIGNAL_MIN: Self = -1.0e6;
+    const RESOLUTION: f64 = 1.401_298_464_324_817e-45; // 2⁻¹⁴⁹
 
     fn from_f32(x: f32) -> Self {
         x
@@ -150,23 +154,52 @@ pub(crate) fn quantise<S: Scalar>(x: f64, field: Field) -> Result<S, ConfigError
         return Err(ConfigError::NonFinite(field));
     }
     if x > S::SIGNAL_MAX.to_f64() || x < S::SIGNAL_MIN.to_f64() {
-        return Err(ConfigError::Unrepresentable(field));
+        return Err(unrepresentable::<S>(x, field));
     }
     let q = S::from_f64(x);
     if x != 0.0 && q == S::ZERO {
-        return Err(ConfigError::Unrepresentable(field));
+        return Err(unrepresentable::<S>(x, field));
     }
     Ok(q)
 }
 
-/// [`quantise`] for a row-major 2×2 matrix.
+/// The error for a value `x` of `field` that `S` cannot hold.
+pub(crate) fn unrepresentable<S: Scalar>(x: f64, field: Field) -> ConfigError {
+    ConfigError::Unrepresentable(Unrepresentable {
+        field,
+        value: x,
+        min: S::SIGNAL_MIN.to_f64(),
+        max: S::SIGNAL_MAX.to_f64(),
+        resolution: S::RESOLUTION,
+    })
+}
+
+/// An entry at most this many f32 epsilons of its matrix's largest entry is zero within
+/// the precision of the f32 parameters it was computed from. M_n's off-diagonal
+/// m·r²/4 − I·r²/b² is such a difference: each term carries up to 1.5 (resp. 2.5) ε_f32
+/// of relative rounding from the f32 inputs, so a robot with m·b² = 4·I exactly on paper
+/// gives a residue of up to 4 ε_f32 of the terms, and the diagonal is at least as large.
+/// M_n⁻¹ keeps the ratio of off-diagonal to diagonal, so the same bound holds there.
+pub(crate) const MATRIX_ZERO_EPSILONS: f64 = 4.0;
+
+/// [`quantise`] for a row-major 2×2 matrix, after setting to an exact zero every entry
+/// that is zero up to the rounding of the parameters ([`MATRIX_ZERO_EPSILONS`]): such a
+/// residue must not be refused as "below the resolution" by fixed point, and f32 holds
+/// the same zero so that both scalar types describe the same model.
 pub(crate) fn quantise_matrix<S: Scalar>(
     m: [[f64; 2]; 2],
     field: Field,
 ) -> Result<[[S; 2]; 2], ConfigError> {
+    let scale = m
+        .iter()
+        .flatten()
+        .fold(0.0f64, |acc, x| acc.max(libm::fabs(*x)));
+    let tolerance = MATRIX_ZERO_EPSILONS * f64::from(f32::EPSILON) * scale;
+    let entry = |x: f64| -> Result<S, ConfigError> {
+        // A NaN entry fails the comparison and is refused by `quantise`.
+        let x = if libm::fabs(x) <= tolerance { 0.0 } else { x };
+        quantise(x, field)
+    };
     let [[a, b], [c, d]] = m;
-    Ok([
-        [quantise(a, field)?, quantise(b, field)?],
-        [quantise(c, field)?, quantise(d, field)?],
-    ])
+    Ok([[entry(a)?, entry(b)?], [entry(c)?, entry(d)?]])
 }

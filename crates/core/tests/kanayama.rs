@@ -132,10 +132,10 @@ fn gain_errors_name_the_field() {
         new(KanayamaGains { ktheta: -1.0, ..p }),
         Err(ConfigError::NonPositive(Field::Ktheta))
     );
-    assert_eq!(
+    assert!(matches!(
         new(KanayamaGains { kx: 2.0e6, ..p }),
-        Err(ConfigError::Unrepresentable(Field::Kx))
-    );
+        Err(ConfigError::Unrepresentable(u)) if u.field == Field::Kx
+    ));
 }
 
 proptest! {

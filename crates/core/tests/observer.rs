@@ -72,10 +72,10 @@ fn observer_gain_below_fixed_resolution_is_rejected() {
         gain: 1.0e-3,
         discretisation: Discretisation::Exact,
     };
-    assert_eq!(
+    assert!(matches!(
         NdoConfig::<ndo_smc::I16F16>::new(&model(), &g, TS),
-        Err(ConfigError::Unrepresentable(Field::ObserverGain))
-    );
+        Err(ConfigError::Unrepresentable(u)) if u.field == Field::ObserverGain
+    ));
     assert!(NdoConfig::<f32>::new(&model(), &g, TS).is_ok());
 }
 

@@ -193,10 +193,10 @@ fn fixed_point_range_limits_are_reported() {
         boundary_layer: 1.0e-5,
         ..p
     };
-    assert_eq!(
+    assert!(matches!(
         new(narrow),
-        Err(ConfigError::Unrepresentable(Field::BoundaryLayer))
-    );
+        Err(ConfigError::Unrepresentable(u)) if u.field == Field::BoundaryLayer
+    ));
     assert!(SmcConfig::<f32>::new(&model(), &narrow, None, TS).is_ok());
     // λ at the range end: 32767 fits, 32768 does not (MAX = 32768 − 2⁻¹⁶).
     assert_eq!(
@@ -206,21 +206,21 @@ fn fixed_point_range_limits_are_reported() {
         }),
         Ok(())
     );
-    assert_eq!(
+    assert!(matches!(
         new(SmcGains {
             lambda: 32768.0,
             ..p
         }),
-        Err(ConfigError::Unrepresentable(Field::Lambda))
-    );
+        Err(ConfigError::Unrepresentable(u)) if u.field == Field::Lambda
+    ));
     // b_w = 10⁻⁶ is below the resolution 2⁻¹⁶ ≈ 1.5·10⁻⁵: rejected rather than silently zeroed.
     let mut rp = RobotParams::paper_figures();
     rp.viscous_friction = 1.0e-6;
     let m = NominalModel::new(&rp).unwrap();
-    assert_eq!(
+    assert!(matches!(
         SmcConfig::<I16F16>::new(&m, &p, None, TS).map(|_| ()),
-        Err(ConfigError::Unrepresentable(Field::ViscousFriction))
-    );
+        Err(ConfigError::Unrepresentable(u)) if u.field == Field::ViscousFriction
+    ));
 }
 
 fn asymmetric_model() -> NominalModel {

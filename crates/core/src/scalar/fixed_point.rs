@@ -25,6 +25,7 @@ impl Scalar for I16F16 {
     const ONE: Self = I16F16::ONE;
     const SIGNAL_MAX: Self = I16F16::MAX;
     const SIGNAL_MIN: Self = I16F16::MIN;
+    const RESOLUTION: f64 = 1.0 / 65_536.0;
 
     fn from_f32(x: f32) -> Self {
         quantise(I16F16::checked_from_num(x), x > 0.0)
