@@ -53,7 +53,7 @@ impl Stats {
 /// Which image a measurement runs on.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Image {
-    /// Cortex-M4F (mps2-an386), outer loop with libm trig.
+    /// Cortex-M4F (mps2-an386), outer loop with the core's own f32 trig.
     M4,
     /// Cortex-M4F, outer loop with micromath trig (the core's `micromath` feature).
     M4Micromath,
@@ -128,18 +128,18 @@ const ITEMS: [Item; 9] = [
         what: "two-wheel SMC step (no observer), f32, Cortex-M4F",
     },
     Item {
-        name: "outer_libm_m4f",
+        name: "outer_m4f",
         image: Image::M4,
         controller: Controller::SmcNdo,
         probe: Probe::Outer,
-        what: "Kanayama outer loop, libm trig, Cortex-M4F",
+        what: "Kanayama outer loop, core f32 trig, Cortex-M4F",
     },
     Item {
-        name: "outer_velocity_libm_m4f",
+        name: "outer_velocity_m4f",
         image: Image::M4,
         controller: Controller::SmcNdo,
         probe: Probe::Step,
-        what: "outer loop (libm) + SMC-NDO f32 step, Cortex-M4F",
+        what: "outer loop (core trig) + SMC-NDO f32 step, Cortex-M4F",
     },
     Item {
         name: "outer_micromath_m4f",
@@ -173,7 +173,8 @@ pub struct ItemBudget {
 pub struct BudgetFile {
     /// Budget per item name.
     pub items: BTreeMap<String, ItemBudget>,
-    /// Largest acceptable |w_ref(micromath) − w_ref(libm)| over the replay \[rad/s\].
+    /// Largest acceptable |w_ref(micromath) − w_ref(core trig)| over the replay \[rad/s\]
+    /// (the key keeps its name from when the default trig was libm's).
     pub micromath_w_ref_max_abs_err_rad_s: f64,
     /// The flood check's limits per board (`[flood.<board>]`).
     #[serde(default)]
@@ -197,7 +198,8 @@ struct Measured {
     goal_met: Option<bool>,
 }
 
-/// The accuracy of the micromath outer loop against libm, over the replay.
+/// The accuracy of the micromath outer loop against the default (core trig) one, over
+/// the replay (`micromath_vs_libm` in the counts file, named when the default was libm).
 #[derive(Debug, Serialize)]
 struct Accuracy {
     w_ref_max_abs_err_rad_s: f64,
@@ -296,7 +298,7 @@ pub fn run(
             Some(plugin),
         )?;
         if item.image == Image::M4Micromath {
-            // A different outer loop from the host's (libm) build: compare values.
+            // A different outer loop from the host's (core trig) build: compare values.
             let w_ref = max_abs_err(&run.outputs, &p.host, |r| r.w_ref);
             let w_ref_dot = max_abs_err(&run.outputs, &p.host, |r| r.w_ref_dot);
             accuracy = Some(Accuracy {
@@ -344,7 +346,7 @@ pub fn run(
     }
     let accuracy = accuracy.ok_or("no micromath measurement")?;
     println!(
-        "micromath outer loop vs libm over {} reference steps: max |Δw_ref| = {:.3e} rad/s, \
+        "micromath outer loop vs the core's trig over {} reference steps: max |Δw_ref| = {:.3e} rad/s, \
          max |Δẇ_ref| = {:.3e} rad/s²",
         accuracy.replay_steps,
         accuracy.w_ref_max_abs_err_rad_s,
@@ -418,6 +420,7 @@ mod tests {
         assert_eq!(goal("smc_ndo_f32_m4f"), Some(300));
         assert_eq!(goal("smc_ndo_i16f16_m0"), Some(1500));
         assert_eq!(goal("outer_velocity_micromath_m4f"), Some(1500));
+        assert_eq!(goal("outer_velocity_m4f"), Some(1500));
         // Where the goal is met, the enforced budget is the goal itself.
         assert_eq!(b.items.get("smc_ndo_f32_m4f").map(|i| i.max), Some(300));
     }
