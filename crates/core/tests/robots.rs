@@ -73,7 +73,7 @@ fn a_real_off_diagonal_below_the_resolution_is_refused_with_its_value() {
 
 #[test]
 fn a_coefficient_beyond_the_range_is_refused_with_the_range() {
-    // A 0.2 kg toy on 1 cm wheels with no wheel inertia: M_n⁻¹ ≈ 1.3·10⁵ > 32 768.
+    // A 0.2 kg toy on 1 cm wheels with no wheel inertia: M_n⁻¹ ≈ 3·10⁵ > 32 768.
     let p = RobotParams {
         wheel_inertia: 0.0,
         ..robot(0.2, 1.0e-4, 0.01, 0.1)

@@ -95,6 +95,20 @@ fn within_the_bound_densely_on_minus_pi_to_pi() {
     worst.assert_within(MAX_ULP, "[-pi, pi]");
 }
 
+/// Every f32 in [−π, π] (2.2·10⁹ inputs; about two minutes in release):
+/// `cargo test -p ndo-smc --release --lib every_f32 -- --ignored --nocapture`.
+#[test]
+#[ignore = "exhaustive: run in release on demand"]
+fn within_the_bound_for_every_f32_in_minus_pi_to_pi() {
+    let mut worst = Worst::default();
+    for bits in 0..=PI.to_bits() {
+        let x = f32::from_bits(bits);
+        worst.add(x);
+        worst.add(-x);
+    }
+    worst.assert_within(MAX_ULP, "every f32 in [-pi, pi]");
+}
+
 #[test]
 fn within_the_bound_over_the_reduced_range() {
     let mut worst = Worst::default();
