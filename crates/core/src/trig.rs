@@ -13,9 +13,10 @@
 //!
 //! Accuracy against sin/cos of the f32 input evaluated in f64 (`trig/tests.rs`, dense over
 //! [−π, π], the neighbours of every multiple of π/2 up to 8π, strided up to
-//! [`REDUCED_MAX`] and random bit patterns over the whole f32 range): below 1 ulp of the
-//! exact result everywhere (worst measured 0.84 ulp; libm's `sincosf` beyond
-//! [`REDUCED_MAX`]). Against libm's f32 `sinf`/`cosf` it differs by at most 5.96·10⁻⁸.
+//! [`REDUCED_MAX`] and random bit patterns over the whole f32 range; every f32 of [−π, π]
+//! in an ignored test): below 1 ulp of the exact result everywhere (worst measured
+//! 0.85 ulp, cos near π/4; libm's `sincosf` beyond [`REDUCED_MAX`]). Against libm's f32
+//! `sinf`/`cosf` it differs by at most 5.96·10⁻⁸.
 
 /// Largest |x| \[rad\] the f32 reduction handles exactly: 2¹⁶·π/2 rounded down, so
 /// |k| ≤ 2¹⁶ − 1 for every x within it.
@@ -23,7 +24,7 @@ pub const REDUCED_MAX: f32 = 102_900.0;
 
 /// The bound the tests assert: the error is below one ulp of the exact result (the ulp
 /// of a subnormal is the smallest subnormal), so the result is one of the two f32s
-/// either side of it. Measured worst: 0.84 ulp.
+/// either side of it. Measured worst: 0.85 ulp (every f32 of [−π, π], cos at 0.7856).
 #[cfg(test)]
 pub(crate) const MAX_ULP: f64 = 1.0;
 
