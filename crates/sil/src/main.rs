@@ -12,8 +12,12 @@ fn main() -> ExitCode {
             if !outcome.report.presets.is_empty() {
                 print!("{}", report::headline_table(&outcome.report));
             }
+            print!("{}", outcome.phases.terminal());
             if let Some(s) = &outcome.soak {
-                print!("{}", ndo_smc_sil::report::soak::summary(s));
+                print!(
+                    "{}",
+                    report::soak::summary(s, &outcome.report.known_deviations)
+                );
             }
             println!(
                 "wrote {} in {:.1} s (report.md has the claims, checks, studies and budget)",

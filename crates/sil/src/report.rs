@@ -1,11 +1,14 @@
 //! Everything a run writes: `report.md` and its sections, `metrics.json`, `findings.json`,
 //! the figures, the CSV traces and the firmware's replay files, each atomically.
 //!
-//! Reading order: [`markdown`] (the report and its JSON) → the sections ([`agreement`],
+//! Reading order: [`status`] and [`table`] (how a finding and a cell are shown) →
+//! [`anchor`] (links to headings) → [`markdown`] (the report and its JSON) and
+//! [`summary`] (its first section) → the sections ([`agreement`],
 //! [`faults`], [`firmware`], [`soak`], [`studies`], [`budget`]) → [`plots`] (the figures)
 //! → [`replay`] (controller inputs for the firmware) → [`write`] (all files of a run).
 
 pub mod agreement;
+pub mod anchor;
 pub mod budget;
 pub mod faults;
 pub mod firmware;
@@ -13,7 +16,10 @@ pub mod markdown;
 pub mod plots;
 pub mod replay;
 pub mod soak;
+pub mod status;
 pub mod studies;
+pub mod summary;
+pub mod table;
 pub mod write;
 
 pub use markdown::{

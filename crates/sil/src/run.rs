@@ -5,6 +5,7 @@ mod job;
 mod phases;
 
 pub use job::run;
+pub use phases::Phases;
 
 use crate::cli::Cli;
 use crate::output::OutputError;
@@ -59,6 +60,8 @@ pub struct Outcome {
     pub failures: Vec<String>,
     /// The soak, when it ran.
     pub soak: Option<SoakReport>,
+    /// Wall time of each phase, the output files included.
+    pub phases: Phases,
 }
 
 /// The scenario of `cli` (its file, or the reference one) as a plan for the presets and

@@ -166,7 +166,10 @@ fn check_accepts_the_listed_known_deviation_and_reports_it() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(out.status.success(), "{err}");
     let report = std::fs::read_to_string(out_dir.join("report.md")).unwrap();
-    assert!(report.contains("❌ fails (known deviation)"), "{report}");
+    assert!(
+        report.contains("⚠️ known deviation (`pid_fwd_steady_deviation_order_0_1m`)"),
+        "{report}"
+    );
     assert!(
         report.contains("**Known deviation** `pid_fwd_steady"),
         "{report}"

@@ -1,5 +1,6 @@
 //! The Cycle-time budget section: host step timing and the Cortex-M counts.
 
+use super::table::cell;
 use crate::scenario::BudgetSection;
 use crate::verdict::budget::{Counts, HostTiming, budget_cycles};
 use std::fmt::Write;
@@ -86,10 +87,11 @@ pub fn markdown(
                 };
                 let _ = writeln!(
                     md,
-                    "| `{name}` | {} | {} | {} | {} | {} | {:.1} | {} | {:.2} % | {} | {goal} |",
-                    s.what,
-                    s.board,
-                    s.probe,
+                    "| `{}` | {} | {} | {} | {} | {} | {:.1} | {} | {:.2} % | {} | {goal} |",
+                    cell(name),
+                    cell(&s.what),
+                    cell(&s.board),
+                    cell(&s.probe),
                     s.calls,
                     s.min,
                     s.mean,
@@ -112,4 +114,55 @@ pub fn markdown(
         }
     }
     md
+}
+
+/// The budget in one line for the report's Summary: the slowest host median against the
+/// budget, and the Cortex-M counts' largest share and goals.
+pub fn summary(
+    b: &BudgetSection,
+    period_s: f64,
+    host: &[HostTiming],
+    counts: &Result<Option<Counts>, String>,
+) -> String {
+    let budget_s = b.step_share * period_s;
+    let cycles = budget_cycles(b, period_s);
+    let mut line = format!("{} µs per control step", budget_s * 1e6);
+    if let Some(h) = host
+        .iter()
+        .max_by(|a, c| a.median_ns.total_cmp(&c.median_ns))
+    {
+        let _ = write!(
+            line,
+            "; host median at most {:.0} ns (`{}`, {:.2e} of it)",
+            h.median_ns,
+            h.controller,
+            h.median_ns * 1e-9 / budget_s
+        );
+    }
+    match counts {
+        Ok(Some(c)) => {
+            let goals: Vec<bool> = c.items.values().filter_map(|s| s.goal_met).collect();
+            let missed = goals.iter().filter(|m| !**m).count();
+            if let Some((name, s)) = c.items.iter().max_by_key(|(_, s)| s.max) {
+                let _ = write!(
+                    line,
+                    "; Cortex-M largest max {:.2} % of it (`{}`)",
+                    100.0 * s.max as f64 / cycles,
+                    cell(name)
+                );
+            }
+            let _ = write!(
+                line,
+                ", {}",
+                if missed == 0 {
+                    format!("{} of {} goals met", goals.len(), goals.len())
+                } else {
+                    format!("**{missed} of {} goals NOT MET**", goals.len())
+                }
+            );
+        }
+        Ok(None) => line.push_str("; Cortex-M counts not measured yet (`cargo xtask budget`)"),
+        Err(_) => line.push_str("; Cortex-M counts file unreadable"),
+    }
+    line
 }

@@ -1,7 +1,11 @@
 //! The Faults section of report.md and `faults.json`.
 
-use crate::scenario::{FaultKind, FaultSpec};
-use crate::verdict::faults::{DEVIATION_LIMIT_M, FaultOutcome, RunStats, recovery, verdict_detail};
+use super::status::Status;
+use super::table::cell;
+use crate::scenario::{FaultKind, FaultSpec, KnownDeviation};
+use crate::verdict::faults::{
+    DEVIATION_LIMIT_M, FaultOutcome, RunStats, findings, recovery, verdict_detail,
+};
 use std::fmt::Write;
 
 /// What was injected, in words (times in s, magnitudes with their unit).
@@ -74,8 +78,9 @@ fn flags(s: &RunStats) -> String {
     }
 }
 
-/// The Faults section: criteria, then per preset one row per case × controller.
-pub fn faults_markdown(outcomes: &[FaultOutcome]) -> String {
+/// The Faults section: criteria, then per preset one row per case × controller; a failure
+/// the scenario lists in `known` is shown as a known deviation.
+pub fn faults_markdown(outcomes: &[FaultOutcome], known: &[KnownDeviation]) -> String {
     let mut md = format!(
         "Each case is one run with that fault alone. A run **passes** when every value of \
          every period is finite, the commanded torque stays within the nominal limit and the \
@@ -100,13 +105,18 @@ pub fn faults_markdown(outcomes: &[FaultOutcome]) -> String {
              recovery [s] (limit) | peak τ cmd / applied after onset [N m] | flags | result | fault-free: \
              peak dev [mm], result |\n|---|---|---|---:|---|---:|---|---|---|\n"
         );
-        for o in outcomes.iter().filter(|o| o.preset == preset) {
+        let judged = findings(outcomes);
+        for (o, finding) in outcomes
+            .iter()
+            .zip(&judged)
+            .filter(|(o, _)| o.preset == preset)
+        {
             let s = &o.faulted;
             let _ = writeln!(
                 md,
                 "| `{}` | {} | `{}` | {:.3} ({:.2}) | {} ({}) | {:.3} / {:.3} | {} | {} | {:.3}, {} |",
-                o.spec.name,
-                injected(&o.spec),
+                cell(&o.spec.name),
+                cell(&injected(&o.spec)),
                 o.controller,
                 s.peak_deviation_m * 1e3,
                 s.peak_deviation_t_s,
@@ -115,10 +125,10 @@ pub fn faults_markdown(outcomes: &[FaultOutcome]) -> String {
                 s.peak_command_nm,
                 s.peak_applied_nm,
                 flags(s),
-                if o.passed() {
-                    "passes".to_string()
-                } else {
-                    format!("**fails**: {}", verdict_detail(o))
+                match Status::of(finding, known) {
+                    Status::Holds => "passes".to_string(),
+                    Status::Fails => format!("**fails**: {}", cell(&verdict_detail(o))),
+                    other => format!("{}: {}", other.markdown(), cell(&verdict_detail(o))),
                 },
                 o.clean.peak_deviation_m * 1e3,
                 if o.clean.passes(o.spec.recovery_s) {

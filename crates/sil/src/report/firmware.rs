@@ -1,13 +1,9 @@
 //! The firmware sub-table of the Faults section (PIL fault records).
 
+use super::table::cell;
 use crate::verdict::firmware::{RecordError, RecordFile};
 use std::fmt::Write;
 use std::path::Path;
-
-/// Text of a table cell: one line, no column breaks.
-fn cell(s: &str) -> String {
-    s.replace('|', "\\|").replace(['\n', '\r'], " ")
-}
 
 /// The file's name for the report.
 fn file_name(p: &Path) -> String {

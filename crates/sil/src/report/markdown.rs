@@ -1,9 +1,13 @@
 //! `report.md`, `metrics.json`, `findings.json` and the terminal headline table.
 
+use super::anchor::Toc;
+use super::status::Status;
+use super::summary::summary_markdown;
+use super::table::cell as cell_text;
 use crate::controller::Controller;
 use crate::format::sig;
 use crate::scenario::KnownDeviation;
-use crate::verdict::finding::{Finding, Verdict, unexpected};
+use crate::verdict::finding::{Finding, unexpected};
 use crate::verdict::metrics::{ControllerMetrics, Metrics};
 use std::collections::BTreeMap;
 use std::fmt::Write;
@@ -38,6 +42,8 @@ pub struct Report {
     pub soak: Option<String>,
     /// Cycle-time budget (host step timing, Cortex-M counts), as Markdown.
     pub cycle_budget: Option<String>,
+    /// The budget in one line, for the Summary (Markdown, no line break).
+    pub budget_summary: Option<String>,
     /// Where the run's wall time went, as Markdown.
     pub run_time: Option<String>,
     /// Findings the scenario expects to fail, with the reasons (shown under the claims).
@@ -132,21 +138,18 @@ fn cell(v: Option<f64>) -> String {
     v.map_or_else(|| "—".to_string(), sig)
 }
 
-fn verdict_mark(v: Verdict) -> &'static str {
-    match v {
-        Verdict::Holds => "✅ holds",
-        Verdict::Fails => "❌ fails",
-        Verdict::NotEvaluated => "➖ not evaluated",
-    }
+/// Renders `report.md`: the title, the Summary (linking to the sections), the body.
+pub fn render_markdown(r: &Report) -> String {
+    const TITLE: &str = "# SIL report: SMC-NDO wheel-velocity control on mixed terrain\n\n";
+    const SUMMARY: &str = "## Summary\n\n";
+    let body = render_body(r);
+    let toc = Toc::of(&format!("{TITLE}{SUMMARY}{body}"));
+    format!("{TITLE}{SUMMARY}{}\n{body}", summary_markdown(r, &toc))
 }
 
-/// Renders `report.md`.
-pub fn render_markdown(r: &Report) -> String {
+/// Everything of report.md below the Summary.
+fn render_body(r: &Report) -> String {
     let mut md = String::new();
-    let _ = writeln!(
-        md,
-        "# SIL report: SMC-NDO wheel-velocity control on mixed terrain\n"
-    );
     let _ = writeln!(
         md,
         "Metrics as defined in `docs/sil.md` (spec §5): window t ≥ 5 s unless the name says \
@@ -178,14 +181,12 @@ pub fn render_markdown(r: &Report) -> String {
             .filter(|k| k.preset == p.preset)
             .collect();
         for c in &p.claims {
-            let listed = known.iter().any(|k| k.claim == c.id);
             let _ = writeln!(
                 md,
-                "| {} | {}{} | {} |",
-                c.statement,
-                verdict_mark(c.verdict),
-                if listed { " (known deviation)" } else { "" },
-                c.detail
+                "| {} | {} | {} |",
+                cell_text(&c.statement),
+                Status::of(c, &r.known_deviations).markdown(),
+                cell_text(&c.detail)
             );
         }
         for k in &known {

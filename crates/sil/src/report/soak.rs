@@ -1,10 +1,37 @@
 //! The Soak section of report.md and `soak.json`.
 
+use super::status::Status;
+use super::table::cell;
+use crate::controller::Controller;
+use crate::scenario::KnownDeviation;
 use crate::verdict::soak::{MAX_RATIO, MEAN_SHIFT, RMS_RATIO, SoakReport, WindowStats};
 use std::fmt::Write;
 
-/// The Soak section: settings, wall time, per controller the windows and the checks.
-pub fn soak_markdown(r: &SoakReport) -> String {
+/// A soak run's status: its most serious finding's (`all_finite` included).
+pub fn run_status<'a>(
+    r: &SoakReport,
+    controller: Controller,
+    known: &'a [KnownDeviation],
+) -> Status<'a> {
+    Status::worst(
+        r.findings()
+            .iter()
+            .filter(|f| f.controller == Some(controller))
+            .map(|f| Status::of(f, known)),
+    )
+}
+
+/// A run's status in words: `passes`, `fails`, `known deviation: <id>`, ….
+fn run_words(s: Status<'_>) -> String {
+    match s {
+        Status::Holds => "passes".to_string(),
+        other => other.text(),
+    }
+}
+
+/// The Soak section: settings, wall time, per controller the windows and the checks;
+/// failures the scenario lists in `known` are shown as known deviations.
+pub fn soak_markdown(r: &SoakReport, known: &[KnownDeviation]) -> String {
     let s = &r.section;
     let steps = (s.duration_s / r.period_s).round();
     let mut md = format!(
@@ -24,7 +51,11 @@ pub fn soak_markdown(r: &SoakReport) -> String {
         r.wall_s
     );
     for run in &r.runs {
-        let verdict = if run.passed() { "passes" } else { "**fails**" };
+        let verdict = match run_status(r, run.controller, known) {
+            Status::Holds => "passes".to_string(),
+            Status::Fails => "**fails**".to_string(),
+            other => other.text(),
+        };
         let _ = write!(
             md,
             "\n#### `{}`: {verdict} (run {:.2} s wall{})\n\n| window [s] | dev RMS [mm] | dev max \
@@ -43,13 +74,18 @@ pub fn soak_markdown(r: &SoakReport) -> String {
             let _ = writeln!(md, "{}", window_row(w));
         }
         md.push_str("\n| check | result | numbers |\n|---|---|---|\n");
-        for c in &run.checks {
+        // The checks as judged (a baseline's reported only), not as measured.
+        let judged = r.findings();
+        let checks = judged
+            .iter()
+            .filter(|f| f.controller == Some(run.controller) && f.id != "soak.all_finite");
+        for c in checks {
             let _ = writeln!(
                 md,
                 "| {} | {} | {} |",
-                c.statement.replace('|', "\\|"),
-                if c.passed() { "holds" } else { "**fails**" },
-                c.detail
+                cell(&c.statement),
+                Status::of(c, known).markdown(),
+                cell(&c.detail)
             );
         }
     }
@@ -121,21 +157,27 @@ pub fn soak_json(r: &SoakReport) -> Result<String, serde_json::Error> {
     }))
 }
 
-/// A few terminal lines: per controller pass/fail, first and last window's deviation, wall time.
-pub fn summary(r: &SoakReport) -> String {
+/// A few terminal lines: per controller passes / fails / known deviation, first and last
+/// window's deviation, wall time.
+pub fn summary(r: &SoakReport, known: &[KnownDeviation]) -> String {
     let mut out = format!(
         "soak: {} s of `{}` per controller, {:.2} s wall on the pool\n",
         r.section.duration_s, r.preset, r.wall_s
     );
-    for run in &r.runs {
+    let words: Vec<String> = r
+        .runs
+        .iter()
+        .map(|run| run_words(run_status(r, run.controller, known)))
+        .collect();
+    let width = words.iter().map(|w| w.chars().count()).max().unwrap_or(0);
+    for (run, verdict) in r.runs.iter().zip(&words) {
         let (Some(a), Some(b)) = (run.windows.first(), run.windows.last()) else {
             continue;
         };
         let _ = writeln!(
             out,
-            "  {:<14} {:<6} dev RMS {:.4} → {:.4} mm, dev max {:.4} → {:.4} mm ({:.2} s)",
+            "  {:<14} {verdict:<width$} dev RMS {:.4} → {:.4} mm, dev max {:.4} → {:.4} mm ({:.2} s)",
             run.controller.name(),
-            if run.passed() { "passes" } else { "fails" },
             a.dev_rms * 1e3,
             b.dev_rms * 1e3,
             a.dev_max * 1e3,

@@ -5,6 +5,7 @@ use super::{Outcome, SilError, prepare};
 use crate::cli::Cli;
 use crate::output::write_atomic;
 use crate::plan::{Plan, PresetRun};
+use crate::progress;
 use crate::report::{
     self, PresetReport, Report, agreement as agreement_md, faults as faults_md,
     firmware as firmware_md, soak as soak_md, studies as studies_md, write,
@@ -13,6 +14,7 @@ use crate::verdict::metrics::{ControllerMetrics, MetricsConfig};
 use crate::verdict::{
     Finding, agreement, budget, claims, faults, firmware, golden, score, soak, studies, unexpected,
 };
+use rayon::prelude::*;
 use std::collections::BTreeMap;
 use std::fmt::Write;
 
@@ -25,7 +27,7 @@ pub fn run(cli: &Cli) -> Result<Outcome, SilError> {
     let cfg = MetricsConfig::default();
     let mut clock = Phases::default();
 
-    let runs = plan.run_parallel()?;
+    let runs = runs_with_progress(&plan)?;
     let runs_s = clock.lap(format!(
         "{} closed-loop runs on the rayon pool",
         plan.jobs().len()
@@ -56,7 +58,7 @@ pub fn run(cli: &Cli) -> Result<Outcome, SilError> {
     let soak = soak::run_soak(&plan, &scenario.soak)?;
     clock.lap("soak");
 
-    let cycle_budget = cycle_budget(&plan)?;
+    let (cycle_budget, budget_summary) = cycle_budget(&plan)?;
     clock.lap("host timing of every control step (budget)");
     if scenario.outputs.replay {
         write::write_replay(&cli.out, &plan)?;
@@ -75,11 +77,14 @@ pub fn run(cli: &Cli) -> Result<Outcome, SilError> {
         studies: Some(studies),
         faults: Some(format!(
             "{}\n{}",
-            faults_md::faults_markdown(&fault_outcomes),
+            faults_md::faults_markdown(&fault_outcomes, &scenario.known_deviations),
             firmware_md::markdown(firmware_dir, &firmware::read_dir(firmware_dir))
         )),
-        soak: soak.as_ref().map(soak_md::soak_markdown),
+        soak: soak
+            .as_ref()
+            .map(|s| soak_md::soak_markdown(s, &scenario.known_deviations)),
         cycle_budget: Some(cycle_budget),
+        budget_summary: Some(budget_summary),
         run_time: Some(clock.markdown()),
         known_deviations: scenario.known_deviations.clone(),
         findings,
@@ -101,12 +106,42 @@ pub fn run(cli: &Cli) -> Result<Outcome, SilError> {
             soak_md::soak_json(s)?.as_bytes(),
         )?;
     }
+    clock.lap("output files (traces, figures, JSON, report.md)");
     let all: Vec<Finding> = report.all_findings().cloned().collect();
     Ok(Outcome {
         failures: unexpected(&all, &scenario.known_deviations),
         report,
         soak,
+        phases: clock,
     })
+}
+
+/// [`Plan::run_parallel`] with a progress bar: the same jobs on the same pool, each
+/// trace independent of scheduling, collected in report order.
+fn runs_with_progress(plan: &Plan) -> Result<Vec<PresetRun>, SilError> {
+    let jobs = plan.jobs();
+    let bar = progress::bar(jobs.len() as u64, "runs");
+    let traces: Vec<_> = jobs
+        .par_iter()
+        .map(|&job| {
+            let t = plan.run_job(job);
+            bar.inc(1);
+            (job, t)
+        })
+        .collect();
+    bar.finish_and_clear();
+    let mut runs: Vec<PresetRun> = plan
+        .presets
+        .iter()
+        .map(|p| PresetRun {
+            preset: p.name.clone(),
+            traces: BTreeMap::new(),
+        })
+        .collect();
+    for ((i, j), t) in traces {
+        runs[i].traces.insert(plan.presets[i].laws[j].0, t?);
+    }
+    Ok(runs)
 }
 
 /// Per preset: its metrics and the paper's claims on them.
@@ -207,7 +242,9 @@ fn fault_runs(plan: &Plan, outcomes: &[faults::FaultOutcome]) -> usize {
 
 /// `--soak`: the soak alone, written as soak.md and soak.json.
 fn soak_only(cli: &Cli, plan: &Plan) -> Result<Outcome, SilError> {
+    let mut clock = Phases::default();
     let soak = soak::run_soak(plan, &plan.scenario.soak)?;
+    clock.lap("soak");
     let mut failures = Vec::new();
     let body = match &soak {
         Some(s) => {
@@ -216,7 +253,7 @@ fn soak_only(cli: &Cli, plan: &Plan) -> Result<Outcome, SilError> {
                 soak_md::soak_json(s)?.as_bytes(),
             )?;
             failures = unexpected(&s.findings(), &plan.scenario.known_deviations);
-            soak_md::soak_markdown(s)
+            soak_md::soak_markdown(s, &plan.scenario.known_deviations)
         }
         None => report::PLACEHOLDER.to_string(),
     };
@@ -227,10 +264,12 @@ fn soak_only(cli: &Cli, plan: &Plan) -> Result<Outcome, SilError> {
     Ok(Outcome {
         report: Report {
             soak: Some(body),
+            known_deviations: plan.scenario.known_deviations.clone(),
             ..Report::default()
         },
         failures,
         soak,
+        phases: clock,
     })
 }
 
@@ -273,7 +312,8 @@ fn run_studies(
     Ok(md)
 }
 
-fn cycle_budget(plan: &Plan) -> Result<String, SilError> {
+/// The Cycle-time budget section and its line for the Summary.
+fn cycle_budget(plan: &Plan) -> Result<(String, String), SilError> {
     let mut host = Vec::new();
     if let Some(p) = plan.presets.first() {
         for (c, f) in &p.laws {
@@ -281,10 +321,10 @@ fn cycle_budget(plan: &Plan) -> Result<String, SilError> {
         }
     }
     let b = &plan.scenario.budget;
-    Ok(report::budget::markdown(
-        b,
-        plan.scenario.run.period_s,
-        &host,
-        &budget::read_counts(&b.counts_file),
+    let period_s = plan.scenario.run.period_s;
+    let counts = budget::read_counts(&b.counts_file);
+    Ok((
+        report::budget::markdown(b, period_s, &host, &counts),
+        report::budget::summary(b, period_s, &host, &counts),
     ))
 }

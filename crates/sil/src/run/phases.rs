@@ -1,10 +1,10 @@
-//! Wall time per phase of a run, for the report.
+//! Wall time per phase of a run, for the report and the terminal.
 
 use std::fmt::Write;
 use std::time::Instant;
 
 /// The phases of a run so far, each with its wall time.
-#[derive(Debug)]
+#[derive(Debug, Clone)]
 pub struct Phases {
     last: Instant,
     laps: Vec<(String, f64)>,
@@ -27,6 +27,39 @@ impl Phases {
         self.last = now;
         self.laps.push((what.into(), s));
         s
+    }
+
+    /// Each phase's name and wall time \[s\], in run order.
+    pub fn laps(&self) -> &[(String, f64)] {
+        &self.laps
+    }
+
+    /// The phases as a plain-text table for the terminal, the slowest marked.
+    pub fn terminal(&self) -> String {
+        let width = self
+            .laps
+            .iter()
+            .map(|(w, _)| w.chars().count())
+            .max()
+            .unwrap_or(0);
+        let slowest = self
+            .laps
+            .iter()
+            .map(|(_, s)| *s)
+            .fold(f64::NEG_INFINITY, f64::max);
+        let total: f64 = self.laps.iter().map(|(_, s)| s).sum();
+        let mut out = String::from("wall time per phase:\n");
+        for (what, s) in &self.laps {
+            let pad = width - what.chars().count();
+            let mark = if *s == slowest && self.laps.len() > 1 {
+                "  (slowest)"
+            } else {
+                ""
+            };
+            let _ = writeln!(out, "  {what}{}  {s:>8.3} s{mark}", " ".repeat(pad));
+        }
+        let _ = writeln!(out, "  {:<width$}  {total:>8.3} s", "total");
+        out
     }
 
     /// The phases as a Markdown table.

@@ -10,6 +10,7 @@
 use super::finding::Finding;
 use crate::controller::Controller;
 use crate::plan::Plan;
+use crate::progress;
 use crate::scenario::{FaultSpec, FaultTiming};
 use crate::sim::closed_loop::{LoopError, LoopHook, LoopSetup, LoopStepper, NoHook, Period};
 use crate::sim::inject::FaultInjector;
@@ -212,9 +213,11 @@ pub fn run_faults(plan: &Plan, controllers: &[Controller]) -> Result<Vec<FaultOu
             }
         }
     }
+    let bar = progress::bar(jobs.len() as u64, "faults");
     let results: Vec<Result<Vec<RunStats>, LoopError>> = jobs
         .par_iter()
         .map(|&(pi, li, case)| {
+            let _done = progress::IncOnDrop(&bar);
             let p = &plan.presets[pi];
             let setup = &p.setup;
             let judge = |f: &FaultSpec| {
@@ -240,6 +243,7 @@ pub fn run_faults(plan: &Plan, controllers: &[Controller]) -> Result<Vec<FaultOu
             }
         })
         .collect();
+    bar.finish_and_clear();
     let mut clean: Vec<RunStats> = Vec::new();
     let mut out = Vec::new();
     for (&(pi, li, case), r) in jobs.iter().zip(results) {

@@ -16,6 +16,7 @@
 use super::finding::Finding;
 use crate::controller::Controller;
 use crate::plan::Plan;
+use crate::progress::{self, ProgressBar};
 use crate::scenario::{METRICS_WINDOW_START_S, SoakSection};
 use crate::sim::closed_loop::{LoopError, LoopStepper, NoHook};
 use rayon::prelude::*;
@@ -274,6 +275,7 @@ fn soak_one(
     plan: &Plan,
     controller: Controller,
     section: &SoakSection,
+    bar: &ProgressBar,
 ) -> Result<Option<SoakRun>, LoopError> {
     let Some(preset) = plan.presets.first() else {
         return Ok(None);
@@ -290,6 +292,8 @@ fn soak_one(
         seed: section.noise_seed,
     });
     let per_window = (section.window_s / period).round() as usize;
+    // The bar counts simulated seconds (whole ones, so it is updated once per second).
+    let per_tick = (1.0 / period).round().max(1.0) as usize;
     // The metrics window of spec §5: the start transient (t < 5 s) is not compared.
     let k0 = libm::ceil(METRICS_WINDOW_START_S / period - 1e-9).max(0.0) as usize;
     let mut stepper = LoopStepper::new(&setup)?;
@@ -299,6 +303,9 @@ fn soak_one(
     let mut all_finite = true;
     for k in 0..setup.steps {
         let p = stepper.step(law.as_mut(), &mut NoHook);
+        if (k + 1) % per_tick == 0 {
+            bar.inc(1);
+        }
         let r = &p.row;
         let dev = libm::hypot(r.x - r.x_r, r.y - r.y_r);
         all_finite &= dev.is_finite()
@@ -359,11 +366,14 @@ pub fn run_soak(plan: &Plan, section: &SoakSection) -> Result<Option<SoakReport>
         return Ok(None);
     };
     let started = Instant::now();
+    let ticks = (section.duration_s.floor() as u64) * section.controllers.len() as u64;
+    let bar = progress::bar(ticks, "soak [s]");
     let runs: Vec<Result<Option<SoakRun>, LoopError>> = section
         .controllers
         .par_iter()
-        .map(|&c| soak_one(plan, c, section))
+        .map(|&c| soak_one(plan, c, section, &bar))
         .collect();
+    bar.finish_and_clear();
     let mut out = Vec::new();
     for r in runs {
         if let Some(r) = r? {

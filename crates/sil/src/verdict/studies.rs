@@ -24,7 +24,12 @@ pub fn noise_study(
     cfg: &MetricsConfig,
 ) -> Result<BTreeMap<String, ControllerMetrics>, VerdictError> {
     let noisy = plan.with_speed_noise(std_dev, seed);
-    score_runs(&noisy.run_parallel()?, &plan.scenario, cfg)
+    // Shown as an unmoving bar that ends when the runs do: `Plan::run_parallel` takes no
+    // progress callback.
+    let bar = progress::bar(1, "study 1");
+    let runs = noisy.run_parallel();
+    bar.finish_and_clear();
+    score_runs(&runs?, &plan.scenario, cfg)
 }
 
 /// The outcome of one switching-gain search of study 2.

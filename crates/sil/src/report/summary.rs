@@ -1,0 +1,256 @@
+//! The Summary at the top of report.md: one line per kind of finding (claims, known
+//! deviations, agreement, faults, soak), the budget and `--check`'s verdict, each linking
+//! to its section.
+
+use super::anchor::Toc;
+use super::markdown::Report;
+use super::status::Status;
+use crate::controller::Controller;
+use crate::scenario::KnownDeviation;
+use crate::verdict::finding::{Finding, unexpected};
+use std::fmt::Write;
+
+/// How many findings of a group have each status.
+#[derive(Debug, Default, Clone, Copy, PartialEq, Eq)]
+pub struct Tally {
+    /// Hold.
+    pub holds: usize,
+    /// Fail, unlisted.
+    pub fails: usize,
+    /// Fail as listed in `known_deviations`.
+    pub known: usize,
+    /// Listed in `known_deviations` but hold.
+    pub listed_but_hold: usize,
+    /// Not evaluated.
+    pub not_evaluated: usize,
+}
+
+impl Tally {
+    /// The tally of `findings`.
+    pub fn of<'a>(
+        findings: impl IntoIterator<Item = &'a Finding>,
+        known: &[KnownDeviation],
+    ) -> Self {
+        let mut t = Self::default();
+        for f in findings {
+            match Status::of(f, known) {
+                Status::Holds => t.holds += 1,
+                Status::Fails => t.fails += 1,
+                Status::Known(_) => t.known += 1,
+                Status::ListedButHolds(_) => t.listed_but_hold += 1,
+                Status::NotEvaluated => t.not_evaluated += 1,
+            }
+        }
+        t
+    }
+
+    /// Findings counted.
+    pub fn total(&self) -> usize {
+        self.holds + self.fails + self.known + self.listed_but_hold + self.not_evaluated
+    }
+
+    /// E.g. `12 hold, **1 fail**, 1 known deviation` (failures in bold when `enforced`);
+    /// zero counts of the rarer kinds are left out.
+    pub fn words(&self, enforced: bool) -> String {
+        let mut w = vec![format!("{} hold", self.holds)];
+        w.push(if self.fails > 0 && enforced {
+            format!("**{} fail**", self.fails)
+        } else {
+            format!("{} fail", self.fails)
+        });
+        if self.known > 0 {
+            w.push(plural(self.known, "known deviation"));
+        }
+        if self.listed_but_hold > 0 {
+            w.push(format!(
+                "**{} listed as known deviation but hold{}**",
+                self.listed_but_hold,
+                if self.listed_but_hold == 1 { "s" } else { "" }
+            ));
+        }
+        if self.not_evaluated > 0 {
+            w.push(format!("{} not evaluated", self.not_evaluated));
+        }
+        w.join(", ")
+    }
+}
+
+fn plural(n: usize, what: &str) -> String {
+    format!("{n} {what}{}", if n == 1 { "" } else { "s" })
+}
+
+/// `[text](#anchor)`, or `text` alone when the heading is missing.
+fn link(text: &str, anchor: Option<&str>) -> String {
+    match anchor {
+        Some(a) => format!("[{text}](#{a})"),
+        None => text.to_string(),
+    }
+}
+
+/// Where a finding is reported: its section's heading.
+fn section_of(f: &Finding) -> &'static str {
+    if f.id.starts_with("fault.") {
+        "Faults"
+    } else if f.id.starts_with("soak.") {
+        "Soak"
+    } else if f.id.starts_with("agreement.") {
+        "Agreement checks"
+    } else {
+        "Claims (spec §6)"
+    }
+}
+
+/// The anchor of the section reporting `f` (a claim: its preset's claims table).
+fn anchor_of<'t>(toc: &'t Toc, f: &Finding) -> Option<&'t str> {
+    match (section_of(f), &f.preset) {
+        ("Claims (spec §6)", Some(p)) => {
+            toc.find(Some(&format!("Preset `{p}`")), "Claims (spec §6)")
+        }
+        (s, _) => toc.find(None, s),
+    }
+}
+
+/// The Summary's lines (Markdown list items); `toc` holds the report's headings.
+pub fn summary_markdown(r: &Report, toc: &Toc) -> String {
+    let known = &r.known_deviations;
+    let all: Vec<&Finding> = r.all_findings().collect();
+    let mut md = String::new();
+
+    let claims = Tally::of(r.presets.iter().flat_map(|p| &p.claims), known);
+    let per_preset: Vec<String> = r
+        .presets
+        .iter()
+        .map(|p| {
+            link(
+                &format!("`{}`", p.preset),
+                toc.find(Some(&format!("Preset `{}`", p.preset)), "Claims (spec §6)"),
+            )
+        })
+        .collect();
+    let _ = writeln!(
+        md,
+        "- **Claims** (spec §6): {}: {}",
+        claims.words(true),
+        if per_preset.is_empty() {
+            "none run".to_string()
+        } else {
+            per_preset.join(", ")
+        }
+    );
+
+    let listed: Vec<String> = all
+        .iter()
+        .filter_map(|f| match Status::of(f, known) {
+            Status::Known(k) | Status::ListedButHolds(k) if f.enforced => Some((f, k)),
+            _ => None,
+        })
+        .map(|(f, k)| {
+            let place = f.controller.map_or_else(String::new, |c| format!("/{c}"));
+            link(
+                &format!("`{}` ({}{place})", k.claim, k.preset),
+                anchor_of(toc, f),
+            )
+        })
+        .collect();
+    let _ = writeln!(
+        md,
+        "- **Known deviations**: {} listed in the scenario; enforced findings they cover: {}",
+        known.len(),
+        if listed.is_empty() {
+            "none".to_string()
+        } else {
+            listed.join(", ")
+        }
+    );
+
+    let agreement = Tally::of(
+        all.iter()
+            .copied()
+            .filter(|f| f.id.starts_with("agreement.")),
+        known,
+    );
+    let _ = writeln!(
+        md,
+        "- **Agreement** (f32 vs fixed point, golden traces): {} checks, {}: {}",
+        agreement.total(),
+        agreement.words(true),
+        link("Agreement checks", toc.find(None, "Agreement checks"))
+    );
+
+    let faults: Vec<&Finding> = all
+        .iter()
+        .copied()
+        .filter(|f| f.id.starts_with("fault."))
+        .collect();
+    let enforced = Tally::of(faults.iter().copied().filter(|f| f.enforced), known);
+    let baselines = Tally::of(faults.iter().copied().filter(|f| !f.enforced), known);
+    let _ = writeln!(
+        md,
+        "- **Faults**: `smc_ndo` (enforced): {} cases, {}; baselines (reported only): {} \
+         runs, {}: {}",
+        enforced.total(),
+        enforced.words(true),
+        baselines.total(),
+        baselines.words(false),
+        link("Faults", toc.find(None, "Faults"))
+    );
+
+    let soak: Vec<&Finding> = all
+        .iter()
+        .copied()
+        .filter(|f| f.id.starts_with("soak."))
+        .collect();
+    let mut controllers: Vec<Controller> = soak.iter().filter_map(|f| f.controller).collect();
+    controllers.dedup();
+    let runs: Vec<String> = controllers
+        .iter()
+        .map(|&c| {
+            let s = Status::worst(
+                soak.iter()
+                    .filter(|f| f.controller == Some(c))
+                    .map(|f| Status::of(f, known)),
+            );
+            let words = match s {
+                Status::Holds => "passes".to_string(),
+                Status::Fails => "**fails**".to_string(),
+                other => other.text(),
+            };
+            format!("`{c}` {words}")
+        })
+        .collect();
+    let _ = writeln!(
+        md,
+        "- **Soak**: {}: {}",
+        if runs.is_empty() {
+            "not run".to_string()
+        } else {
+            runs.join("; ")
+        },
+        link("Soak", toc.find(None, "Soak"))
+    );
+
+    let _ = writeln!(
+        md,
+        "- **Budget**: {}: {}",
+        r.budget_summary
+            .as_deref()
+            .unwrap_or("not measured by this run"),
+        link("Cycle-time budget", toc.find(None, "Cycle-time budget"))
+    );
+
+    let owned: Vec<Finding> = all.iter().map(|f| (*f).clone()).collect();
+    let u = unexpected(&owned, known);
+    let _ = writeln!(
+        md,
+        "- **`--check`**: {}",
+        if u.is_empty() {
+            "would pass: every enforced finding holds or fails as listed".to_string()
+        } else {
+            format!(
+                "**would fail on {}** (listed in findings.json, `unexpected`)",
+                plural(u.len(), "finding")
+            )
+        }
+    );
+    md
+}
