@@ -6,10 +6,13 @@
 use crate::controller::Controller;
 use crate::output::{OutputError, write_atomic};
 use crate::sim::trace::Trace;
+use legend::{Entry, LEGEND_WIDTH, Swatch, legend_beside};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::ops::Range;
 use std::path::{Path, PathBuf};
+
+mod legend;
 
 /// Width of the y-label area of time-series panels \[px\]; equal so stacked panels align.
 const LABEL_AREA: u32 = 120;
@@ -79,7 +82,7 @@ pub enum PlotError {
 /// One of the paper's figures.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Figure {
-    /// Fig. 3: x–y trajectories over the terrain map, with the reference circle.
+    /// Fig. 3: x–y trajectories over the terrain map, with the reference path.
     Trajectory,
     /// Fig. 4: pose errors e_x, e_y vs t.
     PositionErrors,
@@ -200,72 +203,164 @@ pub fn render(
         figure: fig.file_name(),
         message: e,
     };
-    let mut svg = String::new();
-    let drawn = {
-        let panels = match fig {
-            Figure::Trajectory => 0,
-            Figure::HeadingError | Figure::Deviation => 1,
-            Figure::DisturbanceTerrain => 3,
-            _ => 2,
-        };
-        let size = if panels == 0 {
-            (900, 900)
-        } else {
-            (1100, 80 + 300 * panels)
-        };
-        let root = SVGBackend::with_string(&mut svg, size).into_drawing_area();
-        draw(fig, &root, traces, map).map_err(draw_err)?
+    let panels = match fig {
+        Figure::Trajectory => Vec::new(),
+        _ => match panels(fig, traces, map) {
+            Some(p) => p,
+            None => return Ok(None),
+        },
     };
-    Ok(drawn.then_some(svg))
+    let size = if fig == Figure::Trajectory {
+        (900 + LEGEND_WIDTH, 900)
+    } else {
+        (1100 + LEGEND_WIDTH, 80 + PANEL_HEIGHT * panels.len() as u32)
+    };
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, size).into_drawing_area();
+        draw(fig, &root, traces, map, &panels).map_err(draw_err)?;
+    }
+    Ok(Some(svg))
 }
+
+/// Height of one time-series panel \[px\].
+const PANEL_HEIGHT: u32 = 300;
 
 type Area<'a> = DrawingArea<SVGBackend<'a>, Shift>;
 type DrawResult<T> = Result<T, String>;
 
-fn draw(
-    fig: Figure,
-    root: &Area<'_>,
-    traces: &[(Controller, &Trace)],
-    map: &dyn RegionMap,
-) -> DrawResult<bool> {
-    root.fill(&WHITE).map_err(|e| e.to_string())?;
-    let root = root
-        .titled(fig.caption(), ("sans-serif", 26))
-        .map_err(|e| e.to_string())?;
+/// The y axis of a panel.
+enum Axis {
+    /// Linear, over the lines' values.
+    Linear,
+    /// Logarithmic from [`FLOOR_MM`] up, for deviations in mm.
+    LogMm,
+    /// The terrain region indices, labelled with the regions' names.
+    Regions(Vec<String>),
+}
+
+/// One stacked time-series panel of a figure.
+struct Panel {
+    y_desc: String,
+    axis: Axis,
+    lines: Vec<Line>,
+}
+
+impl Panel {
+    fn linear(y_desc: impl Into<String>, lines: Vec<Line>) -> Self {
+        Self {
+            y_desc: y_desc.into(),
+            axis: Axis::Linear,
+            lines,
+        }
+    }
+}
+
+/// Smallest deviation Fig. 8 shows \[mm\] (exact zeros are drawn at it).
+const FLOOR_MM: f64 = 1e-4;
+
+/// A line's range, 1st to 99th percentile of its drawn points (start transients and
+/// single spikes do not count), as (low, high).
+fn core_range(l: &Line) -> (f64, f64) {
+    let mut v: Vec<f64> = l
+        .points
+        .iter()
+        .map(|p| p.1)
+        .filter(|v| v.is_finite())
+        .collect();
+    if v.is_empty() {
+        return (0.0, 0.0);
+    }
+    v.sort_by(f64::total_cmp);
+    let at = |q: f64| v[((v.len() - 1) as f64 * q).round() as usize];
+    (at(0.01), at(0.99))
+}
+
+/// How much wider than every other line's a line's core range must be to get a panel of
+/// its own, so that it does not flatten the others into one line.
+const OWN_PANEL_RATIO: f64 = 2.0;
+
+/// `p` as one panel, or two when one controller's range dwarfs the others' (at least
+/// [`OWN_PANEL_RATIO`] × the widest of the rest; e.g. `pid_fwd`'s limit cycle): the others,
+/// then that one alone, with its name on the axis. Linear panels only: a log axis shows
+/// every range.
+fn split_dwarfing(p: Panel) -> Vec<Panel> {
+    if p.lines.len() < 3 || !matches!(p.axis, Axis::Linear) {
+        return vec![p];
+    }
+    let spans: Vec<f64> = p
+        .lines
+        .iter()
+        .map(|l| {
+            let (lo, hi) = core_range(l);
+            hi - lo
+        })
+        .collect();
+    let Some(widest) = (0..spans.len()).max_by(|&a, &b| spans[a].total_cmp(&spans[b])) else {
+        return vec![p];
+    };
+    let rest = spans
+        .iter()
+        .enumerate()
+        .filter(|&(i, _)| i != widest)
+        .map(|(_, s)| *s)
+        .fold(0.0, f64::max);
+    if spans[widest] <= OWN_PANEL_RATIO * rest {
+        return vec![p];
+    }
+    let mut lines = p.lines;
+    let alone = lines.remove(widest);
+    let y_desc = format!("{} ({} alone)", p.y_desc, alone.label);
+    vec![
+        Panel {
+            y_desc: p.y_desc,
+            axis: p.axis,
+            lines,
+        },
+        Panel::linear(y_desc, vec![alone]),
+    ]
+}
+
+/// The panels of every figure but Fig. 3, top to bottom; `None` when the figure does not
+/// apply.
+fn panels(fig: Figure, traces: &[(Controller, &Trace)], map: &dyn RegionMap) -> Option<Vec<Panel>> {
     let lines = |get: &dyn Fn(&Trace, usize) -> f64| -> Vec<Line> {
         traces
             .iter()
             .map(|(c, tr)| Line::of(*c, envelope(tr, get)))
             .collect()
     };
-    match fig {
-        Figure::Trajectory => trajectory(&root, traces, map)?,
-        Figure::PositionErrors => {
-            let p = root.split_evenly((2, 1));
-            panel(&p[0], "e_x [m]", &lines(&|t, k| t.e_x[k]))?;
-            panel(&p[1], "e_y [m]", &lines(&|t, k| t.e_y[k]))?;
-        }
-        Figure::HeadingError => panel(&root, "e_θ [rad]", &lines(&|t, k| t.e_theta[k]))?,
-        Figure::Torques => {
-            let p = root.split_evenly((2, 1));
-            panel(&p[0], "τ right [N m]", &lines(&|t, k| t.torque[k][0]))?;
-            panel(&p[1], "τ left [N m]", &lines(&|t, k| t.torque[k][1]))?;
-        }
-        Figure::WheelSpeeds => {
-            let p = root.split_evenly((2, 1));
-            for (i, side) in ["right", "left"].iter().enumerate() {
+    let sides = ["right", "left"];
+    let out = match fig {
+        Figure::Trajectory => return None,
+        Figure::PositionErrors => vec![
+            Panel::linear("e_x [m]", lines(&|t, k| t.e_x[k])),
+            Panel::linear("e_y [m]", lines(&|t, k| t.e_y[k])),
+        ],
+        Figure::HeadingError => vec![Panel::linear("e_θ [rad]", lines(&|t, k| t.e_theta[k]))],
+        Figure::Torques => (0..2)
+            .map(|i| {
+                Panel::linear(
+                    format!("τ {} [N m]", sides[i]),
+                    lines(&|t, k| t.torque[k][i]),
+                )
+            })
+            .collect(),
+        Figure::WheelSpeeds => (0..2)
+            .map(|i| {
                 let mut ls = lines(&|t, k| t.w[k][i]);
                 let (c, tr) = traces[traces.len() - 1];
                 ls.push(Line {
                     label: format!("w_d ({})", c.label()),
                     color: BLACK,
+                    width: 1,
                     dashed: true,
                     points: envelope(tr, &|t, k| t.w_ref[k][i]),
                 });
-                panel(&p[i], &format!("w {side} [rad/s]"), &ls)?;
-            }
-        }
-        Figure::Deviation => deviation(&root, traces)?,
+                Panel::linear(format!("w {} [rad/s]", sides[i]), ls)
+            })
+            .collect(),
+        Figure::Deviation => deviation_panels(traces),
         Figure::SlidingSurfaces => {
             let smc: Vec<_> = traces
                 .iter()
@@ -273,73 +368,166 @@ fn draw(
                 .filter(|(c, _)| c.name().starts_with("smc"))
                 .collect();
             let chosen = if smc.is_empty() { traces } else { &smc[..] };
-            let p = root.split_evenly((2, 1));
-            for (i, side) in ["right", "left"].iter().enumerate() {
-                let ls: Vec<Line> = chosen
-                    .iter()
-                    .map(|(c, tr)| Line::of(*c, envelope(tr, &|t, k| t.s[k][i])))
-                    .collect();
-                panel(&p[i], &format!("s {side} [rad/s]"), &ls)?;
-            }
+            (0..2)
+                .map(|i| {
+                    let ls = chosen
+                        .iter()
+                        .map(|(c, tr)| Line::of(*c, envelope(tr, &|t, k| t.s[k][i])))
+                        .collect();
+                    Panel::linear(format!("s {} [rad/s]", sides[i]), ls)
+                })
+                .collect()
         }
-        Figure::Observer => {
-            let obs: Vec<_> = traces.iter().filter(|(_, t)| t.has_observer()).collect();
-            let Some((_, first)) = obs.first() else {
-                return Ok(false);
-            };
-            let p = root.split_evenly((2, 1));
-            for (i, side) in ["right", "left"].iter().enumerate() {
-                let mut ls = vec![Line {
-                    label: "d (true)".to_string(),
-                    color: RGBColor(140, 140, 140),
-                    dashed: false,
-                    points: envelope(first, &|t, k| t.d[k][i]),
-                }];
-                ls.extend(obs.iter().map(|(c, tr)| Line {
-                    label: format!("d̂ {}", c.label()),
-                    color: color(*c),
-                    dashed: false,
-                    points: envelope(tr, &|t, k| t.d_hat[k][i]),
-                }));
-                panel(&p[i], &format!("d {side} [rad/s²]"), &ls)?;
-            }
-        }
+        Figure::Observer => observer_panels(traces)?,
         Figure::DisturbanceTerrain => {
             let (c, tr) = traces[traces.len() - 1];
-            let p = root.split_evenly((3, 1));
             let wheel = [RGBColor(210, 30, 30), RGBColor(30, 60, 210)];
-            for (i, side) in ["right", "left"].iter().enumerate() {
-                let ls = [Line {
-                    label: format!("d {side} ({})", c.label()),
-                    color: wheel[i],
-                    dashed: false,
-                    points: envelope(tr, &|t, k| t.d[k][i]),
-                }];
-                panel(&p[i], &format!("d {side} [rad/s²]"), &ls)?;
-            }
-            regions_over_time(&p[2], traces, map)?;
+            let mut p: Vec<Panel> = (0..2)
+                .map(|i| {
+                    Panel::linear(
+                        format!("d {} [rad/s²]", sides[i]),
+                        vec![Line {
+                            label: format!("d {} ({})", sides[i], c.label()),
+                            color: wheel[i],
+                            width: 1,
+                            dashed: false,
+                            points: envelope(tr, &|t, k| t.d[k][i]),
+                        }],
+                    )
+                })
+                .collect();
+            p.push(Panel {
+                y_desc: "terrain region".to_string(),
+                axis: Axis::Regions(map.region_names()),
+                lines: lines(&|t, k| t.region[k] as f64),
+            });
+            p
+        }
+    };
+    Some(out.into_iter().flat_map(split_dwarfing).collect())
+}
+
+/// Fig. 8: every controller's deviation in mm on a log axis; below it, when both ran,
+/// SMC-NDO in f32 minus in fixed point, which the log panel cannot tell apart.
+fn deviation_panels(traces: &[(Controller, &Trace)]) -> Vec<Panel> {
+    let mm = |tr: &Trace| envelope(tr, &|t, k| (t.deviation[k] * 1e3).max(FLOOR_MM));
+    let mut out = vec![Panel {
+        y_desc: "deviation [mm] (log)".to_string(),
+        axis: Axis::LogMm,
+        lines: traces.iter().map(|(c, tr)| Line::of(*c, mm(tr))).collect(),
+    }];
+    let find = |want: Controller| traces.iter().find(|(c, _)| *c == want).map(|(_, t)| *t);
+    if let (Some(f32_run), Some(fixed)) = (find(Controller::SmcNdo), find(Controller::SmcNdoFixed))
+        && f32_run.len() == fixed.len()
+    {
+        out.push(Panel::linear(
+            "deviation f32 − fixed [mm]",
+            vec![Line {
+                label: format!(
+                    "{} − {}",
+                    Controller::SmcNdo.label(),
+                    Controller::SmcNdoFixed.label()
+                ),
+                color: color(Controller::SmcNdoFixed),
+                width: 1,
+                dashed: false,
+                points: envelope(f32_run, &|t, k| (t.deviation[k] - fixed.deviation[k]) * 1e3),
+            }],
+        ));
+    }
+    out
+}
+
+/// Fig. 10, per wheel: the true d under the estimates d̂ (d drawn wide and pale so that
+/// a d̂ on top of it leaves it visible), then the estimation error d − d̂.
+fn observer_panels(traces: &[(Controller, &Trace)]) -> Option<Vec<Panel>> {
+    let obs: Vec<_> = traces.iter().filter(|(_, t)| t.has_observer()).collect();
+    let (_, first) = obs.first()?;
+    let mut out = Vec::new();
+    for (i, side) in ["right", "left"].iter().enumerate() {
+        let mut ls = vec![Line {
+            label: "d (true)".to_string(),
+            color: RGBColor(150, 150, 150),
+            width: 5,
+            dashed: false,
+            points: envelope(first, &|t, k| t.d[k][i]),
+        }];
+        ls.extend(obs.iter().map(|(c, tr)| Line {
+            label: format!("d̂ {}", c.label()),
+            ..Line::of(*c, envelope(tr, &|t, k| t.d_hat[k][i]))
+        }));
+        out.push(Panel::linear(format!("d, d̂ {side} [rad/s²]"), ls));
+        let errors = obs
+            .iter()
+            .map(|(c, tr)| Line {
+                label: format!("d − d̂ {}", c.label()),
+                ..Line::of(*c, envelope(tr, &|t, k| t.d[k][i] - t.d_hat[k][i]))
+            })
+            .collect();
+        out.push(Panel::linear(format!("d − d̂ {side} [rad/s²]"), errors));
+    }
+    Some(out)
+}
+
+fn draw(
+    fig: Figure,
+    root: &Area<'_>,
+    traces: &[(Controller, &Trace)],
+    map: &dyn RegionMap,
+    panels: &[Panel],
+) -> DrawResult<()> {
+    root.fill(&WHITE).map_err(|e| e.to_string())?;
+    let root = root
+        .titled(fig.caption(), ("sans-serif", 26))
+        .map_err(|e| e.to_string())?;
+    if fig == Figure::Trajectory {
+        trajectory(&root, traces, map)?;
+    } else {
+        let areas = root.split_evenly((panels.len().max(1), 1));
+        for (area, p) in areas.iter().zip(panels) {
+            panel(area, p)?;
         }
     }
-    root.present().map_err(|e| e.to_string())?;
-    Ok(true)
+    root.present().map_err(|e| e.to_string())
 }
 
 /// A line to draw: label, style, and (t or x, value) points.
 struct Line {
     label: String,
     color: RGBColor,
+    /// Stroke width \[px\].
+    width: u32,
     dashed: bool,
     points: Vec<(f64, f64)>,
 }
 
 impl Line {
-    /// A controller's solid line, in its legend label and colour.
+    /// A controller's line, in its legend label, colour and stroke. SMC-NDO in fixed point
+    /// is dashed and thin, SMC-NDO wider beneath it: the two nearly coincide, and this
+    /// way both stay visible.
     fn of(c: Controller, points: Vec<(f64, f64)>) -> Self {
+        let (width, dashed) = match c {
+            Controller::SmcNdo => (3, false),
+            Controller::SmcNdoFixed => (1, true),
+            _ => (1, false),
+        };
         Self {
             label: c.label().to_string(),
             color: color(c),
-            dashed: false,
+            width,
+            dashed,
             points,
+        }
+    }
+
+    fn entry(&self) -> Entry {
+        Entry {
+            label: self.label.clone(),
+            swatch: Swatch::Line {
+                color: self.color,
+                width: self.width,
+                dashed: self.dashed,
+            },
         }
     }
 }
@@ -397,29 +585,98 @@ fn t_range(lines: &[Line]) -> Range<f64> {
     0.0..hi.max(1e-3)
 }
 
-/// A time-series panel with one line per entry and a legend.
-fn panel(area: &Area<'_>, y_desc: &str, lines: &[Line]) -> DrawResult<()> {
+/// Axis labels of a log axis in mm: plain decimals (0.001, 0.01, …, 100).
+fn decimal_label(v: &f64) -> String {
+    let decimals = (-libm::floor(libm::log10(*v))).clamp(0.0, 9.0) as usize;
+    format!("{v:.decimals$}")
+}
+
+/// One stacked time-series panel, its legend in a strip to the right of the data.
+fn panel(area: &Area<'_>, p: &Panel) -> DrawResult<()> {
     let e = |e: DrawingAreaErrorKind<_>| e.to_string();
-    let y = range_of(lines.iter().flat_map(|l| l.points.iter().map(|p| p.1)));
-    let mut chart = ChartBuilder::on(area)
+    let entries: Vec<Entry> = p.lines.iter().map(Line::entry).collect();
+    let data = legend_beside(area, &entries)?;
+    let t = t_range(&p.lines);
+    let mut builder = ChartBuilder::on(&data);
+    builder
         .margin(12)
         .x_label_area_size(40)
-        .y_label_area_size(LABEL_AREA)
-        .build_cartesian_2d(t_range(lines), y)
-        .map_err(e)?;
-    chart
-        .configure_mesh()
-        .x_desc("t [s]")
-        .y_desc(y_desc)
-        .label_style(("sans-serif", 15))
-        .axis_desc_style(("sans-serif", 17))
-        .light_line_style(RGBColor(235, 235, 235))
-        .draw()
-        .map_err(e)?;
-    for l in lines {
-        draw_line(&mut chart, l).map_err(e)?;
+        .y_label_area_size(LABEL_AREA);
+    let values = || p.lines.iter().flat_map(|l| l.points.iter().map(|p| p.1));
+    match &p.axis {
+        Axis::LogMm => {
+            let hi = values()
+                .filter(|v| v.is_finite())
+                .fold(FLOOR_MM * 10.0, f64::max);
+            let mut chart = builder
+                .build_cartesian_2d(t, (FLOOR_MM..hi * 2.0).log_scale())
+                .map_err(e)?;
+            chart
+                .configure_mesh()
+                .x_desc("t [s]")
+                .y_desc(p.y_desc.as_str())
+                .y_label_formatter(&decimal_label)
+                .label_style(("sans-serif", 15))
+                .axis_desc_style(("sans-serif", 17))
+                .light_line_style(RGBColor(235, 235, 235))
+                .draw()
+                .map_err(e)?;
+            for l in wide_first(&p.lines) {
+                draw_line(&mut chart, l).map_err(e)?;
+            }
+        }
+        Axis::Linear => {
+            let mut chart = builder
+                .build_cartesian_2d(t, range_of(values()))
+                .map_err(e)?;
+            chart
+                .configure_mesh()
+                .x_desc("t [s]")
+                .y_desc(p.y_desc.as_str())
+                .label_style(("sans-serif", 15))
+                .axis_desc_style(("sans-serif", 17))
+                .light_line_style(RGBColor(235, 235, 235))
+                .draw()
+                .map_err(e)?;
+            for l in wide_first(&p.lines) {
+                draw_line(&mut chart, l).map_err(e)?;
+            }
+        }
+        Axis::Regions(names) => {
+            let n = names.len().max(1) as f64;
+            let mut chart = builder.build_cartesian_2d(t, -0.5..(n - 0.5)).map_err(e)?;
+            let label = |v: &f64| {
+                let i = v.round();
+                if (v - i).abs() < 1e-6 && i >= 0.0 {
+                    names.get(i as usize).cloned().unwrap_or_default()
+                } else {
+                    String::new()
+                }
+            };
+            chart
+                .configure_mesh()
+                .x_desc("t [s]")
+                .y_desc(p.y_desc.as_str())
+                .y_labels(names.len().max(1) * 2 + 1)
+                .y_label_formatter(&label)
+                .label_style(("sans-serif", 15))
+                .axis_desc_style(("sans-serif", 17))
+                .draw()
+                .map_err(e)?;
+            for l in wide_first(&p.lines) {
+                draw_line(&mut chart, l).map_err(e)?;
+            }
+        }
     }
-    legend(&mut chart).map_err(e)
+    Ok(())
+}
+
+/// `lines` in drawing order: wider strokes first, so that a thin line on a wide one leaves
+/// both visible (the legend keeps the given order).
+fn wide_first(lines: &[Line]) -> Vec<&Line> {
+    let mut order: Vec<&Line> = lines.iter().collect();
+    order.sort_by_key(|l| std::cmp::Reverse(l.width));
+    order
 }
 
 fn draw_line<'a, DB, CT>(
@@ -430,77 +687,53 @@ where
     DB: DrawingBackend + 'a,
     CT: CoordTranslate<From = (f64, f64)>,
 {
-    let c = l.color;
-    let style = c.stroke_width(if l.dashed { 2 } else { 1 });
+    let style = l.color.stroke_width(l.width);
     let pts = l.points.iter().copied();
-    let anno = if l.dashed {
-        chart.draw_series(DashedLineSeries::new(pts, 8, 5, style))?
+    if l.dashed {
+        chart.draw_series(DashedLineSeries::new(pts, 6, 4, style))?;
     } else {
-        chart.draw_series(LineSeries::new(pts, style))?
-    };
-    anno.label(l.label.clone())
-        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 22, y)], c.stroke_width(3)));
+        chart.draw_series(LineSeries::new(pts, style))?;
+    }
     Ok(())
 }
 
-fn legend<'a, DB, CT>(
-    chart: &mut ChartContext<'a, DB, CT>,
-) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>>
-where
-    DB: DrawingBackend + 'a,
-    CT: CoordTranslate,
-{
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperRight)
-        .background_style(WHITE.mix(0.85))
-        .border_style(RGBColor(150, 150, 150))
-        .label_font(("sans-serif", 15))
-        .draw()
-}
-
-/// Fig. 8: deviation on a log axis, so that 10 µm and 0.1 m are both readable.
-fn deviation(area: &Area<'_>, traces: &[(Controller, &Trace)]) -> DrawResult<()> {
-    let e = |e: DrawingAreaErrorKind<_>| e.to_string();
-    const FLOOR_M: f64 = 1e-7;
-    let lines: Vec<Line> = traces
-        .iter()
-        .map(|(c, tr)| Line::of(*c, envelope(tr, &|t, k| t.deviation[k].max(FLOOR_M))))
-        .collect();
-    let hi = lines
-        .iter()
-        .flat_map(|l| l.points.iter().map(|p| p.1))
-        .filter(|v| v.is_finite())
-        .fold(FLOOR_M * 10.0, f64::max);
-    let mut chart = ChartBuilder::on(area)
-        .margin(12)
-        .x_label_area_size(40)
-        .y_label_area_size(LABEL_AREA)
-        .build_cartesian_2d(t_range(&lines), (FLOOR_M..hi * 2.0).log_scale())
-        .map_err(e)?;
-    chart
-        .configure_mesh()
-        .x_desc("t [s]")
-        .y_desc("deviation [m] (log)")
-        .y_label_formatter(&|v| format!("{v:.0e}"))
-        .label_style(("sans-serif", 15))
-        .axis_desc_style(("sans-serif", 17))
-        .light_line_style(RGBColor(235, 235, 235))
-        .draw()
-        .map_err(e)?;
-    for l in &lines {
-        draw_line(&mut chart, l).map_err(e)?;
-    }
-    legend(&mut chart).map_err(e)
-}
-
-/// Fig. 3: the terrain map as a coloured grid, the reference circle, and each trajectory.
+/// Fig. 3: the terrain map as a coloured grid, each trajectory, and the reference path
+/// as a wide translucent band under them (visible wherever a robot tracks it). The axes
+/// span the reference's and the robots' data, whatever the path.
 fn trajectory(
     area: &Area<'_>,
     traces: &[(Controller, &Trace)],
     map: &dyn RegionMap,
 ) -> DrawResult<()> {
     let e = |e: DrawingAreaErrorKind<_>| e.to_string();
+    let (_, first) = traces[0];
+    let reference = Line {
+        label: "reference".to_string(),
+        color: BLACK,
+        width: 7,
+        dashed: false,
+        points: thin_xy(&first.x_r, &first.y_r),
+    };
+    let robots: Vec<Line> = traces
+        .iter()
+        .map(|(c, tr)| Line::of(*c, thin_xy(&tr.x, &tr.y)))
+        .collect();
+    let mut entries: Vec<Entry> = map
+        .region_names()
+        .iter()
+        .enumerate()
+        .map(|(i, name)| Entry {
+            label: name.clone(),
+            swatch: Swatch::Fill(region_fill(i)),
+        })
+        .collect();
+    entries.push(Entry {
+        label: reference.label.clone(),
+        swatch: Swatch::Band(REFERENCE_ALPHA),
+    });
+    entries.extend(robots.iter().map(Line::entry));
+    let data = legend_beside(area, &entries)?;
+
     let xs = range_of(
         traces
             .iter()
@@ -516,7 +749,7 @@ fn trajectory(
     let (cx, cy) = ((xs.start + xs.end) / 2.0, (ys.start + ys.end) / 2.0);
     let xr = (cx - span / 2.0)..(cx + span / 2.0);
     let yr = (cy - span / 2.0)..(cy + span / 2.0);
-    let mut chart = ChartBuilder::on(area)
+    let mut chart = ChartBuilder::on(&data)
         .margin(12)
         .x_label_area_size(45)
         .y_label_area_size(60)
@@ -531,14 +764,6 @@ fn trajectory(
         Rectangle::new([(x0, y0), (x0 + cell, y0 + cell)], region_fill(r).filled())
     });
     chart.draw_series(cells).map_err(e)?;
-    for (i, name) in map.region_names().iter().enumerate() {
-        let fill = region_fill(i);
-        chart
-            .draw_series(std::iter::empty::<Rectangle<(f64, f64)>>())
-            .map_err(e)?
-            .label(name.clone())
-            .legend(move |(x, y)| Rectangle::new([(x, y - 6), (x + 22, y + 6)], fill.filled()));
-    }
     chart
         .configure_mesh()
         .x_desc("x [m]")
@@ -548,20 +773,20 @@ fn trajectory(
         .disable_mesh()
         .draw()
         .map_err(e)?;
-    let (_, first) = traces[0];
-    let reference = Line {
-        label: "reference".to_string(),
-        color: BLACK,
-        dashed: true,
-        points: thin_xy(&first.x_r, &first.y_r),
-    };
-    draw_line(&mut chart, &reference).map_err(e)?;
-    for (c, tr) in traces {
-        let l = Line::of(*c, thin_xy(&tr.x, &tr.y));
-        draw_line(&mut chart, &l).map_err(e)?;
+    chart
+        .draw_series(LineSeries::new(
+            reference.points.iter().copied(),
+            BLACK.mix(REFERENCE_ALPHA).stroke_width(reference.width),
+        ))
+        .map_err(e)?;
+    for l in wide_first(&robots) {
+        draw_line(&mut chart, l).map_err(e)?;
     }
-    legend(&mut chart).map_err(e)
+    Ok(())
 }
+
+/// Opacity of Fig. 3's reference band.
+const REFERENCE_ALPHA: f64 = 0.3;
 
 /// Every n-th (x, y) point, keeping at most ~4000 and always the last.
 fn thin_xy(x: &[f64], y: &[f64]) -> Vec<(f64, f64)> {
@@ -576,49 +801,6 @@ fn thin_xy(x: &[f64], y: &[f64]) -> Vec<(f64, f64)> {
         pts.push((*a, *b));
     }
     pts
-}
-
-/// Fig. 11, bottom panel: the region index of each controller's run over time.
-fn regions_over_time(
-    area: &Area<'_>,
-    traces: &[(Controller, &Trace)],
-    map: &dyn RegionMap,
-) -> DrawResult<()> {
-    let e = |e: DrawingAreaErrorKind<_>| e.to_string();
-    let names = map.region_names();
-    let n = names.len().max(1) as f64;
-    let lines: Vec<Line> = traces
-        .iter()
-        .map(|(c, tr)| Line::of(*c, envelope(tr, &|t, k| t.region[k] as f64)))
-        .collect();
-    let mut chart = ChartBuilder::on(area)
-        .margin(12)
-        .x_label_area_size(40)
-        .y_label_area_size(LABEL_AREA)
-        .build_cartesian_2d(t_range(&lines), -0.5..(n - 0.5))
-        .map_err(e)?;
-    let label = |v: &f64| {
-        let i = v.round();
-        if (v - i).abs() < 1e-6 && i >= 0.0 {
-            names.get(i as usize).cloned().unwrap_or_default()
-        } else {
-            String::new()
-        }
-    };
-    chart
-        .configure_mesh()
-        .x_desc("t [s]")
-        .y_desc("terrain region")
-        .y_labels(names.len().max(1) * 2 + 1)
-        .y_label_formatter(&label)
-        .label_style(("sans-serif", 15))
-        .axis_desc_style(("sans-serif", 17))
-        .draw()
-        .map_err(e)?;
-    for l in &lines {
-        draw_line(&mut chart, l).map_err(e)?;
-    }
-    legend(&mut chart).map_err(e)
 }
 
 #[cfg(test)]

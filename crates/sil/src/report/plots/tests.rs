@@ -139,3 +139,51 @@ fn ranges_ignore_non_finite_values() {
     let flat = range_of([2.0, 2.0].into_iter());
     assert!(flat.start < 2.0 && flat.end > 2.0);
 }
+
+#[test]
+fn a_controller_whose_range_dwarfs_the_others_gets_its_own_panel() {
+    let wild = circle(0.15, 2.0, false, 6);
+    let smc = circle(0.005, 0.05, false, 6);
+    let ndo = circle(1e-5, 0.01, true, 6);
+    let traces = [
+        (Controller::PidFwd, &wild),
+        (Controller::Smc, &smc),
+        (Controller::SmcNdo, &ndo),
+    ];
+    let svg = render(Figure::Torques, &traces, &sectors())
+        .unwrap()
+        .unwrap();
+    assert!(svg.contains("τ right [N m] (PID-fwd alone)"), "own panel");
+    assert!(svg.contains("τ left [N m] (PID-fwd alone)"), "own panel");
+    // Without it, nothing dwarfs anything: two panels, none alone.
+    let calm = render(Figure::Torques, &traces[1..], &sectors())
+        .unwrap()
+        .unwrap();
+    assert!(!calm.contains("alone"));
+}
+
+#[test]
+fn deviation_is_in_mm_on_a_log_axis_with_f32_minus_fixed_below() {
+    let ndo = circle(1e-5, 0.01, true, 6);
+    let fixed = circle(1.1e-5, 0.01, true, 6);
+    let both = [
+        (Controller::SmcNdo, &ndo),
+        (Controller::SmcNdoFixed, &fixed),
+    ];
+    let svg = render(Figure::Deviation, &both, &sectors())
+        .unwrap()
+        .unwrap();
+    assert!(svg.contains("deviation [mm] (log)"));
+    assert!(svg.contains("deviation f32 − fixed [mm]"));
+    // plotters writes a label as `>\n1e-2\n<`.
+    assert!(
+        !svg.contains(">1e-") && !svg.contains(">\n1e-"),
+        "no exponent labels on the mm axis"
+    );
+    let one = render(Figure::Deviation, &both[..1], &sectors())
+        .unwrap()
+        .unwrap();
+    assert!(!one.contains("f32 − fixed"), "no difference without both");
+    assert_eq!(decimal_label(&0.001), "0.001");
+    assert_eq!(decimal_label(&100.0), "100");
+}
