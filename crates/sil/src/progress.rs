@@ -20,6 +20,20 @@ pub fn bar(len: u64, msg: &'static str) -> ProgressBar {
     pb
 }
 
+/// A spinner with elapsed time labelled `msg`, for a step whose progress cannot be
+/// counted; hidden unless stderr is a TTY.
+pub fn spinner(msg: &'static str) -> ProgressBar {
+    if !std::io::stderr().is_terminal() {
+        return ProgressBar::hidden();
+    }
+    let pb = ProgressBar::new_spinner().with_message(msg);
+    if let Ok(style) = ProgressStyle::with_template("{msg:>12} {spinner} {elapsed}") {
+        pb.set_style(style);
+    }
+    pb.enable_steady_tick(std::time::Duration::from_millis(100));
+    pb
+}
+
 /// Advances `bar` by one when dropped: a step counts as done however it ends (an early
 /// `?` return included).
 pub struct IncOnDrop<'a>(pub &'a ProgressBar);

@@ -733,22 +733,8 @@ fn trajectory(
     });
     entries.extend(robots.iter().map(Line::entry));
     let data = legend_beside(area, &entries)?;
-
-    let xs = range_of(
-        traces
-            .iter()
-            .flat_map(|(_, t)| t.x.iter().chain(&t.x_r).copied()),
-    );
-    let ys = range_of(
-        traces
-            .iter()
-            .flat_map(|(_, t)| t.y.iter().chain(&t.y_r).copied()),
-    );
-    // Equal scales on both axes: a circle must look like one.
-    let span = (xs.end - xs.start).max(ys.end - ys.start) * 1.1;
-    let (cx, cy) = ((xs.start + xs.end) / 2.0, (ys.start + ys.end) / 2.0);
-    let xr = (cx - span / 2.0)..(cx + span / 2.0);
-    let yr = (cy - span / 2.0)..(cy + span / 2.0);
+    let (xr, yr) = xy_window(traces);
+    let span = xr.end - xr.start;
     let mut chart = ChartBuilder::on(&data)
         .margin(12)
         .x_label_area_size(45)
@@ -783,6 +769,27 @@ fn trajectory(
         draw_line(&mut chart, l).map_err(e)?;
     }
     Ok(())
+}
+
+/// Fig. 3's x and y ranges \[m\]: a square over every reference and robot position, so
+/// any path is in view and a circle looks like one.
+fn xy_window(traces: &[(Controller, &Trace)]) -> (Range<f64>, Range<f64>) {
+    let xs = range_of(
+        traces
+            .iter()
+            .flat_map(|(_, t)| t.x.iter().chain(&t.x_r).copied()),
+    );
+    let ys = range_of(
+        traces
+            .iter()
+            .flat_map(|(_, t)| t.y.iter().chain(&t.y_r).copied()),
+    );
+    let span = (xs.end - xs.start).max(ys.end - ys.start) * 1.1;
+    let (cx, cy) = ((xs.start + xs.end) / 2.0, (ys.start + ys.end) / 2.0);
+    (
+        (cx - span / 2.0)..(cx + span / 2.0),
+        (cy - span / 2.0)..(cy + span / 2.0),
+    )
 }
 
 /// Opacity of Fig. 3's reference band.

@@ -24,9 +24,9 @@ pub fn noise_study(
     cfg: &MetricsConfig,
 ) -> Result<BTreeMap<String, ControllerMetrics>, VerdictError> {
     let noisy = plan.with_speed_noise(std_dev, seed);
-    // Shown as an unmoving bar that ends when the runs do: `Plan::run_parallel` takes no
-    // progress callback.
-    let bar = progress::bar(1, "study 1");
+    // not done: a bar with ETA needs `Plan::run_parallel` to report each finished run;
+    // until it does, a spinner shows the phase and its elapsed time.
+    let bar = progress::spinner("study 1");
     let runs = noisy.run_parallel();
     bar.finish_and_clear();
     score_runs(&runs?, &plan.scenario, cfg)

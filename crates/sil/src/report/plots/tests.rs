@@ -187,3 +187,31 @@ fn deviation_is_in_mm_on_a_log_axis_with_f32_minus_fixed_below() {
     assert_eq!(decimal_label(&0.001), "0.001");
     assert_eq!(decimal_label(&100.0), "100");
 }
+
+#[test]
+fn the_trajectory_window_covers_any_path_and_its_robots() {
+    // A straight path far from the paper's circle, one robot 0.5 m off it at the end.
+    let line = synthetic(1e-3, 2000, false, |_, t| TraceRow {
+        x: 10.0 + 5.0 * t,
+        y: -3.0 + 0.25 * t,
+        x_r: 10.0 + 5.0 * t,
+        y_r: -3.0,
+        ..TraceRow::default()
+    });
+    let (xr, yr) = xy_window(&[(Controller::Pid, &line)]);
+    for (x, y) in [(10.0, -3.0), (20.0, -3.0), (20.0, -2.5)] {
+        assert!(
+            xr.contains(&x) && yr.contains(&y),
+            "({x}, {y}) in {xr:?} × {yr:?}"
+        );
+    }
+    assert!(
+        (xr.end - xr.start - (yr.end - yr.start)).abs() < 1e-9,
+        "square"
+    );
+    assert!(!xr.contains(&2.0), "not the paper's circle: {xr:?}");
+    let svg = render(Figure::Trajectory, &[(Controller::Pid, &line)], &sectors())
+        .unwrap()
+        .unwrap();
+    assert!(svg.contains("reference"));
+}
