@@ -1,11 +1,12 @@
 //! Everything a run writes: `report.md` and its sections, `metrics.json`, `findings.json`,
 //! the figures, the CSV traces and the firmware's replay files, each atomically.
 //!
-//! Reading order: [`status`] and [`table`] (how a finding and a cell are shown) →
-//! [`anchor`] (links to headings) → [`markdown`] (the report and its JSON) and
-//! [`summary`] (its first section) → the sections ([`agreement`],
-//! [`faults`], [`firmware`], [`soak`], [`studies`], [`budget`]) → [`plots`] (the figures)
-//! → [`replay`] (controller inputs for the firmware) → [`write`] (all files of a run).
+//! Reading order (a module uses only those before it): [`status`] and [`table`] (how a
+//! finding and a table cell are shown) → [`anchor`] (links to headings) → [`summary`]
+//! (the report's first section) → [`markdown`] (the report and its JSON) → the sections
+//! ([`agreement`], [`faults`], [`firmware`], [`soak`], [`studies`], [`budget`]) →
+//! [`plots`] (the figures) → [`replay`] (controller inputs for the firmware) → [`write`]
+//! (all files of a run).
 
 pub mod agreement;
 pub mod anchor;

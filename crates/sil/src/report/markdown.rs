@@ -2,7 +2,7 @@
 
 use super::anchor::Toc;
 use super::status::Status;
-use super::summary::summary_markdown;
+use super::summary::{SummaryInput, summary_markdown};
 use super::table::cell as cell_text;
 use crate::controller::Controller;
 use crate::format::sig;
@@ -144,7 +144,18 @@ pub fn render_markdown(r: &Report) -> String {
     const SUMMARY: &str = "## Summary\n\n";
     let body = render_body(r);
     let toc = Toc::of(&format!("{TITLE}{SUMMARY}{body}"));
-    format!("{TITLE}{SUMMARY}{}\n{body}", summary_markdown(r, &toc))
+    let presets: Vec<(&str, &[Finding])> = r
+        .presets
+        .iter()
+        .map(|p| (p.preset.as_str(), p.claims.as_slice()))
+        .collect();
+    let input = SummaryInput {
+        presets: &presets,
+        findings: &r.findings,
+        known: &r.known_deviations,
+        budget: r.budget_summary.as_deref(),
+    };
+    format!("{TITLE}{SUMMARY}{}\n{body}", summary_markdown(&input, &toc))
 }
 
 /// Everything of report.md below the Summary.

@@ -3,7 +3,6 @@
 //! to its section.
 
 use super::anchor::Toc;
-use super::markdown::Report;
 use super::status::Status;
 use crate::controller::Controller;
 use crate::scenario::KnownDeviation;
@@ -110,20 +109,38 @@ fn anchor_of<'t>(toc: &'t Toc, f: &Finding) -> Option<&'t str> {
     }
 }
 
-/// The Summary's lines (Markdown list items); `toc` holds the report's headings.
-pub fn summary_markdown(r: &Report, toc: &Toc) -> String {
-    let known = &r.known_deviations;
-    let all: Vec<&Finding> = r.all_findings().collect();
-    let mut md = String::new();
+/// What the Summary sums up.
+#[derive(Debug, Clone, Copy)]
+pub struct SummaryInput<'a> {
+    /// Per preset, its name and its claims.
+    pub presets: &'a [(&'a str, &'a [Finding])],
+    /// Every finding beyond the claims (agreement, faults, soak).
+    pub findings: &'a [Finding],
+    /// The scenario's known deviations.
+    pub known: &'a [KnownDeviation],
+    /// The budget in one line, when it was measured.
+    pub budget: Option<&'a str>,
+}
 
-    let claims = Tally::of(r.presets.iter().flat_map(|p| &p.claims), known);
-    let per_preset: Vec<String> = r
+/// The Summary's lines (Markdown list items); `toc` holds the report's headings.
+pub fn summary_markdown(input: &SummaryInput<'_>, toc: &Toc) -> String {
+    let known = input.known;
+    let all: Vec<&Finding> = input
         .presets
         .iter()
-        .map(|p| {
+        .flat_map(|(_, claims)| claims.iter())
+        .chain(input.findings)
+        .collect();
+    let mut md = String::new();
+
+    let claims = Tally::of(input.presets.iter().flat_map(|(_, c)| c.iter()), known);
+    let per_preset: Vec<String> = input
+        .presets
+        .iter()
+        .map(|(preset, _)| {
             link(
-                &format!("`{}`", p.preset),
-                toc.find(Some(&format!("Preset `{}`", p.preset)), "Claims (spec §6)"),
+                &format!("`{preset}`"),
+                toc.find(Some(&format!("Preset `{preset}`")), "Claims (spec §6)"),
             )
         })
         .collect();
@@ -232,9 +249,7 @@ pub fn summary_markdown(r: &Report, toc: &Toc) -> String {
     let _ = writeln!(
         md,
         "- **Budget**: {}: {}",
-        r.budget_summary
-            .as_deref()
-            .unwrap_or("not measured by this run"),
+        input.budget.unwrap_or("not measured by this run"),
         link("Cycle-time budget", toc.find(None, "Cycle-time budget"))
     );
 
@@ -253,4 +268,48 @@ pub fn summary_markdown(r: &Report, toc: &Toc) -> String {
         }
     );
     md
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_summary_names_known_deviations_and_counts_unlisted_failures() {
+        let known = [KnownDeviation {
+            preset: "p".into(),
+            claim: "soak.deviation_max".into(),
+            reason: "one window's extreme".into(),
+        }];
+        let claims = [
+            Finding::new("a", "A", true).on("p"),
+            Finding::new("b", "B", false).on("p"),
+        ];
+        let soak = [Finding::new("soak.deviation_max", "deviation max", false)
+            .on("p")
+            .of(Controller::SmcNdo)];
+        let presets = [("p", &claims[..])];
+        let input = SummaryInput {
+            presets: &presets,
+            findings: &soak,
+            known: &known,
+            budget: Some("250 µs per control step"),
+        };
+        let toc = Toc::of("## Preset `p`\n### Claims (spec §6)\n## Soak\n");
+        let md = summary_markdown(&input, &toc);
+        assert!(
+            md.contains("- **Claims** (spec §6): 1 hold, **1 fail**: [`p`](#claims-spec-6)"),
+            "{md}"
+        );
+        assert!(
+            md.contains("`smc_ndo` known deviation: soak.deviation_max: [Soak](#soak)"),
+            "{md}"
+        );
+        assert!(
+            md.contains("250 µs per control step: Cycle-time budget"),
+            "{md}"
+        );
+        assert!(md.contains("**would fail on 1 finding**"), "{md}");
+        assert_eq!(md.lines().count(), 7, "one line each: {md}");
+    }
 }
