@@ -261,10 +261,20 @@ impl Plan {
 
     /// Runs every job on the rayon pool.
     pub fn run_parallel(&self) -> Result<Vec<PresetRun>, LoopError> {
+        self.run_parallel_with(&|| {})
+    }
+
+    /// [`Self::run_parallel`], calling `done` as each job finishes (for a progress bar);
+    /// the traces do not depend on the order in which the jobs finish.
+    pub fn run_parallel_with(&self, done: &(dyn Fn() + Sync)) -> Result<Vec<PresetRun>, LoopError> {
         let traces = self
             .jobs()
             .into_par_iter()
-            .map(|job| (job, self.run_job(job)))
+            .map(|job| {
+                let t = self.run_job(job);
+                done();
+                (job, t)
+            })
             .collect();
         self.collect(traces)
     }

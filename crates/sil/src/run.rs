@@ -5,6 +5,7 @@ mod job;
 mod phases;
 
 pub use job::run;
+pub use phases::Phases;
 
 use crate::cli::{Cli, NewArgs};
 use crate::output::OutputError;
@@ -64,6 +65,8 @@ pub struct Outcome {
     pub failures: Vec<String>,
     /// The soak, when it ran.
     pub soak: Option<SoakReport>,
+    /// Wall time of each phase, the output files included.
+    pub phases: Phases,
 }
 
 /// `ndo-smc-sil new`: writes a starter scenario for the robot and path of `args`, after

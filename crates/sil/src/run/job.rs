@@ -5,6 +5,7 @@ use super::{Outcome, SilError, prepare};
 use crate::cli::Cli;
 use crate::output::write_atomic;
 use crate::plan::{Plan, PresetRun};
+use crate::progress;
 use crate::report::{
     self, PresetReport, Report, agreement as agreement_md, faults as faults_md,
     firmware as firmware_md, soak as soak_md, studies as studies_md, write,
@@ -30,7 +31,7 @@ pub fn run(cli: &Cli) -> Result<Outcome, SilError> {
     let cfg = MetricsConfig::default();
     let mut clock = Phases::default();
 
-    let runs = plan.run_parallel()?;
+    let runs = runs_with_progress(&plan)?;
     let runs_s = clock.lap(format!(
         "{} closed-loop runs on the rayon pool",
         plan.jobs().len()
@@ -78,7 +79,7 @@ pub fn run(cli: &Cli) -> Result<Outcome, SilError> {
         _ => None,
     };
 
-    let cycle_budget = cycle_budget(&plan)?;
+    let (cycle_budget, budget_summary) = cycle_budget(&plan)?;
     clock.lap("host timing of every control step (budget)");
     if scenario.outputs.replay {
         write::write_replay(&cli.out, &plan)?;
@@ -102,16 +103,17 @@ pub fn run(cli: &Cli) -> Result<Outcome, SilError> {
             if cli.no_faults {
                 "_Skipped (`--no-faults`)._\n".to_string()
             } else {
-                faults_md::faults_markdown(&fault_outcomes)
+                faults_md::faults_markdown(&fault_outcomes, &scenario.known_deviations)
             },
             firmware_md::markdown(firmware_dir, &firmware::read_dir(firmware_dir))
         )),
         soak: Some(match &soak {
-            Some(s) => soak_md::soak_markdown(s),
+            Some(s) => soak_md::soak_markdown(s, &scenario.known_deviations),
             None if cli.no_soak => "_Skipped (`--no-soak`)._".to_string(),
             None => "_The scenario has no `[soak]`._".to_string(),
         }),
         cycle_budget: Some(cycle_budget),
+        budget_summary: Some(budget_summary),
         run_time: Some(clock.markdown()),
         known_deviations: scenario.known_deviations.clone(),
         findings,
@@ -133,12 +135,22 @@ pub fn run(cli: &Cli) -> Result<Outcome, SilError> {
             soak_md::soak_json(s)?.as_bytes(),
         )?;
     }
+    clock.lap("output files (traces, figures, JSON, report.md)");
     let all: Vec<Finding> = report.all_findings().cloned().collect();
     Ok(Outcome {
         failures: unexpected(&all, &scenario.known_deviations),
         report,
         soak,
+        phases: clock,
     })
+}
+
+/// [`Plan::run_parallel`] with a progress bar.
+fn runs_with_progress(plan: &Plan) -> Result<Vec<PresetRun>, SilError> {
+    let bar = progress::bar(plan.jobs().len() as u64, "runs");
+    let runs = plan.run_parallel_with(&|| bar.inc(1))?;
+    bar.finish_and_clear();
+    Ok(runs)
 }
 
 /// Per preset: its metrics and, when the scenario judges them, the paper's claims.
@@ -252,7 +264,9 @@ fn soak_only(cli: &Cli, plan: &Plan) -> Result<Outcome, SilError> {
             "--soak: the scenario has no [soak] section",
         )));
     };
+    let mut clock = Phases::default();
     let soak = soak::run_soak(plan, section)?;
+    clock.lap("soak");
     let mut failures = Vec::new();
     let body = match &soak {
         Some(s) => {
@@ -261,7 +275,7 @@ fn soak_only(cli: &Cli, plan: &Plan) -> Result<Outcome, SilError> {
                 soak_md::soak_json(s)?.as_bytes(),
             )?;
             failures = unexpected(&s.findings(), &plan.scenario.known_deviations);
-            soak_md::soak_markdown(s)
+            soak_md::soak_markdown(s, &plan.scenario.known_deviations)
         }
         None => report::PLACEHOLDER.to_string(),
     };
@@ -272,10 +286,12 @@ fn soak_only(cli: &Cli, plan: &Plan) -> Result<Outcome, SilError> {
     Ok(Outcome {
         report: Report {
             soak: Some(body),
+            known_deviations: plan.scenario.known_deviations.clone(),
             ..Report::default()
         },
         failures,
         soak,
+        phases: clock,
     })
 }
 
@@ -318,7 +334,8 @@ fn run_studies(
     Ok(md)
 }
 
-fn cycle_budget(plan: &Plan) -> Result<String, SilError> {
+/// The Cycle-time budget section and its line for the Summary.
+fn cycle_budget(plan: &Plan) -> Result<(String, String), SilError> {
     let mut host = Vec::new();
     if let Some(p) = plan.presets.first() {
         for (c, f) in &p.laws {
@@ -326,10 +343,10 @@ fn cycle_budget(plan: &Plan) -> Result<String, SilError> {
         }
     }
     let b = &plan.scenario.budget;
-    Ok(report::budget::markdown(
-        b,
-        plan.scenario.run.period_s,
-        &host,
-        &budget::read_counts(&b.counts_file),
+    let period_s = plan.scenario.run.period_s;
+    let counts = budget::read_counts(&b.counts_file);
+    Ok((
+        report::budget::markdown(b, period_s, &host, &counts),
+        report::budget::summary(b, period_s, &host, &counts),
     ))
 }

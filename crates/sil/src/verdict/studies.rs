@@ -25,7 +25,12 @@ pub fn noise_study(
     cfg: &MetricsConfig,
 ) -> Result<BTreeMap<String, ControllerMetrics>, VerdictError> {
     let noisy = plan.with_speed_noise(std_dev, seed);
-    score_runs(&noisy.run_parallel()?, &plan.scenario, cfg)
+    // not done: a bar with ETA needs `Plan::run_parallel` to report each finished run;
+    // until it does, a spinner shows the phase and its elapsed time.
+    let bar = progress::spinner("study 1");
+    let runs = noisy.run_parallel();
+    bar.finish_and_clear();
+    score_runs(&runs?, &plan.scenario, cfg)
 }
 
 /// The outcome of one switching-gain search of study 2.

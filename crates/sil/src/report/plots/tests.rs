@@ -139,3 +139,79 @@ fn ranges_ignore_non_finite_values() {
     let flat = range_of([2.0, 2.0].into_iter());
     assert!(flat.start < 2.0 && flat.end > 2.0);
 }
+
+#[test]
+fn a_controller_whose_range_dwarfs_the_others_gets_its_own_panel() {
+    let wild = circle(0.15, 2.0, false, 6);
+    let smc = circle(0.005, 0.05, false, 6);
+    let ndo = circle(1e-5, 0.01, true, 6);
+    let traces = [
+        (Controller::PidFwd, &wild),
+        (Controller::Smc, &smc),
+        (Controller::SmcNdo, &ndo),
+    ];
+    let svg = render(Figure::Torques, &traces, &sectors())
+        .unwrap()
+        .unwrap();
+    assert!(svg.contains("τ right [N m] (PID-fwd alone)"), "own panel");
+    assert!(svg.contains("τ left [N m] (PID-fwd alone)"), "own panel");
+    // Without it, nothing dwarfs anything: two panels, none alone.
+    let calm = render(Figure::Torques, &traces[1..], &sectors())
+        .unwrap()
+        .unwrap();
+    assert!(!calm.contains("alone"));
+}
+
+#[test]
+fn deviation_is_in_mm_on_a_log_axis_with_f32_minus_fixed_below() {
+    let ndo = circle(1e-5, 0.01, true, 6);
+    let fixed = circle(1.1e-5, 0.01, true, 6);
+    let both = [
+        (Controller::SmcNdo, &ndo),
+        (Controller::SmcNdoFixed, &fixed),
+    ];
+    let svg = render(Figure::Deviation, &both, &sectors())
+        .unwrap()
+        .unwrap();
+    assert!(svg.contains("deviation [mm] (log)"));
+    assert!(svg.contains("deviation f32 − fixed [mm]"));
+    // plotters writes a label as `>\n1e-2\n<`.
+    assert!(
+        !svg.contains(">1e-") && !svg.contains(">\n1e-"),
+        "no exponent labels on the mm axis"
+    );
+    let one = render(Figure::Deviation, &both[..1], &sectors())
+        .unwrap()
+        .unwrap();
+    assert!(!one.contains("f32 − fixed"), "no difference without both");
+    assert_eq!(decimal_label(&0.001), "0.001");
+    assert_eq!(decimal_label(&100.0), "100");
+}
+
+#[test]
+fn the_trajectory_window_covers_any_path_and_its_robots() {
+    // A straight path far from the paper's circle, one robot 0.5 m off it at the end.
+    let line = synthetic(1e-3, 2000, false, |_, t| TraceRow {
+        x: 10.0 + 5.0 * t,
+        y: -3.0 + 0.25 * t,
+        x_r: 10.0 + 5.0 * t,
+        y_r: -3.0,
+        ..TraceRow::default()
+    });
+    let (xr, yr) = xy_window(&[(Controller::Pid, &line)]);
+    for (x, y) in [(10.0, -3.0), (20.0, -3.0), (20.0, -2.5)] {
+        assert!(
+            xr.contains(&x) && yr.contains(&y),
+            "({x}, {y}) in {xr:?} × {yr:?}"
+        );
+    }
+    assert!(
+        (xr.end - xr.start - (yr.end - yr.start)).abs() < 1e-9,
+        "square"
+    );
+    assert!(!xr.contains(&2.0), "not the paper's circle: {xr:?}");
+    let svg = render(Figure::Trajectory, &[(Controller::Pid, &line)], &sectors())
+        .unwrap()
+        .unwrap();
+    assert!(svg.contains("reference"));
+}
