@@ -18,29 +18,51 @@ fn plan(controllers: &[Controller]) -> Plan {
     Plan::new(&scenario, &["paper-figures".to_string()], controllers).expect("valid selection")
 }
 
+/// The reference scenario with its circle replaced by the path of `reference` (TOML).
+fn plan_on(reference: &str) -> Plan {
+    let scenario = Scenario::from_toml_str(&format!(
+        "presets = [\"paper-figures\"]\ncontrollers = [\"smc_ndo\"]\n[reference]\n{reference}"
+    ))
+    .expect("valid scenario");
+    Plan::new(&scenario, &[], &[]).expect("valid selection")
+}
+
 fn closed_loop_step(c: &mut Criterion) {
-    let plan = plan(&[Controller::SmcNdo]);
-    let preset = &plan.presets[0];
-    let factory = preset.laws[0].1;
     let mut group = c.benchmark_group("closed_loop_step");
     group.throughput(Throughput::Elements(BATCH));
-    group.bench_function("smc_ndo_f32_x1000", |b| {
-        b.iter_batched(
-            || {
-                (
-                    LoopRun::new(&preset.setup, true).expect("valid setup"),
-                    factory.instantiate(),
-                )
-            },
-            |(mut run, mut law)| {
-                for _ in 0..BATCH {
-                    black_box(run.step(law.as_mut()));
-                }
-                run
-            },
-            BatchSize::LargeInput,
-        )
-    });
+    for (name, plan) in [
+        ("smc_ndo_f32_x1000", plan(&[Controller::SmcNdo])),
+        (
+            "smc_ndo_f32_lemniscate_x1000",
+            plan_on("kind = \"lemniscate\"\n"),
+        ),
+        (
+            "smc_ndo_f32_waypoints_x1000",
+            plan_on(
+                "kind = \"waypoints\"\npoints = [[0.5, 0.5], [2.0, 1.0], [3.5, 2.5], [2.0, 3.5], [0.5, 2.5]]\n",
+            ),
+        ),
+    ] {
+        let preset = &plan.presets[0];
+        let factory = preset.laws[0].1;
+        group.bench_function(name, |b| {
+            b.iter_batched(
+                || {
+                    (
+                        LoopRun::new(&preset.setup, true).expect("valid setup"),
+                        factory.instantiate(),
+                    )
+                },
+                |(mut run, mut law)| {
+                    for _ in 0..BATCH {
+                        black_box(run.step(law.as_mut()));
+                    }
+                    run
+                },
+                BatchSize::LargeInput,
+            )
+        });
+    }
     group.finish();
 }
 
