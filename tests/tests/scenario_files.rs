@@ -1,10 +1,16 @@
 //! Scenario files as a user writes them: errors carry the field path and the line,
 //! and a valid partial file keeps the reference values for everything it leaves out.
 
+use ndo_smc_sil::plan::Plan;
 use ndo_smc_sil::scenario::Scenario;
 
+/// The first error a run reports before it starts: ranges (the scenario), then the
+/// controllers' builders (the plan).
 fn err(src: &str) -> String {
-    Scenario::from_toml_str(src).unwrap_err().to_string()
+    Scenario::from_toml_str(src)
+        .and_then(|s| Plan::new(&s, &[], &[]).map(|_| ()))
+        .unwrap_err()
+        .to_string()
 }
 
 #[test]

@@ -120,14 +120,14 @@ fn check_passes_where_every_claim_holds_and_writes_every_output() {
 
 #[test]
 fn check_fails_on_a_failing_claim_and_names_it() {
-    // The reference scenario's one known deviation, in a user scenario that does not
-    // list it: an unlisted failing claim must fail --check.
+    // The reference scenario's one known deviation, in a user scenario that judges the
+    // paper's claims but does not list it: an unlisted failing claim must fail --check.
     let out_dir = scratch("check-fail");
     let scenario = out_dir.join("unlisted.toml");
     std::fs::create_dir_all(&out_dir).unwrap();
     std::fs::write(
         &scenario,
-        "presets = [\"paper-figures\"]\ncontrollers = [\"pid_fwd\"]\n",
+        "presets = [\"paper-figures\"]\ncontrollers = [\"pid_fwd\"]\npaper_claims = true\n",
     )
     .unwrap();
     let out = sil(&[
