@@ -38,7 +38,7 @@ fn torque_variation_does_not_grow_over_1000_s() {
     let final_ = tv[9] / per_window as f64;
     let ratio = final_ / first;
     assert!(
-        ratio <= MAX_GROWTH && ratio >= 1.0 / MAX_GROWTH,
+        (1.0 / MAX_GROWTH..=MAX_GROWTH).contains(&ratio),
         "torque variation per period: first window {first:.4e}, last {final_:.4e} N m, ratio {ratio:.3}; {tv:?}"
     );
 }
