@@ -205,11 +205,9 @@ impl<S: Scalar> AppConfig<S> {
     /// The velocity law within what the motors can deliver at this speed, and the motor
     /// map.
     fn drive(&self, state: &mut AppState<S>, record: &mut TickRecord) {
-        let input = VelocityInput {
-            w: record.w.map(S::from_f32),
-            w_ref: record.w_ref.map(S::from_f32),
-            w_ref_dot: record.w_ref_dot.map(S::from_f32),
-        };
+        // The same f32 → S conversion as the core's Cascade (the outer loop runs on the
+        // robot computer here, which sends the wheel references).
+        let input = VelocityInput::from_f32(record.w, record.w_ref, record.w_ref_dot);
         // At speed the duty limit delivers less than the law's limits (back-EMF, a weak
         // supply). The core clamps to the deliverable torque and feeds its observer that,
         // so the estimate does not absorb the shortfall as a "disturbance".
