@@ -157,6 +157,44 @@ const ITEMS: [Item; 9] = [
     },
 ];
 
+/// One measured piece of the board's control period with the two-way link on
+/// (`pil-host/src/period.rs`), on both images: the item name is `<stem>_m4f` / `<stem>_m0`.
+struct LinkItem {
+    stem: &'static str,
+    probe: &'static str,
+    what: &'static str,
+}
+
+impl LinkItem {
+    fn name(&self, suffix: &str) -> String {
+        format!("{}_{suffix}", self.stem)
+    }
+}
+
+/// In the order of `period::Kind::ALL`.
+const LINK_ITEMS: [LinkItem; 4] = [
+    LinkItem {
+        stem: "link_period_streaming",
+        probe: "link_period",
+        what: "control period: one Reference handled, tick, telemetry (500 Hz)",
+    },
+    LinkItem {
+        stem: "link_set_params",
+        probe: "link_request",
+        what: "Service::handle(SetParams), worst group (AppConfig::new)",
+    },
+    LinkItem {
+        stem: "link_period_full_queue",
+        probe: "link_period",
+        what: "control period: 7 SetParams handled, tick, telemetry",
+    },
+    LinkItem {
+        stem: "telemetry_encode",
+        probe: "link_encode",
+        what: "encode_board of the largest telemetry frame (idle task)",
+    },
+];
+
 /// One item's budget.
 #[derive(Clone, Copy, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -213,7 +251,7 @@ struct Counts {
     format: u32,
     unit: &'static str,
     command: &'static str,
-    items: BTreeMap<&'static str, Measured>,
+    items: BTreeMap<String, Measured>,
     micromath_vs_libm: Accuracy,
 }
 
@@ -327,7 +365,7 @@ pub fn run(
             item.name, stats.min, stats.mean, stats.max, item.what
         );
         items.insert(
-            item.name,
+            item.name.to_owned(),
             Measured {
                 what: item.what,
                 board: board.machine(),
@@ -343,6 +381,51 @@ pub fn run(
                 goal_met,
             },
         );
+    }
+    for (image, suffix) in [(Image::M4, "m4f"), (Image::M0, "m0")] {
+        let (board, path) = images.get(image);
+        let overhead = match overheads.get(path) {
+            Some(o) => *o,
+            None => calibrate::overhead(board, path, plugin, work)?,
+        };
+        let stats = crate::period::measure(board, path, plugin, overhead, work)?;
+        for (item, stats) in LINK_ITEMS.iter().zip(stats) {
+            let name = item.name(suffix);
+            let limit = budget.items.get(&name).copied();
+            let goal = limit.and_then(|l| l.goal);
+            let (verdict, goal_note, failure) = judge(&stats, limit);
+            if let Some(f) = failure {
+                failures.push(format!("{name}: {f} ({})", budget_path.display()));
+            }
+            println!(
+                "{name:<30} {:>6} {:>9.1} {:>6}  {verdict:<18} {goal_note:<18} {}",
+                stats.min, stats.mean, stats.max, item.what
+            );
+            if image == Image::M4 {
+                #[allow(clippy::cast_precision_loss)] // counts far below 2^52
+                let share = 100.0 * stats.max as f64 / crate::period::PERIOD_CYCLES as f64;
+                println!(
+                    "{:<30} worst {} instructions = {share:.1} % of the {} cycles of a 1 kHz period \
+                     at 168 MHz (at 1 cycle per instruction)",
+                    "",
+                    stats.max,
+                    crate::period::PERIOD_CYCLES
+                );
+            }
+            items.insert(
+                name,
+                Measured {
+                    what: item.what,
+                    board: board.machine(),
+                    controller: Controller::SmcNdo.name(),
+                    probe: item.probe,
+                    stats,
+                    budget_max: limit.map(|l| l.max).unwrap_or_default(),
+                    goal,
+                    goal_met: goal.map(|g| stats.max <= g),
+                },
+            );
+        }
     }
     let accuracy = accuracy.ok_or("no micromath measurement")?;
     println!(
@@ -374,7 +457,7 @@ pub fn run(
     std::fs::write(out, json + "\n").map_err(|e| format!("{}: {e}", out.display()))?;
     // The SIL harness reads this file: check it with the harness's own reader.
     match ndo_smc_sil::verdict::budget::read_counts(out) {
-        Ok(Some(c)) if c.items.len() == ITEMS.len() => {}
+        Ok(Some(c)) if c.items.len() == ITEMS.len() + 2 * LINK_ITEMS.len() => {}
         other => return Err(format!("the SIL cannot read {}: {other:?}", out.display())),
     }
     println!(
@@ -414,6 +497,12 @@ mod tests {
         let b = read_budget(&path).unwrap_or_else(|e| panic!("{e}"));
         for item in &ITEMS {
             assert!(b.items.contains_key(item.name), "{}", item.name);
+        }
+        for item in &LINK_ITEMS {
+            for suffix in ["m4f", "m0"] {
+                let name = item.name(suffix);
+                assert!(b.items.contains_key(&name), "{name}");
+            }
         }
         // The stated goals, recorded as goals.
         let goal = |k: &str| b.items.get(k).and_then(|i| i.goal);

@@ -28,6 +28,7 @@ mod flood;
 mod image;
 mod inputs;
 mod lockstep;
+mod period;
 mod record;
 mod reference;
 mod replay;

@@ -24,6 +24,9 @@
 //! - `<image> flood <schedule> <output> <tick|link|none>`: the board's link decoder
 //!   and application tick, period by period, on the received bytes a host file lists
 //!   per period; the named part between the probe markers (see `flood.rs`).
+//! - `<image> period <output>`: the board's control period with the two-way link on
+//!   (requests through the link service, tick, telemetry) and the largest telemetry
+//!   frame's encoding, each between the probe markers (see `period.rs`).
 //! - `<image>` alone: a short self test (what `cargo run` does).
 //!
 //! Every run ends with a semihosting exit: 0 on success, 1 on any error, panic or
@@ -37,6 +40,10 @@ mod calibrate;
 mod drive;
 mod faults;
 mod flood;
+// Not in the panic-never image: the link service's code keeps a panicking branch
+// (the link check fails with it; docs/firmware.md, "Panic freedom").
+#[cfg(not(feature = "panic-never"))]
+mod period;
 mod probe;
 mod replay;
 mod selftest;
@@ -94,6 +101,17 @@ fn run(line: &str, console: &mut Console) -> bool {
         (Some("flood"), Some(schedule), Some(output), Some(probe)) => {
             flood::run(schedule, output, probe, console)
         }
+        #[cfg(not(feature = "panic-never"))]
+        (Some("period"), Some(output), None, None) => match period::run(output) {
+            Ok(n) => {
+                let _ = uwriteln!(console, "ndo-smc-pil: period ran {} windows", n);
+                true
+            }
+            Err(e) => {
+                let _ = uwriteln!(console, "ndo-smc-pil: period failed: {}", e.as_str());
+                false
+            }
+        },
         (None, None, None, None) => {
             let ok = selftest::run();
             calibrate::nop_blocks();
@@ -104,7 +122,7 @@ fn run(line: &str, console: &mut Console) -> bool {
         _ => {
             let _ = uwriteln!(
                 console,
-                "ndo-smc-pil: usage: <image> [replay <input> <output> | lockstep | calibrate | systick | fault | watchdog hang|fed <periods> | flood <schedule> <output> tick|link|none]"
+                "ndo-smc-pil: usage: <image> [replay <input> <output> | lockstep | calibrate | systick | fault | watchdog hang|fed <periods> | flood <schedule> <output> tick|link|none | period <output>]"
             );
             false
         }

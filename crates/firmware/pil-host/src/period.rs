@@ -1,0 +1,250 @@
+//! The control period with the two-way link on (`<image> period`, `pil/src/period.rs`):
+//! runs the image once under the instruction-count plugin, checks what each window
+//! did, and gives the instruction counts per window kind for the budget.
+
+use crate::board::{self, Board, Counter};
+use crate::budget::Stats;
+use crate::image;
+use std::path::Path;
+
+/// Streaming periods the image measures (`STREAMING_PERIODS` there).
+const STREAMING_PERIODS: usize = 200;
+/// Parameter groups (`ParamGroup::ALL`).
+const GROUPS: usize = 7;
+/// Requests a full board request queue holds (8 slots, 7 usable).
+const FULL_QUEUE: u32 = 7;
+
+/// The STM32F405's core clock \[Hz\] and control rate \[Hz\]: the cycles of one period.
+pub const PERIOD_CYCLES: u64 = 168_000_000 / 1000;
+
+/// What a window kind holds; the index is the image's `Window` number.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Kind {
+    /// A period with one reference request queued: handle, tick, telemetry.
+    Streaming,
+    /// One `SetParams` alone through `Service::handle`.
+    SetParams,
+    /// A period with a full request queue of `SetParams`, tick, telemetry.
+    FullQueue,
+    /// The largest telemetry frame's encoding (idle task).
+    EncodeTelemetry,
+}
+
+impl Kind {
+    /// Every kind, in the image's numbering.
+    pub const ALL: [Kind; 4] = [
+        Kind::Streaming,
+        Kind::SetParams,
+        Kind::FullQueue,
+        Kind::EncodeTelemetry,
+    ];
+
+    /// Windows of this kind in one run.
+    fn windows(self) -> usize {
+        match self {
+            Kind::Streaming => STREAMING_PERIODS,
+            Kind::SetParams => GROUPS,
+            Kind::FullQueue => 2 * GROUPS,
+            Kind::EncodeTelemetry => 1,
+        }
+    }
+}
+
+/// One window's record: kind, `Done` answers, telemetry flag.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+struct Window {
+    kind: u32,
+    done: u32,
+    flag: u32,
+}
+
+/// Checks the records against what the image must have done; returns the kind of each.
+fn check(windows: &[Window]) -> Result<Vec<Kind>, String> {
+    let expected: usize = Kind::ALL.iter().map(|k| k.windows()).sum();
+    if windows.len() != expected {
+        return Err(format!(
+            "period: {} windows recorded, expected {expected}",
+            windows.len()
+        ));
+    }
+    let mut kinds = Vec::with_capacity(windows.len());
+    let mut sampled = [0usize; 4];
+    for (i, w) in windows.iter().enumerate() {
+        let kind = *Kind::ALL
+            .get(w.kind as usize)
+            .ok_or(format!("period: window {i} has unknown kind {}", w.kind))?;
+        let done = match kind {
+            Kind::Streaming | Kind::EncodeTelemetry => 0,
+            Kind::SetParams => 1,
+            Kind::FullQueue => FULL_QUEUE,
+        };
+        if w.done != done {
+            return Err(format!(
+                "period: window {i} ({kind:?}) answered {} requests with Done, expected {done}",
+                w.done
+            ));
+        }
+        if w.flag > 1 {
+            return Err(format!("period: window {i} flag {}", w.flag));
+        }
+        sampled[w.kind as usize] += w.flag as usize;
+        kinds.push(kind);
+    }
+    // At 500 Hz every second period samples the telemetry; the encoding has the
+    // largest frame's length.
+    let want = [STREAMING_PERIODS / 2, 0, GROUPS, 1];
+    if sampled != want {
+        return Err(format!(
+            "period: telemetry samples (and full-length frames) per kind {sampled:?}, expected {want:?}"
+        ));
+    }
+    Ok(kinds)
+}
+
+fn parse(bytes: &[u8]) -> Result<Vec<Window>, String> {
+    if !bytes.len().is_multiple_of(12) {
+        return Err(format!(
+            "period output: {} bytes, not whole records",
+            bytes.len()
+        ));
+    }
+    let word = |c: &[u8]| u32::from_le_bytes([c[0], c[1], c[2], c[3]]);
+    Ok(bytes
+        .chunks_exact(12)
+        .map(|r| Window {
+            kind: word(&r[0..4]),
+            done: word(&r[4..8]),
+            flag: word(&r[8..12]),
+        })
+        .collect())
+}
+
+/// Runs the image's `period` mode; returns the statistics of each kind, in
+/// [`Kind::ALL`]'s order, marker `overhead` removed.
+pub fn measure(
+    board: Board,
+    image: &Path,
+    plugin: &Path,
+    overhead: u64,
+    work: &Path,
+) -> Result<[Stats; 4], String> {
+    let output = work.join(format!("period-{board}.out"));
+    let m = image::markers(image)?;
+    let counter = Counter {
+        plugin: plugin.to_owned(),
+        begin: m.begin,
+        end: m.end,
+        out: work.join(format!("period-{board}.counts")),
+    };
+    let _ = std::fs::remove_file(&counter.out);
+    let o = output.display().to_string();
+    let run =
+        board::run(board, image, &["period", &o], Some(&counter)).map_err(|e| e.to_string())?;
+    if !run.success || !run.stderr.contains("unmatched=0") {
+        return Err(format!(
+            "period run failed on {board}:\n{}{}",
+            run.stdout, run.stderr
+        ));
+    }
+    let bytes =
+        std::fs::read(&output).map_err(|e| format!("cannot read {}: {e}", output.display()))?;
+    let kinds = check(&parse(&bytes)?)?;
+    let counts = crate::calibrate::read_counts(&counter.out)?;
+    if counts.len() != kinds.len() {
+        return Err(format!(
+            "period: {} windows recorded, the plugin counted {}",
+            kinds.len(),
+            counts.len()
+        ));
+    }
+    let per_kind = |k: Kind| -> Result<Stats, String> {
+        let c: Vec<u64> = kinds
+            .iter()
+            .zip(&counts)
+            .filter(|(kind, _)| **kind == k)
+            .map(|(_, c)| *c)
+            .collect();
+        Stats::of(&c, overhead, k.windows())
+    };
+    Ok([
+        per_kind(Kind::Streaming)?,
+        per_kind(Kind::SetParams)?,
+        per_kind(Kind::FullQueue)?,
+        per_kind(Kind::EncodeTelemetry)?,
+    ])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn good() -> Vec<Window> {
+        let mut v = Vec::new();
+        for i in 0..STREAMING_PERIODS {
+            v.push(Window {
+                kind: 0,
+                done: 0,
+                flag: (i % 2) as u32,
+            });
+        }
+        for _ in 0..GROUPS {
+            v.push(Window {
+                kind: 1,
+                done: 1,
+                flag: 0,
+            });
+        }
+        for i in 0..2 * GROUPS {
+            v.push(Window {
+                kind: 2,
+                done: FULL_QUEUE,
+                flag: (i % 2) as u32,
+            });
+        }
+        v.push(Window {
+            kind: 3,
+            done: 0,
+            flag: 1,
+        });
+        v
+    }
+
+    #[test]
+    fn the_expected_records_pass() {
+        let kinds = check(&good()).unwrap();
+        assert_eq!(kinds.len(), STREAMING_PERIODS + 3 * GROUPS + 1);
+        assert_eq!(kinds.last(), Some(&Kind::EncodeTelemetry));
+    }
+
+    #[test]
+    fn a_refused_set_params_a_missing_sample_or_a_short_frame_fails() {
+        let mut w = good();
+        w[STREAMING_PERIODS].done = 0;
+        assert!(check(&w).unwrap_err().contains("Done"));
+        let mut w = good();
+        w[1].flag = 0;
+        assert!(check(&w).unwrap_err().contains("telemetry samples"));
+        let mut w = good();
+        if let Some(last) = w.last_mut() {
+            last.flag = 0;
+        }
+        assert!(check(&w).is_err());
+        let mut w = good();
+        w.pop();
+        assert!(check(&w).unwrap_err().contains("expected"));
+    }
+
+    #[test]
+    fn records_parse_little_endian() {
+        let bytes = [2, 0, 0, 0, 7, 0, 0, 0, 1, 0, 0, 0];
+        assert_eq!(
+            parse(&bytes),
+            Ok(vec![Window {
+                kind: 2,
+                done: 7,
+                flag: 1
+            }])
+        );
+        assert!(parse(&bytes[..11]).is_err());
+    }
+}
