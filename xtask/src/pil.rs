@@ -124,8 +124,10 @@ const CONTROLLERS: [(&str, &[&str]); 2] = [
 /// build, which is checked against the SIL's own outputs), the lockstep closed loop
 /// (trajectory bit for bit against the host SIL run; the replays also check the step's
 /// stack depth against budget.toml's `[stack]`), a HardFault ending the run, and
-/// the UART flood (the board's decoder and tick: nothing acted on, tick timing
-/// unchanged, within budget.toml's `[flood]`); on mps2-an386 the watchdog (reset when
+/// the two-way link's flood (the board's `link::Receiver` and control period: malformed
+/// frames dropped and counted, records and control-period counts unchanged), the UART
+/// flood (the version-1 decoder and tick: nothing acted on, tick timing unchanged,
+/// within budget.toml's `[flood]`); on mps2-an386 the watchdog (reset when
 /// the control interrupt hangs, none while it feeds, and a failure when QEMU's
 /// watchdog resets nothing). The flood and watchdog runs record their cases in
 /// [`FAULTS_DIR`] for the SIL report.
@@ -196,6 +198,20 @@ fn qemu_runs() -> Vec<Step> {
                 "HardFault",
                 "--",
                 "fault",
+            ],
+        ));
+        v.push(host(
+            &format!(
+                "PIL on {board}: link v2 flood (Receiver, Service): malformed frames dropped and counted, control period unchanged"
+            ),
+            &[
+                "link-flood",
+                "--board",
+                board,
+                "--image",
+                &image,
+                "--plugin",
+                PLUGIN,
             ],
         ));
         v.push(host(

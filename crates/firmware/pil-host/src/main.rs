@@ -11,6 +11,7 @@
 //! ndo-smc-pil-host systick   --board B --image ELF
 //! ndo-smc-pil-host watchdog  --image ELF [--budget TOML] [--record JSON]   (mps2-an386)
 //! ndo-smc-pil-host flood     --board B --image ELF --plugin SO --budget TOML [--work DIR]
+//! ndo-smc-pil-host link-flood --board B --image ELF --plugin SO [--work DIR]
 //!                            [--record JSON]
 //! ndo-smc-pil-host run       --board B --image ELF [--needle TEXT] -- MODE ARGS…
 //! ndo-smc-pil-host expect-failure --needle TEXT -- COMMAND ARGS…
@@ -27,6 +28,7 @@ mod calibrate;
 mod flood;
 mod image;
 mod inputs;
+mod link_flood;
 mod lockstep;
 mod period;
 mod record;
@@ -52,6 +54,7 @@ const USAGE: &str = "usage:
   ndo-smc-pil-host systick   --board B --image ELF
   ndo-smc-pil-host watchdog  --image ELF [--budget TOML] [--record JSON]   (mps2-an386)
   ndo-smc-pil-host flood     --board B --image ELF --plugin SO --budget TOML [--work DIR]
+  ndo-smc-pil-host link-flood --board B --image ELF --plugin SO [--work DIR]
                              [--record JSON]
   ndo-smc-pil-host run       --board B --image ELF [--needle TEXT] -- MODE ARGS...
   ndo-smc-pil-host expect-failure --needle TEXT -- COMMAND ARGS...
@@ -223,6 +226,7 @@ fn run(args: &[String]) -> Result<(), String> {
                 o.record.as_deref(),
             )
         }
+        "link-flood" => link_flood::run(board()?, &image()?, &plugin()?, &work()?),
         "run" => run_image(board()?, &image()?, o.needle.as_deref(), &o.command),
         "expect-failure" => expect_failure(
             o.needle.as_deref().ok_or("--needle is required")?,

@@ -188,7 +188,7 @@ fn control_task(drive: &mut Drive, commands_in: &mut Consumer<'_, Command, 8>) -
 }
 
 /// The tick record as words (layout: `ndo_smc_pil_kernel::flood::word`).
-fn record(t: &TickRecord, words: &mut [u32; PERIOD_WORDS]) {
+pub fn record(t: &TickRecord, words: &mut [u32; PERIOD_WORDS]) {
     let side = |s: Side| match s {
         Side::Right => 0,
         Side::Left => 1,
@@ -236,7 +236,7 @@ fn record(t: &TickRecord, words: &mut [u32; PERIOD_WORDS]) {
     put(duty.left.to_bits());
 }
 
-fn write_words(dst: &mut HostFile, words: &[u32]) -> Result<(), HostError> {
+pub fn write_words(dst: &mut HostFile, words: &[u32]) -> Result<(), HostError> {
     let mut buf = [0u8; 4 * PERIOD_WORDS];
     let (chunks, _) = buf.as_chunks_mut::<4>();
     for (c, w) in chunks.iter_mut().zip(words) {

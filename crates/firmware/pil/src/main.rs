@@ -27,6 +27,8 @@
 //! - `<image> period <output>`: the board's control period with the two-way link on
 //!   (requests through the link service, tick, telemetry) and the largest telemetry
 //!   frame's encoding, each between the probe markers (see `period.rs`).
+//! - `<image> link-flood <schedule> <output> <tick|none>`: the same flood on the two-way
+//!   link: `link::Receiver`, then the control period of `period` (see `link_flood.rs`).
 //! - `<image>` alone: a short self test (what `cargo run` does).
 //!
 //! Every run ends with a semihosting exit: 0 on success, 1 on any error, panic or
@@ -40,8 +42,10 @@ mod calibrate;
 mod drive;
 mod faults;
 mod flood;
-// Not in the panic-never image: the link service's code keeps a panicking branch
+// Not in the panic-never image: the two-way link's code keeps a panicking branch
 // (the link check fails with it; docs/firmware.md, "Panic freedom").
+#[cfg(not(feature = "panic-never"))]
+mod link_flood;
 #[cfg(not(feature = "panic-never"))]
 mod period;
 mod probe;
@@ -102,6 +106,10 @@ fn run(line: &str, console: &mut Console) -> bool {
             flood::run(schedule, output, probe, console)
         }
         #[cfg(not(feature = "panic-never"))]
+        (Some("link-flood"), Some(schedule), Some(output), Some(probe)) => {
+            link_flood_mode(schedule, output, probe, console)
+        }
+        #[cfg(not(feature = "panic-never"))]
         (Some("period"), Some(output), None, None) => match period::run(output) {
             Ok(n) => {
                 let _ = uwriteln!(console, "ndo-smc-pil: period ran {} windows", n);
@@ -122,8 +130,35 @@ fn run(line: &str, console: &mut Console) -> bool {
         _ => {
             let _ = uwriteln!(
                 console,
-                "ndo-smc-pil: usage: <image> [replay <input> <output> | lockstep | calibrate | systick | fault | watchdog hang|fed <periods> | flood <schedule> <output> tick|link|none | period <output>]"
+                "ndo-smc-pil: usage: <image> [replay <input> <output> | lockstep | calibrate | systick | fault | watchdog hang|fed <periods> | flood <schedule> <output> tick|link|none | link-flood <schedule> <output> tick|none | period <output>]"
             );
+            false
+        }
+    }
+}
+
+/// `link-flood <schedule> <output> tick|none`.
+#[cfg(not(feature = "panic-never"))]
+fn link_flood_mode(schedule: &str, output: &str, probe: &str, console: &mut Console) -> bool {
+    let probed = match probe {
+        "tick" => true,
+        "none" => false,
+        _ => {
+            let _ = uwriteln!(
+                console,
+                "ndo-smc-pil: link-flood: probe `{}` is not tick|none",
+                probe
+            );
+            return false;
+        }
+    };
+    match link_flood::run(schedule, output, probed) {
+        Ok(n) => {
+            let _ = uwriteln!(console, "ndo-smc-pil: link-flood ran {} periods", n);
+            true
+        }
+        Err(e) => {
+            let _ = uwriteln!(console, "ndo-smc-pil: link-flood failed: {}", e.as_str());
             false
         }
     }

@@ -16,6 +16,7 @@ use crate::probe::measure;
 use crate::semihost::{HostError, HostFile, Mode};
 use heapless::spsc::{Consumer, Producer, Queue};
 use ndo_smc_app::Hardware as _;
+use ndo_smc_app::TickRecord;
 use ndo_smc_app::link::{Answer, BoardInfo, Service, Settings, group_of};
 use ndo_smc_protocol::link::{
     Ack, BoardMessage, DriveState, FaultFlags, Incoming, LinkCounters, ParamGroup, Request,
@@ -23,9 +24,9 @@ use ndo_smc_protocol::link::{
 };
 
 /// The board's request queue (`REQUEST_QUEUE` = 8 slots, 7 usable).
-const REQUEST_QUEUE: usize = 8;
+pub const REQUEST_QUEUE: usize = 8;
 /// The board's outgoing queue (`OUTGOING_QUEUE`).
-const OUTGOING_QUEUE: usize = 8;
+pub const OUTGOING_QUEUE: usize = 8;
 /// The board's control rate \[Hz\].
 const CONTROL_HZ: u32 = 1000;
 /// The highest telemetry rate \[Hz\]: a sample every second period.
@@ -49,8 +50,10 @@ enum Window {
 
 /// From the control task to the transmitter, as on the board (`link::Outgoing`; a
 /// save is never requested here).
-enum Outgoing {
+pub enum Outgoing {
+    /// A frame to send.
     Message(BoardMessage),
+    /// A save to carry out.
     Save,
 }
 
@@ -81,24 +84,7 @@ impl PeriodError {
 /// Runs every window; returns how many were measured.
 pub fn run(output: &str) -> Result<u32, PeriodError> {
     let mut dst = HostFile::open(output, Mode::WriteBinary)?;
-    let mut settings = Settings::defaults(1.0 / CONTROL_HZ as f32);
-    settings.telemetry_hz = TELEMETRY_HZ;
-    let mut sim = SimDrive::new(&settings.params);
-    let info = BoardInfo {
-        board: "stm32f405-pil",
-        firmware: "0.1.0",
-        control_hz: CONTROL_HZ,
-    };
-    let mut service = Service::start(
-        None,
-        true,
-        &settings,
-        info,
-        FaultFlags(0),
-        sim.read_encoders(),
-        sim.now_us(),
-    )
-    .map_err(|_| PeriodError::Config)?;
+    let (mut service, mut sim) = drive()?;
     let mut requests: Queue<Incoming, REQUEST_QUEUE> = Queue::new();
     let mut outgoing: Queue<Outgoing, OUTGOING_QUEUE> = Queue::new();
     let (mut requests_out, mut requests_in) = requests.split();
@@ -126,7 +112,14 @@ pub fn run(output: &str) -> Result<u32, PeriodError> {
         let _ = requests_out.enqueue(incoming(next_seq(), reference));
         sim.advance();
         let (done, sampled) = measure((), |()| {
-            control_period(&mut service, &mut sim, &mut requests_in, &mut out)
+            control_period(
+                &mut service,
+                &mut sim,
+                &mut requests_in,
+                &mut out,
+                LinkCounters::default(),
+                |_| {},
+            )
         });
         drain(&mut transmitted);
         record(&mut dst, Window::Streaming, done, sampled)?;
@@ -157,7 +150,14 @@ pub fn run(output: &str) -> Result<u32, PeriodError> {
             {}
             sim.advance();
             let (done, sampled) = measure((), |()| {
-                control_period(&mut service, &mut sim, &mut requests_in, &mut out)
+                control_period(
+                    &mut service,
+                    &mut sim,
+                    &mut requests_in,
+                    &mut out,
+                    LinkCounters::default(),
+                    |_| {},
+                )
             });
             drain(&mut transmitted);
             record(&mut dst, Window::FullQueue, done, sampled)?;
@@ -172,15 +172,41 @@ pub fn run(output: &str) -> Result<u32, PeriodError> {
     Ok(windows)
 }
 
+/// The link service on the board's defaults (1 kHz, telemetry at 500 Hz) and a
+/// simulated drive at rest, disarmed.
+pub fn drive() -> Result<(Service, SimDrive), PeriodError> {
+    let mut settings = Settings::defaults(1.0 / CONTROL_HZ as f32);
+    settings.telemetry_hz = TELEMETRY_HZ;
+    let mut sim = SimDrive::new(&settings.params);
+    let info = BoardInfo {
+        board: "stm32f405-pil",
+        firmware: "0.1.0",
+        control_hz: CONTROL_HZ,
+    };
+    let service = Service::start(
+        None,
+        true,
+        &settings,
+        info,
+        FaultFlags(0),
+        sim.read_encoders(),
+        sim.now_us(),
+    )
+    .map_err(|_| PeriodError::Config)?;
+    Ok((service, sim))
+}
+
 /// The board's control period (`control_period` in the board's `main.rs`, without the
-/// watchdog feed); returns the `Done` answers queued and whether a telemetry sample
-/// was built. Out of line, so that the window holds one call.
+/// watchdog feed); hands the tick's record to `keep`; returns the `Done` answers
+/// queued and whether a telemetry sample was built. Out of line, so that the window holds one call.
 #[inline(never)]
-fn control_period(
+pub fn control_period(
     service: &mut Service,
     hw: &mut SimDrive,
     requests_in: &mut Consumer<'_, Incoming, REQUEST_QUEUE>,
     out: &mut Producer<'_, Outgoing, OUTGOING_QUEUE>,
+    link: LinkCounters,
+    mut keep: impl FnMut(&TickRecord),
 ) -> (u32, bool) {
     let mut done = 0u32;
     while let Some(incoming) = requests_in.dequeue() {
@@ -203,17 +229,18 @@ fn control_period(
         }
     }
     let record = service.tick(hw);
-    let sample = service.telemetry(&record, LinkCounters::default());
+    let sample = service.telemetry(&record, link);
     let sampled = sample.is_some();
     // A full outgoing queue drops the sample, as on the board (counted there).
     if let Some(t) = sample {
         let _ = out.enqueue(Outgoing::Message(BoardMessage::Telemetry(t)));
     }
+    keep(&record);
     (done, sampled)
 }
 
 /// What the transmitter would send (not measured: the board's idle task).
-fn drain(transmitted: &mut Consumer<'_, Outgoing, OUTGOING_QUEUE>) {
+pub fn drain(transmitted: &mut Consumer<'_, Outgoing, OUTGOING_QUEUE>) {
     while let Some(next) = transmitted.dequeue() {
         if let Outgoing::Message(m) = next {
             core::hint::black_box(encode_board(&m).is_ok());
