@@ -141,7 +141,7 @@ impl fmt::Display for ConfigError {
             ConfigError::Unstable(_) => {
                 "times the period is outside the discretisation's stable range"
             }
-            // Its own text carries the value, the range and what to do.
+            // Its own text says what to do; [`ConfigError::detailed`] adds the numbers.
             ConfigError::Unrepresentable(u) => return u.fmt(f),
             ConfigError::Singular(_) => "is singular",
         };
@@ -150,6 +150,41 @@ impl fmt::Display for ConfigError {
 }
 
 impl core::error::Error for ConfigError {}
+
+impl ConfigError {
+    /// The error with its numbers: for [`ConfigError::Unrepresentable`] the value, the
+    /// scalar type's range and its resolution. Kept apart from `Display`, which a target
+    /// links into its reasons, because float formatting costs ~25 KiB of flash there.
+    pub fn detailed(&self) -> Detailed<'_> {
+        Detailed(self)
+    }
+}
+
+/// [`ConfigError::detailed`]'s view.
+#[derive(Clone, Copy, Debug)]
+pub struct Detailed<'a>(&'a ConfigError);
+
+impl fmt::Display for Detailed<'_> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self.0 {
+            ConfigError::Unrepresentable(u) => write!(
+                f,
+                "{}: {:e} {} of the scalar type ([{:e}, {:e}], resolution {:e}); {}",
+                u.field,
+                u.value,
+                u.problem(),
+                u.min,
+                u.max,
+                u.resolution,
+                WHAT_TO_DO
+            ),
+            e => e.fmt(f),
+        }
+    }
+}
+
+/// What a robot or gains that do not fit the scalar type can do.
+const WHAT_TO_DO: &str = "use the f32 controller or rescale the parameters or gains";
 
 /// A coefficient the scalar type cannot hold. Numbers are stored, not text, so the error
 /// stays `Copy` and `no_std`; [`Display`](fmt::Display) says what to do.
@@ -173,6 +208,14 @@ impl Unrepresentable {
     /// Whether the value is beyond the range (rather than below the resolution).
     pub fn out_of_range(&self) -> bool {
         !(self.min..=self.max).contains(&self.value)
+    }
+
+    fn problem(&self) -> &'static str {
+        if self.out_of_range() {
+            "is outside the range"
+        } else {
+            "is non-zero but below the resolution"
+        }
     }
 }
 
@@ -199,17 +242,13 @@ impl core::hash::Hash for Unrepresentable {
 }
 
 impl fmt::Display for Unrepresentable {
+    /// Without the numbers (no float formatting on a target); see [`ConfigError::detailed`].
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        let problem = if self.out_of_range() {
-            "is outside the range"
-        } else {
-            "is non-zero but below the resolution"
-        };
         write!(
             f,
-            "{}: {:e} {problem} of the scalar type ([{:e}, {:e}], resolution {:e}); \
-             use the f32 controller or rescale the parameters or gains",
-            self.field, self.value, self.min, self.max, self.resolution
+            "{}: {} of the scalar type; {WHAT_TO_DO}",
+            self.field,
+            self.problem()
         )
     }
 }

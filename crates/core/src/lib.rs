@@ -38,7 +38,7 @@ mod wheels;
 pub use actuator::TorqueRange;
 pub use cascade::{Cascade, CascadeStep};
 pub use controller::VelocityController;
-pub use error::{ConfigError, Field, Unrepresentable};
+pub use error::{ConfigError, Detailed, Field, Unrepresentable};
 pub use fault::InputFault;
 pub use input::VelocityInput;
 pub use kanayama::{

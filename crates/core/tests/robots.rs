@@ -59,7 +59,7 @@ fn a_real_off_diagonal_below_the_resolution_is_refused_with_its_value() {
     assert_eq!(u.value, off);
     assert!(!u.out_of_range());
     assert_eq!(u.resolution, 1.0 / 65_536.0);
-    let text = err.to_string();
+    let text = err.detailed().to_string();
     for part in [
         "inertia (derived M_n)",
         "below the resolution",
@@ -85,7 +85,10 @@ fn a_coefficient_beyond_the_range_is_refused_with_the_range() {
     assert_eq!(u.field, Field::InertiaInverse);
     assert!(u.out_of_range() && u.value > 32_768.0);
     assert_eq!((u.min, u.max), (-32_768.0, 32_768.0 - 1.0 / 65_536.0));
-    let text = err.to_string();
+    // The plain text (what a target links) says what to do without the numbers.
+    assert!(err.to_string().contains("use the f32 controller"), "{err}");
+    assert!(!err.to_string().contains("e4"), "{err}");
+    let text = err.detailed().to_string();
     assert!(
         text.contains("outside the range") && text.contains("[-3.2768e4, 3.276799998474121e4]"),
         "{text}"

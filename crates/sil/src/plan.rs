@@ -106,7 +106,7 @@ fn core_field_path(field: Field, section: &str, preset: &str) -> String {
 /// A core builder's error as a scenario error at the field's path, for controller
 /// `section` (empty: the nominal model) on robot preset `preset`.
 pub fn core_error(e: ConfigError, section: &str, preset: &str) -> ScenarioError {
-    let full = e.to_string();
+    let full = e.detailed().to_string();
     let prefix = format!("{}: ", e.field().name());
     let message = full.strip_prefix(&prefix).unwrap_or(&full).to_string();
     let detail = if matches!(
