@@ -35,6 +35,7 @@ mod record;
 mod reference;
 mod replay;
 mod stack;
+mod stats;
 mod systick;
 mod watchdog;
 

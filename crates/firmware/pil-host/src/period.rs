@@ -3,8 +3,8 @@
 //! did, and gives the instruction counts per window kind for the budget.
 
 use crate::board::{self, Board, Counter};
-use crate::budget::Stats;
 use crate::image;
+use crate::stats::Stats;
 use std::path::Path;
 
 /// Streaming periods the image measures (`STREAMING_PERIODS` there).

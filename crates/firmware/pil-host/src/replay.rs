@@ -299,7 +299,7 @@ pub fn run(
             );
         }
         if let (Some(counts), Some(overhead)) = (&run.counts, overhead) {
-            let s = crate::budget::Stats::of(counts, overhead, p.inputs.len())?;
+            let s = crate::stats::Stats::of(counts, overhead, p.inputs.len())?;
             println!(
                 "  instructions per step (outer + velocity, overhead {overhead} removed): \
                  min {} mean {:.1} max {}",

@@ -12,6 +12,7 @@ pub mod flood;
 pub mod header;
 pub mod law;
 pub mod record;
+pub mod scalar;
 mod wire;
 
 pub use header::{HEADER_BYTES, Header, HeaderError, Probe, ScalarKind, VelocityKind};

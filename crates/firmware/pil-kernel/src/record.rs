@@ -5,7 +5,7 @@
 //! input, in order, with no header. Little-endian on both sides (Cortex-M and
 //! x86-64/aarch64 hosts all are, but the codec does not rely on it).
 
-use crate::law::WireScalar;
+use crate::scalar::WireScalar;
 use crate::wire;
 use ndo_smc::{InputFault, Pose, PoseError, ReferenceState, StepRecord, WheelReference, Wheels};
 
