@@ -209,23 +209,8 @@ fn json_has_exactly_the_spec_names() {
             ..TraceRow::default()
         });
     }
-    let spec = [
-        "dev_rms",
-        "dev_max",
-        "dev_max_all",
-        "iae_ex",
-        "iae_ey",
-        "iae_eth",
-        "tv_u",
-        "hf_u",
-        "s_rms",
-        "t_conv",
-        "ndo_rms",
-        "d_rms",
-        "d_peak",
-        "energy_u2",
-        "sat_frac",
-    ];
+    // The names a criterion may use are the metrics spec §5 defines, as metrics.json has them.
+    let spec = crate::verdict::criteria::METRICS;
     let keys = |m: &Metrics| -> Vec<String> {
         let v = serde_json::to_value(m).unwrap();
         let mut k: Vec<String> = v.as_object().unwrap().keys().cloned().collect();
