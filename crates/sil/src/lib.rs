@@ -5,7 +5,8 @@
 //! `the_sil_harness_keeps_to_its_layers`):
 //!
 //! 0. [`controller`], [`format`], [`output`], [`progress`]: names, number formatting,
-//!    atomic files, progress bars.
+//!    atomic files, progress bars. [`batch`]: shards of a batch, their part files
+//!    and the merge (generic over the item).
 //! 1. [`scenario`]: what a run simulates, as data with range checks (gains, reference,
 //!    faults, soak, known deviations).
 //! 2. [`sim`]: controllers behind one trait, the closed loop, fault injection, traces.
@@ -22,6 +23,8 @@ pub mod controller;
 pub mod format;
 pub mod output;
 pub mod progress;
+
+pub mod batch;
 
 pub mod scenario;
 
