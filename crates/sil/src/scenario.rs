@@ -264,10 +264,11 @@ impl Default for FirmwareSection {
 }
 
 /// The robustness sweep of study 3.
-#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize, serde::Serialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct SweepSection {
-    /// Seed of the parameter draws; run i uses terrain seed `seed + i`.
+    /// Seed of the parameter draws: SplitMix64(seed) gives each run its terrain-noise
+    /// seed, its sensor-noise seed and its three factors.
     pub seed: u64,
     /// Plant mass / nominal mass, drawn uniformly from \[lo, hi\].
     pub mass_factor: [f64; 2],

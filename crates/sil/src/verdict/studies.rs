@@ -14,7 +14,9 @@ use crate::progress;
 use crate::scenario::SweepSection;
 use ndo_smc_plant::{NoiseTable, SpeedNoiseConfig, SplitMix64};
 use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
+use std::ops::Range;
 
 /// Study 1: every preset × controller of `plan` with white speed noise σ `std_dev`
 /// \[rad/s\] from `seed`; metrics per preset name.
@@ -164,7 +166,7 @@ fn search(
 }
 
 /// The plant variation of one sweep run.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct SweepDraw {
     /// Terrain-noise seed.
     pub terrain_seed: u64,
@@ -178,11 +180,24 @@ pub struct SweepDraw {
     pub noise_std_dev: f64,
 }
 
+/// SplitMix64 outputs each draw takes: two seeds, then three uniforms of one output each.
+const OUTPUTS_PER_DRAW: usize = 5;
+
 /// `n` draws from SplitMix64(`seed`): per run two seeds, then the three uniforms.
-pub fn sweep_draws(sweep: &crate::scenario::SweepSection, n: usize) -> Vec<SweepDraw> {
+pub fn sweep_draws(sweep: &SweepSection, n: usize) -> Vec<SweepDraw> {
+    sweep_draws_in(sweep, 0..n)
+}
+
+/// Draws `range` of the sequence [`sweep_draws`] makes: draw k is the same whatever range
+/// it is asked in, since the generator first skips the 5·start outputs of the draws
+/// before the range.
+pub fn sweep_draws_in(sweep: &SweepSection, range: Range<usize>) -> Vec<SweepDraw> {
     let mut rng = SplitMix64::new(sweep.seed);
+    for _ in 0..range.start * OUTPUTS_PER_DRAW {
+        rng.next_u64();
+    }
     let within = |[lo, hi]: [f64; 2], u: f64| lo + (hi - lo) * u;
-    (0..n)
+    range
         .map(|_| {
             let terrain_seed = rng.next_u64();
             let sensor_seed = rng.next_u64();
@@ -200,8 +215,26 @@ pub fn sweep_draws(sweep: &crate::scenario::SweepSection, n: usize) -> Vec<Sweep
         .collect()
 }
 
+/// One controller's metrics on one draw.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct SweepScore {
+    /// The controller.
+    pub controller: Controller,
+    /// Its metrics on the draw.
+    pub metrics: Metrics,
+}
+
+/// One draw of the sweep and every controller's metrics on it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SweepRun {
+    /// The plant variation.
+    pub draw: SweepDraw,
+    /// One score per controller, in the plan's order.
+    pub scores: Vec<SweepScore>,
+}
+
 /// Per-controller summary of the sweep.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct SweepSummary {
     /// The controller.
     pub controller: Controller,
@@ -236,7 +269,7 @@ pub fn quantile(values: &[f64], p: f64) -> f64 {
 }
 
 /// Study 3 on the first preset of `plan`: `runs` draws, every controller of the plan on
-/// each, runs in parallel; returns the draws' metrics and the summary per controller.
+/// each, runs in parallel; returns the draws and the summary per controller.
 pub fn sweep(
     plan: &Plan,
     sweep: &SweepSection,
@@ -246,53 +279,99 @@ pub fn sweep(
     let Some(p) = plan.presets.first() else {
         return Ok((Vec::new(), Vec::new()));
     };
-    let draws = sweep_draws(sweep, runs);
-    let bar = progress::bar(runs as u64, "sweep");
-    let results: Vec<Vec<Metrics>> = draws
+    let results = sweep_runs(plan, sweep, 0..runs, cfg)?;
+    let controllers: Vec<Controller> = p.laws.iter().map(|(c, _)| *c).collect();
+    let summaries = sweep_summaries(&controllers, sweep, &results);
+    Ok((results.into_iter().map(|r| r.draw).collect(), summaries))
+}
+
+/// Draws `range` of study 3 on the first preset of `plan` (none without a preset), every
+/// controller of the plan on each, in parallel; draw k and its scores are the same
+/// whatever range it is run in.
+pub fn sweep_runs(
+    plan: &Plan,
+    sweep: &SweepSection,
+    range: Range<usize>,
+    cfg: &MetricsConfig,
+) -> Result<Vec<SweepRun>, VerdictError> {
+    let Some(p) = plan.presets.first() else {
+        return Ok(Vec::new());
+    };
+    let draws = sweep_draws_in(sweep, range);
+    let bar = progress::bar(draws.len() as u64, "sweep");
+    let results = draws
         .par_iter()
         .map(|d| {
-            let mut setup = p.setup.clone();
-            setup.plant.seed = d.terrain_seed;
-            setup.noise = NoiseTable::new(d.terrain_seed, setup.period_s, setup.steps);
-            setup.plant.robot.mass_factor = d.mass_factor;
-            setup.plant.robot.inertia_factor = d.inertia_factor;
-            setup.plant.sensor.speed_noise = Some(SpeedNoiseConfig {
-                std_dev: d.noise_std_dev,
-                seed: d.sensor_seed,
-            });
-            let r = p
-                .laws
-                .iter()
-                .map(|(c, f)| {
-                    let cfg = cfg.for_controller(&plan.scenario, *c);
-                    score(&setup, f, *c, &p.name, &cfg)
-                })
-                .collect::<Result<Vec<_>, _>>();
+            let r = sweep_run(plan, p, d, cfg);
             bar.inc(1);
             r
         })
         .collect::<Result<_, _>>()?;
     bar.finish_and_clear();
-    let summaries = p
+    Ok(results)
+}
+
+/// Every controller of preset `p` on draw `d`.
+fn sweep_run(
+    plan: &Plan,
+    p: &PresetPlan,
+    d: &SweepDraw,
+    cfg: &MetricsConfig,
+) -> Result<SweepRun, VerdictError> {
+    let mut setup = p.setup.clone();
+    setup.plant.seed = d.terrain_seed;
+    setup.noise = NoiseTable::new(d.terrain_seed, setup.period_s, setup.steps);
+    setup.plant.robot.mass_factor = d.mass_factor;
+    setup.plant.robot.inertia_factor = d.inertia_factor;
+    setup.plant.sensor.speed_noise = Some(SpeedNoiseConfig {
+        std_dev: d.noise_std_dev,
+        seed: d.sensor_seed,
+    });
+    let scores = p
         .laws
         .iter()
+        .map(|(c, f)| {
+            let cfg = cfg.for_controller(&plan.scenario, *c);
+            Ok(SweepScore {
+                controller: *c,
+                metrics: score(&setup, f, *c, &p.name, &cfg)?,
+            })
+        })
+        .collect::<Result<_, VerdictError>>()?;
+    Ok(SweepRun { draw: *d, scores })
+}
+
+/// The summary of `runs` per controller of `controllers` (the order of each run's
+/// scores); `under_limit` against `sweep.dev_max_limit`.
+pub fn sweep_summaries(
+    controllers: &[Controller],
+    sweep: &SweepSection,
+    runs: &[SweepRun],
+) -> Vec<SweepSummary> {
+    controllers
+        .iter()
         .enumerate()
-        .map(|(j, (c, _))| {
-            let dev: Vec<f64> = results.iter().map(|r| r[j].dev_max).collect();
-            let tv: Vec<f64> = results.iter().map(|r| r[j].tv_u).collect();
+        .map(|(j, c)| {
+            let metric = |m: fn(&Metrics) -> f64| -> Vec<f64> {
+                runs.iter()
+                    .filter_map(|r| r.scores.get(j))
+                    .map(|s| m(&s.metrics))
+                    .collect()
+            };
+            let dev = metric(|m| m.dev_max);
+            let tv = metric(|m| m.tv_u);
             let under = dev.iter().filter(|&&d| d < sweep.dev_max_limit).count();
             SweepSummary {
                 controller: *c,
-                runs,
+                runs: runs.len(),
                 dev_max_median: quantile(&dev, 0.5),
                 dev_max_p95: quantile(&dev, 0.95),
                 tv_u_median: quantile(&tv, 0.5),
                 tv_u_p95: quantile(&tv, 0.95),
-                under_limit: under as f64 / runs.max(1) as f64,
+                under_limit: under as f64 / runs.len().max(1) as f64,
             }
         })
-        .collect();
-    Ok((draws, summaries))
+        .collect()
 }
 
 #[cfg(test)]

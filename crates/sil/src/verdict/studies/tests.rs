@@ -56,3 +56,16 @@ fn sweep_draws_are_deterministic_and_in_range() {
     let seeds: std::collections::BTreeSet<u64> = a.iter().map(|d| d.terrain_seed).collect();
     assert_eq!(seeds.len(), 500);
 }
+
+#[test]
+fn a_range_of_draws_is_that_slice_of_the_whole_sequence() {
+    let s = crate::scenario::SweepSection::default();
+    let all = sweep_draws(&s, 50);
+    for range in [0..0, 0..7, 7..8, 13..50, 49..50] {
+        assert_eq!(
+            sweep_draws_in(&s, range.clone()),
+            all[range.clone()],
+            "{range:?}"
+        );
+    }
+}
