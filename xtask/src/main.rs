@@ -181,6 +181,7 @@ mod tests {
         ("report::replay", 68),
         ("report::write", 69),
         ("report", 70),
+        ("sweep", 71),
         ("cli", 80),
         ("run", 81),
         ("", 90),

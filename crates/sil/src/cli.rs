@@ -1,5 +1,6 @@
 //! Command-line arguments of `ndo-smc-sil` (also reached as `cargo xtask sil`).
 
+use crate::batch::Shard;
 use crate::controller::Controller;
 use crate::scenario::PathKind;
 use clap::{Parser, Subcommand};
@@ -63,6 +64,46 @@ pub struct Cli {
 pub enum Command {
     /// Write a commented starter scenario for your robot and path that runs as written.
     New(NewArgs),
+    /// Run only the robustness sweep (study 3), whole or one shard of a batch.
+    Sweep(SweepArgs),
+    /// Merge a sharded sweep's part files into the whole sweep's outputs.
+    Merge(MergeArgs),
+}
+
+/// `ndo-smc-sil sweep`'s arguments.
+#[derive(Debug, Clone, PartialEq, clap::Args)]
+pub struct SweepArgs {
+    /// Scenario file (TOML); default: the reference scenario of the spec.
+    #[arg(long, value_name = "FILE")]
+    pub scenario: Option<PathBuf>,
+    /// Run only these controllers (repeatable); default: all.
+    #[arg(long = "controller", value_name = "NAME", value_enum)]
+    pub controllers: Vec<Controller>,
+    /// Run only these robot presets (repeatable); the sweep runs on the first.
+    #[arg(long = "preset", value_name = "NAME")]
+    pub presets: Vec<String>,
+    /// Number of sweep runs (draws) in the whole sweep.
+    #[arg(long, value_name = "N", default_value_t = 200,
+          value_parser = clap::value_parser!(u32).range(1..))]
+    pub runs: u32,
+    /// Run only shard I of N (numbered from 0, as JOB_COMPLETION_INDEX or
+    /// SLURM_ARRAY_TASK_ID with --array=0-(N-1)) and write sweep-part-I-of-N.json.
+    #[arg(long, value_name = "I/N")]
+    pub shard: Option<Shard>,
+    /// Output directory for sweep.json and sweep.md, or the part file.
+    #[arg(long, value_name = "DIR", default_value = "target/sil")]
+    pub out: PathBuf,
+}
+
+/// `ndo-smc-sil merge`'s arguments.
+#[derive(Debug, Clone, PartialEq, clap::Args)]
+pub struct MergeArgs {
+    /// The part files (sweep-part-I-of-N.json), in any order.
+    #[arg(value_name = "PARTS", required = true)]
+    pub parts: Vec<PathBuf>,
+    /// Output directory for sweep.json and sweep.md.
+    #[arg(long, value_name = "DIR", default_value = "target/sil")]
+    pub out: PathBuf,
 }
 
 /// `ndo-smc-sil new`'s arguments (SI units).
@@ -149,5 +190,25 @@ mod tests {
         let e = parse(&["--runs", "0"]).unwrap_err().to_string();
         assert!(e.contains("--runs"), "{e}");
         assert!(parse(&["--runs", "-3"]).is_err());
+    }
+
+    #[test]
+    fn sweep_and_merge_take_a_shard_and_parts() {
+        let c = parse(&["sweep", "--runs", "6", "--shard", "2/3", "--out", "p"]).unwrap();
+        let Some(Command::Sweep(a)) = c.command else {
+            panic!("{c:?}")
+        };
+        assert_eq!(a.shard, Some(Shard { index: 2, count: 3 }));
+        assert_eq!((a.runs, a.out), (6, PathBuf::from("p")));
+        let c = parse(&["merge", "b.json", "a.json", "--out", "m"]).unwrap();
+        let Some(Command::Merge(a)) = c.command else {
+            panic!("{c:?}")
+        };
+        assert_eq!(a.parts, [PathBuf::from("b.json"), PathBuf::from("a.json")]);
+        for bad in ["4/4", "5/4", "a/b", "3"] {
+            let e = parse(&["sweep", "--shard", bad]).unwrap_err().to_string();
+            assert!(e.contains("--shard"), "{bad}: {e}");
+        }
+        assert!(parse(&["merge"]).is_err(), "merge needs parts");
     }
 }

@@ -15,6 +15,7 @@
 //! 4. [`verdict`]: metrics, claims, agreement, golden traces, faults, soak, studies,
 //!    budget: each returns its data plus [`verdict::Finding`]s.
 //! 5. [`report`]: report.md and its sections, JSON files, figures, replay files.
+//!    [`sweep`]: the robustness sweep alone, whole or one shard, and the merge.
 //! 6. [`run`] (the job, one step after another) and [`cli`] (its arguments).
 //!
 //! `docs/sil.md` describes every format; `docs/design.md` has the code map.
@@ -35,6 +36,8 @@ pub mod plan;
 pub mod verdict;
 
 pub mod report;
+
+pub mod sweep;
 
 pub mod cli;
 pub mod run;

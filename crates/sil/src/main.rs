@@ -2,11 +2,16 @@
 
 use clap::Parser;
 use ndo_smc_sil::cli::{Cli, Command};
-use ndo_smc_sil::{report, run};
+use ndo_smc_sil::{report, run, sweep};
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    match &cli.command {
+        Some(Command::Sweep(args)) => return sweep_command(args),
+        Some(Command::Merge(args)) => return merge_command(args),
+        _ => {}
+    }
     if let Some(Command::New(args)) = &cli.command {
         return match run::write_starter(args) {
             Ok(()) => {
@@ -56,6 +61,47 @@ fn main() -> ExitCode {
         }
         Err(e) => {
             eprintln!("ndo-smc-sil: error: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+/// `ndo-smc-sil sweep`: the robustness sweep alone, whole or one shard.
+fn sweep_command(args: &ndo_smc_sil::cli::SweepArgs) -> ExitCode {
+    let written = sweep::prepare(args.scenario.as_deref(), &args.presets, &args.controllers)
+        .and_then(|plan| sweep::run(&plan, args.runs as usize, args.shard, &args.out));
+    report_written("sweep", written)
+}
+
+/// `ndo-smc-sil merge`: a sharded sweep's parts into the whole sweep's outputs.
+fn merge_command(args: &ndo_smc_sil::cli::MergeArgs) -> ExitCode {
+    report_written("merge", sweep::merge(&args.parts, &args.out))
+}
+
+fn report_written(command: &str, written: Result<sweep::Written, sweep::SweepError>) -> ExitCode {
+    match written {
+        Ok(w) => {
+            for s in &w.summaries {
+                println!(
+                    "{}: dev_max median {:.3} mm, p95 {:.3} mm; {:.1} % of runs under the limit",
+                    s.controller,
+                    s.dev_max_median * 1e3,
+                    s.dev_max_p95 * 1e3,
+                    s.under_limit * 100.0
+                );
+            }
+            let files: Vec<String> = w.files.iter().map(|f| f.display().to_string()).collect();
+            println!(
+                "wrote {} (runs {}..{} of {})",
+                files.join(", "),
+                w.draws.start,
+                w.draws.end,
+                w.total
+            );
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("ndo-smc-sil {command}: error: {e}");
             ExitCode::FAILURE
         }
     }

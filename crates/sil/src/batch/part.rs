@@ -163,7 +163,8 @@ where
             reason,
         })?;
     }
-    let mut text = serde_json::to_string_pretty(part).map_err(format)?;
+    // Compact: parts are for the merge to read (a pretty file is about twice the size).
+    let mut text = serde_json::to_string(part).map_err(format)?;
     text.push('\n');
     write_atomic(path, text.as_bytes())?;
     Ok(())

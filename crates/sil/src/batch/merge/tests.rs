@@ -181,13 +181,13 @@ fn another_format_version_or_kind_is_refused_by_name() {
     let dir = scratch_dir("merge-version");
     let paths = write(&dir, &[0, 1], 2, 4);
     let text = std::fs::read_to_string(&paths[1]).unwrap();
-    let wanted = format!("\"format_version\": {FORMAT_VERSION}");
+    let wanted = format!("\"format_version\":{FORMAT_VERSION}");
     assert!(text.contains(&wanted), "{text}");
     std::fs::write(
         &paths[1],
         text.replace(
             &wanted,
-            &format!("\"format_version\": {}", FORMAT_VERSION + 1),
+            &format!("\"format_version\":{}", FORMAT_VERSION + 1),
         ),
     )
     .unwrap();
