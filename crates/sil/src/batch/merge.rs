@@ -5,7 +5,7 @@ use super::part::{Part, PartError, read_part};
 use super::shard::Shard;
 use serde::Serialize;
 use serde::de::DeserializeOwned;
-use std::fmt::Write;
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 /// The items of a whole batch, in index order.
@@ -109,28 +109,66 @@ pub enum MergeError {
     },
 }
 
-/// Missing indices as `a..b` ranges (end exclusive), at most `max` of them.
-fn ranges(indices: &[usize], max: usize) -> String {
-    let mut out: Vec<String> = Vec::new();
-    let mut i = 0;
-    while i < indices.len() && out.len() < max {
-        let start = indices[i];
-        while i + 1 < indices.len() && indices[i + 1] == indices[i] + 1 {
-            i += 1;
+/// The gaps of `held` (sorted indices) in 0…total−1, as ranges.
+fn gaps(held: impl Iterator<Item = usize>, total: usize) -> Vec<std::ops::Range<usize>> {
+    let mut out = Vec::new();
+    let mut next = 0;
+    for k in held.chain(std::iter::once(total)) {
+        if k > next {
+            out.push(next..k);
         }
-        let end = indices[i] + 1;
-        out.push(if end == start + 1 {
-            start.to_string()
-        } else {
-            format!("{start}..{end}")
-        });
-        i += 1;
+        next = k + 1;
     }
-    let mut s = format!("items {}", out.join(", "));
-    if i < indices.len() {
-        s.push_str(", …");
+    out
+}
+
+/// The missing runs and the shards of `count` that would hold them, at most a few of each.
+fn missing_detail(gaps: &[std::ops::Range<usize>], total: usize, count: usize) -> String {
+    const SHOWN: usize = 8;
+    let more = |n: usize| if n > SHOWN { ", …" } else { "" };
+    let items: Vec<String> = gaps
+        .iter()
+        .take(SHOWN)
+        .map(|g| {
+            if g.len() == 1 {
+                g.start.to_string()
+            } else {
+                format!("{}..{}", g.start, g.end)
+            }
+        })
+        .collect();
+    let mut shards: Vec<usize> = Vec::new();
+    for g in gaps {
+        let (Some(a), Some(b)) = (
+            Shard::owner(g.start, total, count),
+            Shard::owner(g.end - 1, total, count),
+        ) else {
+            continue;
+        };
+        for j in a.index..=b.index {
+            if shards.last() != Some(&j) {
+                shards.push(j);
+            }
+            if shards.len() > SHOWN {
+                break;
+            }
+        }
+        if shards.len() > SHOWN {
+            break;
+        }
     }
-    s
+    let names: Vec<String> = shards
+        .iter()
+        .take(SHOWN)
+        .map(|j| format!("{j}/{count}"))
+        .collect();
+    format!(
+        "items {}{}; of {count} shards: {}{} missing",
+        items.join(", "),
+        more(gaps.len()),
+        names.join(", "),
+        more(shards.len())
+    )
 }
 
 /// Merges parts already read, each with the file it came from (for the errors).
@@ -147,8 +185,6 @@ where
     let header_json = |h: &H| serde_json::to_value(h).ok();
     let first_header = header_json(&first.header);
     let (total, count) = (first.total, first.shard.count);
-    let mut slots: Vec<Option<(T, usize)>> = (0..total).map(|_| None).collect();
-    let mut files = vec![first_file.clone()];
     let mut rest = Vec::new();
     for (file, part) in parts {
         if part.fingerprint != first.fingerprint {
@@ -176,13 +212,13 @@ where
         rest.push((file, part.shard, part.items));
     }
     let (fingerprint, header) = (first.fingerprint, first.header);
+    // Sparse: memory follows the items the files hold, not the total they claim.
+    let mut slots: BTreeMap<usize, (T, usize)> = BTreeMap::new();
+    let mut files = Vec::new();
     for (n, (file, shard, items)) in std::iter::once((first_file, first.shard, first.items))
         .chain(rest)
         .enumerate()
     {
-        if n > 0 {
-            files.push(file.clone());
-        }
         let range = shard.items(total);
         for item in items {
             if !range.contains(&item.index) {
@@ -194,39 +230,29 @@ where
                     total,
                 });
             }
-            let slot = &mut slots[item.index];
-            if let Some((_, seen)) = slot {
+            if let Some((_, seen)) = slots.get(&item.index) {
                 return Err(MergeError::Duplicate {
                     index: item.index,
-                    first_file: files[*seen].clone(),
+                    first_file: files.get(*seen).cloned().unwrap_or_else(|| file.clone()),
                     second_file: file,
                 });
             }
-            *slot = Some((item.result, n));
+            slots.insert(item.index, (item.result, n));
         }
+        files.push(file);
     }
-    let missing: Vec<usize> = (0..total).filter(|&k| slots[k].is_none()).collect();
-    if !missing.is_empty() {
-        let mut detail = ranges(&missing, 8);
-        let shards: Vec<String> = (0..count)
-            .filter(|&i| {
-                Shard { index: i, count }
-                    .items(total)
-                    .any(|k| slots[k].is_none())
-            })
-            .map(|i| format!("{i}/{count}"))
-            .collect();
-        let _ = write!(detail, "; of {count} shards: {} missing", shards.join(", "));
+    if slots.len() < total {
+        let gaps = gaps(slots.keys().copied(), total);
         return Err(MergeError::Missing {
-            missing: missing.len(),
+            missing: total - slots.len(),
             total,
-            detail,
+            detail: missing_detail(&gaps, total, count),
         });
     }
     Ok(Merged {
         fingerprint,
         header,
-        items: slots.into_iter().flatten().map(|(t, _)| t).collect(),
+        items: slots.into_values().map(|(t, _)| t).collect(),
     })
 }
 

@@ -12,13 +12,29 @@ use std::fmt;
 use std::ops::Range;
 use std::str::FromStr;
 
-/// One of `count` batch jobs, `index` ∈ 0…count−1.
+/// One of `count` batch jobs, `index` ∈ 0…count−1 (also when read from a file).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(try_from = "RawShard")]
 pub struct Shard {
     /// This job's number, from 0.
     pub index: usize,
     /// How many jobs share the work (≥ 1).
     pub count: usize,
+}
+
+/// A shard as written in a file, before its check.
+#[derive(Deserialize)]
+struct RawShard {
+    index: usize,
+    count: usize,
+}
+
+impl TryFrom<RawShard> for Shard {
+    type Error = ShardError;
+
+    fn try_from(r: RawShard) -> Result<Self, Self::Error> {
+        Self::new(r.index, r.count)
+    }
 }
 
 /// A `--shard` value that is not `i/N` with 0 ≤ i < N.
@@ -88,6 +104,19 @@ impl Shard {
             (i as u128 * total as u128 / self.count as u128) as usize
         };
         at(self.index)..at(self.index + 1)
+    }
+
+    /// The shard of `count` whose [`items`](Self::items) among `total` hold `item`
+    /// (`None` when `item` ≥ `total` or `count` = 0).
+    pub fn owner(item: usize, total: usize, count: usize) -> Option<Self> {
+        if item >= total || count == 0 {
+            return None;
+        }
+        // Shard j starts at ⌊j·total/count⌋ ≤ item ⟺ j·total < (item + 1)·count: the
+        // owner is the largest such j, and it is below count since item < total.
+        let j = ((item as u128 + 1) * count as u128 - 1) / total as u128;
+        let j = j as usize;
+        Some(Self { index: j, count })
     }
 }
 
@@ -170,6 +199,29 @@ mod tests {
                 let sizes: Vec<usize> = ranges.iter().map(ExactSizeIterator::len).collect();
                 let (lo, hi) = (sizes.iter().min().unwrap(), sizes.iter().max().unwrap());
                 assert!(hi - lo <= 1, "{total} in {count}: {sizes:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn a_shard_read_from_a_file_is_checked_too() {
+        let ok: Shard = serde_json::from_str(r#"{"index":1,"count":2}"#).unwrap();
+        assert_eq!(ok, Shard { index: 1, count: 2 });
+        for bad in [r#"{"index":0,"count":0}"#, r#"{"index":2,"count":2}"#] {
+            let e = serde_json::from_str::<Shard>(bad).unwrap_err().to_string();
+            assert!(e.contains("--shard"), "{bad}: {e}");
+        }
+    }
+
+    #[test]
+    fn the_owner_of_an_item_holds_it() {
+        for total in [1, 2, 7, 100] {
+            for count in 1..=9 {
+                for item in 0..total {
+                    let s = Shard::owner(item, total, count).unwrap();
+                    assert!(s.items(total).contains(&item), "{item} of {total} in {s}");
+                }
+                assert_eq!(Shard::owner(total, total, count), None);
             }
         }
     }

@@ -234,3 +234,39 @@ fn a_result_json_cannot_hold_is_refused_when_written() {
     );
     assert!(!path.exists());
 }
+
+#[test]
+fn a_claimed_total_far_beyond_the_items_is_reported_not_allocated() {
+    let dir = scratch_dir("merge-huge");
+    let mut p = part(Shard::new(0, 2).unwrap(), 4, fingerprint(4));
+    p.total = usize::MAX / 2;
+    let path = dir.join("huge.json");
+    write_part(&path, &p).unwrap();
+    let e = merge_files::<Header, Res>(&[path], KIND).unwrap_err();
+    assert!(matches!(e, MergeError::Missing { .. }), "{e:?}");
+    assert!(e.to_string().contains("1/2 missing"), "{e}");
+}
+
+#[test]
+fn the_missing_runs_of_many_shards_are_shortened() {
+    let dir = scratch_dir("merge-many-missing");
+    let paths = write(&dir, &[0, 2, 4, 6, 8, 10, 12, 14, 16, 18, 20], 21, 42);
+    let e = merge_files::<Header, Res>(&paths, KIND).unwrap_err();
+    let text = e.to_string();
+    assert!(
+        matches!(
+            e,
+            MergeError::Missing {
+                missing: 20,
+                total: 42,
+                ..
+            }
+        ),
+        "{e:?}"
+    );
+    assert!(
+        text.contains("items 2..4, 6..8,") && text.contains("1/21, 3/21,"),
+        "{text}"
+    );
+    assert!(text.ends_with(", … missing)"), "{text}");
+}
