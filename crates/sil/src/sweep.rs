@@ -3,7 +3,7 @@
 //!
 //! The whole sweep and the merged shards write the same files, byte for byte:
 //! `sweep.json` (every draw with every controller's metrics, and the summary per
-//! controller) and `sweep.md` (the study-3 section of report.md). A shard writes
+//! controller) and `sweep.md` (the study-3 section of report.md, as it is there). A shard writes
 //! `sweep-part-I-of-N.json`. The draws and their scores come from
 //! [`studies::sweep_runs`] and the summary from [`studies::sweep_summaries`], the code
 //! the full run uses; draw k is the same whichever shard runs it.
@@ -235,10 +235,7 @@ fn write_outputs(
     let json_path = out.join("sweep.json");
     write_atomic(&json_path, text.as_bytes())?;
     let draws: Vec<_> = runs.iter().map(|r| r.draw).collect();
-    let md = format!(
-        "# Robustness sweep\n\n{}",
-        studies_md::sweep_markdown(&header.preset, &header.sweep, &draws, &summaries)
-    );
+    let md = studies_md::sweep_markdown(&header.preset, &header.sweep, &draws, &summaries);
     let md_path = out.join("sweep.md");
     write_atomic(&md_path, md.as_bytes())?;
     Ok(Written {
