@@ -168,19 +168,7 @@ pub fn run(
     let Some(shard) = shard else {
         return write_outputs(out, &fingerprint, &header, &results);
     };
-    let part = Part {
-        kind: PART_KIND.to_string(),
-        format_version: batch::FORMAT_VERSION,
-        fingerprint,
-        shard,
-        total: runs,
-        header,
-        items: range
-            .clone()
-            .zip(results)
-            .map(|(index, result)| Item { index, result })
-            .collect(),
-    };
+    let part = Part::new(PART_KIND, fingerprint, shard, runs, header, results)?;
     let path = out.join(part_file_name(shard));
     batch::write_part(&path, &part)?;
     Ok(Written {

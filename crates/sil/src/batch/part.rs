@@ -49,6 +49,43 @@ pub struct Part<H, T> {
     pub items: Vec<Item<T>>,
 }
 
+impl<H, T> Part<H, T> {
+    /// The part of `shard` of a `total`-item batch of `kind`: `results` are its items'
+    /// results in index order, one per index of [`Shard::items`].
+    ///
+    /// # Errors
+    /// [`PartError::Count`] when `results` has another length than the shard's range.
+    pub fn new(
+        kind: &str,
+        fingerprint: Fingerprint,
+        shard: Shard,
+        total: usize,
+        header: H,
+        results: Vec<T>,
+    ) -> Result<Self, PartError> {
+        let range = shard.items(total);
+        if results.len() != range.len() {
+            return Err(PartError::Count {
+                shard,
+                expected: range.len(),
+                found: results.len(),
+            });
+        }
+        Ok(Self {
+            kind: kind.to_string(),
+            format_version: FORMAT_VERSION,
+            fingerprint,
+            shard,
+            total,
+            header,
+            items: range
+                .zip(results)
+                .map(|(index, result)| Item { index, result })
+                .collect(),
+        })
+    }
+}
+
 /// Just the fields that say whether the rest can be read.
 #[derive(Deserialize)]
 struct Envelope {
@@ -113,6 +150,16 @@ pub enum PartError {
         index: usize,
         /// What went wrong on reading it back.
         reason: String,
+    },
+    /// A shard's results that do not match its items.
+    #[error("shard {shard} owns {expected} items but {found} results were given")]
+    Count {
+        /// The shard.
+        shard: Shard,
+        /// Items of its range.
+        expected: usize,
+        /// Results given.
+        found: usize,
     },
     /// Formatting the JSON failed.
     #[error("{}: {source}", path.display())]

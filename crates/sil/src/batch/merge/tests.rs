@@ -222,6 +222,45 @@ fn an_item_outside_its_shard_is_refused() {
 }
 
 #[test]
+fn a_part_is_made_from_its_shard_s_results_in_order() {
+    let shard = Shard::new(1, 3).unwrap();
+    let results: Vec<Res> = (3..6).map(result).collect();
+    let header = Header {
+        label: "toy".into(),
+    };
+    let p = Part::new(
+        KIND,
+        fingerprint(9),
+        shard,
+        9,
+        header.clone(),
+        results.clone(),
+    )
+    .unwrap();
+    assert_eq!(p, part(shard, 9, fingerprint(9)));
+    let e = Part::new(
+        KIND,
+        fingerprint(9),
+        shard,
+        9,
+        header,
+        results[..2].to_vec(),
+    )
+    .unwrap_err();
+    assert!(
+        matches!(
+            e,
+            PartError::Count {
+                expected: 3,
+                found: 2,
+                ..
+            }
+        ),
+        "{e:?}"
+    );
+}
+
+#[test]
 fn a_result_json_cannot_hold_is_refused_when_written() {
     let dir = scratch_dir("merge-nan");
     let mut p = part(Shard::WHOLE, 3, fingerprint(3));
