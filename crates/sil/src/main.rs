@@ -69,7 +69,12 @@ fn main() -> ExitCode {
 /// `ndo-smc-sil sweep`: the robustness sweep alone, whole or one shard.
 fn sweep_command(args: &ndo_smc_sil::cli::SweepArgs) -> ExitCode {
     let written = sweep::prepare(args.scenario.as_deref(), &args.presets, &args.controllers)
-        .and_then(|plan| sweep::run(&plan, args.runs as usize, args.shard, &args.out));
+        .and_then(|plan| {
+            for w in &plan.warnings {
+                eprintln!("ndo-smc-sil sweep: warning: {w}");
+            }
+            sweep::run(&plan, args.runs as usize, args.shard, &args.out)
+        });
     report_written("sweep", written)
 }
 
