@@ -5,7 +5,8 @@
 //! `the_sil_harness_keeps_to_its_layers`):
 //!
 //! 0. [`controller`], [`format`], [`output`], [`progress`]: names, number formatting,
-//!    atomic files, progress bars.
+//!    atomic files, progress bars. [`batch`]: shards of a batch, their part files
+//!    and the merge (generic over the item).
 //! 1. [`scenario`]: what a run simulates, as data with range checks (gains, reference,
 //!    faults, soak, known deviations).
 //! 2. [`sim`]: controllers behind one trait, the closed loop, fault injection, traces.
@@ -14,6 +15,7 @@
 //! 4. [`verdict`]: metrics, claims, agreement, golden traces, faults, soak, studies,
 //!    budget: each returns its data plus [`verdict::Finding`]s.
 //! 5. [`report`]: report.md and its sections, JSON files, figures, replay files.
+//!    [`sweep`]: the robustness sweep alone, whole or one shard, and the merge.
 //! 6. [`run`] (the job, one step after another) and [`cli`] (its arguments).
 //!
 //! `docs/sil.md` describes every format; `docs/design.md` has the code map.
@@ -22,6 +24,8 @@ pub mod controller;
 pub mod format;
 pub mod output;
 pub mod progress;
+
+pub mod batch;
 
 pub mod scenario;
 
@@ -32,6 +36,8 @@ pub mod plan;
 pub mod verdict;
 
 pub mod report;
+
+pub mod sweep;
 
 pub mod cli;
 pub mod run;
