@@ -5,6 +5,9 @@ use crate::scenario::PathKind;
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
 
+mod identify;
+pub use identify::{ExciteArgs, IdentifyArgs};
+
 /// Reproduce the paper's results in simulation and report them honestly.
 #[derive(Debug, Clone, PartialEq, Parser)]
 #[command(
@@ -63,6 +66,10 @@ pub struct Cli {
 pub enum Command {
     /// Write a commented starter scenario for your robot and path that runs as written.
     New(NewArgs),
+    /// Estimate the robot's nominal model (M_n, b_w, Coulomb friction) from a log.
+    Identify(IdentifyArgs),
+    /// Write the identification excitation profile and/or record a SIL log of it.
+    Excite(ExciteArgs),
 }
 
 /// `ndo-smc-sil new`'s arguments (SI units).

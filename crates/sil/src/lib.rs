@@ -14,6 +14,8 @@
 //! 4. [`verdict`]: metrics, claims, agreement, golden traces, faults, soak, studies,
 //!    budget: each returns its data plus [`verdict::Finding`]s.
 //! 5. [`report`]: report.md and its sections, JSON files, figures, replay files.
+//! 5½. [`identify`]: the wheel-space model from a log (filtered least squares), the
+//!    excitation profile and its SIL recording.
 //! 6. [`run`] (the job, one step after another) and [`cli`] (its arguments).
 //!
 //! `docs/sil.md` describes every format; `docs/design.md` has the code map.
@@ -32,6 +34,8 @@ pub mod plan;
 pub mod verdict;
 
 pub mod report;
+
+pub mod identify;
 
 pub mod cli;
 pub mod run;

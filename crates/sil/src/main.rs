@@ -23,6 +23,11 @@ fn main() -> ExitCode {
             }
         };
     }
+    match &cli.command {
+        Some(Command::Identify(args)) => return run::identify(args),
+        Some(Command::Excite(args)) => return run::excite(args),
+        _ => {}
+    }
     let started = std::time::Instant::now();
     match run::run(&cli) {
         Ok(outcome) => {

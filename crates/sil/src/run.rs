@@ -3,9 +3,11 @@
 
 mod job;
 mod phases;
+mod tools;
 
 pub use job::run;
 pub use phases::Phases;
+pub use tools::{excite, identify};
 
 use crate::cli::{Cli, NewArgs};
 use crate::output::OutputError;

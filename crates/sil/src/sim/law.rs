@@ -11,8 +11,9 @@ use crate::scenario::LawConfig;
 use ndo_smc::{
     Cascade, ConfigError, I16F16, InputFault, KanayamaGains, NominalModel, OuterLoop, PiConfig,
     PiGains, Pose, ReferenceState, Scalar, SmcConfig, StepRecord, VelocityController,
-    WheelReference, Wheels,
+    VelocityInput, WheelReference, Wheels,
 };
+use std::sync::Arc;
 
 /// Everything a controller reads at the start of period k.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -86,6 +87,44 @@ impl<S: Scalar, C: VelocityController<S>> ControlLaw for CoreLaw<S, C> {
     }
 }
 
+/// The velocity law alone, tracking wheel-speed references given per period, with
+/// ẇ_d = 0: what the board does under `ndo-smc-ctl play` (the outer loop does not run).
+#[derive(Debug, Clone)]
+pub struct WheelTrackingLaw<S: Scalar, C: VelocityController<S>> {
+    cascade: Cascade<S, C>,
+    /// w_d per period k \[rad/s\], `[R, L]`; the last one holds after the end.
+    w_ref: Arc<[[f32; 2]]>,
+    fault: InputFault,
+}
+
+impl<S: Scalar, C: VelocityController<S>> ControlLaw for WheelTrackingLaw<S, C> {
+    fn step(&mut self, obs: &Observation) -> ControlOutput {
+        let r = self
+            .w_ref
+            .get(obs.k)
+            .or(self.w_ref.last())
+            .copied()
+            .unwrap_or([0.0; 2]);
+        let w_ref = Wheels::new(r[0], r[1]);
+        let zero = Wheels::splat(0.0);
+        let input = VelocityInput::from_f32(obs.w, w_ref, zero);
+        let (record, fault) = self.cascade.velocity_step(&input);
+        self.fault = fault;
+        ControlOutput {
+            wheel_ref: WheelReference {
+                w_ref,
+                w_ref_dot: zero,
+                ..WheelReference::default()
+            },
+            record: record.map(S::to_f32),
+        }
+    }
+
+    fn input_fault(&self) -> InputFault {
+        self.fault
+    }
+}
+
 /// A validated velocity law, ready to instantiate.
 #[derive(Debug, Clone, Copy, PartialEq)]
 enum Velocity {
@@ -139,6 +178,30 @@ impl LawFactory {
             Velocity::Pi(c) => Box::new(CoreLaw::<f32, _>::new(self.outer, c)),
             Velocity::Smc(c) => Box::new(CoreLaw::<f32, _>::new(self.outer, c)),
             Velocity::SmcFixed(c) => Box::new(CoreLaw::<I16F16, _>::new(self.outer, c)),
+        }
+    }
+
+    /// A fresh velocity law alone ([`WheelTrackingLaw`]) tracking `w_ref[k]` \[rad/s\]
+    /// in period k.
+    pub fn instantiate_wheel_tracking(&self, w_ref: Arc<[[f32; 2]]>) -> Box<dyn ControlLaw + Send> {
+        fn law<S: Scalar + Send + 'static, C: VelocityController<S> + Send + 'static>(
+            outer: OuterLoop,
+            velocity: C,
+            w_ref: Arc<[[f32; 2]]>,
+        ) -> Box<dyn ControlLaw + Send>
+        where
+            C::State: Send,
+        {
+            Box::new(WheelTrackingLaw {
+                cascade: Cascade::<S, C>::new(outer, velocity),
+                w_ref,
+                fault: InputFault::NONE,
+            })
+        }
+        match self.velocity {
+            Velocity::Pi(c) => law::<f32, _>(self.outer, c, w_ref),
+            Velocity::Smc(c) => law::<f32, _>(self.outer, c, w_ref),
+            Velocity::SmcFixed(c) => law::<I16F16, _>(self.outer, c, w_ref),
         }
     }
 }

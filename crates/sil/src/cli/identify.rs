@@ -1,0 +1,118 @@
+//! `ndo-smc-sil identify` and `ndo-smc-sil excite` arguments.
+
+use crate::controller::Controller;
+use crate::identify::command::{ExciteRequest, IdentifyRequest};
+use crate::identify::excite::ExcitationConfig;
+use crate::identify::model::{Geometry, check_name};
+use crate::identify::pipeline::{DEFAULT_CUTOFF_HZ, IdentifyOptions};
+use std::path::PathBuf;
+
+fn geometry(text: &str) -> Result<Geometry, String> {
+    Geometry::parse(text).map_err(|e| e.to_string())
+}
+
+fn name(text: &str) -> Result<String, String> {
+    check_name(text).map_err(|e| e.to_string())?;
+    Ok(text.to_string())
+}
+
+/// `ndo-smc-sil identify`'s arguments (SI units).
+#[derive(Debug, Clone, PartialEq, clap::Args)]
+pub struct IdentifyArgs {
+    /// The log: CSV with t_s, tau_r_nm, tau_l_nm, w_r_rad_s, w_l_rad_s (a SIL trace or
+    /// `ndo-smc-ctl log`'s telemetry; other columns are ignored).
+    #[arg(long, value_name = "FILE")]
+    pub log: PathBuf,
+    /// Wheel radius and track width [m], e.g. 0.05,0.3: gives m, I and the robot snippet.
+    #[arg(long, value_name = "R,B", value_parser = geometry)]
+    pub geometry: Option<Geometry>,
+    /// Reflected wheel inertia I_w per wheel to assume [kg m²] (the log cannot tell it
+    /// from m and I; 0 folds it into them).
+    #[arg(long, value_name = "KG_M2", default_value_t = 0.0)]
+    pub wheel_inertia: f64,
+    /// Cutoff of the zero-phase low-pass on every column [Hz].
+    #[arg(long, value_name = "HZ", default_value_t = DEFAULT_CUTOFF_HZ)]
+    pub cutoff_hz: f64,
+    /// Name of the robot table (`[robots.NAME]`).
+    #[arg(long, default_value = "identified", value_parser = name)]
+    pub name: String,
+    /// Output directory for identify.json, robot.toml and identify_residuals.svg.
+    #[arg(long, value_name = "DIR", default_value = "target/identify")]
+    pub out: PathBuf,
+}
+
+impl IdentifyArgs {
+    /// The request these arguments make.
+    pub fn request(&self) -> IdentifyRequest {
+        IdentifyRequest {
+            log: self.log.clone(),
+            options: IdentifyOptions {
+                geometry: self.geometry,
+                wheel_inertia: self.wheel_inertia,
+                cutoff_hz: self.cutoff_hz,
+            },
+            name: self.name.clone(),
+            out: self.out.clone(),
+        }
+    }
+}
+
+/// `ndo-smc-sil excite`'s arguments (SI units).
+#[derive(Debug, Clone, PartialEq, clap::Args)]
+pub struct ExciteArgs {
+    /// Write the profile (CSV t_s,w_r_rad_s,w_l_rad_s, as `ndo-smc-ctl play` reads) here.
+    #[arg(long, value_name = "FILE")]
+    pub write_profile: Option<PathBuf>,
+    /// Record a SIL log (trace CSV) of the profile here.
+    #[arg(long, value_name = "FILE")]
+    pub log: Option<PathBuf>,
+    /// Use this profile instead of generating one.
+    #[arg(long, value_name = "FILE")]
+    pub profile: Option<PathBuf>,
+    /// The robot's wheel speed limit [rad/s]; the profile reaches amplitude × this.
+    #[arg(long, value_name = "RAD_S", default_value_t = 16.0)]
+    pub max_wheel_speed: f64,
+    /// Largest reference as a fraction of --max-wheel-speed, in (0, 1].
+    #[arg(long, default_value_t = 0.6)]
+    pub amplitude: f64,
+    /// Length of the profile [s] (≥ 10); every part scales with it.
+    #[arg(long, value_name = "S", default_value_t = 60.0)]
+    pub duration: f64,
+    /// Seed of the pseudo-random binary part.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Scenario of the SIL recording (default: the reference scenario).
+    #[arg(long, value_name = "FILE")]
+    pub scenario: Option<PathBuf>,
+    /// Robot preset of the recording (default: the scenario's first).
+    #[arg(long, value_name = "NAME")]
+    pub preset: Option<String>,
+    /// Whose velocity law tracks the profile in the recording.
+    #[arg(long, value_enum, default_value = "smc_ndo")]
+    pub controller: Controller,
+    /// White wheel-speed noise σ for the recording [rad/s] (replaces the scenario's).
+    #[arg(long, value_name = "RAD_S")]
+    pub speed_noise: Option<f64>,
+}
+
+impl ExciteArgs {
+    /// The request these arguments make.
+    pub fn request(&self) -> ExciteRequest {
+        ExciteRequest {
+            config: ExcitationConfig {
+                max_wheel_speed: self.max_wheel_speed,
+                amplitude: self.amplitude,
+                duration_s: self.duration,
+                seed: self.seed,
+                ..ExcitationConfig::default()
+            },
+            profile: self.profile.clone(),
+            write_profile: self.write_profile.clone(),
+            scenario: self.scenario.clone(),
+            preset: self.preset.clone(),
+            controller: self.controller,
+            speed_noise: self.speed_noise,
+            log: self.log.clone(),
+        }
+    }
+}

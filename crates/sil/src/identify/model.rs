@@ -1,0 +1,322 @@
+//! The fitted wheel-space model as robot parameters: estimates with standard errors, the
+//! `[robots.NAME]` snippet the scenario format reads, the JSON and the summary table.
+//!
+//! The fit determines M's two entries d and k; m, I and I_w enter them as
+//! d + k = m·r²/2 + I_w and d − k = 2·I·r²/b² + I_w, so only two of the three can be
+//! told apart. With the geometry (r, b) and an assumed I_w (0: folded into m and I):
+//! m = 2·(d + k − I_w)/r², I = b²·(d − k − I_w)/(2·r²). M_n, what the controller uses,
+//! is the same whatever I_w is assumed.
+
+use super::fit::Fit;
+use serde::Serialize;
+use std::fmt::Write;
+
+/// Wheel radius and track width \[m\], both finite and > 0.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Geometry {
+    /// Wheel radius r \[m\].
+    pub wheel_radius: f64,
+    /// Track width b \[m\].
+    pub track_width: f64,
+}
+
+/// Why a geometry or a robot name is refused.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ModelError {
+    /// `--geometry` is not two positive numbers.
+    #[error("--geometry: expected r,b in metres, both > 0 (e.g. 0.05,0.3), got {0:?}")]
+    Geometry(String),
+    /// `--wheel-inertia` is negative or not finite.
+    #[error("--wheel-inertia: must be finite and >= 0 kg m², got {0}")]
+    WheelInertia(f64),
+    /// The name is not a TOML bare key.
+    #[error("--name: use letters, digits, `_` and `-` only (a TOML key), got {0:?}")]
+    Name(String),
+    /// An identified physical parameter is not positive: the snippet would not run.
+    #[error(
+        "identified {parameter} = {value:.6} is not positive: the log does not excite the robot enough (or --wheel-inertia is too large)"
+    )]
+    NotPhysical {
+        /// The parameter.
+        parameter: &'static str,
+        /// Its estimate.
+        value: f64,
+    },
+}
+
+impl Geometry {
+    /// Parses `r,b` \[m\].
+    ///
+    /// # Errors
+    /// [`ModelError::Geometry`] unless it is two finite numbers > 0.
+    pub fn parse(text: &str) -> Result<Self, ModelError> {
+        let bad = || ModelError::Geometry(text.to_string());
+        let parts: Vec<f64> = text
+            .split(',')
+            .map(|p| p.trim().parse::<f64>().map_err(|_| bad()))
+            .collect::<Result<_, _>>()?;
+        match parts[..] {
+            [r, b] if r.is_finite() && r > 0.0 && b.is_finite() && b > 0.0 => Ok(Self {
+                wheel_radius: r,
+                track_width: b,
+            }),
+            _ => Err(bad()),
+        }
+    }
+}
+
+/// Checks that `name` can be a `[robots.NAME]` key.
+///
+/// # Errors
+/// [`ModelError::Name`].
+pub fn check_name(name: &str) -> Result<(), ModelError> {
+    let ok = !name.is_empty()
+        && name
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-');
+    if ok {
+        Ok(())
+    } else {
+        Err(ModelError::Name(name.to_string()))
+    }
+}
+
+/// A value and its standard error (same unit).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Estimated {
+    /// The estimate.
+    pub value: f64,
+    /// Its standard error.
+    pub std_error: f64,
+}
+
+/// Physical parameters, when the geometry is known.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct BodyEstimate {
+    /// The geometry given.
+    pub geometry: Geometry,
+    /// The reflected wheel inertia assumed \[kg m²\].
+    pub wheel_inertia_assumed: f64,
+    /// Body mass m \[kg\].
+    pub mass: Estimated,
+    /// Yaw inertia I about the axle midpoint \[kg m²\].
+    pub yaw_inertia: Estimated,
+    /// Coulomb force at each wheel's contact, c_i / r \[N\] (μ_rr·N in the SIL's terrain).
+    pub coulomb_force: [f64; 2],
+}
+
+/// Everything `identify` found.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Estimate {
+    /// M's diagonal d \[kg m²\].
+    pub inertia_diagonal: Estimated,
+    /// M's off-diagonal k \[kg m²\].
+    pub inertia_coupling: Estimated,
+    /// Viscous friction b per wheel \[N m s/rad\] (b_w, plus r²·c_v of the floor).
+    pub viscous_friction: Estimated,
+    /// Coulomb torque per wheel `[R, L]` \[N m\].
+    pub coulomb_torque: [Estimated; 2],
+    /// m, I and the Coulomb forces, when the geometry is given.
+    pub body: Option<BodyEstimate>,
+    /// Residual RMS of the filtered torques \[N m\].
+    pub residual_rms: f64,
+    /// R² of the filtered torques \[-\].
+    pub r_squared: f64,
+    /// Rows per wheel in the fit (after decimation).
+    pub rows: usize,
+    /// The filter's cutoff \[Hz\].
+    pub cutoff_hz: f64,
+    /// Largest |torque| in the log \[N m\].
+    pub torque_max_abs: f64,
+}
+
+fn est(fit: &Fit, i: usize) -> Estimated {
+    Estimated {
+        value: fit.theta[i],
+        std_error: fit.std_error(i),
+    }
+}
+
+/// What besides the fit goes into an [`Estimate`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EstimateContext {
+    /// The geometry, if known.
+    pub geometry: Option<Geometry>,
+    /// The reflected wheel inertia to assume \[kg m²\].
+    pub wheel_inertia: f64,
+    /// Rows per wheel in the fit.
+    pub rows: usize,
+    /// The filter's cutoff \[Hz\].
+    pub cutoff_hz: f64,
+    /// Largest |torque| in the log \[N m\].
+    pub torque_max_abs: f64,
+}
+
+impl Estimate {
+    /// The estimate from a fit with parameters in `regress::PARAMETERS` order.
+    pub fn new(fit: &Fit, ctx: &EstimateContext) -> Self {
+        let body = ctx.geometry.map(|g| {
+            let (r, b) = (g.wheel_radius, g.track_width);
+            let c = &fit.covariance;
+            let (vd, vk, cdk) = (c[(0, 0)], c[(1, 1)], c[(0, 1)]);
+            let (d, k) = (fit.theta[0], fit.theta[1]);
+            let mass_gain = 2.0 / (r * r);
+            let yaw_gain = b * b / (2.0 * r * r);
+            BodyEstimate {
+                geometry: g,
+                wheel_inertia_assumed: ctx.wheel_inertia,
+                mass: Estimated {
+                    value: mass_gain * (d + k - ctx.wheel_inertia),
+                    std_error: mass_gain * (vd + vk + 2.0 * cdk).max(0.0).sqrt(),
+                },
+                yaw_inertia: Estimated {
+                    value: yaw_gain * (d - k - ctx.wheel_inertia),
+                    std_error: yaw_gain * (vd + vk - 2.0 * cdk).max(0.0).sqrt(),
+                },
+                coulomb_force: [fit.theta[3] / r, fit.theta[4] / r],
+            }
+        });
+        Self {
+            inertia_diagonal: est(fit, 0),
+            inertia_coupling: est(fit, 1),
+            viscous_friction: est(fit, 2),
+            coulomb_torque: [est(fit, 3), est(fit, 4)],
+            body,
+            residual_rms: fit.residual_rms,
+            r_squared: fit.r_squared,
+            rows: ctx.rows,
+            cutoff_hz: ctx.cutoff_hz,
+            torque_max_abs: ctx.torque_max_abs,
+        }
+    }
+
+    /// The `[robots.NAME]` table for a scenario; `None` without the geometry.
+    ///
+    /// # Errors
+    /// [`ModelError::NotPhysical`] when m, I or b come out ≤ 0 (the snippet would be
+    /// refused by the scenario's checks).
+    pub fn robot_snippet(&self, name: &str, source: &str) -> Result<Option<String>, ModelError> {
+        let Some(body) = &self.body else {
+            return Ok(None);
+        };
+        for (parameter, value) in [
+            ("mass", body.mass.value),
+            ("yaw_inertia", body.yaw_inertia.value),
+            ("viscous_friction", self.viscous_friction.value),
+        ] {
+            if !(value.is_finite() && value > 0.0) {
+                return Err(ModelError::NotPhysical { parameter, value });
+            }
+        }
+        let mut t = String::new();
+        let _ = writeln!(
+            t,
+            "# Identified by `ndo-smc-sil identify` from {source}: {} rows per wheel, \
+             {:.1} Hz zero-phase low-pass, R² = {:.4}, residual RMS {:.4} N m.\n\
+             # Coulomb friction torque (not a robot field; the SIL's terrain mu_rr): \
+             right {:.4} N m, left {:.4} N m.",
+            self.rows,
+            self.cutoff_hz,
+            self.r_squared,
+            self.residual_rms,
+            self.coulomb_torque[0].value,
+            self.coulomb_torque[1].value,
+        );
+        let _ = writeln!(t, "[robots.{name}]");
+        let _ = writeln!(
+            t,
+            "mass = {:.6}              # [kg] ± {:.2e}",
+            body.mass.value, body.mass.std_error
+        );
+        let _ = writeln!(
+            t,
+            "yaw_inertia = {:.6}       # [kg m²] about the axle midpoint ± {:.2e}",
+            body.yaw_inertia.value, body.yaw_inertia.std_error
+        );
+        let _ = writeln!(
+            t,
+            "wheel_radius = {}          # [m] (given)\ntrack_width = {}           # [m] (given)",
+            body.geometry.wheel_radius, body.geometry.track_width
+        );
+        let _ = writeln!(
+            t,
+            "wheel_inertia = {}         # [kg m²] (assumed; the fit sees only m·r²/2 + I_w and 2·I·r²/b² + I_w)",
+            body.wheel_inertia_assumed
+        );
+        let _ = writeln!(
+            t,
+            "viscous_friction = {:.6}  # [N m s/rad] per wheel ± {:.2e}",
+            self.viscous_friction.value, self.viscous_friction.std_error
+        );
+        let _ = writeln!(
+            t,
+            "torque_limit = {:.3}       # [N m] the largest |torque| in the log: set your drive's limit",
+            self.torque_max_abs
+        );
+        t.push_str(
+            "mass_factor = 1.0          # the simulated plant is the identified robot; raise to test a model error\n\
+             inertia_factor = 1.0\n",
+        );
+        Ok(Some(t))
+    }
+
+    /// The summary table printed by `identify` (plain text, one parameter a line).
+    pub fn summary(&self) -> String {
+        let mut t = String::new();
+        let _ = writeln!(
+            t,
+            "{:<22} {:>14} {:>12}  unit",
+            "parameter", "estimate", "std error"
+        );
+        let mut line = |name: &str, e: &Estimated, unit: &str| {
+            let _ = writeln!(
+                t,
+                "{name:<22} {:>14.6} {:>12.2e}  {unit}",
+                e.value, e.std_error
+            );
+        };
+        line("inertia diagonal d", &self.inertia_diagonal, "kg m²");
+        line("inertia coupling k", &self.inertia_coupling, "kg m²");
+        line("viscous friction b_w", &self.viscous_friction, "N m s/rad");
+        line("Coulomb torque right", &self.coulomb_torque[0], "N m");
+        line("Coulomb torque left", &self.coulomb_torque[1], "N m");
+        if let Some(b) = &self.body {
+            line("mass m", &b.mass, "kg");
+            line("yaw inertia I", &b.yaw_inertia, "kg m²");
+        }
+        let _ = writeln!(
+            t,
+            "fit: {} rows per wheel, R² = {:.5}, residual RMS {:.5} N m, cutoff {} Hz",
+            self.rows, self.r_squared, self.residual_rms, self.cutoff_hz
+        );
+        t
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn geometry_and_names_are_checked() {
+        assert_eq!(
+            Geometry::parse("0.05, 0.3").unwrap(),
+            Geometry {
+                wheel_radius: 0.05,
+                track_width: 0.3
+            }
+        );
+        for bad in ["0.05", "0.05,0,", "-1,2", "a,b", "0.05,inf", ""] {
+            let e = Geometry::parse(bad).unwrap_err().to_string();
+            assert!(e.contains("--geometry"), "{bad}: {e}");
+        }
+        assert!(check_name("my_bot-2").is_ok());
+        assert!(
+            check_name("my bot")
+                .unwrap_err()
+                .to_string()
+                .contains("--name")
+        );
+        assert!(check_name("").is_err());
+    }
+}
