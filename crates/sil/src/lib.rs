@@ -14,9 +14,9 @@
 //! 4. [`verdict`]: metrics, claims, agreement, golden traces, faults, soak, studies,
 //!    budget: each returns its data plus [`verdict::Finding`]s.
 //! 5. [`report`]: report.md and its sections, JSON files, figures, replay files.
-//! 5½. [`identify`]: the wheel-space model from a log (filtered least squares), the
+//! 6. [`identify`]: the wheel-space model from a log (filtered least squares), the
 //!    excitation profile and its SIL recording.
-//! 6. [`run`] (the job, one step after another) and [`cli`] (its arguments).
+//! 7. [`run`] (the job, one step after another) and [`cli`] (its arguments).
 //!
 //! `docs/sil.md` describes every format; `docs/design.md` has the code map.
 

@@ -144,7 +144,7 @@ pub fn run_case(case: &Case) -> Result<CaseResult, AccuracyError> {
     scenario.presets = vec![PRESET.into()];
     scenario.plant.terrain = case.floor.terrain();
     scenario.plant.seed = case.robot_seed;
-    scenario.plant.sensor.speed_noise = (case.speed_noise > 0.0).then(|| SpeedNoiseConfig {
+    scenario.plant.sensor.speed_noise = (case.speed_noise > 0.0).then_some(SpeedNoiseConfig {
         std_dev: case.speed_noise,
         seed: case.robot_seed ^ 0x5eed,
     });

@@ -84,7 +84,9 @@ pub fn least_squares(
     let sv = &svd.singular_values;
     let largest = sv.max();
     let (weakest, smallest) = sv.argmin();
-    if !(smallest > MIN_RELATIVE_SINGULAR_VALUE * largest) {
+    if smallest.partial_cmp(&(MIN_RELATIVE_SINGULAR_VALUE * largest))
+        != Some(std::cmp::Ordering::Greater)
+    {
         let direction = v_t.row(weakest);
         let (lead, _) = direction.abs().transpose().argmax();
         return Err(FitError::NotExcited {

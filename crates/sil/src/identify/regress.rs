@@ -104,7 +104,7 @@ pub fn regression(log: &Log, config: &RegressionConfig) -> Result<Regression, Re
     let lp = ZeroPhaseLowPass::new(config.cutoff_hz, sample_hz)?;
     let n = log.len() - 1;
     // Raw columns, per interval k: [τ, Δw/Δt, w̄, tanh(w̄/w_c)] per wheel.
-    let mut raw = vec![Vec::with_capacity(n); 8];
+    let mut raw: Vec<Vec<f64>> = (0..8).map(|_| Vec::with_capacity(n)).collect();
     for k in 0..n {
         let dt = log.t[k + 1] - log.t[k];
         for i in 0..2 {
