@@ -3,7 +3,7 @@
 //! noise σ = 0.005 rad/s, SMC-NDO tracking the 60 s excitation.
 //!
 //! `cargo run --release -p ndo-smc-sil --example identify_accuracy [ROBOTS [DURATION_S]]`
-//! (default 8 robots, 60 s).
+//! (default 20 robots, 60 s).
 
 use ndo_smc_sil::identify::accuracy::{Case, Floor, run_case, table};
 use rayon::prelude::*;
@@ -12,7 +12,7 @@ use std::process::ExitCode;
 fn main() -> ExitCode {
     let mut args = std::env::args().skip(1);
     let robots: u64 = match args.next().map(|a| a.parse()) {
-        None => 8,
+        None => 20,
         Some(Ok(n)) if n > 0 => n,
         Some(_) => {
             eprintln!("ROBOTS: expected a count > 0");
@@ -55,9 +55,9 @@ fn main() -> ExitCode {
     print!("{}", table(&results));
     println!();
     println!(
-        "| floor | σ_w [rad/s] | max abs m error | max abs I error | max abs b_w error | mean b_w error |"
+        "| floor | σ_w [rad/s] | max abs m error | max abs I error | max abs b_w error | mean b_w error | mean residual RMS / torque limit |"
     );
-    println!("|---|---:|---:|---:|---:|---:|");
+    println!("|---|---:|---:|---:|---:|---:|---:|");
     for floor in [Floor::Flat, Floor::Rough] {
         for noise in [0.0, 0.005] {
             let sel: Vec<_> = results
@@ -70,14 +70,17 @@ fn main() -> ExitCode {
             };
             #[allow(clippy::cast_precision_loss)]
             let mean_b = sel.iter().map(|r| r.viscous_error).sum::<f64>() / sel.len() as f64;
+            #[allow(clippy::cast_precision_loss)]
+            let mean_res = sel.iter().map(|r| r.residual_share).sum::<f64>() / sel.len() as f64;
             println!(
-                "| {} | {} | {:.2} % | {:.2} % | {:.1} % | {:+.1} % |",
+                "| {} | {} | {:.2} % | {:.2} % | {:.1} % | {:+.1} % | {:.2} % |",
                 floor.name(),
                 noise,
                 100.0 * max(&|r| r.mass_error),
                 100.0 * max(&|r| r.yaw_inertia_error),
                 100.0 * max(&|r| r.viscous_error),
-                100.0 * mean_b
+                100.0 * mean_b,
+                100.0 * mean_res
             );
         }
     }
