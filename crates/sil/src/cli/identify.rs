@@ -116,3 +116,80 @@ impl ExciteArgs {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use crate::cli::{Cli, Command};
+    use clap::Parser;
+
+    fn parse(args: &[&str]) -> Result<Cli, clap::Error> {
+        Cli::try_parse_from(std::iter::once("ndo-smc-sil").chain(args.iter().copied()))
+    }
+
+    #[test]
+    fn identify_takes_the_geometry_as_r_comma_b() {
+        let c = parse(&[
+            "identify",
+            "--log",
+            "l.csv",
+            "--geometry",
+            "0.05,0.3",
+            "--name",
+            "bot",
+        ])
+        .unwrap();
+        let Some(Command::Identify(a)) = c.command else {
+            panic!("{c:?}")
+        };
+        let r = a.request();
+        let g = r.options.geometry.unwrap();
+        assert_eq!((g.wheel_radius, g.track_width), (0.05, 0.3));
+        assert_eq!((r.name.as_str(), r.options.wheel_inertia), ("bot", 0.0));
+        assert!(r.out.ends_with("identify"));
+    }
+
+    #[test]
+    fn bad_identify_and_excite_arguments_are_named() {
+        let e = parse(&["identify", "--log", "l.csv", "--geometry", "0.05"]).unwrap_err();
+        assert!(e.to_string().contains("--geometry"), "{e}");
+        let e = parse(&["identify", "--log", "l.csv", "--name", "a.b"]).unwrap_err();
+        assert!(e.to_string().contains("--name"), "{e}");
+        assert!(
+            parse(&["identify"])
+                .unwrap_err()
+                .to_string()
+                .contains("--log")
+        );
+        let e = parse(&["excite", "--controller", "lqr"]).unwrap_err();
+        assert!(e.to_string().contains("--controller"), "{e}");
+    }
+
+    #[test]
+    fn excite_passes_its_options_on() {
+        let c = parse(&[
+            "excite",
+            "--write-profile",
+            "p.csv",
+            "--amplitude",
+            "0.3",
+            "--duration",
+            "30",
+            "--max-wheel-speed",
+            "20",
+        ])
+        .unwrap();
+        let Some(Command::Excite(a)) = c.command else {
+            panic!("{c:?}")
+        };
+        let r = a.request();
+        assert_eq!(
+            (
+                r.config.amplitude,
+                r.config.duration_s,
+                r.config.max_wheel_speed
+            ),
+            (0.3, 30.0, 20.0)
+        );
+        assert!(r.log.is_none() && r.write_profile.is_some());
+    }
+}
