@@ -2,8 +2,9 @@
 //! a flat floor and on the reference floor's rough terrain, without and with wheel-speed
 //! noise σ = 0.005 rad/s, SMC-NDO tracking the 60 s excitation.
 //!
-//! `cargo run --release -p ndo-smc-sil --example identify_accuracy [ROBOTS [DURATION_S]]`
-//! (default 20 robots, 60 s).
+//! `cargo run --release -p ndo-smc-sil --example identify_accuracy [ROBOTS [DURATION_S [LOG_EVERY]]]`
+//! (default 20 robots, 60 s, every control period in the log; LOG_EVERY = 20 keeps every
+//! 20th period, the board's default 50 Hz telemetry at 1 kHz).
 
 use ndo_smc_sil::identify::accuracy::{Case, Floor, run_case, table};
 use rayon::prelude::*;
@@ -27,6 +28,14 @@ fn main() -> ExitCode {
             return ExitCode::FAILURE;
         }
     };
+    let log_every: usize = match args.next().map(|a| a.parse()) {
+        None => 1,
+        Some(Ok(n)) if n > 0 => n,
+        Some(_) => {
+            eprintln!("LOG_EVERY: expected a count > 0");
+            return ExitCode::FAILURE;
+        }
+    };
     let cases: Vec<Case> = (1..=robots)
         .flat_map(|robot_seed| {
             [Floor::Flat, Floor::Rough]
@@ -37,6 +46,7 @@ fn main() -> ExitCode {
                         floor,
                         speed_noise,
                         duration_s,
+                        log_every,
                     })
                 })
         })

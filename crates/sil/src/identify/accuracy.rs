@@ -98,6 +98,9 @@ pub struct Case {
     pub speed_noise: f64,
     /// Length of the excitation \[s\].
     pub duration_s: f64,
+    /// Keep every `log_every`-th control period in the log (1: all; 20 at 1 kHz: the
+    /// board's default 50 Hz telemetry).
+    pub log_every: usize,
 }
 
 /// Relative errors of one case: (estimate − truth) / truth \[-\].
@@ -164,7 +167,12 @@ pub fn run_case(case: &Case) -> Result<CaseResult, AccuracyError> {
         wheel_inertia: robot.wheel_inertia,
         ..IdentifyOptions::default()
     };
-    let found = identify(&Log::from_trace(&trace), &options)?;
+    let mut log = Log::from_trace(&trace);
+    let every = case.log_every.max(1);
+    log.t = log.t.into_iter().step_by(every).collect();
+    log.w = log.w.into_iter().step_by(every).collect();
+    log.torque = log.torque.into_iter().step_by(every).collect();
+    let found = identify(&log, &options)?;
     let e = &found.estimate;
     let body = e.body.as_ref().map_or((f64::NAN, f64::NAN), |b| {
         (b.mass.value, b.yaw_inertia.value)

@@ -25,6 +25,7 @@ fn drawn_robots_on_a_flat_floor_are_recovered_with_speed_noise() {
             floor: Floor::Flat,
             speed_noise: 0.005,
             duration_s: SHORT_S,
+            log_every: 1,
         };
         let r = run_case(&case).unwrap();
         let robot = draw_robot(robot_seed);
@@ -43,6 +44,7 @@ fn the_rough_floor_s_force_is_what_the_model_leaves_unexplained() {
         floor,
         speed_noise: 0.005,
         duration_s: SHORT_S,
+        log_every: 1,
     };
     let flat = run_case(&case(Floor::Flat)).unwrap();
     let rough = run_case(&case(Floor::Rough)).unwrap();
