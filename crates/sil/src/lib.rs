@@ -16,7 +16,9 @@
 //!    budget: each returns its data plus [`verdict::Finding`]s.
 //! 5. [`report`]: report.md and its sections, JSON files, figures, replay files.
 //!    [`sweep`]: the robustness sweep alone, whole or one shard, and the merge.
-//! 6. [`run`] (the job, one step after another) and [`cli`] (its arguments).
+//! 6. [`identify`]: the wheel-space model from a log (filtered least squares), the
+//!    excitation profile and its SIL recording.
+//! 7. [`run`] (the job, one step after another) and [`cli`] (its arguments).
 //!
 //! `docs/sil.md` describes every format; `docs/design.md` has the code map.
 
@@ -37,6 +39,7 @@ pub mod verdict;
 
 pub mod report;
 
+pub mod identify;
 pub mod sweep;
 
 pub mod cli;
