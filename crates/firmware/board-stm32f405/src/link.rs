@@ -1,24 +1,9 @@
-//! The host link's plumbing between the tasks: what crosses the queues, and the
-//! counters the UART task keeps for the telemetry (atomics: read lock-free by the
-//! control task).
+//! The host link's counters that the UART task keeps for the telemetry (atomics: read
+//! lock-free by the control task).
 
 use core::sync::atomic::{AtomicU32, Ordering};
 
-use ndo_smc_app::link::Settings;
-use ndo_smc_protocol::link::{BoardMessage, LinkCounters};
-
-/// From the control task to the transmitter (idle).
-pub enum Outgoing {
-    /// A frame to send.
-    Message(BoardMessage),
-    /// Save these settings, then answer request `seq`.
-    Save {
-        /// The request's sequence number.
-        seq: u32,
-        /// What to write.
-        settings: Settings,
-    },
-}
+use ndo_smc_protocol::link::LinkCounters;
 
 /// Requests accepted by the session rule (UART task).
 pub static ACCEPTED: AtomicU32 = AtomicU32::new(0);

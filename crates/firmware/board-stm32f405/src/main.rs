@@ -5,7 +5,7 @@
 //!
 //! | task | bound to | priority | does |
 //! |---|---|---|---|
-//! | `control` | TIM2 update, [`settings::CONTROL_HZ`] | 16, the device's highest (NVIC level 0) | the queued requests (`Service::handle`), one tick, feeds the watchdog, queues answers and telemetry |
+//! | `control` | TIM2 update, [`settings::CONTROL_HZ`] | 16, the device's highest (NVIC level 0) | the queued requests under the bounded-work rule (`ndo_smc_app::link::control_period`: at most one `SetParams` per period), one tick, feeds the watchdog, queues answers and telemetry |
 //! | `uart` | USART2 RX not empty | 2 | bytes → receiver (frames, session rule) → request queue |
 //! | `idle` | — | 0 | encodes and transmits answers and telemetry on USART2 TX; parameter saves |
 //!
@@ -36,14 +36,13 @@ mod app {
     use crate::clock::{self, Source};
     #[cfg(feature = "emulation")]
     use crate::emulated::{Emulated as Board, StoreFlash};
-    use crate::link::{self, Outgoing};
     use crate::settings::{self, OUTGOING_QUEUE, REQUEST_QUEUE};
     #[cfg(not(feature = "emulation"))]
     use crate::store::BoardFlash as StoreFlash;
     use heapless::spsc::{Consumer, Producer, Queue};
-    use ndo_smc_app::link::{Answer, BoardInfo, Loaded, ParamStore, Service};
+    use ndo_smc_app::link::{self, BoardInfo, Loaded, Outgoing, ParamStore, Service};
     use ndo_smc_app::{DriveOutput, Hardware};
-    use ndo_smc_protocol::link::{BoardMessage, FaultFlags, Incoming, Receiver, encode_board};
+    use ndo_smc_protocol::link::{FaultFlags, Incoming, Receiver, encode_board};
     #[cfg(not(feature = "emulation"))]
     use stm32f4xx_hal::qei::Qei;
     use stm32f4xx_hal::{
@@ -282,7 +281,9 @@ mod app {
         rtic::pend(pac::Interrupt::TIM2);
     }
 
-    /// One control period: the queued requests, one tick, the watchdog, the telemetry.
+    /// One control period (`ndo_smc_app::link::control_period`): the queued requests
+    /// under the bounded-work rule (at most one `SetParams`, answers only into room), one
+    /// tick, the watchdog, the telemetry.
     fn control_period(
         drive: &mut Drive,
         watchdog: &mut IndependentWatchdog,
@@ -290,32 +291,18 @@ mod app {
         out: &mut Producer<'static, Outgoing, OUTGOING_QUEUE>,
         telemetry_dropped: &mut u32,
     ) {
-        // Requests first (at most the queue's depth), so a reference acts this period.
-        while let Some(incoming) = requests_in.dequeue() {
-            let next = match incoming {
-                Incoming::Request { seq, request } => match drive.service.handle(seq, request) {
-                    Answer::Reply(message) => Some(Outgoing::Message(message)),
-                    Answer::Silent => None,
-                    Answer::Save { seq, settings } => Some(Outgoing::Save { seq, settings }),
-                },
-                Incoming::Refused { seq, reason } => {
-                    Some(Outgoing::Message(BoardMessage::Rejected { seq, reason }))
-                }
-                Incoming::Dropped(_) => None,
-            };
-            // An answer that does not fit is lost; the host times out and retries.
-            if let Some(next) = next {
-                let _ = out.enqueue(next);
-            }
-        }
-        let record = drive.service.tick(&mut drive.board);
-        watchdog.feed();
-        let counters = link::counters(*telemetry_dropped);
-        if let Some(t) = drive.service.telemetry(&record, counters)
-            && out
-                .enqueue(Outgoing::Message(BoardMessage::Telemetry(t)))
-                .is_err()
-        {
+        let dropped = *telemetry_dropped;
+        let period = link::control_period(
+            &mut drive.service,
+            &mut drive.board,
+            requests_in,
+            out,
+            || {
+                watchdog.feed();
+                crate::link::counters(dropped)
+            },
+        );
+        if period.telemetry_dropped {
             *telemetry_dropped = telemetry_dropped.saturating_add(1);
         }
     }
@@ -340,7 +327,7 @@ mod app {
                 Err(nb::Error::Other(_)) => cx.local.receiver.line_error(),
             }
         }
-        link::publish(&cx.local.receiver.counters(), queue_full);
+        crate::link::publish(&cx.local.receiver.counters(), queue_full);
     }
 
     /// The transmitter: answers and telemetry out on USART2 (blocking writes, at the

@@ -134,7 +134,7 @@ impl LinkItem {
 }
 
 /// In the order of `period::Kind::ALL`.
-const LINK_ITEMS: [LinkItem; 4] = [
+const LINK_ITEMS: [LinkItem; 5] = [
     LinkItem {
         stem: "link_period_streaming",
         probe: "link_period",
@@ -148,12 +148,17 @@ const LINK_ITEMS: [LinkItem; 4] = [
     LinkItem {
         stem: "link_period_full_queue",
         probe: "link_period",
-        what: "control period: 7 SetParams handled, tick, telemetry",
+        what: "control period: 7 SetParams queued, 1 handled (bounded work), tick, telemetry",
     },
     LinkItem {
         stem: "telemetry_encode",
         probe: "link_encode",
         what: "encode_board of the largest telemetry frame (idle task)",
+    },
+    LinkItem {
+        stem: "link_period_mixed",
+        probe: "link_period",
+        what: "control period: 1 SetParams + 5 Identify/GetParams handled, tick, telemetry",
     },
 ];
 
@@ -472,6 +477,9 @@ mod tests {
         assert_eq!(goal("smc_ndo_i16f16_m0"), Some(1500));
         assert_eq!(goal("outer_velocity_micromath_m4f"), Some(1500));
         assert_eq!(goal("outer_velocity_m4f"), Some(1500));
+        // Half of a 1 kHz period at 168 MHz, for the worst control periods with requests.
+        assert_eq!(goal("link_period_full_queue_m4f"), Some(84_000));
+        assert_eq!(goal("link_period_mixed_m4f"), Some(84_000));
         // Where the goal is met, the enforced budget is the goal itself.
         assert_eq!(b.items.get("smc_ndo_f32_m4f").map(|i| i.max), Some(300));
     }

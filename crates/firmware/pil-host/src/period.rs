@@ -11,8 +11,12 @@ use std::path::Path;
 const STREAMING_PERIODS: usize = 200;
 /// Parameter groups (`ParamGroup::ALL`).
 const GROUPS: usize = 7;
-/// Requests a full board request queue holds (8 slots, 7 usable).
-const FULL_QUEUE: u32 = 7;
+/// Requests a full board request queue holds (8 slots, 7 usable); also the periods the
+/// bounded-work rule (one `SetParams` per period) takes to work off a full queue of them.
+const FULL_QUEUE: usize = 7;
+/// Answers the first period of a mixed full queue queues: the outgoing queue's 7 slots
+/// less the one kept for the telemetry. The second period answers the rest.
+const MIXED_FIRST: u32 = 6;
 
 /// The STM32F405's core clock \[Hz\] and control rate \[Hz\]: the cycles of one period.
 pub const PERIOD_CYCLES: u64 = 168_000_000 / 1000;
@@ -24,19 +28,24 @@ pub enum Kind {
     Streaming,
     /// One `SetParams` alone through `Service::handle`.
     SetParams,
-    /// A period with a full request queue of `SetParams`, tick, telemetry.
+    /// A period working off a full request queue of `SetParams` (one handled), tick,
+    /// telemetry.
     FullQueue,
     /// The largest telemetry frame's encoding (idle task).
     EncodeTelemetry,
+    /// A period with a full request queue of one `SetParams` and light requests, tick,
+    /// telemetry.
+    Mixed,
 }
 
 impl Kind {
     /// Every kind, in the image's numbering.
-    pub const ALL: [Kind; 4] = [
+    pub const ALL: [Kind; 5] = [
         Kind::Streaming,
         Kind::SetParams,
         Kind::FullQueue,
         Kind::EncodeTelemetry,
+        Kind::Mixed,
     ];
 
     /// Windows of this kind in one run.
@@ -44,9 +53,15 @@ impl Kind {
         match self {
             Kind::Streaming => STREAMING_PERIODS,
             Kind::SetParams => GROUPS,
-            Kind::FullQueue => 2 * GROUPS,
+            Kind::FullQueue => FULL_QUEUE * GROUPS,
             Kind::EncodeTelemetry => 1,
+            Kind::Mixed => 2 * GROUPS,
         }
+    }
+
+    /// Whether the window holds a control period (tick and telemetry).
+    fn ticks(self) -> bool {
+        matches!(self, Kind::Streaming | Kind::FullQueue | Kind::Mixed)
     }
 }
 
@@ -68,35 +83,42 @@ fn check(windows: &[Window]) -> Result<Vec<Kind>, String> {
         ));
     }
     let mut kinds = Vec::with_capacity(windows.len());
-    let mut sampled = [0usize; 4];
+    let mut periods = 0usize;
+    let mut mixed = 0usize;
     for (i, w) in windows.iter().enumerate() {
         let kind = *Kind::ALL
             .get(w.kind as usize)
             .ok_or(format!("period: window {i} has unknown kind {}", w.kind))?;
-        let done = match kind {
+        let answers = match kind {
             Kind::Streaming | Kind::EncodeTelemetry => 0,
-            Kind::SetParams => 1,
-            Kind::FullQueue => FULL_QUEUE,
+            Kind::SetParams | Kind::FullQueue => 1,
+            Kind::Mixed => {
+                mixed += 1;
+                if mixed % 2 == 1 { MIXED_FIRST } else { 1 }
+            }
         };
-        if w.done != done {
+        if w.done != answers {
             return Err(format!(
-                "period: window {i} ({kind:?}) answered {} requests with Done, expected {done}",
+                "period: window {i} ({kind:?}) queued {} answers (Done for SetParams, FullQueue), \
+                 expected {answers}",
                 w.done
             ));
         }
-        if w.flag > 1 {
-            return Err(format!("period: window {i} flag {}", w.flag));
+        // At 500 Hz every second control period samples the telemetry; the encoding
+        // has the largest frame's length.
+        let flag = if kind.ticks() {
+            periods += 1;
+            u32::from(periods.is_multiple_of(2))
+        } else {
+            u32::from(kind == Kind::EncodeTelemetry)
+        };
+        if w.flag != flag {
+            return Err(format!(
+                "period: window {i} ({kind:?}) telemetry/full-frame flag {}, expected {flag}",
+                w.flag
+            ));
         }
-        sampled[w.kind as usize] += w.flag as usize;
         kinds.push(kind);
-    }
-    // At 500 Hz every second period samples the telemetry; the encoding has the
-    // largest frame's length.
-    let want = [STREAMING_PERIODS / 2, 0, GROUPS, 1];
-    if sampled != want {
-        return Err(format!(
-            "period: telemetry samples (and full-length frames) per kind {sampled:?}, expected {want:?}"
-        ));
     }
     Ok(kinds)
 }
@@ -127,7 +149,7 @@ pub fn measure(
     plugin: &Path,
     overhead: u64,
     work: &Path,
-) -> Result<[Stats; 4], String> {
+) -> Result<[Stats; 5], String> {
     let output = work.join(format!("period-{board}.out"));
     let m = image::markers(image)?;
     let counter = Counter {
@@ -171,6 +193,7 @@ pub fn measure(
         per_kind(Kind::SetParams)?,
         per_kind(Kind::FullQueue)?,
         per_kind(Kind::EncodeTelemetry)?,
+        per_kind(Kind::Mixed)?,
     ])
 }
 
@@ -180,12 +203,17 @@ mod tests {
 
     fn good() -> Vec<Window> {
         let mut v = Vec::new();
-        for i in 0..STREAMING_PERIODS {
+        let mut periods = 0u32;
+        let mut tick = |v: &mut Vec<Window>, kind: u32, done: u32| {
+            periods += 1;
             v.push(Window {
-                kind: 0,
-                done: 0,
-                flag: (i % 2) as u32,
+                kind,
+                done,
+                flag: u32::from(periods.is_multiple_of(2)),
             });
+        };
+        for _ in 0..STREAMING_PERIODS {
+            tick(&mut v, 0, 0);
         }
         for _ in 0..GROUPS {
             v.push(Window {
@@ -194,12 +222,12 @@ mod tests {
                 flag: 0,
             });
         }
-        for i in 0..2 * GROUPS {
-            v.push(Window {
-                kind: 2,
-                done: FULL_QUEUE,
-                flag: (i % 2) as u32,
-            });
+        for _ in 0..FULL_QUEUE * GROUPS {
+            tick(&mut v, 2, 1);
+        }
+        for _ in 0..GROUPS {
+            tick(&mut v, 4, MIXED_FIRST);
+            tick(&mut v, 4, 1);
         }
         v.push(Window {
             kind: 3,
@@ -212,7 +240,10 @@ mod tests {
     #[test]
     fn the_expected_records_pass() {
         let kinds = check(&good()).unwrap();
-        assert_eq!(kinds.len(), STREAMING_PERIODS + 3 * GROUPS + 1);
+        assert_eq!(
+            kinds.len(),
+            STREAMING_PERIODS + GROUPS + FULL_QUEUE * GROUPS + 2 * GROUPS + 1
+        );
         assert_eq!(kinds.last(), Some(&Kind::EncodeTelemetry));
     }
 
@@ -220,10 +251,19 @@ mod tests {
     fn a_refused_set_params_a_missing_sample_or_a_short_frame_fails() {
         let mut w = good();
         w[STREAMING_PERIODS].done = 0;
-        assert!(check(&w).unwrap_err().contains("Done"));
+        assert!(check(&w).unwrap_err().contains("answers"));
         let mut w = good();
         w[1].flag = 0;
-        assert!(check(&w).unwrap_err().contains("telemetry samples"));
+        assert!(check(&w).unwrap_err().contains("flag"));
+        // Two SetParams handled in one period of the full queue (one period fewer).
+        let mut w = good();
+        w[STREAMING_PERIODS + GROUPS].done = 2;
+        assert!(check(&w).unwrap_err().contains("answers"));
+        // The mixed queue answered in one period: the bound was not kept.
+        let mut w = good();
+        let first_mixed = STREAMING_PERIODS + GROUPS + FULL_QUEUE * GROUPS;
+        w[first_mixed].done = 7;
+        assert!(check(&w).unwrap_err().contains("answers"));
         let mut w = good();
         if let Some(last) = w.last_mut() {
             last.flag = 0;

@@ -2,7 +2,8 @@
 //! two-way link (protocol version 2), as the board runs it: every received byte through
 //! `ndo_smc_protocol::link::Receiver`, requests and refusals to the request queue, frames
 //! dropped unread counted and not queued (the board's UART task); then the control
-//! period of `period.rs` (`Service::handle` of the queue, tick, telemetry). With `tick`
+//! period of `period.rs` (`ndo_smc_app::link::control_period`: the queue under the
+//! bounded-work rule, tick, telemetry). With `tick`
 //! the control period lies between the probe markers, one window per period.
 //!
 //! Output: per period the tick record (`ndo_smc_pil_kernel::flood::word` layout, the
@@ -10,11 +11,11 @@
 //! dropped and refused counts, the requests the full queue lost, and the `Done` answers.
 
 use crate::flood::{record, write_words};
-use crate::period::{self, OUTGOING_QUEUE, Outgoing, PeriodError, REQUEST_QUEUE};
+use crate::period::{self, OUTGOING_QUEUE, PeriodError, REQUEST_QUEUE};
 use crate::probe::measure;
 use crate::semihost::{HostError, HostFile, Mode};
 use heapless::spsc::Queue;
-use ndo_smc_app::TickRecord;
+use ndo_smc_app::link::Outgoing;
 use ndo_smc_pil_kernel::flood::{MAX_PERIOD_BYTES, PERIOD_WORDS};
 use ndo_smc_protocol::link::{Incoming, Receiver};
 
@@ -84,29 +85,23 @@ pub fn run(schedule: &str, output: &str, probed: bool) -> Result<u32, LinkFloodE
         let mut link = receiver.counters();
         link.queue_full = queue_full;
         // The board's control task.
-        let mut tick = None;
         let mut control = |()| {
-            let keep = |r: &TickRecord| tick = Some(*r);
-            period::control_period(
+            ndo_smc_app::link::control_period(
                 &mut service,
                 &mut sim,
                 &mut requests_in,
                 &mut out,
-                link,
-                keep,
+                || link,
             )
         };
-        let (answered, _) = if probed {
+        let period = if probed {
             measure((), control)
         } else {
             control(())
         };
-        done = done.saturating_add(answered);
-        period::drain(&mut transmitted);
+        done = done.saturating_add(period::drain(&mut transmitted).done);
         let mut words = [0u32; PERIOD_WORDS];
-        if let Some(t) = &tick {
-            record(t, &mut words);
-        }
+        record(&period.record, &mut words);
         write_words(&mut dst, &words)?;
         periods += 1;
     }

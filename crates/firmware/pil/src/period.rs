@@ -1,23 +1,23 @@
 //! `<image> period <output>`: the board's control period with the two-way link on, as
-//! the STM32F405 image's control interrupt runs it (`board-stm32f405/src/main.rs`,
-//! `control_period`): the queued requests through `ndo_smc_app::link::Service::handle`
-//! (answers queued), one `Service::tick`, then `Service::telemetry` (a sample queued on
-//! the periods the telemetry rate picks). Plus the frame encoding of the largest
-//! telemetry sample, which the board does in its idle task.
+//! the STM32F405 image's control interrupt runs it: `ndo_smc_app::link::control_period`
+//! (the queued requests under the bounded-work rule, at most one `SetParams` per period,
+//! answers queued; one `Service::tick`; `Service::telemetry`, a sample queued on the
+//! periods the telemetry rate picks). Plus the frame encoding of the largest telemetry
+//! sample, which the board does in its idle task.
 //!
 //! Each window lies between the probe markers; for every window the output file gets
-//! three little-endian words: its [`Window`] kind, the `Done` answers it produced, and
-//! whether it built a telemetry sample (or, for the encoding, whether the frame had
-//! the largest telemetry frame's length). The host (`pil-host/src/period.rs`) groups
-//! the plugin's counts by kind and checks the words.
+//! three little-endian words: its [`Window`] kind, the answers it produced (for
+//! `SetParams` and `FullQueue`: the `Done` answers), and whether it built a telemetry
+//! sample (or, for the encoding, whether the frame had the largest telemetry frame's
+//! length). The host (`pil-host/src/period.rs`) groups the plugin's counts by kind and
+//! checks the words.
 
 use crate::drive::SimDrive;
 use crate::probe::measure;
 use crate::semihost::{HostError, HostFile, Mode};
 use heapless::spsc::{Consumer, Producer, Queue};
 use ndo_smc_app::Hardware as _;
-use ndo_smc_app::TickRecord;
-use ndo_smc_app::link::{Answer, BoardInfo, Service, Settings, group_of};
+use ndo_smc_app::link::{Answer, BoardInfo, Outgoing, Period, Service, Settings, group_of};
 use ndo_smc_protocol::link::{
     Ack, BoardMessage, DriveState, FaultFlags, Incoming, LinkCounters, ParamGroup, Request,
     TELEMETRY_WIRE_MAX, Telemetry, encode_board,
@@ -42,20 +42,19 @@ enum Window {
     Streaming = 0,
     /// One `SetParams` request alone through `Service::handle` (runs `AppConfig::new`).
     SetParams = 1,
-    /// One period with a full request queue (7 `SetParams` of one group), tick, telemetry.
+    /// One of the 7 periods that work off a full request queue of `SetParams` of one
+    /// group (one handled each), tick, telemetry.
     FullQueue = 2,
     /// `encode_board` of the largest telemetry sample (the board's idle task).
     EncodeTelemetry = 3,
+    /// A full request queue of one `SetParams` and six light requests (`Identify`,
+    /// `GetParams`): the first period handles the `SetParams` and as many as the
+    /// outgoing queue has room for (five), the second the last one; tick, telemetry.
+    Mixed = 4,
 }
 
-/// From the control task to the transmitter, as on the board (`link::Outgoing`; a
-/// save is never requested here).
-pub enum Outgoing {
-    /// A frame to send.
-    Message(BoardMessage),
-    /// A save to carry out.
-    Save,
-}
+/// Light requests queued behind the `SetParams` of a [`Window::Mixed`] queue.
+const LIGHT: u32 = REQUEST_QUEUE as u32 - 2;
 
 /// Why a period run stopped.
 pub enum PeriodError {
@@ -111,18 +110,11 @@ pub fn run(output: &str) -> Result<u32, PeriodError> {
         };
         let _ = requests_out.enqueue(incoming(next_seq(), reference));
         sim.advance();
-        let (done, sampled) = measure((), |()| {
-            control_period(
-                &mut service,
-                &mut sim,
-                &mut requests_in,
-                &mut out,
-                LinkCounters::default(),
-                |_| {},
-            )
+        let sampled = measure((), |()| {
+            control_period(&mut service, &mut sim, &mut requests_in, &mut out)
         });
-        drain(&mut transmitted);
-        record(&mut dst, Window::Streaming, done, sampled)?;
+        let answered = drain(&mut transmitted).answers;
+        record(&mut dst, Window::Streaming, answered, sampled)?;
     }
 
     // Each group's SetParams on its own, with the running values (accepted, so the
@@ -139,28 +131,42 @@ pub fn run(output: &str) -> Result<u32, PeriodError> {
         )?;
     }
 
-    // A full request queue of one group's SetParams, in two consecutive periods (one of
-    // them samples the telemetry at 500 Hz).
+    // A full request queue of one group's SetParams, worked off one per period.
     for group in ParamGroup::ALL {
-        for _ in 0..2 {
-            let params = group_of(service.settings(), group);
-            while requests_out
-                .enqueue(incoming(next_seq(), Request::SetParams(params)))
-                .is_ok()
-            {}
+        let params = group_of(service.settings(), group);
+        while requests_out
+            .enqueue(incoming(next_seq(), Request::SetParams(params)))
+            .is_ok()
+        {}
+        while requests_in.ready() {
             sim.advance();
-            let (done, sampled) = measure((), |()| {
-                control_period(
-                    &mut service,
-                    &mut sim,
-                    &mut requests_in,
-                    &mut out,
-                    LinkCounters::default(),
-                    |_| {},
-                )
+            let sampled = measure((), |()| {
+                control_period(&mut service, &mut sim, &mut requests_in, &mut out)
             });
-            drain(&mut transmitted);
+            let done = drain(&mut transmitted).done;
             record(&mut dst, Window::FullQueue, done, sampled)?;
+        }
+    }
+
+    // A full request queue of one SetParams and light requests behind it.
+    for group in ParamGroup::ALL {
+        let params = group_of(service.settings(), group);
+        let _ = requests_out.enqueue(incoming(next_seq(), Request::SetParams(params)));
+        for i in 0..LIGHT {
+            let light = if i % 2 == 0 {
+                Request::Identify
+            } else {
+                Request::GetParams(group)
+            };
+            let _ = requests_out.enqueue(incoming(next_seq(), light));
+        }
+        while requests_in.ready() {
+            sim.advance();
+            let sampled = measure((), |()| {
+                control_period(&mut service, &mut sim, &mut requests_in, &mut out)
+            });
+            let answered = drain(&mut transmitted).answers;
+            record(&mut dst, Window::Mixed, answered, sampled)?;
         }
     }
 
@@ -196,56 +202,45 @@ pub fn drive() -> Result<(Service, SimDrive), PeriodError> {
     Ok((service, sim))
 }
 
-/// The board's control period (`control_period` in the board's `main.rs`, without the
-/// watchdog feed); hands the tick's record to `keep`; returns the `Done` answers
-/// queued and whether a telemetry sample was built. Out of line, so that the window holds one call.
+/// The board's control period (`ndo_smc_app::link::control_period`, as the board's
+/// `main.rs` calls it, without the watchdog feed; the link counters are zero); returns
+/// whether a telemetry sample was built. Out of line, so that the window holds one call;
+/// it returns only the flag, as the board uses only one (materialising the whole
+/// [`Period`] with its tick record for `black_box` would add a copy the board does not
+/// make).
 #[inline(never)]
 pub fn control_period(
     service: &mut Service,
     hw: &mut SimDrive,
     requests_in: &mut Consumer<'_, Incoming, REQUEST_QUEUE>,
     out: &mut Producer<'_, Outgoing, OUTGOING_QUEUE>,
-    link: LinkCounters,
-    mut keep: impl FnMut(&TickRecord),
-) -> (u32, bool) {
-    let mut done = 0u32;
-    while let Some(incoming) = requests_in.dequeue() {
-        let next = match incoming {
-            Incoming::Request { seq, request } => match service.handle(seq, request) {
-                Answer::Reply(message) => {
-                    done += u32::from(matches!(message, BoardMessage::Ack { ack: Ack::Done, .. }));
-                    Some(Outgoing::Message(message))
-                }
-                Answer::Silent => None,
-                Answer::Save { .. } => Some(Outgoing::Save),
-            },
-            Incoming::Refused { seq, reason } => {
-                Some(Outgoing::Message(BoardMessage::Rejected { seq, reason }))
-            }
-            Incoming::Dropped(_) => None,
-        };
-        if let Some(next) = next {
-            let _ = out.enqueue(next);
-        }
-    }
-    let record = service.tick(hw);
-    let sample = service.telemetry(&record, link);
-    let sampled = sample.is_some();
-    // A full outgoing queue drops the sample, as on the board (counted there).
-    if let Some(t) = sample {
-        let _ = out.enqueue(Outgoing::Message(BoardMessage::Telemetry(t)));
-    }
-    keep(&record);
-    (done, sampled)
+) -> bool {
+    let period: Period =
+        ndo_smc_app::link::control_period(service, hw, requests_in, out, LinkCounters::default);
+    period.sampled
+}
+
+/// What the transmitter took off the outgoing queue.
+#[derive(Clone, Copy, Default)]
+pub struct Drained {
+    /// Answers (acks and rejections; telemetry not counted).
+    pub answers: u32,
+    /// Of them, `Done` acks.
+    pub done: u32,
 }
 
 /// What the transmitter would send (not measured: the board's idle task).
-pub fn drain(transmitted: &mut Consumer<'_, Outgoing, OUTGOING_QUEUE>) {
+pub fn drain(transmitted: &mut Consumer<'_, Outgoing, OUTGOING_QUEUE>) -> Drained {
+    let mut d = Drained::default();
     while let Some(next) = transmitted.dequeue() {
         if let Outgoing::Message(m) = next {
+            let answer = !matches!(m, BoardMessage::Telemetry(_));
+            d.answers += u32::from(answer);
+            d.done += u32::from(matches!(m, BoardMessage::Ack { ack: Ack::Done, .. }));
             core::hint::black_box(encode_board(&m).is_ok());
         }
     }
+    d
 }
 
 fn incoming(seq: u32, request: Request) -> Incoming {

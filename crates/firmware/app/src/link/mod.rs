@@ -1,14 +1,19 @@
 //! The drive behind the two-way host link (feature `protocol`): requests in, answers
 //! and telemetry out, parameters set at run time and kept in a flash store.
 //!
-//! The board runs [`Service`] in its control task; the host crate's tests run the same
+//! The board runs [`control_period`] (the requests under the bounded-work rule, the
+//! [`Service`]'s tick and telemetry) in its control task; the host crate's tests run the same
 //! code over a loopback transport.
 
+mod period;
 mod service;
 mod settings;
 mod store;
 mod wire;
 
+pub use period::{
+    Outgoing, Period, SET_PARAMS_PER_PERIOD, TELEMETRY_RESERVE, control_period, serve_requests,
+};
 pub use service::{Answer, BoardInfo, Service};
 pub use settings::Settings;
 pub use store::{
