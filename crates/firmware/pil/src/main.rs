@@ -42,11 +42,7 @@ mod calibrate;
 mod drive;
 mod faults;
 mod flood;
-// Not in the panic-never image: the two-way link's code keeps a panicking branch
-// (the link check fails with it; docs/firmware.md, "Panic freedom").
-#[cfg(not(feature = "panic-never"))]
 mod link_flood;
-#[cfg(not(feature = "panic-never"))]
 mod period;
 mod probe;
 mod replay;
@@ -105,11 +101,9 @@ fn run(line: &str, console: &mut Console) -> bool {
         (Some("flood"), Some(schedule), Some(output), Some(probe)) => {
             flood::run(schedule, output, probe, console)
         }
-        #[cfg(not(feature = "panic-never"))]
         (Some("link-flood"), Some(schedule), Some(output), Some(probe)) => {
             link_flood_mode(schedule, output, probe, console)
         }
-        #[cfg(not(feature = "panic-never"))]
         (Some("period"), Some(output), None, None) => match period::run(output) {
             Ok(n) => {
                 let _ = uwriteln!(console, "ndo-smc-pil: period ran {} windows", n);
@@ -138,7 +132,6 @@ fn run(line: &str, console: &mut Console) -> bool {
 }
 
 /// `link-flood <schedule> <output> tick|none`.
-#[cfg(not(feature = "panic-never"))]
 fn link_flood_mode(schedule: &str, output: &str, probe: &str, console: &mut Console) -> bool {
     let probed = match probe {
         "tick" => true,
