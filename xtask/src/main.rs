@@ -176,6 +176,8 @@ mod tests {
         ("report::replay", 68),
         ("report::write", 69),
         ("report", 70),
+        ("export::board", 71),
+        ("export", 72),
         ("cli", 80),
         ("run", 81),
         ("", 90),

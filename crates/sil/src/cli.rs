@@ -63,6 +63,23 @@ pub struct Cli {
 pub enum Command {
     /// Write a commented starter scenario for your robot and path that runs as written.
     New(NewArgs),
+    /// Write a preset's robot and the scenario's smc_ndo gains as the board's parameter
+    /// file (tables robot, gains, observer), for `ndo-smc-ctl load FILE`.
+    BoardParams(BoardParamsArgs),
+}
+
+/// `ndo-smc-sil board-params`' arguments.
+#[derive(Debug, Clone, PartialEq, clap::Args)]
+pub struct BoardParamsArgs {
+    /// The scenario file (default: the reference scenario).
+    #[arg(long, value_name = "FILE")]
+    pub scenario: Option<PathBuf>,
+    /// The robot: a `[robots.NAME]` table of the scenario or a built-in preset.
+    #[arg(long, value_name = "NAME")]
+    pub preset: String,
+    /// The parameter file to write.
+    #[arg(long, value_name = "FILE", default_value = "board.toml")]
+    pub out: PathBuf,
 }
 
 /// `ndo-smc-sil new`'s arguments (SI units).

@@ -13,7 +13,8 @@
 //!    builders, their errors mapped to scenario paths), run in parallel.
 //! 4. [`verdict`]: metrics, claims, agreement, golden traces, faults, soak, studies,
 //!    budget: each returns its data plus [`verdict::Finding`]s.
-//! 5. [`report`]: report.md and its sections, JSON files, figures, replay files.
+//! 5. [`report`]: report.md and its sections, JSON files, figures, replay files;
+//!    [`export`]: a scenario's robot and gains as the board's parameter file.
 //! 6. [`run`] (the job, one step after another) and [`cli`] (its arguments).
 //!
 //! `docs/sil.md` describes every format; `docs/design.md` has the code map.
@@ -32,6 +33,8 @@ pub mod plan;
 pub mod verdict;
 
 pub mod report;
+
+pub mod export;
 
 pub mod cli;
 pub mod run;

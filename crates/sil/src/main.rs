@@ -23,6 +23,9 @@ fn main() -> ExitCode {
             }
         };
     }
+    if let Some(Command::BoardParams(args)) = &cli.command {
+        return board_params(args);
+    }
     let started = std::time::Instant::now();
     match run::run(&cli) {
         Ok(outcome) => {
@@ -56,6 +59,41 @@ fn main() -> ExitCode {
         }
         Err(e) => {
             eprintln!("ndo-smc-sil: error: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+/// `ndo-smc-sil board-params`: the board parameter file of a scenario's preset.
+fn board_params(args: &ndo_smc_sil::cli::BoardParamsArgs) -> ExitCode {
+    let (scenario, source) = match &args.scenario {
+        Some(file) => match ndo_smc_sil::scenario::Scenario::from_file(file) {
+            Ok(s) => (s, file.display().to_string()),
+            Err(e) => {
+                eprintln!("ndo-smc-sil board-params: error: {e}");
+                return ExitCode::FAILURE;
+            }
+        },
+        None => match ndo_smc_sil::scenario::Scenario::reference() {
+            Ok(s) => (s, "the reference scenario".to_owned()),
+            Err(e) => {
+                eprintln!("ndo-smc-sil board-params: error: {e}");
+                return ExitCode::FAILURE;
+            }
+        },
+    };
+    let source = format!("{source}, preset {}", args.preset);
+    match ndo_smc_sil::export::board::write(&scenario, &args.preset, &source, &args.out) {
+        Ok(_) => {
+            println!(
+                "wrote {}: load it with `ndo-smc-ctl load {}`",
+                args.out.display(),
+                args.out.display()
+            );
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("ndo-smc-sil board-params: error: {e}");
             ExitCode::FAILURE
         }
     }

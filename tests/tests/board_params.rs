@@ -1,0 +1,178 @@
+//! `ndo-smc-sil board-params`: the file written for the reference scenario and for a
+//! drawn robot is accepted by `ndo-smc-ctl load`'s parser and, over the in-process
+//! loopback to the firmware's own link service, by the board's validation
+//! (`AppConfig::new`); what the board reads back equals the scenario's values (to f32).
+
+// Tests unwrap and panic freely: a panic is a test failure.
+#![allow(clippy::unwrap_used, clippy::panic, clippy::indexing_slicing)]
+
+use std::path::PathBuf;
+use std::thread;
+use std::time::Duration;
+
+use ndo_smc_host::pipe::{PipeEnd, pair};
+use ndo_smc_host::protocol::{LawWire, ParamGroup, Params};
+use ndo_smc_host::sim::SimBoard;
+use ndo_smc_host::{Client, ClientOptions, load};
+use ndo_smc_sil::export::board::{self, BoardParams};
+use ndo_smc_sil::scenario::Scenario;
+
+fn connect() -> (Client<PipeEnd>, thread::JoinHandle<()>) {
+    let (host, mut board_end) = pair();
+    let board = thread::spawn(move || {
+        let mut board = SimBoard::new();
+        board
+            .serve(&mut board_end, 1.0, Some(Duration::from_secs(30)))
+            .unwrap();
+    });
+    let (client, _) = Client::connect(host, ClientOptions::default()).unwrap();
+    (client, board)
+}
+
+fn out_file(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("ndo-smc-board-params-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir.join(name)
+}
+
+/// Writes the file, loads it as `ndo-smc-ctl load` does (every table merged over the
+/// board's values, then set) and checks what the board reads back against `expected`.
+fn load_and_check(scenario: &Scenario, preset: &str) {
+    let path = out_file(&format!("{preset}.toml"));
+    let expected = board::write(scenario, preset, "a test", &path).unwrap();
+    let text = std::fs::read_to_string(&path).unwrap();
+    let doc: toml::Table = toml::from_str(&text).unwrap();
+    let (mut client, board) = connect();
+    let groups = load::groups(&doc).unwrap();
+    assert_eq!(
+        groups.iter().map(|(g, _)| *g).collect::<Vec<_>>(),
+        [ParamGroup::Robot, ParamGroup::Gains, ParamGroup::Observer]
+    );
+    let mut merged = Vec::new();
+    for (group, table) in &groups {
+        let current = client.get(*group).unwrap();
+        merged.push(load::merge(&current, load::section_of(*group), table).unwrap());
+    }
+    for params in merged {
+        client
+            .set(params)
+            .unwrap_or_else(|e| panic!("{preset}: the board refused {params:?}: {e}"));
+    }
+    check(&expected, &mut client, preset);
+    drop(client);
+    board.join().unwrap();
+}
+
+fn check(p: &BoardParams, client: &mut Client<PipeEnd>, preset: &str) {
+    let Params::Robot(r) = client.get(ParamGroup::Robot).unwrap() else {
+        panic!()
+    };
+    assert_eq!(
+        (
+            r.mass,
+            r.yaw_inertia,
+            r.wheel_radius,
+            r.track_width,
+            r.wheel_inertia,
+            r.viscous_friction,
+            r.torque_min,
+            r.torque_max
+        ),
+        (
+            p.robot.mass,
+            p.robot.yaw_inertia,
+            p.robot.wheel_radius,
+            p.robot.track_width,
+            p.robot.wheel_inertia,
+            p.robot.viscous_friction,
+            p.robot.torque_min,
+            p.robot.torque_max
+        ),
+        "{preset}: robot"
+    );
+    let Params::Gains(g) = client.get(ParamGroup::Gains).unwrap() else {
+        panic!()
+    };
+    let law = match g.law {
+        LawWire::BoundaryLayer => "BoundaryLayer",
+        LawWire::Sign => "Sign",
+    };
+    assert_eq!(
+        (g.lambda, g.switching_gain, g.boundary_layer, law),
+        (
+            p.gains.lambda,
+            p.gains.switching_gain,
+            p.gains.boundary_layer,
+            p.gains.law
+        ),
+        "{preset}: gains"
+    );
+    let Params::Observer(o) = client.get(ParamGroup::Observer).unwrap() else {
+        panic!()
+    };
+    assert_eq!(
+        (o.enabled, o.gain, o.forward_euler),
+        (true, p.observer.gain, p.observer.forward_euler),
+        "{preset}: observer"
+    );
+}
+
+#[test]
+fn the_reference_scenario_s_board_file_loads_and_reads_back() {
+    let s = Scenario::reference().unwrap();
+    let p = BoardParams::of(&s, "paper-figures").unwrap();
+    // The values are the scenario's own, not the board's defaults.
+    assert_eq!(p.gains.lambda, s.smc_ndo.lambda);
+    assert_eq!(p.observer.gain, s.smc_ndo.observer.gain);
+    load_and_check(&s, "paper-figures");
+}
+
+/// A small xorshift, so the drawn robot is the same on every run.
+fn draw(state: &mut u64, lo: f64, hi: f64) -> f64 {
+    *state ^= *state << 13;
+    *state ^= *state >> 7;
+    *state ^= *state << 17;
+    #[allow(clippy::cast_precision_loss)] // 53 bits are enough for a draw
+    let unit = (*state >> 11) as f64 / (1u64 << 53) as f64;
+    lo + (hi - lo) * unit
+}
+
+#[test]
+fn a_drawn_robot_with_its_own_gains_loads_and_reads_back() {
+    let mut state = 0x5eed_0fb0_a7d5_u64;
+    let mass = draw(&mut state, 5.0, 30.0);
+    let track = draw(&mut state, 0.2, 0.5);
+    let text = format!(
+        "presets = [\"drawn\"]\n\
+         [robots.drawn]\n\
+         preset = \"paper-figures\"\n\
+         mass = {mass}\n\
+         yaw_inertia = {}\n\
+         wheel_radius = {}\n\
+         track_width = {track}\n\
+         torque_limit = {}\n\
+         [smc_ndo]\n\
+         lambda = {}\n\
+         switching_gain = {}\n\
+         boundary_layer = {}\n\
+         law = \"sign\"\n\
+         [smc_ndo.observer]\n\
+         gain = {}\n\
+         discretisation = \"forward-euler\"\n",
+        mass * track * track / 6.0,
+        draw(&mut state, 0.03, 0.1),
+        draw(&mut state, 1.0, 5.0),
+        draw(&mut state, 5.0, 40.0),
+        draw(&mut state, 2.0, 20.0),
+        draw(&mut state, 0.05, 0.5),
+        draw(&mut state, 10.0, 100.0),
+    );
+    let s = Scenario::from_toml_str(&text).unwrap();
+    let p = BoardParams::of(&s, "drawn").unwrap();
+    assert_eq!(p.gains.law, "Sign");
+    assert!(p.observer.forward_euler);
+    #[allow(clippy::cast_possible_truncation)]
+    let m = mass as f32;
+    assert_eq!(p.robot.mass, m);
+    load_and_check(&s, "drawn");
+}
