@@ -194,6 +194,8 @@ mod tests {
         ("identify::accuracy", 75),
         ("identify::command", 76),
         ("identify", 77),
+        ("export::board", 71),
+        ("export", 72),
         ("cli", 80),
         ("run", 81),
         ("", 90),

@@ -75,6 +75,9 @@ pub enum Command {
     Sweep(SweepArgs),
     /// Merge a sharded sweep's part files into the whole sweep's outputs.
     Merge(MergeArgs),
+    /// Write a preset's robot and the scenario's smc_ndo gains as the board's parameter
+    /// file (tables robot, gains, observer), for `ndo-smc-ctl load FILE`.
+    BoardParams(BoardParamsArgs),
 }
 
 /// `ndo-smc-sil sweep`'s arguments.
@@ -110,6 +113,20 @@ pub struct MergeArgs {
     pub parts: Vec<PathBuf>,
     /// Output directory for sweep.json and sweep.md.
     #[arg(long, value_name = "DIR", default_value = "target/sil")]
+    pub out: PathBuf,
+}
+
+/// `ndo-smc-sil board-params`' arguments.
+#[derive(Debug, Clone, PartialEq, clap::Args)]
+pub struct BoardParamsArgs {
+    /// The scenario file (default: the reference scenario).
+    #[arg(long, value_name = "FILE")]
+    pub scenario: Option<PathBuf>,
+    /// The robot: a `[robots.NAME]` table of the scenario or a built-in preset.
+    #[arg(long, value_name = "NAME")]
+    pub preset: String,
+    /// The parameter file to write.
+    #[arg(long, value_name = "FILE", default_value = "board.toml")]
     pub out: PathBuf,
 }
 

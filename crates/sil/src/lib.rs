@@ -14,7 +14,8 @@
 //!    builders, their errors mapped to scenario paths), run in parallel.
 //! 4. [`verdict`]: metrics, claims, agreement, golden traces, faults, soak, studies,
 //!    budget: each returns its data plus [`verdict::Finding`]s.
-//! 5. [`report`]: report.md and its sections, JSON files, figures, replay files.
+//! 5. [`report`]: report.md and its sections, JSON files, figures, replay files;
+//!    [`export`]: a scenario's robot and gains as the board's parameter file;
 //!    [`sweep`]: the robustness sweep alone, whole or one shard, and the merge.
 //! 6. [`identify`]: the wheel-space model from a log (filtered least squares), the
 //!    excitation profile and its SIL recording.
@@ -39,8 +40,10 @@ pub mod verdict;
 
 pub mod report;
 
-pub mod identify;
+pub mod export;
 pub mod sweep;
+
+pub mod identify;
 
 pub mod cli;
 pub mod run;

@@ -8,33 +8,38 @@ use std::process::ExitCode;
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match &cli.command {
-        Some(Command::Sweep(args)) => return sweep_command(args),
-        Some(Command::Merge(args)) => return merge_command(args),
-        _ => {}
+        None => full_run(&cli),
+        Some(Command::New(args)) => new_scenario(args),
+        Some(Command::Identify(args)) => run::identify(args),
+        Some(Command::Excite(args)) => run::excite(args),
+        Some(Command::Sweep(args)) => sweep_command(args),
+        Some(Command::Merge(args)) => merge_command(args),
+        Some(Command::BoardParams(args)) => board_params(args),
     }
-    if let Some(Command::New(args)) = &cli.command {
-        return match run::write_starter(args) {
-            Ok(()) => {
-                println!(
-                    "wrote {}: run it with `cargo xtask sil --scenario {} --check`",
-                    args.out.display(),
-                    args.out.display()
-                );
-                ExitCode::SUCCESS
-            }
-            Err(e) => {
-                eprintln!("ndo-smc-sil new: error: {e}");
-                ExitCode::FAILURE
-            }
-        };
+}
+
+/// `ndo-smc-sil new`: a starter scenario.
+fn new_scenario(args: &ndo_smc_sil::cli::NewArgs) -> ExitCode {
+    match run::write_starter(args) {
+        Ok(()) => {
+            println!(
+                "wrote {}: run it with `cargo xtask sil --scenario {} --check`",
+                args.out.display(),
+                args.out.display()
+            );
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("ndo-smc-sil new: error: {e}");
+            ExitCode::FAILURE
+        }
     }
-    match &cli.command {
-        Some(Command::Identify(args)) => return run::identify(args),
-        Some(Command::Excite(args)) => return run::excite(args),
-        _ => {}
-    }
+}
+
+/// `ndo-smc-sil` without a subcommand: the harness run.
+fn full_run(cli: &Cli) -> ExitCode {
     let started = std::time::Instant::now();
-    match run::run(&cli) {
+    match run::run(cli) {
         Ok(outcome) => {
             if !outcome.report.presets.is_empty() {
                 print!("{}", report::headline_table(&outcome.report));
@@ -112,6 +117,41 @@ fn report_written(command: &str, written: Result<sweep::Written, sweep::SweepErr
         }
         Err(e) => {
             eprintln!("ndo-smc-sil {command}: error: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+/// `ndo-smc-sil board-params`: the board parameter file of a scenario's preset.
+fn board_params(args: &ndo_smc_sil::cli::BoardParamsArgs) -> ExitCode {
+    let (scenario, source) = match &args.scenario {
+        Some(file) => match ndo_smc_sil::scenario::Scenario::from_file(file) {
+            Ok(s) => (s, file.display().to_string()),
+            Err(e) => {
+                eprintln!("ndo-smc-sil board-params: error: {e}");
+                return ExitCode::FAILURE;
+            }
+        },
+        None => match ndo_smc_sil::scenario::Scenario::reference() {
+            Ok(s) => (s, "the reference scenario".to_owned()),
+            Err(e) => {
+                eprintln!("ndo-smc-sil board-params: error: {e}");
+                return ExitCode::FAILURE;
+            }
+        },
+    };
+    let source = format!("{source}, preset {}", args.preset);
+    match ndo_smc_sil::export::board::write(&scenario, &args.preset, &source, &args.out) {
+        Ok(_) => {
+            println!(
+                "wrote {}: load it with `ndo-smc-ctl load {}`",
+                args.out.display(),
+                args.out.display()
+            );
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("ndo-smc-sil board-params: error: {e}");
             ExitCode::FAILURE
         }
     }
