@@ -240,7 +240,13 @@ impl<T: Transport> Client<T> {
     /// I/O; [`HostError::Incompatible`].
     pub fn pump(&mut self, wait: Duration) -> Result<Vec<BoardMessage>, HostError> {
         let mut answers = Vec::new();
-        let mut buf = [0u8; 512];
+        // Room for a backlog of many telemetry frames in one read.
+        let mut buf = [0u8; 4096];
+        // Bounded by the deadline, not only by a quiet line: a transport's shortest
+        // timeout can be longer than the gap between telemetry frames (a socket's
+        // timeout is rounded up to the kernel's tick, 4 ms at 250 Hz, while telemetry
+        // at 250 Hz or more never leaves the line quiet that long).
+        let deadline = Instant::now() + wait;
         let mut wait = wait;
         loop {
             let n = self.transport.receive(&mut buf, wait)?;
@@ -260,6 +266,9 @@ impl<T: Transport> Client<T> {
                     }
                     Some(Err(_)) => self.counters.dropped += 1,
                 }
+            }
+            if Instant::now() >= deadline {
+                break;
             }
             wait = Duration::ZERO;
         }

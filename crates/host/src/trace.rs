@@ -48,6 +48,7 @@ pub struct CsvLog<W: Write> {
     start_us: Option<u32>,
     elapsed_us: u64,
     last_us: u32,
+    rows: u64,
 }
 
 impl<W: Write> CsvLog<W> {
@@ -65,7 +66,13 @@ impl<W: Write> CsvLog<W> {
             start_us: None,
             elapsed_us: 0,
             last_us: 0,
+            rows: 0,
         })
+    }
+
+    /// Rows written so far.
+    pub fn rows(&self) -> u64 {
+        self.rows
     }
 
     /// One row.
@@ -115,7 +122,9 @@ impl<W: Write> CsvLog<W> {
             t.link.queue_full.to_string(),
             t.link.telemetry_dropped.to_string(),
         ];
-        self.out.write_record(&row)
+        self.out.write_record(&row)?;
+        self.rows += 1;
+        Ok(())
     }
 
     /// Flushes the file.

@@ -108,6 +108,10 @@ enum Cmd {
         /// References per second.
         #[arg(long, default_value_t = 50.0)]
         rate: f64,
+        /// Also record the telemetry while playing, to this CSV (the `log` format, which
+        /// `ndo-smc-sil identify --log` reads; set `telemetry.rate_hz` to 500 first).
+        #[arg(long, value_name = "FILE")]
+        log: Option<PathBuf>,
     },
     /// Run a simulated board (the firmware's service on the host) on a TCP port.
     Sim {
@@ -146,7 +150,10 @@ fn run(cli: &Cli) -> Result<(), HostError> {
     let transport = open(cli)?;
     let options = ClientOptions {
         timeout: Duration::from_millis(cli.timeout_ms),
-        record: matches!(cli.command, Cmd::Log { .. }),
+        record: matches!(
+            cli.command,
+            Cmd::Log { .. } | Cmd::Play { log: Some(_), .. }
+        ),
         ..ClientOptions::default()
     };
     let (mut client, identity) = Client::connect(transport, options)?;
@@ -172,7 +179,7 @@ fn run(cli: &Cli) -> Result<(), HostError> {
                 client.arm()?;
             }
             let steps = [profile::Step { t_s: 0.0, w }];
-            play(&mut client, &steps, *seconds, *rate)?;
+            play(&mut client, &steps, *seconds, *rate, None)?;
         }
         Cmd::Get { groups } => {
             let groups = if groups.is_empty() {
@@ -262,17 +269,40 @@ fn run(cli: &Cli) -> Result<(), HostError> {
                 );
             }
         }
-        Cmd::Play { file, arm, rate } => {
+        Cmd::Play {
+            file,
+            arm,
+            rate,
+            log,
+        } => {
             let name = file.display().to_string();
             let text =
                 std::fs::read_to_string(file).map_err(|e| file_error(&name, e.to_string()))?;
             let geometry = geometry(&mut client)?;
             let steps = profile::parse(&text, &geometry).map_err(|e| file_error(&name, e))?;
+            let mut recording = match log {
+                Some(path) => {
+                    let log_name = path.display().to_string();
+                    let f = std::fs::File::create(path)
+                        .map_err(|e| file_error(&log_name, e.to_string()))?;
+                    let csv = CsvLog::new(f, geometry)
+                        .map_err(|e| file_error(&log_name, e.to_string()))?;
+                    Some((csv, log_name))
+                }
+                None => None,
+            };
             if *arm {
                 client.arm()?;
             }
+            client.take_telemetry();
             let end = steps.last().map_or(0.0, |s| s.t_s) + 1.0 / rate;
-            play(&mut client, &steps, end, *rate)?;
+            play(&mut client, &steps, end, *rate, recording.as_mut())?;
+            if let Some((csv, log_name)) = recording {
+                let rows = csv.rows();
+                csv.finish()
+                    .map_err(|e| file_error(&log_name, e.to_string()))?;
+                println!("{rows} telemetry samples to {log_name}");
+            }
         }
         Cmd::Ports | Cmd::Sim { .. } => {}
     }
@@ -340,12 +370,13 @@ fn apply_file<T: Transport>(
 }
 
 /// Sends the profile's references at `rate` until `seconds`, printing the state once a
-/// second.
+/// second and, with `log`, writing every telemetry sample to it.
 fn play<T: Transport>(
     client: &mut Client<T>,
     steps: &[profile::Step],
     seconds: f64,
     rate: f64,
+    mut log: Option<&mut (CsvLog<std::fs::File>, String)>,
 ) -> Result<(), HostError> {
     let period = Duration::from_secs_f64(1.0 / rate.clamp(1.0, 1000.0));
     let start = Instant::now();
@@ -356,7 +387,13 @@ fn play<T: Transport>(
         #[allow(clippy::cast_possible_truncation)] // rad/s to the wire's f32
         let w = profile::at(steps, t).map(|x| x as f32);
         client.write(w, [0.0, 0.0])?;
-        if let Some(tel) = client.read()? {
+        let latest = client.read()?;
+        if let Some((csv, name)) = log.as_deref_mut() {
+            for t in client.take_telemetry() {
+                csv.push(&t).map_err(|e| file_error(name, e.to_string()))?;
+            }
+        }
+        if let Some(tel) = latest {
             #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
             let second = t as u64;
             if second >= printed {

@@ -1,0 +1,124 @@
+//! `ndo-smc-ctl play --log` against `ndo-smc-ctl sim`: the profile is played and the
+//! telemetry recorded in the same run, in the columns the identification reads.
+#![allow(missing_docs)]
+
+use std::io::{BufRead, BufReader};
+use std::process::{Child, Command, Stdio};
+
+const CTL: &str = env!("CARGO_BIN_EXE_ndo-smc-ctl");
+
+/// A simulated board on a free local port; killed on drop. Its stderr stays open (it
+/// logs each connection there).
+struct Sim(Child, String, BufReader<std::process::ChildStderr>);
+
+impl Sim {
+    fn start() -> Self {
+        let port = std::net::TcpListener::bind("127.0.0.1:0")
+            .and_then(|l| l.local_addr())
+            .expect("a free port")
+            .port();
+        let addr = format!("127.0.0.1:{port}");
+        let mut child = Command::new(CTL)
+            .args(["sim", "--listen", &addr])
+            .stderr(Stdio::piped())
+            .spawn()
+            .expect("ndo-smc-ctl sim starts");
+        // It says where it listens once it does.
+        let mut line = String::new();
+        let mut stderr = BufReader::new(child.stderr.take().expect("piped"));
+        stderr.read_line(&mut line).expect("sim writes its address");
+        assert!(line.contains(&addr), "{line}");
+        Sim(child, addr, stderr)
+    }
+
+    fn ctl(&self, args: &[&str]) -> std::process::Output {
+        Command::new(CTL)
+            .args(["--tcp", &self.1])
+            .args(args)
+            .output()
+            .expect("ndo-smc-ctl runs")
+    }
+}
+
+impl Drop for Sim {
+    fn drop(&mut self) {
+        let _ = self.0.kill();
+        let _ = self.0.wait();
+    }
+}
+
+#[test]
+fn play_with_log_records_the_profile_s_telemetry() {
+    let dir = tempfile::tempdir().unwrap();
+    let profile = dir.path().join("profile.csv");
+    std::fs::write(
+        &profile,
+        "t_s,w_r_rad_s,w_l_rad_s\n0,0,0\n0.2,4,2\n0.8,-3,3\n1.4,-3,3\n",
+    )
+    .unwrap();
+    let log = dir.path().join("log.csv");
+    let sim = Sim::start();
+    // A generous command timeout: the simulated board runs in real time on a machine
+    // that may be busy with other tests, and a late reference must not end the run.
+    let set = sim.ctl(&["set", "telemetry.rate_hz=250", "safety.command_timeout_s=2"]);
+    assert!(
+        set.status.success(),
+        "{}",
+        String::from_utf8_lossy(&set.stderr)
+    );
+    let out = sim.ctl(&[
+        "play",
+        profile.to_str().unwrap(),
+        "--arm",
+        "--rate",
+        "100",
+        "--log",
+        log.to_str().unwrap(),
+    ]);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{stdout}{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+
+    let mut reader = csv::Reader::from_path(&log).unwrap();
+    let header = reader.headers().unwrap().clone();
+    let col = |name: &str| {
+        header
+            .iter()
+            .position(|h| h == name)
+            .unwrap_or_else(|| panic!("no column {name} in {header:?}"))
+    };
+    let (t, w_ref_r, w_ref_l) = (col("t_s"), col("w_ref_r_rad_s"), col("w_ref_l_rad_s"));
+    for name in ["tau_r_nm", "tau_l_nm", "w_r_rad_s", "w_l_rad_s"] {
+        col(name);
+    }
+    let rows: Vec<csv::StringRecord> = reader.records().map(Result::unwrap).collect();
+    let num = |r: &csv::StringRecord, c: usize| r[c].parse::<f64>().unwrap();
+    // 1.41 s at 250 Hz: about 350 samples; allow for a slow machine, not for a log of
+    // a handful of rows.
+    assert!(rows.len() >= 100, "{} rows", rows.len());
+    assert!(
+        stdout.contains(&format!("{} telemetry samples", rows.len())),
+        "{stdout}"
+    );
+    let times: Vec<f64> = rows.iter().map(|r| num(r, t)).collect();
+    assert!(times.windows(2).all(|w| w[1] > w[0]), "time increases");
+    // The profile's second and third steps reach the board while it is logged.
+    let refs: Vec<(f64, f64)> = rows
+        .iter()
+        .map(|r| (num(r, w_ref_r), num(r, w_ref_l)))
+        .collect();
+    let seen = |f: &dyn Fn(f64, f64) -> bool| refs.iter().any(|&(r, l)| f(r, l));
+    assert!(
+        seen(&|r, l| r > 3.0 && l > 1.5),
+        "no (4, 2) in {} rows",
+        refs.len()
+    );
+    assert!(
+        seen(&|r, l| r < -2.0 && l > 2.0),
+        "no (-3, 3) in {} rows",
+        refs.len()
+    );
+}
