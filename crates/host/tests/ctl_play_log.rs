@@ -9,7 +9,11 @@ const CTL: &str = env!("CARGO_BIN_EXE_ndo-smc-ctl");
 
 /// A simulated board on a free local port; killed on drop. Its stderr stays open (it
 /// logs each connection there).
-struct Sim(Child, String, BufReader<std::process::ChildStderr>);
+struct Sim {
+    child: Child,
+    addr: String,
+    _stderr: BufReader<std::process::ChildStderr>,
+}
 
 impl Sim {
     fn start() -> Self {
@@ -28,12 +32,16 @@ impl Sim {
         let mut stderr = BufReader::new(child.stderr.take().expect("piped"));
         stderr.read_line(&mut line).expect("sim writes its address");
         assert!(line.contains(&addr), "{line}");
-        Sim(child, addr, stderr)
+        Sim {
+            child,
+            addr,
+            _stderr: stderr,
+        }
     }
 
     fn ctl(&self, args: &[&str]) -> std::process::Output {
         Command::new(CTL)
-            .args(["--tcp", &self.1])
+            .args(["--tcp", &self.addr])
             .args(args)
             .output()
             .expect("ndo-smc-ctl runs")
@@ -42,8 +50,8 @@ impl Sim {
 
 impl Drop for Sim {
     fn drop(&mut self) {
-        let _ = self.0.kill();
-        let _ = self.0.wait();
+        let _ = self.child.kill();
+        let _ = self.child.wait();
     }
 }
 
