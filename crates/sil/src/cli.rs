@@ -63,6 +63,56 @@ pub struct Cli {
 pub enum Command {
     /// Write a commented starter scenario for your robot and path that runs as written.
     New(NewArgs),
+    /// Tune one controller's gains on the scenario's `[tune]` ensemble (docs/tune.md).
+    Tune(TuneArgs),
+}
+
+/// `ndo-smc-sil tune`'s arguments.
+#[derive(Debug, Clone, PartialEq, clap::Args)]
+pub struct TuneArgs {
+    /// Scenario file with a `[tune]` section (default: the reference scenario, `[tune]` defaults).
+    #[arg(long, value_name = "FILE")]
+    pub scenario: Option<PathBuf>,
+    /// The controller whose gains are tuned (smc_ndo, smc or pid; also pid_fwd, smc_ndo_fixed).
+    #[arg(long, value_name = "NAME", value_enum)]
+    pub controller: Controller,
+    /// Seed of the ensemble draws (overrides `tune.seed`).
+    #[arg(long, value_name = "S")]
+    pub seed: Option<u64>,
+    /// Cost evaluations per weight (overrides `tune.evaluations`).
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=100_000))]
+    pub evaluations: Option<u32>,
+    /// Weight w of hf_u in the cost, repeatable: one search each (overrides `tune.weights`).
+    #[arg(long = "weight", value_name = "W", value_parser = non_negative)]
+    pub weights: Vec<f64>,
+    /// White wheel-speed noise σ [rad/s] of every member (overrides `tune.noise_std_dev`).
+    #[arg(long, value_name = "SIGMA", value_parser = non_negative)]
+    pub noise_std_dev: Option<f64>,
+    /// Output directory for gains.toml, tune.json and pareto.svg.
+    #[arg(long, value_name = "DIR", default_value = "target/tune")]
+    pub out: PathBuf,
+}
+
+fn non_negative(s: &str) -> Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(v) if v.is_finite() && v >= 0.0 => Ok(v),
+        _ => Err(format!("`{s}` is not a finite number >= 0")),
+    }
+}
+
+impl TuneArgs {
+    /// The library's request for these arguments.
+    pub fn request(&self) -> crate::tune::job::Request {
+        crate::tune::job::Request {
+            scenario: self.scenario.clone(),
+            controller: self.controller,
+            seed: self.seed,
+            evaluations: self.evaluations.map(|n| n as usize),
+            weights: self.weights.clone(),
+            noise_std_dev: self.noise_std_dev,
+            out: self.out.clone(),
+        }
+    }
 }
 
 /// `ndo-smc-sil new`'s arguments (SI units).
@@ -149,5 +199,51 @@ mod tests {
         let e = parse(&["--runs", "0"]).unwrap_err().to_string();
         assert!(e.contains("--runs"), "{e}");
         assert!(parse(&["--runs", "-3"]).is_err());
+    }
+
+    #[test]
+    fn tune_arguments_are_parsed_and_checked() {
+        let c = parse(&[
+            "tune",
+            "--controller",
+            "smc",
+            "--seed",
+            "5",
+            "--evaluations",
+            "40",
+            "--weight",
+            "0.5",
+            "--weight",
+            "2",
+            "--noise-std-dev",
+            "0.01",
+        ])
+        .unwrap();
+        let Some(Command::Tune(t)) = c.command else {
+            panic!("not tune: {c:?}");
+        };
+        let r = t.request();
+        assert_eq!(
+            (
+                r.controller,
+                r.seed,
+                r.evaluations,
+                r.weights,
+                r.noise_std_dev
+            ),
+            (
+                Controller::Smc,
+                Some(5),
+                Some(40),
+                vec![0.5, 2.0],
+                Some(0.01)
+            )
+        );
+        assert_eq!(r.out, PathBuf::from("target/tune"));
+        let e = parse(&["tune", "--controller", "smc", "--weight=-1"]).unwrap_err();
+        assert!(e.to_string().contains("--weight"), "{e}");
+        let e = parse(&["tune", "--controller", "smc", "--evaluations", "0"]).unwrap_err();
+        assert!(e.to_string().contains("--evaluations"), "{e}");
+        assert!(parse(&["tune"]).is_err(), "--controller is required");
     }
 }

@@ -23,6 +23,18 @@ fn main() -> ExitCode {
             }
         };
     }
+    if let Some(Command::Tune(args)) = &cli.command {
+        return match ndo_smc_sil::tune::job::tune(&args.request()) {
+            Ok(outcome) => {
+                print!("{}", outcome.summary);
+                ExitCode::SUCCESS
+            }
+            Err(e) => {
+                eprintln!("ndo-smc-sil tune: error: {e}");
+                ExitCode::FAILURE
+            }
+        };
+    }
     let started = std::time::Instant::now();
     match run::run(&cli) {
         Ok(outcome) => {

@@ -13,6 +13,7 @@ mod known;
 mod reference;
 mod soak;
 pub mod starter;
+mod tune;
 mod validate;
 
 pub use criteria::{Bound, Criterion};
@@ -21,6 +22,7 @@ pub use gains::{LawConfig, NdoSection, PiSection};
 pub use known::KnownDeviation;
 pub use reference::{PathKind, ReferencePoint, ReferenceSection, Segment};
 pub use soak::SoakSection;
+pub use tune::{TuneBounds, TuneSection};
 
 use crate::controller::Controller;
 use ndo_smc::{KanayamaGains, SmcGains};
@@ -404,6 +406,10 @@ pub struct Scenario {
     pub soak: Option<SoakSection>,
     /// Firmware job outputs shown in the report (`[firmware]`).
     pub firmware: FirmwareSection,
+    /// The ensemble and search of `ndo-smc-sil tune` (`[tune]`); left out, the defaults
+    /// of `docs/tune.md` when tuning, nothing otherwise.
+    #[serde(default)]
+    pub tune: Option<TuneSection>,
     /// The file and text it was read from (empty for a scenario built in code).
     #[serde(skip)]
     pub origin: Origin,
@@ -457,6 +463,7 @@ impl Default for Scenario {
             fault_controllers: vec![Controller::Pid, Controller::Smc, Controller::SmcNdo],
             soak: Some(SoakSection::default()),
             firmware: FirmwareSection::default(),
+            tune: None,
             origin: Origin::default(),
         }
     }

@@ -38,7 +38,7 @@ fn parse_errors_name_path_and_line() {
         "window (line 2): unknown field `window`, expected one of `presets`, `controllers`, \
          `run`, `reference`, `initial`, `outer_loop`, `smc`, `smc_ndo`, `smc_ndo_fixed`, `pid`, \
          `pid_fwd`, `robots`, `plant`, `outputs`, `budget`, `studies`, `paper_claims`, `criteria`, `known_deviations`, `faults`, \
-         `fault_controllers`, `soak`, `firmware`"
+         `fault_controllers`, `soak`, `firmware`, `tune`"
     );
     assert!(
         err("[run]\nperiod_s = \"fast\"\n").starts_with("run.period_s (line 2): invalid type"),

@@ -66,6 +66,11 @@ impl Scenario {
         self.validate_presets()?;
         self.validate_extras()?;
         super::faults::validate_all(&self.faults, self.run.duration_s, self.run.period_s)?;
+        if let Some(t) = &self.tune {
+            t.validate(self.run.period_s, self.run.duration_s, |p| {
+                self.robot(p).is_some()
+            })?;
+        }
         self.validate_soak()
     }
 

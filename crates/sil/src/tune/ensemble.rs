@@ -1,0 +1,236 @@
+//! The tuning ensemble: members drawn from `[tune]` (terrain seed, plant mass and
+//! inertia, wheel-speed noise, path), each with an index, and the evaluation of one
+//! member with one set of gains as a pure function of the two.
+//!
+//! Member i's draw depends only on the seed and on i (draws are taken in index order
+//! from one SplitMix64 stream, as the robustness sweep's): members 0..n_tuning are the
+//! tuning set, the next n_held_out the held-out set, so any index range can be
+//! evaluated on its own (e.g. one shard of a larger run).
+
+use crate::controller::Controller;
+use crate::plan::{Plan, core_error};
+use crate::scenario::{LawConfig, Scenario, ScenarioError, TuneSection};
+use crate::sim::closed_loop::LoopSetup;
+use crate::verdict::error::VerdictError;
+use crate::verdict::metrics::{Metrics, MetricsConfig};
+use crate::verdict::score::score;
+use ndo_smc::NominalModel;
+use ndo_smc_plant::{NoiseTable, SpeedNoiseConfig, SplitMix64};
+use rayon::prelude::*;
+use serde::Serialize;
+use std::ops::Range;
+
+/// What varies between members.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Draw {
+    /// The member's index (0-based; tuning members first).
+    pub index: usize,
+    /// Terrain-noise seed.
+    pub terrain_seed: u64,
+    /// Seed of the wheel-speed noise stream.
+    pub sensor_seed: u64,
+    /// Plant mass / nominal mass.
+    pub mass_factor: f64,
+    /// Plant yaw inertia / nominal.
+    pub inertia_factor: f64,
+    /// White wheel-speed noise σ \[rad/s\].
+    pub noise_std_dev: f64,
+    /// Index into the ensemble's paths (member i: i mod the number of paths).
+    pub path: usize,
+}
+
+/// The first `n` draws of `section` (per member two seeds, then the three uniforms).
+pub fn draws(section: &TuneSection, n: usize) -> Vec<Draw> {
+    let mut rng = SplitMix64::new(section.seed);
+    let within = |[lo, hi]: [f64; 2], u: f64| lo + (hi - lo) * u;
+    let paths = section.paths.len().max(1);
+    (0..n)
+        .map(|index| {
+            let terrain_seed = rng.next_u64();
+            let sensor_seed = rng.next_u64();
+            let mass_factor = within(section.mass_factor, rng.uniform());
+            let inertia_factor = within(section.inertia_factor, rng.uniform());
+            let noise_std_dev = within(section.noise_std_dev, rng.uniform());
+            Draw {
+                index,
+                terrain_seed,
+                sensor_seed,
+                mass_factor,
+                inertia_factor,
+                noise_std_dev,
+                path: index % paths,
+            }
+        })
+        .collect()
+}
+
+/// One member: its draw and the closed-loop setup made from it.
+#[derive(Debug, Clone)]
+pub struct Member {
+    /// What was drawn.
+    pub draw: Draw,
+    /// Plant, noise, period, reference and X₀ of its run.
+    pub setup: LoopSetup,
+    /// The controllers' nominal model (the preset's nominal parameters, not the drawn plant).
+    pub model: NominalModel,
+}
+
+/// The result of one member's run with one set of gains.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Outcome {
+    /// The run's metrics (spec §5, `t_conv` against Φ = 0.1 rad/s for every controller).
+    Ran(Metrics),
+    /// A core builder rejected the gains: the candidate is infeasible.
+    Rejected,
+}
+
+/// Every member of a `[tune]` ensemble, ready to run.
+#[derive(Debug, Clone)]
+pub struct Ensemble {
+    /// The scenario (outer loop, period) every controller is built with.
+    scenario: Scenario,
+    /// The robot preset of every member.
+    pub preset: String,
+    /// Tuning members, then held-out members.
+    pub members: Vec<Member>,
+    /// Number of tuning members (the first ones).
+    pub tuning: usize,
+    /// The metrics' windows; Φ = 0.1 rad/s for `t_conv` whatever the candidate's Φ.
+    pub metrics: MetricsConfig,
+}
+
+impl Ensemble {
+    /// The ensemble `section` describes on `scenario` (its robot preset, outer loop and
+    /// period, its `[reference]` unless `section.paths` lists paths).
+    ///
+    /// # Errors
+    /// A path or robot that cannot be built, named by its scenario path.
+    pub fn new(scenario: &Scenario, section: &TuneSection) -> Result<Self, ScenarioError> {
+        let preset = match &section.preset {
+            Some(p) => p.clone(),
+            None => scenario.presets.first().cloned().unwrap_or_default(),
+        };
+        let mut base = scenario.clone();
+        base.presets = vec![preset.clone()];
+        base.controllers = vec![Controller::SmcNdo];
+        base.run.duration_s = section.duration(scenario.run.duration_s);
+        let own_path = vec![scenario.reference.clone()];
+        let paths = if section.paths.is_empty() {
+            &own_path
+        } else {
+            &section.paths
+        };
+        let mut plans = Vec::new();
+        for (i, path) in paths.iter().enumerate() {
+            let mut s = base.clone();
+            if !section.paths.is_empty() {
+                s.reference = path.clone();
+                s.initial = None;
+            }
+            let plan = Plan::new(&s, &[], &[]).map_err(|mut e| {
+                if !section.paths.is_empty() {
+                    e.path = format!("tune.paths[{i}]: {}", e.path);
+                }
+                e
+            })?;
+            let Some(p) = plan.presets.into_iter().next() else {
+                return Err(ScenarioError::new("tune.preset", "no preset to tune on"));
+            };
+            plans.push(p);
+        }
+        let tuning = section.tuning_members;
+        let members = draws(section, tuning + section.held_out_members)
+            .into_iter()
+            .map(|d| {
+                let p = &plans[d.path];
+                let mut setup = p.setup.clone();
+                setup.plant.seed = d.terrain_seed;
+                setup.noise = NoiseTable::new(d.terrain_seed, setup.period_s, setup.steps);
+                setup.plant.robot.mass_factor = d.mass_factor;
+                setup.plant.robot.inertia_factor = d.inertia_factor;
+                setup.plant.sensor.speed_noise =
+                    (d.noise_std_dev > 0.0).then_some(SpeedNoiseConfig {
+                        std_dev: d.noise_std_dev,
+                        seed: d.sensor_seed,
+                    });
+                Member {
+                    draw: d,
+                    setup,
+                    model: p.model,
+                }
+            })
+            .collect();
+        Ok(Self {
+            scenario: base,
+            preset,
+            members,
+            tuning,
+            metrics: MetricsConfig::default(),
+        })
+    }
+
+    /// Indices of the tuning set.
+    pub fn tuning_set(&self) -> Range<usize> {
+        0..self.tuning
+    }
+
+    /// Indices of the held-out set.
+    pub fn held_out_set(&self) -> Range<usize> {
+        self.tuning..self.members.len()
+    }
+
+    /// The scenario's own gains of `controller` (the "paper" gains in `scenarios/paper.toml`).
+    pub fn scenario_law(&self, controller: Controller) -> LawConfig {
+        self.scenario.law_config(controller)
+    }
+
+    /// Member `index` run with `controller`'s law `law`: a pure function of the two (the
+    /// same arguments give the same bits on any thread or machine).
+    ///
+    /// # Errors
+    /// An index outside the ensemble, or a run that cannot start (a plant the scenario's
+    /// checks should have refused).
+    pub fn evaluate(
+        &self,
+        index: usize,
+        controller: Controller,
+        law: &LawConfig,
+    ) -> Result<Outcome, VerdictError> {
+        let Some(m) = self.members.get(index) else {
+            return Err(VerdictError::Scenario(ScenarioError::new(
+                "tune",
+                format!(
+                    "member {index} is not in the ensemble of {}",
+                    self.members.len()
+                ),
+            )));
+        };
+        let Ok(factory) = Plan::factory(&self.scenario, &m.model, law) else {
+            return Ok(Outcome::Rejected);
+        };
+        score(&m.setup, &factory, controller, &self.preset, &self.metrics).map(Outcome::Ran)
+    }
+
+    /// Why the core rejects `law`, or `None` when it builds (for messages).
+    pub fn rejection(&self, controller: Controller, law: &LawConfig) -> Option<ScenarioError> {
+        let m = self.members.first()?;
+        Plan::factory(&self.scenario, &m.model, law)
+            .err()
+            .map(|e| core_error(e, controller.name(), &self.preset))
+    }
+
+    /// [`Self::evaluate`] on every index of `set`, in parallel, results in index order.
+    ///
+    /// # Errors
+    /// As [`Self::evaluate`].
+    pub fn evaluate_set(
+        &self,
+        set: Range<usize>,
+        controller: Controller,
+        law: &LawConfig,
+    ) -> Result<Vec<Outcome>, VerdictError> {
+        set.into_par_iter()
+            .map(|i| self.evaluate(i, controller, law))
+            .collect()
+    }
+}

@@ -1,0 +1,179 @@
+//! The search space: a controller's tunable gains as a vector of natural logarithms,
+//! each within its `[tune.bounds]`, and back into the scenario's own gain types.
+
+use crate::controller::Controller;
+use crate::scenario::{LawConfig, TuneBounds};
+
+/// One tunable gain.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Knob {
+    /// Its field in the controller's scenario section (`lambda`, `observer.gain`).
+    pub field: &'static str,
+    /// Its unit (`1/s`, `rad/s²`, `rad/s`).
+    pub unit: &'static str,
+    /// Bounds of its natural logarithm, \[ln lo, ln hi\].
+    pub ln_bounds: [f64; 2],
+}
+
+/// The gains of one controller that the tuner varies; everything else (switching law,
+/// discretisation, PI inertia mode, fixed point) stays as in the scenario.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Space {
+    /// The controller tuned.
+    pub controller: Controller,
+    /// Its gains in the scenario (the start of the search).
+    pub base: LawConfig,
+    /// The gains varied, in vector order.
+    pub knobs: Vec<Knob>,
+}
+
+fn knob(field: &'static str, unit: &'static str, [lo, hi]: [f64; 2]) -> Knob {
+    Knob {
+        field,
+        unit,
+        ln_bounds: [lo.ln(), hi.ln()],
+    }
+}
+
+#[allow(clippy::cast_possible_truncation)] // the core's gains are f32
+fn gain(x: f64) -> f32 {
+    x.exp() as f32
+}
+
+impl Space {
+    /// The space of `controller`, starting from `base` (its scenario gains), within `bounds`.
+    pub fn new(controller: Controller, base: LawConfig, bounds: &TuneBounds) -> Self {
+        let smc = [
+            knob("lambda", "1/s", bounds.lambda),
+            knob("switching_gain", "rad/s²", bounds.switching_gain),
+            knob("boundary_layer", "rad/s", bounds.boundary_layer),
+        ];
+        let knobs = match base {
+            LawConfig::Pi(_) => vec![knob("bandwidth", "rad/s", bounds.bandwidth)],
+            LawConfig::Smc(_) => smc.to_vec(),
+            LawConfig::Ndo { .. } => {
+                let mut k = smc.to_vec();
+                k.push(knob("observer.gain", "1/s", bounds.observer_gain));
+                k
+            }
+        };
+        Self {
+            controller,
+            base,
+            knobs,
+        }
+    }
+
+    /// Number of gains varied.
+    pub fn dims(&self) -> usize {
+        self.knobs.len()
+    }
+
+    /// `x` moved into the bounds, and the squared distance it moved (in ln units²).
+    pub fn project(&self, x: &[f64]) -> (Vec<f64>, f64) {
+        let mut moved = 0.0;
+        let inside = self
+            .knobs
+            .iter()
+            .zip(x)
+            .map(|(k, &v)| {
+                let [lo, hi] = k.ln_bounds;
+                let p = if v.is_nan() { lo } else { v.clamp(lo, hi) };
+                moved += (v - p).powi(2);
+                p
+            })
+            .collect();
+        (inside, if moved.is_nan() { f64::MAX } else { moved })
+    }
+
+    /// The natural logarithms of `law`'s varied gains, in vector order.
+    pub fn ln_gains(&self, law: &LawConfig) -> Vec<f64> {
+        self.values(law).iter().map(|v| v.ln()).collect()
+    }
+
+    /// The start of the search: the scenario's gains, moved into the bounds.
+    pub fn start(&self) -> Vec<f64> {
+        self.project(&self.ln_gains(&self.base)).0
+    }
+
+    /// The law with the gains exp(`x`) (rounded to f32), the rest as in the scenario.
+    pub fn law(&self, x: &[f64]) -> LawConfig {
+        let at = |i: usize| gain(x.get(i).copied().unwrap_or(f64::NAN));
+        let mut law = self.base;
+        match &mut law {
+            LawConfig::Pi(p) => p.bandwidth = at(0),
+            LawConfig::Smc(g) => {
+                (g.lambda, g.switching_gain, g.boundary_layer) = (at(0), at(1), at(2));
+            }
+            LawConfig::Ndo { gains, .. } => {
+                (gains.lambda, gains.switching_gain, gains.boundary_layer) = (at(0), at(1), at(2));
+                gains.observer.gain = at(3);
+            }
+        }
+        law
+    }
+
+    /// `law`'s varied gains in their units, in vector order.
+    pub fn values(&self, law: &LawConfig) -> Vec<f64> {
+        match law {
+            LawConfig::Pi(p) => vec![f64::from(p.bandwidth)],
+            LawConfig::Smc(g) => vec![
+                f64::from(g.lambda),
+                f64::from(g.switching_gain),
+                f64::from(g.boundary_layer),
+            ],
+            LawConfig::Ndo { gains, .. } => vec![
+                f64::from(gains.lambda),
+                f64::from(gains.switching_gain),
+                f64::from(gains.boundary_layer),
+                f64::from(gains.observer.gain),
+            ],
+        }
+    }
+}
+
+/// A TOML float that reads back as exactly `x` in f32: the shortest decimal of the f32.
+fn float(x: f32) -> toml::Value {
+    toml::Value::Float(format!("{x}").parse().unwrap_or(f64::from(x)))
+}
+
+/// `value` as TOML (an enum of the core, through its serde names).
+fn named<T: serde::Serialize>(value: T) -> toml::Value {
+    toml::Value::try_from(value).unwrap_or_else(|e| toml::Value::String(e.to_string()))
+}
+
+/// The section `[controller]` of a scenario that sets `law`'s gains: a scenario file on
+/// its own (every other section at its default), or a block to paste into one.
+pub fn gains_toml(controller: Controller, law: &LawConfig, header: &str) -> String {
+    let mut t = toml::Table::new();
+    match law {
+        LawConfig::Pi(p) => {
+            t.insert("bandwidth".into(), float(p.bandwidth));
+            t.insert("mode".into(), named(p.mode));
+        }
+        LawConfig::Smc(g) => {
+            t.insert("lambda".into(), float(g.lambda));
+            t.insert("switching_gain".into(), float(g.switching_gain));
+            t.insert("boundary_layer".into(), float(g.boundary_layer));
+            t.insert("law".into(), named(g.law));
+        }
+        LawConfig::Ndo { gains, .. } => {
+            t.insert("lambda".into(), float(gains.lambda));
+            t.insert("switching_gain".into(), float(gains.switching_gain));
+            t.insert("boundary_layer".into(), float(gains.boundary_layer));
+            t.insert("law".into(), named(gains.law));
+            let mut o = toml::Table::new();
+            o.insert("gain".into(), float(gains.observer.gain));
+            o.insert(
+                "discretisation".into(),
+                named(gains.observer.discretisation),
+            );
+            t.insert("observer".into(), toml::Value::Table(o));
+        }
+    }
+    let mut doc = toml::Table::new();
+    doc.insert(controller.name().into(), toml::Value::Table(t));
+    let body = toml::to_string(&doc).unwrap_or_default();
+    let comment: String = header.lines().map(|l| format!("# {l}\n")).collect();
+    format!("{comment}{body}")
+}
