@@ -14,7 +14,7 @@
 //! 4. [`verdict`]: metrics, claims, agreement, golden traces, faults, soak, studies,
 //!    budget: each returns its data plus [`verdict::Finding`]s.
 //! 5. [`report`]: report.md and its sections, JSON files, figures, replay files.
-//! 5½. [`tune`]: gains tuned offline on an ensemble of runs, checked on held-out runs.
+//!    - then [`tune`]: gains tuned offline on an ensemble of runs, checked on held-out runs.
 //! 6. [`run`] (the job, one step after another) and [`cli`] (its arguments).
 //!
 //! `docs/sil.md` describes every format; `docs/design.md` has the code map.
