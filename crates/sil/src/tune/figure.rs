@@ -57,7 +57,23 @@ fn log_range(values: impl Iterator<Item = f64>) -> Option<std::ops::Range<f64>> 
     let (lo, hi) = values.fold((f64::INFINITY, 0.0f64), |(lo, hi), v| {
         (lo.min(v), hi.max(v))
     });
-    (lo.is_finite() && lo > 0.0).then(|| lo / 1.6..hi * 1.6)
+    // Whole decades, so that the log axis has labelled ticks however narrow the data.
+    (lo.is_finite() && lo > 0.0)
+        .then(|| 0.999 * 10f64.powf(lo.log10().floor())..10f64.powf((hi * 1.0001).log10().ceil()))
+}
+
+/// `v` to three significant digits, without trailing zeros (axis labels).
+fn three_digits(v: f64) -> String {
+    if !(v.is_finite() && v > 0.0) {
+        return format!("{v}");
+    }
+    let decimals = (2.0 - v.log10().floor()).max(0.0) as usize;
+    let s = format!("{v:.decimals$}");
+    if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        s
+    }
 }
 
 /// The figure as SVG text, titled `title`.
@@ -83,6 +99,8 @@ pub fn svg(title: &str, series: &[Series]) -> Result<String, FigureError> {
             .map_err(e)?;
         chart
             .configure_mesh()
+            .x_label_formatter(&|v| three_digits(*v))
+            .y_label_formatter(&|v| three_digits(*v))
             .x_desc("control activity: mean hf_u, held-out members [N m]")
             .y_desc("tracking: mean dev_rms, held-out members [mm]")
             .label_style(("sans-serif", 16))
@@ -129,11 +147,12 @@ pub fn svg(title: &str, series: &[Series]) -> Result<String, FigureError> {
                 });
             chart
                 .draw_series(s.points.iter().filter(drawable).map(|p| {
-                    Text::new(
-                        p.label.clone(),
-                        (p.hf_u, p.dev_rms * 1e3),
-                        ("sans-serif", 15).into_font().color(&colour),
-                    )
+                    EmptyElement::at((p.hf_u, p.dev_rms * 1e3))
+                        + Text::new(
+                            p.label.clone(),
+                            (10, -18),
+                            ("sans-serif", 15).into_font().color(&colour),
+                        )
                 }))
                 .map_err(e)?;
         }

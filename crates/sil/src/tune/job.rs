@@ -414,14 +414,14 @@ pub fn pareto_series(r: &TuneRecord) -> Vec<Series> {
             points: r
                 .weights
                 .iter()
-                .map(|w| point(&w.tuned.held_out, format!("  w = {}", w.weight)))
+                .map(|w| point(&w.tuned.held_out, format!("w = {}", w.weight)))
                 .collect(),
         },
         Series {
             label: format!("{} with the scenario's gains", r.controller.label()),
             rgb,
             marker: Marker::Scenario,
-            points: vec![point(&r.scenario_gains.held_out, "  scenario gains".into())],
+            points: vec![point(&r.scenario_gains.held_out, "scenario gains".into())],
         },
     ]
 }

@@ -1,0 +1,72 @@
+//! One Pareto figure from several `ndo-smc-sil tune` outputs (e.g. PI, SMC and SMC-NDO
+//! tuned on the same ensemble): held-out mean dev_rms against mean hf_u, one series of
+//! tuned points per controller and each controller's scenario gains.
+//!
+//! `cargo run --release -p ndo-smc-sil --example tune_compare -- OUT.svg TITLE DIR...`
+
+use ndo_smc_sil::controller::Controller;
+use ndo_smc_sil::report::plots::color;
+use ndo_smc_sil::tune::figure::{self, Marker, Point, Series};
+use serde_json::Value;
+use std::process::ExitCode;
+
+fn point(score: &Value, label: String) -> Point {
+    let get = |k: &str| score[k].as_f64().unwrap_or(f64::NAN);
+    Point {
+        hf_u: get("hf_u"),
+        dev_rms: get("dev_rms"),
+        label,
+    }
+}
+
+fn series(dir: &str) -> Result<Vec<Series>, String> {
+    let file = std::path::Path::new(dir).join("tune.json");
+    let text = std::fs::read_to_string(&file).map_err(|e| format!("{}: {e}", file.display()))?;
+    let r: Value = serde_json::from_str(&text).map_err(|e| format!("{}: {e}", file.display()))?;
+    let c: Controller = serde_json::from_value(r["controller"].clone())
+        .map_err(|e| format!("{}: controller: {e}", file.display()))?;
+    let rgb = color(c);
+    let weights = r["weights"].as_array().cloned().unwrap_or_default();
+    Ok(vec![
+        Series {
+            label: format!("{} tuned", c.label()),
+            rgb: (rgb.0, rgb.1, rgb.2),
+            marker: Marker::Tuned,
+            points: weights
+                .iter()
+                .map(|w| point(&w["tuned"]["held_out"], format!("w = {}", w["weight"])))
+                .collect(),
+        },
+        Series {
+            label: format!("{}, scenario gains", c.label()),
+            rgb: (rgb.0, rgb.1, rgb.2),
+            marker: Marker::Scenario,
+            points: vec![point(&r["scenario_gains"]["held_out"], String::new())],
+        },
+    ])
+}
+
+fn main() -> ExitCode {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let [out, title, dirs @ ..] = args.as_slice() else {
+        eprintln!("usage: tune_compare OUT.svg TITLE DIR...");
+        return ExitCode::from(2);
+    };
+    let mut all = Vec::new();
+    for d in dirs {
+        match series(d) {
+            Ok(s) => all.extend(s),
+            Err(e) => {
+                eprintln!("tune_compare: {e}");
+                return ExitCode::FAILURE;
+            }
+        }
+    }
+    match figure::write(std::path::Path::new(out), title, &all) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("tune_compare: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}
