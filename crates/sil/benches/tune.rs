@@ -34,6 +34,12 @@ fn evaluation(c: &mut Criterion) {
     group.bench_function("smc_ndo_40s_run_only", |b| {
         b.iter(|| simulate(&member.setup, factory.instantiate().as_mut(), true).expect("runs"))
     });
+    // The same member without the wheel-speed noise: what drawing it costs.
+    let mut quiet = member.setup.clone();
+    quiet.plant.sensor.speed_noise = None;
+    group.bench_function("smc_ndo_40s_run_only_no_speed_noise", |b| {
+        b.iter(|| simulate(&quiet, factory.instantiate().as_mut(), true).expect("runs"))
+    });
     let trace = simulate(&member.setup, factory.instantiate().as_mut(), true).expect("runs");
     group.bench_function("smc_ndo_40s_metrics_only", |b| {
         b.iter(|| Metrics::compute(black_box(&trace), &ensemble.metrics).expect("long enough"))
