@@ -17,8 +17,9 @@
 //! 5. [`report`]: report.md and its sections, JSON files, figures, replay files;
 //!    [`export`]: a scenario's robot and gains as the board's parameter file;
 //!    [`sweep`]: the robustness sweep alone, whole or one shard, and the merge.
-//! 6. [`identify`]: the wheel-space model from a log (filtered least squares), the
-//!    excitation profile and its SIL recording.
+//! 6. The tools on top of the harness: [`identify`] (the wheel-space model from a log by
+//!    filtered least squares, the excitation profile and its SIL recording), then
+//!    [`tune`] (gains tuned offline on an ensemble of runs, checked on held-out runs).
 //! 7. [`run`] (the job, one step after another) and [`cli`] (its arguments).
 //!
 //! `docs/sil.md` describes every format; `docs/design.md` has the code map.
@@ -44,6 +45,7 @@ pub mod export;
 pub mod sweep;
 
 pub mod identify;
+pub mod tune;
 
 pub mod cli;
 pub mod run;

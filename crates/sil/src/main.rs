@@ -15,6 +15,21 @@ fn main() -> ExitCode {
         Some(Command::Sweep(args)) => sweep_command(args),
         Some(Command::Merge(args)) => merge_command(args),
         Some(Command::BoardParams(args)) => board_params(args),
+        Some(Command::Tune(args)) => tune(args),
+    }
+}
+
+/// `ndo-smc-sil tune`: gains tuned on the scenario's ensemble.
+fn tune(args: &ndo_smc_sil::cli::TuneArgs) -> ExitCode {
+    match ndo_smc_sil::tune::job::tune(&args.request()) {
+        Ok(outcome) => {
+            print!("{}", outcome.summary);
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("ndo-smc-sil tune: error: {e}");
+            ExitCode::FAILURE
+        }
     }
 }
 
