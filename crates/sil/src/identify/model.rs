@@ -193,8 +193,8 @@ impl Estimate {
     /// The `[robots.NAME]` table for a scenario; `None` without the geometry.
     ///
     /// # Errors
-    /// [`ModelError::NotPhysical`] when m, I or b come out ≤ 0 (the snippet would be
-    /// refused by the scenario's checks).
+    /// [`ModelError::NotPhysical`] when m or I come out ≤ 0, or b below 0 by more than
+    /// two standard errors (the snippet would be refused by the scenario's checks).
     pub fn robot_snippet(&self, name: &str, source: &str) -> Result<Option<String>, ModelError> {
         let Some(body) = &self.body else {
             return Ok(None);
@@ -202,12 +202,12 @@ impl Estimate {
         for (parameter, value) in [
             ("mass", body.mass.value),
             ("yaw_inertia", body.yaw_inertia.value),
-            ("viscous_friction", self.viscous_friction.value),
         ] {
             if !(value.is_finite() && value > 0.0) {
                 return Err(ModelError::NotPhysical { parameter, value });
             }
         }
+        let viscous = self.viscous_friction_for_model()?;
         let mut t = String::new();
         let _ = writeln!(
             t,
@@ -243,11 +243,19 @@ impl Estimate {
             "wheel_inertia = {}         # [kg m²] (assumed; the fit sees only m·r²/2 + I_w and 2·I·r²/b² + I_w)",
             body.wheel_inertia_assumed
         );
-        let _ = writeln!(
-            t,
-            "viscous_friction = {:.6}  # [N m s/rad] per wheel ± {:.2e}",
-            self.viscous_friction.value, self.viscous_friction.std_error
-        );
+        if viscous == self.viscous_friction.value {
+            let _ = writeln!(
+                t,
+                "viscous_friction = {:.6}  # [N m s/rad] per wheel ± {:.2e}",
+                self.viscous_friction.value, self.viscous_friction.std_error
+            );
+        } else {
+            let _ = writeln!(
+                t,
+                "viscous_friction = 0.0     # [N m s/rad] per wheel: the fit's {:.6} ± {:.2e} is not told apart from 0",
+                self.viscous_friction.value, self.viscous_friction.std_error
+            );
+        }
         let _ = writeln!(
             t,
             "torque_limit = {:.3}       # [N m] the largest |torque| in the log: set your drive's limit",
@@ -258,6 +266,28 @@ impl Estimate {
              inertia_factor = 1.0\n",
         );
         Ok(Some(t))
+    }
+
+    /// The viscous friction the snippet uses \[N m s/rad\]: the estimate when it is
+    /// positive; 0 when it is not but lies within two standard errors of 0 (a floor whose
+    /// slow contact force hides a small b_w: the model then has none, which the core and
+    /// the plant accept).
+    ///
+    /// # Errors
+    /// [`ModelError::NotPhysical`] when it is negative by more than two standard errors
+    /// (or not finite): the log contradicts the model.
+    pub fn viscous_friction_for_model(&self) -> Result<f64, ModelError> {
+        let Estimated { value, std_error } = self.viscous_friction;
+        if value.is_finite() && value > 0.0 {
+            Ok(value)
+        } else if value.is_finite() && std_error.is_finite() && value >= -2.0 * std_error {
+            Ok(0.0)
+        } else {
+            Err(ModelError::NotPhysical {
+                parameter: "viscous_friction",
+                value,
+            })
+        }
     }
 
     /// The summary table printed by `identify` (plain text, one parameter a line).
@@ -318,5 +348,56 @@ mod tests {
                 .contains("--name")
         );
         assert!(check_name("").is_err());
+    }
+
+    fn estimate_with_viscous(value: f64, std_error: f64) -> Estimate {
+        let e = |value: f64| Estimated {
+            value,
+            std_error: 1e-3,
+        };
+        Estimate {
+            inertia_diagonal: e(0.03),
+            inertia_coupling: e(0.005),
+            viscous_friction: Estimated { value, std_error },
+            coulomb_torque: [e(0.1), e(0.1)],
+            body: Some(BodyEstimate {
+                geometry: Geometry {
+                    wheel_radius: 0.05,
+                    track_width: 0.3,
+                },
+                wheel_inertia_assumed: 0.0,
+                mass: e(16.0),
+                yaw_inertia: e(0.3),
+                coulomb_force: [2.0, 2.0],
+            }),
+            residual_rms: 0.01,
+            r_squared: 0.99,
+            rows: 1000,
+            cutoff_hz: 5.0,
+            torque_max_abs: 3.0,
+        }
+    }
+
+    #[test]
+    fn a_viscous_friction_not_told_apart_from_zero_is_written_as_zero() {
+        let snippet = |v, se| estimate_with_viscous(v, se).robot_snippet("bot", "a test");
+        let positive = snippet(0.004, 0.001).unwrap().unwrap();
+        assert!(
+            positive.contains("viscous_friction = 0.004000"),
+            "{positive}"
+        );
+        // −0.0035 ± 0.0072: within two standard errors of 0.
+        let hidden = snippet(-0.0035, 0.0072).unwrap().unwrap();
+        assert!(hidden.contains("viscous_friction = 0.0 "), "{hidden}");
+        assert!(hidden.contains("not told apart from 0"), "{hidden}");
+        let table: toml::Table = toml::from_str(&hidden).unwrap();
+        assert_eq!(
+            table["robots"]["bot"]["viscous_friction"].as_float(),
+            Some(0.0)
+        );
+        // −0.02 ± 0.0072: the log contradicts the model.
+        let e = snippet(-0.02, 0.0072).unwrap_err().to_string();
+        assert!(e.contains("viscous_friction"), "{e}");
+        assert!(snippet(f64::NAN, 0.001).is_err());
     }
 }
