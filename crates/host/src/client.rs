@@ -10,6 +10,9 @@ use ndo_smc_protocol::link::{
 
 use crate::{HostError, Transport};
 
+/// How long [`Client::pump`] goes on draining a backlog after its wait.
+const DRAIN_LIMIT: Duration = Duration::from_millis(20);
+
 /// Identify attempts before [`Client::connect`] reports a timeout.
 const CONNECT_ATTEMPTS: u32 = 3;
 
@@ -242,11 +245,11 @@ impl<T: Transport> Client<T> {
         let mut answers = Vec::new();
         // Room for a backlog of many telemetry frames in one read.
         let mut buf = [0u8; 4096];
-        // Bounded by the deadline, not only by a quiet line: a transport's shortest
-        // timeout can be longer than the gap between telemetry frames (a socket's
-        // timeout is rounded up to the kernel's tick, 4 ms at 250 Hz, while telemetry
-        // at 250 Hz or more never leaves the line quiet that long).
-        let deadline = Instant::now() + wait;
+        // The first read waits up to `wait`, the next ones take only what is there (a
+        // transport's zero timeout does not block), until the line is quiet. A backlog
+        // is drained for at most DRAIN_LIMIT more, so a board that streams faster than
+        // this loop reads cannot hold the caller.
+        let deadline = Instant::now() + wait + DRAIN_LIMIT;
         let mut wait = wait;
         loop {
             let n = self.transport.receive(&mut buf, wait)?;

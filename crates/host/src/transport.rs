@@ -14,7 +14,8 @@ pub trait Transport {
     /// The transport's I/O error.
     fn send(&mut self, bytes: &[u8]) -> io::Result<()>;
 
-    /// Reads what has arrived, waiting at most `timeout`; `Ok(0)` if nothing came.
+    /// Reads what has arrived, waiting at most `timeout` (zero: not at all); `Ok(0)` if
+    /// nothing came.
     ///
     /// # Errors
     /// The transport's I/O error (a closed connection is `UnexpectedEof`).
@@ -68,9 +69,8 @@ impl Transport for SerialTransport {
     }
 
     fn receive(&mut self, buf: &mut [u8], timeout: Duration) -> io::Result<usize> {
-        self.port
-            .set_timeout(timeout.max(Duration::from_millis(1)))
-            .map_err(io::Error::other)?;
+        // A zero timeout polls without waiting (serialport polls the descriptor with it).
+        self.port.set_timeout(timeout).map_err(io::Error::other)?;
         match self.port.read(buf) {
             Ok(n) => Ok(n),
             Err(e) if e.kind() == io::ErrorKind::TimedOut => Ok(0),
@@ -128,9 +128,18 @@ impl Transport for TcpTransport {
     }
 
     fn receive(&mut self, buf: &mut [u8], timeout: Duration) -> io::Result<usize> {
-        self.stream
-            .set_read_timeout(Some(timeout.max(Duration::from_millis(1))))?;
-        match self.stream.read(buf) {
+        // A socket timeout cannot be zero, and a short one is rounded up to the kernel's
+        // tick (4 ms at 250 Hz): a zero timeout reads without blocking instead.
+        let read = if timeout.is_zero() {
+            self.stream.set_nonblocking(true)?;
+            let r = self.stream.read(buf);
+            self.stream.set_nonblocking(false)?;
+            r
+        } else {
+            self.stream.set_read_timeout(Some(timeout))?;
+            self.stream.read(buf)
+        };
+        match read {
             Ok(0) => Err(io::Error::new(
                 io::ErrorKind::UnexpectedEof,
                 "the board closed the connection",
