@@ -93,20 +93,7 @@ fn check(p: &BoardParams, client: &mut Client<PipeEnd>, preset: &str) {
     let Params::Gains(g) = client.get(ParamGroup::Gains).unwrap() else {
         panic!()
     };
-    let law = match g.law {
-        LawWire::BoundaryLayer => "BoundaryLayer",
-        LawWire::Sign => "Sign",
-    };
-    assert_eq!(
-        (g.lambda, g.switching_gain, g.boundary_layer, law),
-        (
-            p.gains.lambda,
-            p.gains.switching_gain,
-            p.gains.boundary_layer,
-            p.gains.law
-        ),
-        "{preset}: gains"
-    );
+    assert_eq!(g, p.gains, "{preset}: gains");
     let Params::Observer(o) = client.get(ParamGroup::Observer).unwrap() else {
         panic!()
     };
@@ -169,7 +156,7 @@ fn a_drawn_robot_with_its_own_gains_loads_and_reads_back() {
     );
     let s = Scenario::from_toml_str(&text).unwrap();
     let p = BoardParams::of(&s, "drawn").unwrap();
-    assert_eq!(p.gains.law, "Sign");
+    assert_eq!(p.gains.law, LawWire::Sign);
     assert!(p.observer.forward_euler);
     #[allow(clippy::cast_possible_truncation)]
     let m = mass as f32;

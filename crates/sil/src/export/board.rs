@@ -1,6 +1,7 @@
 //! A scenario's robot and SMC-NDO gains as the board's parameter file: the TOML that
 //! `ndo-smc-ctl load FILE` reads (`crates/host/src/load.rs`; tables `robot`, `gains`,
-//! `observer`, each key a field of that parameter group). The other groups (motor,
+//! `observer`, each key a field of that parameter group). The tables are the link's own
+//! parameter types (`ndo_smc_protocol::link`), so the file has the board's field names. The other groups (motor,
 //! encoder, safety, telemetry) are the board's own and are left out, so `load` keeps
 //! the board's values for them.
 //!
@@ -11,6 +12,7 @@
 use std::path::Path;
 
 use ndo_smc::{Discretisation, SwitchingLaw};
+use ndo_smc_protocol::link::{GainsWire, LawWire, ObserverWire, RobotWire};
 use serde::Serialize;
 
 use crate::output;
@@ -33,60 +35,15 @@ pub enum BoardParamsError {
     Write(#[from] output::OutputError),
 }
 
-/// `[robot]` (the board's `robot` group).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct BoardRobot {
-    /// m \[kg\].
-    pub mass: f32,
-    /// I \[kg m²\].
-    pub yaw_inertia: f32,
-    /// r \[m\].
-    pub wheel_radius: f32,
-    /// b \[m\].
-    pub track_width: f32,
-    /// I_w \[kg m²\].
-    pub wheel_inertia: f32,
-    /// b_w \[N m s/rad\].
-    pub viscous_friction: f32,
-    /// `[right, left]` \[N m\].
-    pub torque_min: [f32; 2],
-    /// `[right, left]` \[N m\].
-    pub torque_max: [f32; 2],
-}
-
-/// `[gains]` (the board's `gains` group).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct BoardGains {
-    /// λ \[1/s\].
-    pub lambda: f32,
-    /// K \[rad/s²\].
-    pub switching_gain: f32,
-    /// Φ \[rad/s\].
-    pub boundary_layer: f32,
-    /// `"BoundaryLayer"` or `"Sign"`.
-    pub law: &'static str,
-}
-
-/// `[observer]` (the board's `observer` group).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct BoardObserver {
-    /// Always `true`: the file is the SMC-NDO law's.
-    pub enabled: bool,
-    /// l \[1/s\].
-    pub gain: f32,
-    /// `true`: β = 1 − l·T_s; `false`: exact.
-    pub forward_euler: bool,
-}
-
 /// The file's three tables.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct BoardParams {
     /// The robot.
-    pub robot: BoardRobot,
+    pub robot: RobotWire,
     /// The sliding-mode gains.
-    pub gains: BoardGains,
+    pub gains: GainsWire,
     /// The observer.
-    pub observer: BoardObserver,
+    pub observer: ObserverWire,
 }
 
 impl BoardParams {
@@ -101,7 +58,7 @@ impl BoardParams {
         let r = nominal_params(&robot);
         let g = scenario.smc_ndo;
         Ok(Self {
-            robot: BoardRobot {
+            robot: RobotWire {
                 mass: r.mass,
                 yaw_inertia: r.yaw_inertia,
                 wheel_radius: r.wheel_radius,
@@ -111,16 +68,16 @@ impl BoardParams {
                 torque_min: [r.torque_min.right, r.torque_min.left],
                 torque_max: [r.torque_max.right, r.torque_max.left],
             },
-            gains: BoardGains {
+            gains: GainsWire {
                 lambda: g.lambda,
                 switching_gain: g.switching_gain,
                 boundary_layer: g.boundary_layer,
                 law: match g.law {
-                    SwitchingLaw::BoundaryLayer => "BoundaryLayer",
-                    SwitchingLaw::Sign => "Sign",
+                    SwitchingLaw::BoundaryLayer => LawWire::BoundaryLayer,
+                    SwitchingLaw::Sign => LawWire::Sign,
                 },
             },
-            observer: BoardObserver {
+            observer: ObserverWire {
                 enabled: true,
                 gain: g.observer.gain,
                 forward_euler: g.observer.discretisation == Discretisation::ForwardEuler,
