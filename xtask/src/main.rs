@@ -203,6 +203,7 @@ mod tests {
         ("tune::cost", 78),
         ("tune::figure", 78),
         ("tune::job", 79),
+        ("evaluate", 79),
         ("cli", 80),
         ("run", 81),
         ("", 90),

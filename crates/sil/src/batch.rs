@@ -19,5 +19,5 @@ pub mod shard;
 
 pub use fingerprint::{Fingerprint, FingerprintBuilder};
 pub use merge::{MergeError, Merged, merge, merge_files};
-pub use part::{FORMAT_VERSION, Item, Part, PartError, read_part, write_part};
+pub use part::{FORMAT_VERSION, Item, Part, PartError, read_kind, read_part, write_part};
 pub use shard::{Shard, ShardError};

@@ -2,6 +2,7 @@
 
 use crate::batch::Shard;
 use crate::controller::Controller;
+use crate::evaluate::Selection;
 use crate::scenario::PathKind;
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
@@ -73,13 +74,15 @@ pub enum Command {
     Excite(ExciteArgs),
     /// Run only the robustness sweep (study 3), whole or one shard of a batch.
     Sweep(SweepArgs),
-    /// Merge a sharded sweep's part files into the whole sweep's outputs.
+    /// Merge a sharded sweep's or evaluation's part files into the whole run's outputs.
     Merge(MergeArgs),
     /// Write a preset's robot and the scenario's smc_ndo gains as the board's parameter
     /// file (tables robot, gains, observer), for `ndo-smc-ctl load FILE`.
     BoardParams(BoardParamsArgs),
     /// Tune one controller's gains on the scenario's `[tune]` ensemble (docs/tune.md).
     Tune(TuneArgs),
+    /// Score one set of gains on the `[tune]` ensemble's members, whole or one shard.
+    Evaluate(EvaluateArgs),
 }
 
 /// `ndo-smc-sil sweep`'s arguments.
@@ -110,10 +113,11 @@ pub struct SweepArgs {
 /// `ndo-smc-sil merge`'s arguments.
 #[derive(Debug, Clone, PartialEq, clap::Args)]
 pub struct MergeArgs {
-    /// The part files (sweep-part-I-of-N.json), in any order.
+    /// The part files (sweep-part-I-of-N.json or evaluation-part-I-of-N.json, all of
+    /// one batch), in any order.
     #[arg(value_name = "PARTS", required = true)]
     pub parts: Vec<PathBuf>,
-    /// Output directory for sweep.json and sweep.md.
+    /// Output directory for sweep.json and sweep.md, or evaluation.json and evaluation.md.
     #[arg(long, value_name = "DIR", default_value = "target/sil")]
     pub out: PathBuf,
 }
@@ -175,6 +179,44 @@ impl TuneArgs {
             evaluations: self.evaluations.map(|n| n as usize),
             weights: self.weights.clone(),
             noise_std_dev: self.noise_std_dev,
+            out: self.out.clone(),
+        }
+    }
+}
+
+/// `ndo-smc-sil evaluate`'s arguments.
+#[derive(Debug, Clone, PartialEq, clap::Args)]
+pub struct EvaluateArgs {
+    /// Scenario file with a `[tune]` section (default: the reference scenario, `[tune]` defaults).
+    #[arg(long, value_name = "FILE")]
+    pub scenario: Option<PathBuf>,
+    /// The controller whose gains are scored.
+    #[arg(long, value_name = "NAME", value_enum)]
+    pub controller: Controller,
+    /// A gains file as `tune` writes it (gains.toml); default: the scenario's own gains.
+    #[arg(long, value_name = "FILE")]
+    pub gains: Option<PathBuf>,
+    /// The members scored: the tuning set, the held-out set, or both.
+    #[arg(long = "set", value_name = "SET", value_enum, default_value = "held-out")]
+    pub selection: Selection,
+    /// Score only shard I of N of the selected members (numbered from 0) and write
+    /// evaluation-part-I-of-N.json.
+    #[arg(long, value_name = "I/N")]
+    pub shard: Option<Shard>,
+    /// Output directory for evaluation.json and evaluation.md, or the part file.
+    #[arg(long, value_name = "DIR", default_value = "target/evaluate")]
+    pub out: PathBuf,
+}
+
+impl EvaluateArgs {
+    /// The library's request for these arguments.
+    pub fn request(&self) -> crate::evaluate::Request {
+        crate::evaluate::Request {
+            scenario: self.scenario.clone(),
+            controller: self.controller,
+            gains: self.gains.clone(),
+            selection: self.selection,
+            shard: self.shard,
             out: self.out.clone(),
         }
     }
@@ -284,6 +326,46 @@ mod tests {
             assert!(e.contains("--shard"), "{bad}: {e}");
         }
         assert!(parse(&["merge"]).is_err(), "merge needs parts");
+    }
+
+    #[test]
+    fn evaluate_arguments_are_parsed_and_checked() {
+        let c = parse(&[
+            "evaluate",
+            "--controller",
+            "smc",
+            "--gains",
+            "g.toml",
+            "--set",
+            "all",
+            "--shard",
+            "1/3",
+        ])
+        .unwrap();
+        let Some(Command::Evaluate(a)) = c.command else {
+            panic!("not evaluate: {c:?}");
+        };
+        let r = a.request();
+        assert_eq!(
+            (r.controller, r.gains, r.selection, r.shard),
+            (
+                Controller::Smc,
+                Some(PathBuf::from("g.toml")),
+                Selection::All,
+                Some(Shard { index: 1, count: 3 })
+            )
+        );
+        let c = parse(&["evaluate", "--controller", "smc_ndo"]).unwrap();
+        let Some(Command::Evaluate(a)) = c.command else {
+            panic!("not evaluate: {c:?}");
+        };
+        assert_eq!(
+            (a.selection, a.out),
+            (Selection::HeldOut, PathBuf::from("target/evaluate"))
+        );
+        let e = parse(&["evaluate", "--controller", "smc", "--set", "held_out"]).unwrap_err();
+        assert!(e.to_string().contains("--set"), "{e}");
+        assert!(parse(&["evaluate"]).is_err(), "--controller is required");
     }
 
     #[test]

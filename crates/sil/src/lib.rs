@@ -19,8 +19,10 @@
 //!    [`sweep`]: the robustness sweep alone, whole or one shard, and the merge.
 //! 6. The tools on top of the harness: [`identify`] (the wheel-space model from a log by
 //!    filtered least squares, the excitation profile and its SIL recording), then
-//!    [`tune`] (gains tuned offline on an ensemble of runs, checked on held-out runs).
-//! 7. [`run`] (the job, one step after another) and [`cli`] (its arguments).
+//!    [`tune`] (gains tuned offline on an ensemble of runs, checked on held-out runs),
+//!    then [`evaluate`] (one set of gains scored on ensemble members, whole or one shard).
+//! 7. [`cli`] (the arguments) and [`run`] (the job, one step after another; the merge
+//!    of any batch's parts).
 //!
 //! `docs/sil.md` describes every format; `docs/design.md` has the code map.
 
@@ -46,6 +48,8 @@ pub mod sweep;
 
 pub mod identify;
 pub mod tune;
+
+pub mod evaluate;
 
 pub mod cli;
 pub mod run;

@@ -2,7 +2,8 @@
 
 use clap::Parser;
 use ndo_smc_sil::cli::{Cli, Command};
-use ndo_smc_sil::{report, run, sweep};
+use ndo_smc_sil::run::merge::MergedBatch;
+use ndo_smc_sil::{evaluate, report, run, sweep};
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
@@ -16,6 +17,50 @@ fn main() -> ExitCode {
         Some(Command::Merge(args)) => merge_command(args),
         Some(Command::BoardParams(args)) => board_params(args),
         Some(Command::Tune(args)) => tune(args),
+        Some(Command::Evaluate(args)) => evaluate_command(args),
+    }
+}
+
+/// `ndo-smc-sil evaluate`: one set of gains scored on the ensemble, whole or one shard.
+fn evaluate_command(args: &ndo_smc_sil::cli::EvaluateArgs) -> ExitCode {
+    let request = args.request();
+    let written = evaluate::prepare(&request)
+        .and_then(|p| evaluate::run(&p, request.shard, &request.out));
+    report_evaluation("evaluate", written)
+}
+
+fn report_evaluation(
+    command: &str,
+    written: Result<evaluate::Written, evaluate::EvaluateError>,
+) -> ExitCode {
+    match written {
+        Ok(w) => {
+            let mm = |v: Option<f64>| v.map_or("—".into(), |x| format!("{:.4} mm", x * 1e3));
+            let nm = |v: Option<f64>| v.map_or("—".into(), |x| format!("{x:.4} N m"));
+            for s in &w.sets {
+                println!(
+                    "{}: {} members, mean dev_rms {}, mean hf_u {}, {} violating",
+                    s.set.name(),
+                    s.members,
+                    mm(s.dev_rms_mean),
+                    nm(s.hf_u_mean),
+                    s.violations
+                );
+            }
+            let files: Vec<String> = w.files.iter().map(|f| f.display().to_string()).collect();
+            println!(
+                "wrote {} (members {}..{}, {} selected)",
+                files.join(", "),
+                w.members.start,
+                w.members.end,
+                w.total
+            );
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("ndo-smc-sil {command}: error: {e}");
+            ExitCode::FAILURE
+        }
     }
 }
 
@@ -103,9 +148,16 @@ fn sweep_command(args: &ndo_smc_sil::cli::SweepArgs) -> ExitCode {
     report_written("sweep", written)
 }
 
-/// `ndo-smc-sil merge`: a sharded sweep's parts into the whole sweep's outputs.
+/// `ndo-smc-sil merge`: a sharded sweep's or evaluation's parts into the whole outputs.
 fn merge_command(args: &ndo_smc_sil::cli::MergeArgs) -> ExitCode {
-    report_written("merge", sweep::merge(&args.parts, &args.out))
+    match run::merge::merge(&args.parts, &args.out) {
+        Ok(MergedBatch::Sweep(w)) => report_written("merge", Ok(w)),
+        Ok(MergedBatch::Evaluation(w)) => report_evaluation("merge", Ok(w)),
+        Err(e) => {
+            eprintln!("ndo-smc-sil merge: error: {e}");
+            ExitCode::FAILURE
+        }
+    }
 }
 
 fn report_written(command: &str, written: Result<sweep::Written, sweep::SweepError>) -> ExitCode {

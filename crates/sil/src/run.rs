@@ -2,6 +2,7 @@
 //! [`job`] sequences the steps; this module holds what the run returns and how it fails.
 
 mod job;
+pub mod merge;
 mod phases;
 mod tools;
 

@@ -217,6 +217,23 @@ where
     Ok(())
 }
 
+/// The `kind` of the part file at `path` (only the envelope is read), so that a caller
+/// can tell which batch's reader to hand it to.
+///
+/// # Errors
+/// The file cannot be read, or has no string `kind` and number `format_version`.
+pub fn read_kind(path: &Path) -> Result<String, PartError> {
+    let text = std::fs::read_to_string(path).map_err(|source| PartError::Read {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    let envelope: Envelope = serde_json::from_str(&text).map_err(|source| PartError::Parse {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    Ok(envelope.kind)
+}
+
 /// Reads the part at `path`, which must be of `kind` and [`FORMAT_VERSION`].
 ///
 /// # Errors

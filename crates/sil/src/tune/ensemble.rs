@@ -17,11 +17,11 @@ use crate::verdict::score::score;
 use ndo_smc::NominalModel;
 use ndo_smc_plant::{NoiseTable, SpeedNoiseConfig, SplitMix64};
 use rayon::prelude::*;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::ops::Range;
 
 /// What varies between members.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Draw {
     /// The member's index (0-based; tuning members first).
     pub index: usize,

@@ -142,9 +142,8 @@ fn named<T: serde::Serialize>(value: T) -> toml::Value {
     toml::Value::try_from(value).unwrap_or_else(|e| toml::Value::String(e.to_string()))
 }
 
-/// The section `[controller]` of a scenario that sets `law`'s gains: a scenario file on
-/// its own (every other section at its default), or a block to paste into one.
-pub fn gains_toml(controller: Controller, law: &LawConfig, header: &str) -> String {
+/// `law`'s gains as the table `[controller]` of a scenario holds them (field → value).
+pub fn gains_table(law: &LawConfig) -> toml::Table {
     let mut t = toml::Table::new();
     match law {
         LawConfig::Pi(p) => {
@@ -171,8 +170,14 @@ pub fn gains_toml(controller: Controller, law: &LawConfig, header: &str) -> Stri
             t.insert("observer".into(), toml::Value::Table(o));
         }
     }
+    t
+}
+
+/// The section `[controller]` of a scenario that sets `law`'s gains: a scenario file on
+/// its own (every other section at its default), or a block to paste into one.
+pub fn gains_toml(controller: Controller, law: &LawConfig, header: &str) -> String {
     let mut doc = toml::Table::new();
-    doc.insert(controller.name().into(), toml::Value::Table(t));
+    doc.insert(controller.name().into(), toml::Value::Table(gains_table(law)));
     let body = toml::to_string(&doc).unwrap_or_default();
     let comment: String = header.lines().map(|l| format!("# {l}\n")).collect();
     format!("{comment}{body}")

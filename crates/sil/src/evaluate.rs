@@ -1,0 +1,473 @@
+//! `ndo-smc-sil evaluate`: one set of gains scored on members of the scenario's `[tune]`
+//! ensemble (the tuning set, the held-out set or both), whole or as one shard of a batch
+//! (`crate::batch`); `ndo-smc-sil merge` puts the shards together.
+//!
+//! The whole evaluation and the merged shards write the same files, byte for byte:
+//! `evaluation.json` (the fingerprint, the controller, the gains, per member its index,
+//! set, draw and full metrics, and per set the means the tuner's cost uses) and
+//! `evaluation.md` (the per-set table). A shard writes `evaluation-part-I-of-N.json`.
+//! Every member is run by [`Ensemble::evaluate`], the tuner's own evaluation, and the
+//! means are [`cost::means`]; member k's result does not depend on the shard that runs it.
+//!
+//! - [`gains`]: the gains to score, from the scenario or from a `gains.toml`.
+//! - [`markdown`]: `evaluation.md`.
+
+pub mod gains;
+pub mod markdown;
+
+use crate::batch::{
+    self, Fingerprint, FingerprintBuilder, MergeError, Part, PartError, Shard,
+};
+use crate::controller::Controller;
+use crate::output::{OutputError, write_atomic};
+use crate::scenario::{LawConfig, Scenario, ScenarioError, TuneSection};
+use crate::tune::cost::{self, Constraints, Violation};
+use crate::tune::ensemble::{Draw, Ensemble, Outcome};
+use crate::tune::space::gains_table;
+use crate::verdict::error::VerdictError;
+use crate::verdict::metrics::Metrics;
+use serde::{Deserialize, Serialize};
+use std::ops::Range;
+use std::path::{Path, PathBuf};
+
+/// `kind` of an evaluation's part files.
+pub const PART_KIND: &str = "ndo-smc-sil evaluate part";
+
+/// `kind` of `evaluation.json`.
+pub const EVALUATION_KIND: &str = "ndo-smc-sil evaluation";
+
+/// Which members of the ensemble are scored (`--set`).
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, clap::ValueEnum,
+)]
+#[serde(rename_all = "snake_case")]
+#[clap(rename_all = "kebab-case")]
+pub enum Selection {
+    /// The tuning members (those the search saw).
+    Tuning,
+    /// The held-out members (those it did not).
+    #[default]
+    HeldOut,
+    /// Both, tuning members first.
+    All,
+}
+
+impl Selection {
+    /// The name `--set` takes.
+    pub fn name(self) -> &'static str {
+        match self {
+            Selection::Tuning => "tuning",
+            Selection::HeldOut => "held-out",
+            Selection::All => "all",
+        }
+    }
+}
+
+/// The set a member belongs to.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Set {
+    /// Members 0..tuning_members.
+    Tuning,
+    /// The members after them.
+    HeldOut,
+}
+
+impl Set {
+    /// As `--set` and the tables name it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Set::Tuning => "tuning",
+            Set::HeldOut => "held-out",
+        }
+    }
+}
+
+/// What to evaluate, and where to write it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Request {
+    /// The scenario file (`None`: the embedded reference scenario, `[tune]` defaults).
+    pub scenario: Option<PathBuf>,
+    /// The controller whose gains are scored.
+    pub controller: Controller,
+    /// A gains file as `tune` writes it (`None`: the scenario's own gains).
+    pub gains: Option<PathBuf>,
+    /// The members scored.
+    pub selection: Selection,
+    /// Only this shard of the selected members (`None`: all of them).
+    pub shard: Option<Shard>,
+    /// Output directory.
+    pub out: PathBuf,
+}
+
+/// What the outputs need besides the members: the same in every part.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct EvaluationHeader {
+    /// The controller scored.
+    pub controller: Controller,
+    /// The robot preset of every member.
+    pub preset: String,
+    /// The `[tune]` seed of the draws.
+    pub seed: u64,
+    /// The members selected.
+    pub selection: Selection,
+    /// Index of the first selected member (item k of the batch is member first + k).
+    pub first_member: usize,
+    /// Tuning members in the ensemble \[1\].
+    pub tuning_members: usize,
+    /// Held-out members in the ensemble \[1\].
+    pub held_out_members: usize,
+    /// The largest t_conv allowed \[s\] (`tune.t_conv_max_s`).
+    pub t_conv_max_s: f64,
+    /// The largest sat_frac allowed \[1\] (`tune.sat_frac_max`).
+    pub sat_frac_max: f64,
+    /// The gains scored, as the controller's scenario table holds them.
+    pub gains: toml::Table,
+}
+
+impl EvaluationHeader {
+    /// The set of member `index`.
+    pub fn set_of(&self, index: usize) -> Set {
+        if index < self.tuning_members {
+            Set::Tuning
+        } else {
+            Set::HeldOut
+        }
+    }
+
+    fn constraints(&self) -> Constraints {
+        Constraints {
+            t_conv_max_s: self.t_conv_max_s,
+            sat_frac_max: self.sat_frac_max,
+        }
+    }
+}
+
+/// One member's result: its draw and its metrics (`None`: a core builder rejected the gains).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MemberResult {
+    /// What was drawn for it.
+    pub draw: Draw,
+    /// Its run's metrics.
+    pub metrics: Option<Metrics>,
+}
+
+/// One set's members summarised as the tuner's cost sees them.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct SetSummary {
+    /// The set.
+    pub set: Set,
+    /// Members of it scored \[1\].
+    pub members: usize,
+    /// Mean dev_rms \[m\] ([`cost::means`]; `None` when a builder rejected the gains).
+    pub dev_rms_mean: Option<f64>,
+    /// Mean hf_u \[N m\].
+    pub hf_u_mean: Option<f64>,
+    /// Members that broke a constraint of `[tune]` \[1\].
+    pub violations: usize,
+    /// Every member met every constraint and the means exist.
+    pub feasible: bool,
+}
+
+/// An evaluation that cannot run, be written or be merged.
+#[derive(Debug, thiserror::Error)]
+pub enum EvaluateError {
+    /// The scenario, its `[tune]` section or the gains file is invalid.
+    #[error(transparent)]
+    Scenario(#[from] ScenarioError),
+    /// A run could not be made or scored.
+    #[error(transparent)]
+    Verdict(#[from] VerdictError),
+    /// A part file cannot be written or read.
+    #[error(transparent)]
+    Part(#[from] PartError),
+    /// The parts do not make one whole evaluation.
+    #[error(transparent)]
+    Merge(#[from] MergeError),
+    /// An output file cannot be written.
+    #[error(transparent)]
+    Output(#[from] OutputError),
+    /// Formatting evaluation.json failed.
+    #[error("evaluation.json: {0}")]
+    Json(#[from] serde_json::Error),
+}
+
+/// What an evaluate (or merge) command wrote.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Written {
+    /// The files, in the order written.
+    pub files: Vec<PathBuf>,
+    /// The members this command ran or merged (ensemble indices).
+    pub members: Range<usize>,
+    /// Members selected in the whole evaluation.
+    pub total: usize,
+    /// The per-set summary (empty for a shard).
+    pub sets: Vec<SetSummary>,
+}
+
+/// A request made ready: the ensemble built, the gains read and checked.
+#[derive(Debug, Clone)]
+pub struct Prepared {
+    scenario: Scenario,
+    section: TuneSection,
+    ensemble: Ensemble,
+    controller: Controller,
+    law: LawConfig,
+    selection: Selection,
+}
+
+impl Prepared {
+    /// The ensemble indices of the selected members.
+    pub fn members(&self) -> Range<usize> {
+        match self.selection {
+            Selection::Tuning => self.ensemble.tuning_set(),
+            Selection::HeldOut => self.ensemble.held_out_set(),
+            Selection::All => 0..self.ensemble.members.len(),
+        }
+    }
+
+    /// The gains scored.
+    pub fn law(&self) -> &LawConfig {
+        &self.law
+    }
+
+    fn header(&self) -> EvaluationHeader {
+        EvaluationHeader {
+            controller: self.controller,
+            preset: self.ensemble.preset.clone(),
+            seed: self.section.seed,
+            selection: self.selection,
+            first_member: self.members().start,
+            tuning_members: self.section.tuning_members,
+            held_out_members: self.section.held_out_members,
+            t_conv_max_s: self.section.t_conv_max_s,
+            sat_frac_max: self.section.sat_frac_max,
+            gains: gains_table(&self.law),
+        }
+    }
+}
+
+/// Reads the scenario (and the gains file) of `request`, checks `[tune]` (its defaults
+/// when the scenario has none) and the gains, and builds the ensemble.
+///
+/// # Errors
+/// The first rejected field of the scenario, of `[tune]` or of the gains file, or gains
+/// a core builder rejects.
+pub fn prepare(request: &Request) -> Result<Prepared, EvaluateError> {
+    let scenario = match &request.scenario {
+        Some(f) => Scenario::from_file(f)?,
+        None => Scenario::reference()?,
+    };
+    let section = scenario.tune.clone().unwrap_or_default();
+    section
+        .validate(scenario.run.period_s, scenario.run.duration_s, |p| {
+            scenario.robot(p).is_some()
+        })
+        .map_err(|e| scenario.locate(e))?;
+    let ensemble = Ensemble::new(&scenario, &section).map_err(|e| scenario.locate(e))?;
+    let controller = request.controller;
+    let law = match &request.gains {
+        Some(file) => gains::from_file(file, controller)?,
+        None => ensemble.scenario_law(controller),
+    };
+    if let Some(mut e) = ensemble.rejection(controller, &law) {
+        e.file = request.gains.clone().or_else(|| request.scenario.clone());
+        return Err(e.into());
+    }
+    Ok(Prepared {
+        scenario,
+        section,
+        ensemble,
+        controller,
+        law,
+        selection: request.selection,
+    })
+}
+
+/// The fingerprint of the evaluation `p`: the harness version, the whole scenario as
+/// parsed (every value, not its file's comments or name), the `[tune]` section used,
+/// every path as built (a csv table's rows too), the controller, the gains (to the
+/// bit), the set selected and its members.
+pub fn fingerprint(p: &Prepared) -> Fingerprint {
+    let scenario = Scenario {
+        origin: Default::default(),
+        ..p.scenario.clone()
+    };
+    let paths = p.section.paths.len().max(1).min(p.ensemble.members.len());
+    let references: Vec<String> = p.ensemble.members[..paths]
+        .iter()
+        .map(|m| format!("{:?}", m.setup.reference))
+        .collect();
+    let members = p.members();
+    FingerprintBuilder::new()
+        .field("harness", env!("CARGO_PKG_VERSION"))
+        .field("command", "evaluate")
+        .field("scenario", format!("{scenario:?}"))
+        .field("tune", format!("{:?}", p.section))
+        .field("references", references.join("\n"))
+        .field("controller", p.controller.name())
+        .field("gains", format!("{:?}", p.law))
+        .field("selection", p.selection.name())
+        .field("members", format!("{}..{}", members.start, members.end))
+        .finish()
+}
+
+/// The name of shard `s`'s part file.
+pub fn part_file_name(s: Shard) -> String {
+    format!("evaluation-part-{}-of-{}.json", s.index, s.count)
+}
+
+/// Scores the members of `shard` (all of them for `None`) of the selection of `p`.
+/// Whole: writes `out/evaluation.json` and `out/evaluation.md`. A shard: writes its part
+/// file in `out`.
+///
+/// # Errors
+/// A run that cannot start, or a file that cannot be written.
+pub fn run(p: &Prepared, shard: Option<Shard>, out: &Path) -> Result<Written, EvaluateError> {
+    let selected = p.members();
+    let total = selected.len();
+    let range = shard.unwrap_or(Shard::WHOLE).items(total);
+    let members = selected.start + range.start..selected.start + range.end;
+    let outcomes = p
+        .ensemble
+        .evaluate_set(members.clone(), p.controller, &p.law)?;
+    let results: Vec<MemberResult> = members
+        .clone()
+        .zip(outcomes)
+        .map(|(i, o)| MemberResult {
+            draw: p.ensemble.members[i].draw,
+            metrics: match o {
+                Outcome::Ran(m) => Some(m),
+                Outcome::Rejected => None,
+            },
+        })
+        .collect();
+    let fingerprint = fingerprint(p);
+    let header = p.header();
+    let Some(shard) = shard else {
+        return write_outputs(out, &fingerprint, &header, &results);
+    };
+    let part = Part::new(PART_KIND, fingerprint, shard, total, header, results)?;
+    let path = out.join(part_file_name(shard));
+    batch::write_part(&path, &part)?;
+    Ok(Written {
+        files: vec![path],
+        members,
+        total,
+        sets: Vec::new(),
+    })
+}
+
+/// Merges the part files `parts` (any order) and writes what the whole evaluation writes.
+///
+/// # Errors
+/// Parts that do not make one whole evaluation ([`MergeError`]), or a failed write.
+pub fn merge(parts: &[PathBuf], out: &Path) -> Result<Written, EvaluateError> {
+    let m = batch::merge_files::<EvaluationHeader, MemberResult>(parts, PART_KIND)?;
+    write_outputs(out, &m.fingerprint, &m.header, &m.items)
+}
+
+/// The outcome `result` stands for.
+fn outcome(result: &MemberResult) -> Outcome {
+    result.metrics.map_or(Outcome::Rejected, Outcome::Ran)
+}
+
+/// Per set present in `results` (tuning first), its means and violations.
+pub fn summaries(header: &EvaluationHeader, results: &[MemberResult]) -> Vec<SetSummary> {
+    let c = header.constraints();
+    [Set::Tuning, Set::HeldOut]
+        .into_iter()
+        .filter_map(|set| {
+            let outcomes: Vec<Outcome> = results
+                .iter()
+                .enumerate()
+                .filter(|(k, _)| header.set_of(header.first_member + k) == set)
+                .map(|(_, r)| outcome(r))
+                .collect();
+            if outcomes.is_empty() {
+                return None;
+            }
+            let means = cost::means(&outcomes);
+            let violations = outcomes
+                .iter()
+                .filter(|o| c.violation(o).is_some())
+                .count();
+            Some(SetSummary {
+                set,
+                members: outcomes.len(),
+                dev_rms_mean: means.map(|m| m.0),
+                hf_u_mean: means.map(|m| m.1),
+                violations,
+                feasible: violations == 0 && means.is_some(),
+            })
+        })
+        .collect()
+}
+
+/// One member in `evaluation.json`.
+#[derive(Serialize)]
+struct MemberJson<'a> {
+    index: usize,
+    set: Set,
+    draw: &'a Draw,
+    metrics: Option<&'a Metrics>,
+    violation: Option<Violation>,
+}
+
+/// `evaluation.json`.
+#[derive(Serialize)]
+struct EvaluationJson<'a> {
+    kind: &'static str,
+    fingerprint: &'a Fingerprint,
+    #[serde(flatten)]
+    header: &'a EvaluationHeader,
+    sets: &'a [SetSummary],
+    members: Vec<MemberJson<'a>>,
+}
+
+fn write_outputs(
+    out: &Path,
+    fingerprint: &Fingerprint,
+    header: &EvaluationHeader,
+    results: &[MemberResult],
+) -> Result<Written, EvaluateError> {
+    let sets = summaries(header, results);
+    let c = header.constraints();
+    let json = EvaluationJson {
+        kind: EVALUATION_KIND,
+        fingerprint,
+        header,
+        sets: &sets,
+        members: results
+            .iter()
+            .enumerate()
+            .map(|(k, r)| {
+                let index = header.first_member + k;
+                MemberJson {
+                    index,
+                    set: header.set_of(index),
+                    draw: &r.draw,
+                    metrics: r.metrics.as_ref(),
+                    violation: c.violation(&outcome(r)),
+                }
+            })
+            .collect(),
+    };
+    let mut text = serde_json::to_string_pretty(&json)?;
+    text.push('\n');
+    let json_path = out.join("evaluation.json");
+    write_atomic(&json_path, text.as_bytes())?;
+    let md = markdown::evaluation_markdown(fingerprint, header, results.len(), &sets);
+    let md_path = out.join("evaluation.md");
+    write_atomic(&md_path, md.as_bytes())?;
+    let first = header.first_member;
+    Ok(Written {
+        files: vec![json_path, md_path],
+        members: first..first + results.len(),
+        total: results.len(),
+        sets,
+    })
+}
+
+#[cfg(test)]
+mod tests;
