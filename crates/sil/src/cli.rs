@@ -197,7 +197,12 @@ pub struct EvaluateArgs {
     #[arg(long, value_name = "FILE")]
     pub gains: Option<PathBuf>,
     /// The members scored: the tuning set, the held-out set, or both.
-    #[arg(long = "set", value_name = "SET", value_enum, default_value = "held-out")]
+    #[arg(
+        long = "set",
+        value_name = "SET",
+        value_enum,
+        default_value = "held-out"
+    )]
     pub selection: Selection,
     /// Score only shard I of N of the selected members (numbered from 0) and write
     /// evaluation-part-I-of-N.json.

@@ -15,9 +15,7 @@
 pub mod gains;
 pub mod markdown;
 
-use crate::batch::{
-    self, Fingerprint, FingerprintBuilder, MergeError, Part, PartError, Shard,
-};
+use crate::batch::{self, Fingerprint, FingerprintBuilder, MergeError, Part, PartError, Shard};
 use crate::controller::Controller;
 use crate::output::{OutputError, write_atomic};
 use crate::scenario::{LawConfig, Scenario, ScenarioError, TuneSection};
@@ -37,9 +35,7 @@ pub const PART_KIND: &str = "ndo-smc-sil evaluate part";
 pub const EVALUATION_KIND: &str = "ndo-smc-sil evaluation";
 
 /// Which members of the ensemble are scored (`--set`).
-#[derive(
-    Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, clap::ValueEnum,
-)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, clap::ValueEnum)]
 #[serde(rename_all = "snake_case")]
 #[clap(rename_all = "kebab-case")]
 pub enum Selection {
@@ -388,10 +384,7 @@ pub fn summaries(header: &EvaluationHeader, results: &[MemberResult]) -> Vec<Set
                 return None;
             }
             let means = cost::means(&outcomes);
-            let violations = outcomes
-                .iter()
-                .filter(|o| c.violation(o).is_some())
-                .count();
+            let violations = outcomes.iter().filter(|o| c.violation(o).is_some()).count();
             Some(SetSummary {
                 set,
                 members: outcomes.len(),

@@ -24,8 +24,8 @@ fn main() -> ExitCode {
 /// `ndo-smc-sil evaluate`: one set of gains scored on the ensemble, whole or one shard.
 fn evaluate_command(args: &ndo_smc_sil::cli::EvaluateArgs) -> ExitCode {
     let request = args.request();
-    let written = evaluate::prepare(&request)
-        .and_then(|p| evaluate::run(&p, request.shard, &request.out));
+    let written =
+        evaluate::prepare(&request).and_then(|p| evaluate::run(&p, request.shard, &request.out));
     report_evaluation("evaluate", written)
 }
 

@@ -53,11 +53,18 @@ fn two_shards_of_the_held_out_set_merged_by_the_binary_write_the_whole_evaluatio
     let out = sil(&[&common[..], &["--out", s(&whole)]].concat());
     ok(&out);
     let stdout = String::from_utf8_lossy(&out.stdout);
-    assert!(stdout.contains("held-out: 2 members, mean dev_rms"), "{stdout}");
+    assert!(
+        stdout.contains("held-out: 2 members, mean dev_rms"),
+        "{stdout}"
+    );
 
     let parts = dir.join("parts");
     for shard in ["1/2", "0/2"] {
-        ok(&sil(&[&common[..], &["--shard", shard, "--out", s(&parts)]].concat()));
+        ok(&sil(&[
+            &common[..],
+            &["--shard", shard, "--out", s(&parts)],
+        ]
+        .concat()));
     }
     let merged = dir.join("merged");
     let out = sil(&[

@@ -51,7 +51,10 @@ fn three_shards_merged_in_shuffled_order_write_the_bytes_of_the_whole_evaluation
         assert!(w.sets.is_empty(), "a shard has no summary");
         parts.push(w.files[0].clone());
     }
-    assert!(parts[0].ends_with("evaluation-part-1-of-3.json"), "{parts:?}");
+    assert!(
+        parts[0].ends_with("evaluation-part-1-of-3.json"),
+        "{parts:?}"
+    );
     parts.swap(0, 2); // 0, 2, 1
     let MergedBatch::Evaluation(merged) = merge_any(&parts, &dir.join("merged")).unwrap() else {
         panic!("not merged as an evaluation");
@@ -80,7 +83,10 @@ fn three_shards_merged_in_shuffled_order_write_the_bytes_of_the_whole_evaluation
     let sets: Vec<&str> = members.iter().map(|m| m["set"].as_str().unwrap()).collect();
     assert_eq!(sets, ["tuning", "tuning", "held_out", "held_out"]);
     for (k, m) in members.iter().enumerate() {
-        assert_eq!((m["index"].as_u64(), m["draw"]["index"].as_u64()), (Some(k as u64), Some(k as u64)));
+        assert_eq!(
+            (m["index"].as_u64(), m["draw"]["index"].as_u64()),
+            (Some(k as u64), Some(k as u64))
+        );
         assert!(m["metrics"]["dev_max"].is_f64(), "{m}");
     }
     for (s, at) in json["sets"].as_array().unwrap().iter().zip([0..2, 2..4]) {
@@ -96,7 +102,10 @@ fn three_shards_merged_in_shuffled_order_write_the_bytes_of_the_whole_evaluation
         assert_eq!(s["hf_u_mean"].as_f64().unwrap(), mean("hf_u"));
     }
     let md = String::from_utf8(read(&dir.join("merged"), "evaluation.md")).unwrap();
-    assert!(md.contains("| tuning | 2 |") && md.contains("| held-out | 2 |"), "{md}");
+    assert!(
+        md.contains("| tuning | 2 |") && md.contains("| held-out | 2 |"),
+        "{md}"
+    );
 }
 
 #[test]
@@ -109,10 +118,7 @@ fn the_held_out_set_alone_is_the_same_members_as_in_the_whole_ensemble() {
     assert_eq!((w.members, w.total), (3..4, 2));
     let part: Part<EvaluationHeader, MemberResult> =
         batch::read_part(&w.files[0], PART_KIND).unwrap();
-    let direct = p
-        .ensemble
-        .evaluate(3, Controller::SmcNdo, p.law())
-        .unwrap();
+    let direct = p.ensemble.evaluate(3, Controller::SmcNdo, p.law()).unwrap();
     assert_eq!(part.items[0].index, 1);
     assert_eq!(outcome(&part.items[0].result), direct);
     assert_eq!(part.header.first_member, 2);
@@ -123,7 +129,10 @@ fn an_evaluation_part_and_a_sweep_part_are_not_merged_and_both_are_named() {
     let dir = scratch_dir("evaluate-mixed");
     let p = prepare(&request(&dir, Selection::Tuning, None)).unwrap();
     // Shard 0/3 of two members holds none: a real part file that runs nothing.
-    let eval_part = run(&p, Some(Shard::new(0, 3).unwrap()), &dir).unwrap().files[0].clone();
+    let eval_part = run(&p, Some(Shard::new(0, 3).unwrap()), &dir)
+        .unwrap()
+        .files[0]
+        .clone();
     let sweep_file = dir.join("sweep.toml");
     std::fs::write(
         &sweep_file,
@@ -176,7 +185,11 @@ fn a_gains_file_is_read_as_the_scenario_reads_it_and_a_bad_one_is_named() {
     std::fs::write(&file, gains_toml(Controller::SmcNdo, &tuned, "tuned")).unwrap();
     let p = prepare(&request(&dir, Selection::HeldOut, Some(file.clone()))).unwrap();
     assert_eq!(*p.law(), tuned);
-    assert_ne!(fingerprint(&p), fingerprint(&base), "the gains are in the fingerprint");
+    assert_ne!(
+        fingerprint(&p),
+        fingerprint(&base),
+        "the gains are in the fingerprint"
+    );
     assert_eq!(p.header().gains["lambda"].as_float(), Some(31.5));
 
     let cases = [
@@ -217,14 +230,20 @@ fn the_fingerprint_follows_the_selection_the_controller_and_the_scenario() {
     };
     assert_eq!(fingerprint(&prepare(&same).unwrap()), base);
     for s in [Selection::Tuning, Selection::All] {
-        assert_ne!(fingerprint(&prepare(&request(&dir, s, None)).unwrap()), base);
+        assert_ne!(
+            fingerprint(&prepare(&request(&dir, s, None)).unwrap()),
+            base
+        );
     }
     let smc = Request {
         controller: Controller::Smc,
         ..request(&dir, Selection::HeldOut, None)
     };
     assert_ne!(fingerprint(&prepare(&smc).unwrap()), base);
-    std::fs::write(&other, SMALL.replace("tuning_members = 2", "tuning_members = 2\nseed = 9"))
-        .unwrap();
+    std::fs::write(
+        &other,
+        SMALL.replace("tuning_members = 2", "tuning_members = 2\nseed = 9"),
+    )
+    .unwrap();
     assert_ne!(fingerprint(&prepare(&same).unwrap()), base);
 }

@@ -177,7 +177,10 @@ pub fn gains_table(law: &LawConfig) -> toml::Table {
 /// its own (every other section at its default), or a block to paste into one.
 pub fn gains_toml(controller: Controller, law: &LawConfig, header: &str) -> String {
     let mut doc = toml::Table::new();
-    doc.insert(controller.name().into(), toml::Value::Table(gains_table(law)));
+    doc.insert(
+        controller.name().into(),
+        toml::Value::Table(gains_table(law)),
+    );
     let body = toml::to_string(&doc).unwrap_or_default();
     let comment: String = header.lines().map(|l| format!("# {l}\n")).collect();
     format!("{comment}{body}")
