@@ -10,7 +10,7 @@
 //! means are [`cost::means`]; member k's result does not depend on the shard that runs it.
 //!
 //! - [`gains`]: the gains to score, from the scenario or from a `gains.toml`.
-//! - [`markdown`]: `evaluation.md`.
+//! - [`markdown`]: the text of `evaluation.md`.
 
 pub mod gains;
 pub mod markdown;
