@@ -247,3 +247,47 @@ fn the_fingerprint_follows_the_selection_the_controller_and_the_scenario() {
     .unwrap();
     assert_ne!(fingerprint(&prepare(&same).unwrap()), base);
 }
+
+#[test]
+fn the_tuned_gains_score_on_the_held_out_set_what_tune_reported() {
+    use crate::tune::job::{Request as TuneRequest, tune};
+    let dir = scratch_dir("evaluate-after-tune");
+    let file = dir.join("small.toml");
+    std::fs::write(&file, SMALL.replace("[tune]", "[tune]\nevaluations = 3")).unwrap();
+    let t = tune(&TuneRequest {
+        scenario: Some(file.clone()),
+        controller: Controller::SmcNdo,
+        seed: None,
+        evaluations: None,
+        weights: Vec::new(),
+        noise_std_dev: None,
+        out: dir.join("tune"),
+    })
+    .unwrap();
+    let tuned = &t.record.weights[0].tuned;
+    let p = prepare(&Request {
+        scenario: Some(file),
+        controller: Controller::SmcNdo,
+        gains: Some(dir.join("tune/gains.toml")),
+        selection: Selection::HeldOut,
+        shard: None,
+        out: dir.join("eval"),
+    })
+    .unwrap();
+    let w = run(&p, None, &dir.join("eval")).unwrap();
+    let held = w.sets[0];
+    assert_eq!(held.set, Set::HeldOut);
+    assert_eq!(
+        (held.dev_rms_mean, held.hf_u_mean),
+        (tuned.held_out.dev_rms, tuned.held_out.hf_u)
+    );
+    let json: serde_json::Value =
+        serde_json::from_slice(&read(&dir.join("eval"), "evaluation.json")).unwrap();
+    let metrics: Vec<Option<Metrics>> = json["members"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|m| serde_json::from_value(m["metrics"].clone()).unwrap())
+        .collect();
+    assert_eq!(metrics, tuned.held_out_metrics);
+}
