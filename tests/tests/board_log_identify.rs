@@ -103,18 +103,23 @@ fn the_board_s_telemetry_log_identifies_its_wheels() {
     let b = e.viscous_friction.value;
     let b_se = e.viscous_friction.std_error;
     eprintln!("d = {d}, k = {k}, b = {b} ± {b_se}");
-    // Logged at every 2nd control period the held-torque equation is off by a few per
-    // cent (docs/identify.md: about 1.5 % on the SIL's 60 s logs; this profile is 12 s and
-    // its references arrive with the host's timing jitter), so 5 % on the inertia. The
-    // viscous torque is about 1 % of the inertial one in 12 s of excitation, so b is
-    // judged by its own standard error (the SIL's drawn robots check b_w to 10 %).
-    assert!((d / J - 1.0).abs() < 0.05, "d = {d} kg m², J = {J}");
+    // Logged at every 2nd control period, the held-torque equation is off by a few per
+    // cent (docs/identify.md: about 1.5 % on the SIL's 60 s logs at 500 Hz); here the
+    // profile is 12 s and its references reach the board with the host's timing jitter,
+    // which makes the torque jump within a logged interval: d comes out 1–6 % high, run
+    // to run. So 8 % on the inertia (a log with the wrong columns, units or a smoothed
+    // profile fails by far more, or is refused as not excited). The viscous torque is
+    // about 1 % of the inertial one in 12 s of excitation, so b is judged by its own
+    // standard error, five of them, as the jittered residuals are correlated and the
+    // error understates the spread (b came out 0.5–2.0 × B in five runs; the SIL's drawn
+    // robots check b_w to 10 %).
+    assert!((d / J - 1.0).abs() < 0.08, "d = {d} kg m², J = {J}");
     assert!(
         k.abs() < 0.05 * J,
         "k = {k} kg m², the wheels are not coupled"
     );
     assert!(
-        (b - B).abs() < 3.0 * b_se && b_se < B,
+        (b - B).abs() < 5.0 * b_se && b_se < B,
         "b = {b} ± {b_se} N m s/rad, B = {B}"
     );
 }
