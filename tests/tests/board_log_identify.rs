@@ -111,7 +111,7 @@ fn the_board_s_telemetry_log_identifies_its_wheels() {
     // profile fails by far more, or is refused as not excited). The viscous torque is
     // about 1 % of the inertial one in 12 s of excitation, so b is judged by its own
     // standard error, five of them, as the jittered residuals are correlated and the
-    // error understates the spread (b came out 0.5–2.0 × B in five runs; the SIL's drawn
+    // error understates the spread (b came out −0.1 to 1.9 × B in five runs; the SIL's drawn
     // robots check b_w to 10 %).
     assert!((d / J - 1.0).abs() < 0.08, "d = {d} kg m², J = {J}");
     assert!(
