@@ -53,6 +53,10 @@ pub enum Field {
     Ky,
     /// [`KanayamaGains::ktheta`](crate::KanayamaGains::ktheta).
     Ktheta,
+    /// [`EstimatorParams::bandwidth`](crate::EstimatorParams::bandwidth) (or a gain derived from it).
+    EstimatorBandwidth,
+    /// [`EstimatorParams::counts_per_rev`](crate::EstimatorParams::counts_per_rev).
+    CountsPerRev,
 }
 
 impl Field {
@@ -82,6 +86,8 @@ impl Field {
             Field::Kx => "kx",
             Field::Ky => "ky",
             Field::Ktheta => "ktheta",
+            Field::EstimatorBandwidth => "speed_estimator.bandwidth",
+            Field::CountsPerRev => "counts_per_rev",
         }
     }
 }

@@ -20,6 +20,7 @@ mod actuator;
 mod cascade;
 mod controller;
 mod error;
+mod estimator;
 mod fault;
 mod input;
 mod kanayama;
@@ -39,6 +40,10 @@ pub use actuator::TorqueRange;
 pub use cascade::{Cascade, CascadeStep};
 pub use controller::VelocityController;
 pub use error::{ConfigError, Detailed, Field, Unrepresentable};
+pub use estimator::{
+    EncoderCounter, EstimatorKind, EstimatorParams, EstimatorState, MAX_BANDWIDTH_PERIODS,
+    SpeedEstimate, SpeedEstimator,
+};
 pub use fault::InputFault;
 pub use input::VelocityInput;
 pub use kanayama::{

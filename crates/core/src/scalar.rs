@@ -52,6 +52,9 @@ pub trait Scalar: Copy + PartialOrd + PartialEq + Default + core::fmt::Debug {
     fn from_f32(x: f32) -> Self;
     /// Quantises an `f64` (what the builders use): as [`from_f32`](Self::from_f32).
     fn from_f64(x: f64) -> Self;
+    /// An integer count (an encoder's count change), rounded to nearest in `f32`
+    /// (exact below 2²⁴), saturating in fixed point.
+    fn from_count(x: i32) -> Self;
     /// The value as `f32`.
     fn to_f32(self) -> f32;
     /// The value as `f64` (exact for both implementations).
@@ -114,6 +117,10 @@ impl Scalar for f32 {
     }
     #[allow(clippy::cast_possible_truncation)] // round-to-nearest narrowing is the intent
     fn from_f64(x: f64) -> Self {
+        x as f32
+    }
+    #[allow(clippy::cast_precision_loss)] // rounding above 2²⁴ counts is the documented intent
+    fn from_count(x: i32) -> Self {
         x as f32
     }
     fn to_f32(self) -> f32 {

@@ -33,6 +33,10 @@ impl Scalar for I16F16 {
     fn from_f64(x: f64) -> Self {
         quantise(I16F16::checked_from_num(x), x > 0.0)
     }
+    fn from_count(x: i32) -> Self {
+        // Integers above the 16 integer bits saturate; no panic path (no NaN).
+        quantise(I16F16::checked_from_num(x), x > 0)
+    }
     fn to_f32(self) -> f32 {
         self.to_num::<f32>()
     }

@@ -1,0 +1,263 @@
+//! Wheel speed from quadrature encoder counts.
+//!
+//! An encoder gives the wheel angle in whole counts; its difference over one period is a
+//! speed quantised in steps of 2π / (counts_per_rev · T_s), which a high-gain velocity law
+//! turns into torque noise. The estimators here read the counts (and, where they use the
+//! model, the applied torque) and give a speed to feed the law instead:
+//!
+//! | kind | what it is | uses the model |
+//! |---|---|---|
+//! | [`Difference`](EstimatorKind::Difference) | count change / T_s, the plain reading | no |
+//! | [`Pll`](EstimatorKind::Pll) | a second-order tracking loop on the angle (angle, speed), double pole at the bandwidth | no |
+//! | [`Observer`](EstimatorKind::Observer) | a three-state observer (angle, speed, disturbance acceleration) driven by the counted angle and the applied torque through M_n⁻¹ and b_w, triple pole at the bandwidth | yes |
+//!
+//! The tracking kinds never differentiate the counts: they predict the angle one period
+//! ahead and correct it by the difference to the counted angle. The count is the floor
+//! of the angle, so the true angle lies within [n, n + 1) counts; the correction uses
+//! how far the predicted angle lies *outside* that count (zero inside it), so a count
+//! flickering at standstill or a slow wheel between two edges moves nothing. The
+//! observer's disturbance state makes it follow a change of load (terrain) without lag.
+//!
+//! Internally the state is in counts and periods (angle relative to the last count,
+//! speed in counts per period, acceleration in counts per period²), which keeps the
+//! numbers small for Q16.16 whatever the encoder's resolution; the estimate is
+//! converted to rad/s and rad/s² on the way out.
+
+mod counter;
+mod gains;
+
+pub use counter::EncoderCounter;
+
+use crate::error::positive;
+use crate::matrix::{add, mat_vec, scale, sub};
+use crate::scalar::{quantise, quantise_matrix};
+use crate::{ConfigError, Field, NominalModel, Scalar, Wheels};
+
+/// Which estimator turns counts into speed.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "kebab-case"))]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub enum EstimatorKind {
+    /// Count change over one period / T_s.
+    Difference,
+    /// Two-state tracking loop (angle, speed) on the counted angle.
+    Pll,
+    /// Three-state model-based observer (angle, speed, disturbance) on the counted angle
+    /// and the applied torque.
+    #[default]
+    Observer,
+}
+
+impl EstimatorKind {
+    /// The name as configuration files write it.
+    pub const fn name(self) -> &'static str {
+        match self {
+            EstimatorKind::Difference => "difference",
+            EstimatorKind::Pll => "pll",
+            EstimatorKind::Observer => "observer",
+        }
+    }
+}
+
+/// Estimator settings in physical units.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct EstimatorParams {
+    /// Which estimator.
+    pub kind: EstimatorKind,
+    /// Bandwidth ω₀ [rad/s]: every pole of the estimation error at exp(−ω₀·T_s); > 0 and
+    /// ω₀·T_s ≤ [`MAX_BANDWIDTH_PERIODS`]. Ignored by [`EstimatorKind::Difference`].
+    pub bandwidth: f32,
+    /// Counts per wheel revolution after quadrature decoding (4 × lines × gear ratio) [1/rev], > 0.
+    pub counts_per_rev: u32,
+}
+
+/// The largest ω₀·T_s an estimator accepts: poles at exp(−2) ≈ 0.14 per period, near
+/// deadbeat; a faster estimator is the plain difference.
+pub const MAX_BANDWIDTH_PERIODS: f64 = 2.0;
+
+impl EstimatorParams {
+    /// The recommended estimator for an encoder of `counts_per_rev` counts per wheel
+    /// revolution: the model-based observer at 100 rad/s (`docs/design.md`, "Speed from
+    /// encoder counts", has the measurements behind the choice).
+    pub const fn recommended(counts_per_rev: u32) -> Self {
+        Self {
+            kind: EstimatorKind::Observer,
+            bandwidth: 100.0,
+            counts_per_rev,
+        }
+    }
+}
+
+/// Validated, quantised estimator coefficients (immutable in the loop).
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct SpeedEstimator<S> {
+    kind: EstimatorKind,
+    /// rad/s per count per period: 2π / (counts_per_rev · T_s).
+    speed_per_count: S,
+    /// rad/s² per count per period²: 2π / (counts_per_rev · T_s²).
+    accel_per_count: S,
+    /// Correction gains [angle, speed, acceleration] per count of angle error.
+    gains: [S; 3],
+    /// M_n⁻¹ in counts per period² per N m (zero for the kinematic kinds).
+    inertia_inv: [[S; 2]; 2],
+    /// b_w in N m per count per period (zero for the kinematic kinds).
+    viscous: S,
+    half: S,
+}
+
+/// The estimator's memory, per wheel: the last counter reading and the estimated state.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct EstimatorState<S, C> {
+    last: Wheels<C>,
+    /// Estimated angle minus the last count [counts].
+    angle: Wheels<S>,
+    /// Estimated speed [counts per period].
+    speed: Wheels<S>,
+    /// Estimated disturbance acceleration [counts per period²].
+    accel: Wheels<S>,
+}
+
+/// One period's estimate.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct SpeedEstimate<S> {
+    /// Wheel speeds ŵ [rad/s].
+    pub w: Wheels<S>,
+    /// The observer's disturbance acceleration [rad/s²] (zero for the other kinds): the
+    /// lumped d of the nominal model M_n·ẇ = τ − b_w·w + M_n·d.
+    pub d: Wheels<S>,
+    /// Counts moved since the previous step.
+    pub counts_moved: Wheels<i32>,
+}
+
+impl<S: Scalar> SpeedEstimator<S> {
+    /// Builds the estimator for `model` at period `period_s` \[s\].
+    ///
+    /// # Errors
+    /// [`Field::CountsPerRev`] zero; [`Field::Period`] not positive;
+    /// [`Field::EstimatorBandwidth`] (tracking kinds) not positive, or ω₀·T_s above
+    /// [`MAX_BANDWIDTH_PERIODS`] ([`ConfigError::Unstable`]); a coefficient out of
+    /// `S`'s range or rounding to zero.
+    pub fn new(
+        model: &NominalModel,
+        params: &EstimatorParams,
+        period_s: f32,
+    ) -> Result<Self, ConfigError> {
+        if params.counts_per_rev == 0 {
+            return Err(ConfigError::NonPositive(Field::CountsPerRev));
+        }
+        let ts = positive(period_s, Field::Period)?;
+        let rad_per_count = core::f64::consts::TAU / f64::from(params.counts_per_rev);
+        let speed_per_count = quantise(rad_per_count / ts, Field::CountsPerRev)?;
+        let accel_per_count = quantise(rad_per_count / (ts * ts), Field::CountsPerRev)?;
+        let zero = S::ZERO;
+        let mut config = Self {
+            kind: params.kind,
+            speed_per_count,
+            accel_per_count,
+            gains: [zero; 3],
+            inertia_inv: [[zero; 2]; 2],
+            viscous: zero,
+            half: S::from_f64(0.5),
+        };
+        if params.kind == EstimatorKind::Difference {
+            return Ok(config);
+        }
+        let bandwidth = positive(params.bandwidth, Field::EstimatorBandwidth)?;
+        let per_period = bandwidth * ts;
+        if per_period > MAX_BANDWIDTH_PERIODS {
+            return Err(ConfigError::Unstable(Field::EstimatorBandwidth));
+        }
+        let z = libm::exp(-per_period);
+        let gain = |x: f64| quantise(x, Field::EstimatorBandwidth);
+        let singular = ConfigError::Singular(Field::EstimatorBandwidth);
+        config.gains = match params.kind {
+            EstimatorKind::Pll => {
+                let [l0, l1] = gains::two_state(z).ok_or(singular)?;
+                [gain(l0)?, gain(l1)?, zero]
+            }
+            _ => {
+                let [l0, l1, l2] = gains::three_state(z).ok_or(singular)?;
+                let counts_per_rad = 1.0 / rad_per_count;
+                let inv = model
+                    .inertia_inv
+                    .map(|row| row.map(|x| x * counts_per_rad * ts * ts));
+                config.inertia_inv = quantise_matrix(inv, Field::InertiaInverse)?;
+                let b = f64::from(model.params().viscous_friction);
+                config.viscous = quantise(b * rad_per_count / ts, Field::ViscousFriction)?;
+                [gain(l0)?, gain(l1)?, gain(l2)?]
+            }
+        };
+        Ok(config)
+    }
+
+    /// The estimator's kind.
+    pub fn kind(&self) -> EstimatorKind {
+        self.kind
+    }
+
+    /// The speed of one count per period \[rad/s\]: the plain difference's resolution.
+    pub fn count_speed(&self) -> S {
+        self.speed_per_count
+    }
+
+    /// A state at rest at the counter readings `counts`.
+    pub fn reset<C: EncoderCounter>(&self, counts: Wheels<C>) -> EstimatorState<S, C> {
+        EstimatorState {
+            last: counts,
+            angle: Wheels::splat(self.half),
+            speed: Wheels::splat(S::ZERO),
+            accel: Wheels::splat(S::ZERO),
+        }
+    }
+
+    /// One period: the counter readings `counts` at the sampling instant and the torque
+    /// `torque` \[N m\] applied since the previous sample (after every clamp, as the
+    /// wheels got it). Never fails; a counter that jumps moves the estimate as far as the
+    /// correction gains let it.
+    pub fn step<C: EncoderCounter>(
+        &self,
+        state: &mut EstimatorState<S, C>,
+        counts: Wheels<C>,
+        torque: Wheels<S>,
+    ) -> SpeedEstimate<S> {
+        let moved = counts.zip_with(state.last, C::counts_since);
+        state.last = counts;
+        let delta = moved.map(S::from_count);
+        if self.kind == EstimatorKind::Difference {
+            state.speed = delta;
+        } else {
+            // Prediction: a = M_n⁻¹·(τ − b_w·w) + d, one period of the chain, then the
+            // frame moved to the new count.
+            let drive = sub(torque, scale(self.viscous, state.speed));
+            let a = add(mat_vec(&self.inertia_inv, drive), state.accel);
+            let angle = add(state.angle, add(state.speed, scale(self.half, a)));
+            let angle = sub(angle, delta);
+            let speed = add(state.speed, a);
+            // The true angle is in [0, 1) counts of the new frame: correct by the
+            // distance of the prediction outside it.
+            let error = angle.map(|x| x.clamp_to(S::ZERO, S::ONE).sub(x));
+            let [g0, g1, g2] = self.gains;
+            state.angle = add(angle, scale(g0, error));
+            state.speed = add(speed, scale(g1, error));
+            state.accel = add(state.accel, scale(g2, error));
+        }
+        SpeedEstimate {
+            w: scale(self.speed_per_count, state.speed),
+            d: scale(self.accel_per_count, state.accel),
+            counts_moved: moved,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests;
