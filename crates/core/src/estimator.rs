@@ -24,9 +24,11 @@
 //! converted to rad/s and rad/s² on the way out.
 
 mod counter;
+mod encoder_speed;
 mod gains;
 
 pub use counter::EncoderCounter;
+pub use encoder_speed::EncoderSpeed;
 
 use crate::error::positive;
 use crate::matrix::{add, mat_vec, scale, sub};

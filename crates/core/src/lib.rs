@@ -41,7 +41,7 @@ pub use cascade::{Cascade, CascadeStep};
 pub use controller::VelocityController;
 pub use error::{ConfigError, Detailed, Field, Unrepresentable};
 pub use estimator::{
-    EncoderCounter, EstimatorKind, EstimatorParams, EstimatorState, MAX_BANDWIDTH_PERIODS,
+    EncoderCounter, EncoderSpeed, EstimatorKind, EstimatorParams, EstimatorState, MAX_BANDWIDTH_PERIODS,
     SpeedEstimate, SpeedEstimator,
 };
 pub use fault::InputFault;
