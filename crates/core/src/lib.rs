@@ -41,8 +41,8 @@ pub use cascade::{Cascade, CascadeStep};
 pub use controller::VelocityController;
 pub use error::{ConfigError, Detailed, Field, Unrepresentable};
 pub use estimator::{
-    EncoderCounter, EncoderSpeed, EstimatorKind, EstimatorParams, EstimatorState, MAX_BANDWIDTH_PERIODS,
-    SpeedEstimate, SpeedEstimator,
+    EncoderCounter, EncoderSpeed, EstimatorKind, EstimatorParams, EstimatorState,
+    MAX_BANDWIDTH_PERIODS, SpeedEstimate, SpeedEstimator,
 };
 pub use fault::InputFault;
 pub use input::VelocityInput;
