@@ -17,6 +17,7 @@ fn fixed_point_closed_loop_agrees_with_f32() {
             &run.traces[&Controller::SmcNdoFixed],
             m[&Controller::SmcNdo].dev_rms,
             m[&Controller::SmcNdoFixed].dev_rms,
+            false,
         );
         assert!(
             agr.max_position_diff <= MAX_POSITION_DIFF_M,

@@ -83,16 +83,35 @@ pub const MAX_BANDWIDTH_PERIODS: f64 = 2.0;
 
 impl EstimatorParams {
     /// The recommended estimator for an encoder of `counts_per_rev` counts per wheel
-    /// revolution: the model-based observer at 100 rad/s (`docs/design.md`, "Speed from
-    /// encoder counts", has the measurements behind the choice).
-    pub const fn recommended(counts_per_rev: u32) -> Self {
+    /// revolution at control period `period_s` \[s\]: the model-based observer, with a
+    /// bandwidth that grows with the resolution, ω₀ = 1.5·√counts_per_rev rad/s (57 rad/s
+    /// at 1440, 97 at 4096, 194 at 16 384), within [20, 600] rad/s, and at most ½/T_s. A
+    /// coarse encoder needs a slower estimator, or its counts reach the torque; a fine one
+    /// allows a faster one, which lags less (`docs/design.md`, "Speed from encoder
+    /// counts", has the measurements behind the rule).
+    pub fn recommended(counts_per_rev: u32, period_s: f32) -> Self {
+        #[allow(clippy::cast_possible_truncation)] // a bandwidth in rad/s, rounded to f32
+        let by_resolution = (1.5 * libm::sqrt(f64::from(counts_per_rev))) as f32;
+        let fastest = if period_s > 0.0 {
+            0.5 / period_s
+        } else {
+            MIN_RECOMMENDED_BANDWIDTH
+        };
+        let bandwidth = by_resolution
+            .clamp(MIN_RECOMMENDED_BANDWIDTH, MAX_RECOMMENDED_BANDWIDTH)
+            .min(fastest);
         Self {
             kind: EstimatorKind::Observer,
-            bandwidth: 100.0,
+            bandwidth,
             counts_per_rev,
         }
     }
 }
+
+/// The slowest bandwidth [`EstimatorParams::recommended`] gives \[rad/s\].
+pub const MIN_RECOMMENDED_BANDWIDTH: f32 = 20.0;
+/// The fastest bandwidth [`EstimatorParams::recommended`] gives \[rad/s\].
+pub const MAX_RECOMMENDED_BANDWIDTH: f32 = 600.0;
 
 /// Validated, quantised estimator coefficients (immutable in the loop).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -102,8 +121,10 @@ pub struct SpeedEstimator<S> {
     kind: EstimatorKind,
     /// rad/s per count per period: 2π / (counts_per_rev · T_s).
     speed_per_count: S,
-    /// rad/s² per count per period²: 2π / (counts_per_rev · T_s²).
+    /// rad/s² per unit of the scaled acceleration state: 2π / (counts_per_rev · T_s²) / A.
     accel_per_count: S,
+    /// 1/A, from the scaled acceleration state to counts per period².
+    accel_unscale: S,
     /// Correction gains [angle, speed, acceleration] per count of angle error.
     gains: [S; 3],
     /// M_n⁻¹ in counts per period² per N m (zero for the kinematic kinds).
@@ -123,9 +144,14 @@ pub struct EstimatorState<S, C> {
     angle: Wheels<S>,
     /// Estimated speed [counts per period].
     speed: Wheels<S>,
-    /// Estimated disturbance acceleration [counts per period²].
+    /// Estimated disturbance acceleration [counts per period²], times [`ACCEL_SCALE`].
     accel: Wheels<S>,
 }
+
+/// The disturbance state is held times A = 2⁸: its correction gain is of order
+/// (ω₀·T_s)³, a few 10⁻⁴ at 60 rad/s and 1 kHz, which Q16.16 would hold to only a few
+/// of its 2⁻¹⁶ steps; scaled, to a few hundred. (f32 is indifferent.)
+const ACCEL_SCALE: f64 = 256.0;
 
 /// One period's estimate.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -160,12 +186,14 @@ impl<S: Scalar> SpeedEstimator<S> {
         let ts = positive(period_s, Field::Period)?;
         let rad_per_count = core::f64::consts::TAU / f64::from(params.counts_per_rev);
         let speed_per_count = quantise(rad_per_count / ts, Field::CountsPerRev)?;
-        let accel_per_count = quantise(rad_per_count / (ts * ts), Field::CountsPerRev)?;
+        let accel_per_count =
+            quantise(rad_per_count / (ts * ts) / ACCEL_SCALE, Field::CountsPerRev)?;
         let zero = S::ZERO;
         let mut config = Self {
             kind: params.kind,
             speed_per_count,
             accel_per_count,
+            accel_unscale: S::from_f64(1.0 / ACCEL_SCALE),
             gains: [zero; 3],
             inertia_inv: [[zero; 2]; 2],
             viscous: zero,
@@ -196,7 +224,7 @@ impl<S: Scalar> SpeedEstimator<S> {
                 config.inertia_inv = quantise_matrix(inv, Field::InertiaInverse)?;
                 let b = f64::from(model.params().viscous_friction);
                 config.viscous = quantise(b * rad_per_count / ts, Field::ViscousFriction)?;
-                [gain(l0)?, gain(l1)?, gain(l2)?]
+                [gain(l0)?, gain(l1)?, gain(l2 * ACCEL_SCALE)?]
             }
         };
         Ok(config)
@@ -241,7 +269,8 @@ impl<S: Scalar> SpeedEstimator<S> {
             // Prediction: a = M_n⁻¹·(τ − b_w·w) + d, one period of the chain, then the
             // frame moved to the new count.
             let drive = sub(torque, scale(self.viscous, state.speed));
-            let a = add(mat_vec(&self.inertia_inv, drive), state.accel);
+            let disturbance = scale(self.accel_unscale, state.accel);
+            let a = add(mat_vec(&self.inertia_inv, drive), disturbance);
             let angle = add(state.angle, add(state.speed, scale(self.half, a)));
             let angle = sub(angle, delta);
             let speed = add(state.speed, a);

@@ -42,7 +42,8 @@ pub use controller::VelocityController;
 pub use error::{ConfigError, Detailed, Field, Unrepresentable};
 pub use estimator::{
     EncoderCounter, EncoderSpeed, EstimatorKind, EstimatorParams, EstimatorState,
-    MAX_BANDWIDTH_PERIODS, SpeedEstimate, SpeedEstimator,
+    MAX_BANDWIDTH_PERIODS, MAX_RECOMMENDED_BANDWIDTH, MIN_RECOMMENDED_BANDWIDTH, SpeedEstimate,
+    SpeedEstimator,
 };
 pub use fault::InputFault;
 pub use input::VelocityInput;

@@ -240,6 +240,12 @@ impl Plant {
         self.sensor.read(self.state.w, self.angles)
     }
 
+    /// The encoder counters at the current period's start (32-bit, wrapping), or `None`
+    /// without an encoder: what a board's timer registers read.
+    pub fn encoder_counts(&self) -> Option<[u32; 2]> {
+        self.sensor.counter(self.angles)
+    }
+
     /// Advances one control period with wheel torque commands `torque` [N m]: clamped to
     /// the torque limit (NaN → 0); with a motor, turned into held H-bridge voltages.
     pub fn step(&mut self, torque: [f64; 2]) -> StepInfo {

@@ -107,6 +107,16 @@ impl Sensor {
         self.draw_noise();
     }
 
+    /// The encoder counters at wheel angles `angles` [rad], as a 32-bit timer register
+    /// holds them (the whole count, wrapping), when an encoder is fitted.
+    pub(crate) fn counter(&self, angles: [f64; 2]) -> Option<[u32; 2]> {
+        self.counts_per_rad?;
+        // floor(angle · counts/rad) fits i64 for any angle a run reaches; the register
+        // keeps its low 32 bits.
+        #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+        Some(self.counts(angles).map(|c| c as i64 as u32))
+    }
+
     /// The reading at the start of the current period [rad/s].
     ///
     /// With an encoder: (counts now − counts one period ago) / counts per rad / T_s, which

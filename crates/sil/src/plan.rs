@@ -100,6 +100,8 @@ fn core_field_path(field: Field, section: &str, preset: &str) -> String {
         Field::Kx => "outer_loop.kx".into(),
         Field::Ky => "outer_loop.ky".into(),
         Field::Ktheta => "outer_loop.ktheta".into(),
+        Field::EstimatorBandwidth => "speed_estimator.bandwidth".into(),
+        Field::CountsPerRev => "plant.sensor.encoder.counts_per_rev".into(),
     }
 }
 
@@ -213,7 +215,13 @@ impl Plan {
     ) -> Result<LawFactory, ndo_smc::ConfigError> {
         #[allow(clippy::cast_possible_truncation)] // the controllers' period is f32
         let period = scenario.run.period_s as f32;
-        LawFactory::new(law, model, &scenario.outer_loop, period)
+        LawFactory::new(
+            law,
+            model,
+            &scenario.outer_loop,
+            scenario.estimator().as_ref(),
+            period,
+        )
     }
 
     /// The same plan with white wheel-speed noise of σ `std_dev` \[rad/s\] from `seed`.

@@ -7,6 +7,7 @@
 //! The format is described in `docs/sil.md`.
 
 mod criteria;
+mod estimator;
 pub mod faults;
 mod gains;
 mod known;
@@ -17,6 +18,7 @@ mod tune;
 mod validate;
 
 pub use criteria::{Bound, Criterion};
+pub use estimator::EstimatorSection;
 pub use faults::{FaultKind, FaultSpec, FaultTiming, FaultWheel};
 pub use gains::{LawConfig, NdoSection, PiSection};
 pub use known::KnownDeviation;
@@ -377,6 +379,10 @@ pub struct Scenario {
     pub robots: BTreeMap<String, RobotConfig>,
     /// The plant's terrain, sensors, motor and noise seed.
     pub plant: PlantSection,
+    /// The speed estimator every controller reads when an encoder is fitted
+    /// (`[speed_estimator]`); left out, the recommended one. Refused without an encoder.
+    #[serde(default)]
+    pub speed_estimator: Option<EstimatorSection>,
     /// Output files.
     pub outputs: OutputsSection,
     /// Cycle-time budget.
@@ -433,6 +439,7 @@ impl Default for Scenario {
             pid_fwd: PiSection::forward(),
             robots: BTreeMap::new(),
             plant: PlantSection::default(),
+            speed_estimator: None,
             outputs: OutputsSection::default(),
             budget: BudgetSection::default(),
             studies: Some(StudiesSection::default()),
@@ -555,6 +562,16 @@ impl Scenario {
             motor: self.plant.motor.clone(),
             seed: self.plant.seed,
         })
+    }
+
+    /// The estimator every controller reads: `[speed_estimator]` (or the recommended
+    /// one) on the encoder's counts; `None` without an encoder.
+    pub fn estimator(&self) -> Option<ndo_smc::EstimatorParams> {
+        let encoder = self.plant.sensor.encoder.as_ref()?;
+        let section = self.speed_estimator.unwrap_or_default();
+        #[allow(clippy::cast_possible_truncation)] // the controllers' period is f32
+        let period = self.run.period_s as f32;
+        Some(section.params(encoder.counts_per_rev, period))
     }
 
     /// The boundary-layer width Φ \[rad/s\] of `controller`'s law, `None` for a PI (spec §5:

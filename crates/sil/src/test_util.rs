@@ -31,6 +31,7 @@ pub fn zero_metrics() -> Metrics {
         d_peak: 0.0,
         energy_u2: 0.0,
         sat_frac: 0.0,
+        speed_err_rms: 0.0,
     }
 }
 

@@ -228,7 +228,7 @@ fn bad_settings_are_refused_by_name() {
 fn q16_16_tracks_like_f32() {
     use crate::I16F16;
     let m = model();
-    let params = EstimatorParams::recommended(4096);
+    let params = EstimatorParams::recommended(4096, TS);
     let fixed = SpeedEstimator::<I16F16>::new(&m, &params, TS).unwrap();
     let float = SpeedEstimator::<f32>::new(&m, &params, TS).unwrap();
     let theta = |t: f64| 2.0 * t + 0.3 * libm::sin(5.0 * t);
@@ -243,4 +243,27 @@ fn q16_16_tracks_like_f32() {
         }
     }
     assert!(worst < 0.05, "Q16.16 off f32 by {worst} rad/s");
+}
+
+#[test]
+fn the_recommended_bandwidth_follows_the_resolution_within_its_bounds() {
+    let bw = |cpr, ts| EstimatorParams::recommended(cpr, ts).bandwidth;
+    assert!((bw(4096, TS) - 96.0).abs() < 1.0, "{}", bw(4096, TS));
+    assert!(bw(1440, TS) < bw(4096, TS) && bw(4096, TS) < bw(16_384, TS));
+    assert_eq!(bw(163_840, 1e-4), MAX_RECOMMENDED_BANDWIDTH);
+    assert!(
+        (bw(163_840, TS) - 500.0).abs() < 1e-3,
+        "ω₀·T_s = ½ at 1 kHz"
+    );
+    assert_eq!(bw(16, TS), MIN_RECOMMENDED_BANDWIDTH);
+    // A slow loop caps it at ω₀·T_s = ½, so the builder accepts it.
+    assert!((bw(163_840, 0.01) - 50.0).abs() < 1e-4);
+    let m = model();
+    for (cpr, ts) in [(16, 0.1), (163_840, 0.01), (1440, 1e-4), (4096, TS)] {
+        let p = EstimatorParams::recommended(cpr, ts);
+        assert!(
+            SpeedEstimator::<f32>::new(&m, &p, ts).is_ok(),
+            "{cpr} at {ts} s"
+        );
+    }
 }

@@ -128,6 +128,7 @@ impl ReplayRecord {
                     theta: f[7],
                 },
                 w: w(f[8], f[9]),
+                counts: None,
             },
             output: ControlOutput {
                 wheel_ref: WheelReference {
@@ -148,6 +149,7 @@ impl ReplayRecord {
                     d_hat: w(f[25], f[26]),
                     saturated: Wheels::new(f[27] != 0.0, f[28] != 0.0),
                 },
+                w_estimate: None,
             },
         }
     }
@@ -190,9 +192,18 @@ pub fn record_controller_inputs(
 ) -> Result<(Trace, Vec<ReplayRecord>), LoopError> {
     let mut records = Vec::with_capacity(setup.steps);
     let trace = simulate_with(setup, law, has_observer, |input, output| {
+        // The speeds the law used (with an encoder, its estimate): the replayed law
+        // reads them, so the record replays the cascade after the estimator.
         records.push(ReplayRecord {
-            input: *input,
-            output: *output,
+            input: Observation {
+                w: output.speed_used(input),
+                counts: None,
+                ..*input
+            },
+            output: ControlOutput {
+                w_estimate: None,
+                ..*output
+            },
         });
     })?;
     Ok((trace, records))

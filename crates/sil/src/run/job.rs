@@ -48,7 +48,8 @@ pub fn run(cli: &Cli) -> Result<Outcome, SilError> {
         }
     }
 
-    let mut agreement = agreement_findings(cli, &runs, &metrics)?;
+    let on_counts = plan.scenario.estimator().is_some();
+    let mut agreement = agreement_findings(cli, &runs, &metrics, on_counts)?;
     clock.lap("f32 vs fixed point and golden checks");
     if cli.scheduling_check {
         agreement.push(scheduling_finding(&plan, &runs)?);
@@ -173,13 +174,15 @@ fn preset_reports(
         .collect()
 }
 
-/// f32 vs fixed point on every preset, and the golden traces for the reference scenario.
+/// f32 vs fixed point on every preset (`on_counts`: read through a speed estimator),
+/// and the golden traces for the reference scenario.
 fn agreement_findings(
     cli: &Cli,
     runs: &[PresetRun],
     metrics: &BTreeMap<String, ControllerMetrics>,
+    on_counts: bool,
 ) -> Result<Vec<Finding>, SilError> {
-    let mut out = agreement::fixed_point_findings(runs, metrics);
+    let mut out = agreement::fixed_point_findings(runs, metrics, on_counts);
     if cli.scenario.is_none() {
         out.extend(agreement::golden_findings(
             runs,

@@ -37,7 +37,7 @@ fn parse_errors_name_path_and_line() {
         err("presets = [\"paper-figures\"]\nwindow = 3\n"),
         "window (line 2): unknown field `window`, expected one of `presets`, `controllers`, \
          `run`, `reference`, `initial`, `outer_loop`, `smc`, `smc_ndo`, `smc_ndo_fixed`, `pid`, \
-         `pid_fwd`, `robots`, `plant`, `outputs`, `budget`, `studies`, `paper_claims`, `criteria`, `known_deviations`, `faults`, \
+         `pid_fwd`, `robots`, `plant`, `speed_estimator`, `outputs`, `budget`, `studies`, `paper_claims`, `criteria`, `known_deviations`, `faults`, \
          `fault_controllers`, `soak`, `firmware`, `tune`"
     );
     assert!(

@@ -65,6 +65,7 @@ impl Scenario {
         self.validate_run()?;
         self.validate_presets()?;
         self.validate_extras()?;
+        self.validate_estimator()?;
         super::faults::validate_all(&self.faults, self.run.duration_s, self.run.period_s)?;
         if let Some(t) = &self.tune {
             t.validate(self.run.period_s, self.run.duration_s, |p| {
@@ -215,6 +216,19 @@ impl Scenario {
                 };
                 err(path, e.message)
             })?;
+        }
+        Ok(())
+    }
+
+    /// The estimator reads counts: without an encoder there are none. Its bandwidth is
+    /// the core's to check (`plan`), against the period.
+    fn validate_estimator(&self) -> Check {
+        if self.speed_estimator.is_some() && self.plant.sensor.encoder.is_none() {
+            return Err(err(
+                "speed_estimator",
+                "estimates speed from encoder counts, but the plant has no encoder: \
+                 add [plant.sensor.encoder] counts_per_rev = N, or remove this table",
+            ));
         }
         Ok(())
     }

@@ -89,6 +89,12 @@ pub trait LoopHook {
         let _ = k;
         w
     }
+    /// The encoder counters the controller sees in period k, from the plant's `counts`
+    /// (only called when an encoder is fitted).
+    fn counts(&mut self, k: usize, counts: [u32; 2]) -> [u32; 2] {
+        let _ = k;
+        counts
+    }
     /// Whether the controller runs in period k; `false` is an overrun: the law is not
     /// called and its previous output (torque) is applied again. Period 0 always runs.
     fn controller_runs(&mut self, k: usize) -> bool {
@@ -156,6 +162,10 @@ impl<'a> LoopStepper<'a> {
         let t = k as f64 * self.setup.period_s;
         let r = self.setup.reference.at(t);
         let w = hook.measurement(k, self.plant.measure());
+        let counts = self
+            .plant
+            .encoder_counts()
+            .map(|c| Wheels::from(hook.counts(k, c)));
         let x = *self.plant.state();
         let obs = Observation {
             k,
@@ -166,6 +176,7 @@ impl<'a> LoopStepper<'a> {
                 theta: heading_f32(x.theta),
             },
             w: Wheels::new(f32_of(w[0]), f32_of(w[1])),
+            counts,
         };
         let (out, ran, fault) = match self.last {
             Some(held) if !hook.controller_runs(k) => (held, false, InputFault::NONE),
@@ -184,7 +195,8 @@ impl<'a> LoopStepper<'a> {
             x_r: r.x,
             y_r: r.y,
             theta_r: r.theta,
-            w,
+            w: out.w_estimate.map_or(w, f64_pair),
+            w_true: x.w,
             w_ref: f64_pair(out.wheel_ref.w_ref),
             torque: info.applied_torque,
             torque_unsat: f64_pair(out.record.torque_unsat),

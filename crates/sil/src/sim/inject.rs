@@ -13,8 +13,15 @@ use ndo_smc_plant::{Plant, SplitMix64};
 pub struct FaultInjector {
     spec: FaultSpec,
     timing: FaultTiming,
+    period_s: f64,
     /// The last reading before a freeze \[rad/s\].
     last_good: [f64; 2],
+    /// Encoder counts per rad/s held for one period (counts_per_rev · T_s / 2π), when the
+    /// controllers read counts: the sensor faults then act on the counter.
+    counts_per_speed: Option<f64>,
+    /// The last counter reading before the fault, and the change over its last period.
+    last_counts: [u32; 2],
+    last_moved: [u32; 2],
     noise: SplitMix64,
     /// What the plant had before a plant fault, restored at its end.
     saved: Saved,
@@ -32,9 +39,26 @@ impl FaultInjector {
         Self {
             spec: spec.clone(),
             timing: spec.timing(period_s),
+            period_s,
             last_good: [0.0; 2],
+            counts_per_speed: None,
+            last_counts: [0; 2],
+            last_moved: [0; 2],
             noise: SplitMix64::new(spec.seed.unwrap_or(1)),
             saved: Saved::default(),
+        }
+    }
+
+    /// The same injector for a plant with an encoder of `counts_per_rev` counts per wheel
+    /// revolution, whose counts the controllers read: a freeze holds the counter's last
+    /// rate, a zero stops it, a glitch offsets it for the fault's periods by the counts of
+    /// its magnitude over one period, a noise ramp adds the angle of its speed noise.
+    pub fn on_encoder(self, counts_per_rev: Option<u32>) -> Self {
+        let period_s = self.period_s;
+        Self {
+            counts_per_speed: counts_per_rev
+                .map(|c| f64::from(c) * period_s / std::f64::consts::TAU),
+            ..self
         }
     }
 
@@ -117,6 +141,38 @@ impl LoopHook for FaultInjector {
             }
             _ => w,
         }
+    }
+
+    fn counts(&mut self, k: usize, counts: [u32; 2]) -> [u32; 2] {
+        let Some(per_speed) = self.counts_per_speed else {
+            return counts;
+        };
+        if !self.active(k) {
+            self.last_moved = [0, 1].map(|i| counts[i].wrapping_sub(self.last_counts[i]));
+            self.last_counts = counts;
+            return counts;
+        }
+        let wheel = self.spec.wheel();
+        // Whole counts of an angle offset (a speed held for one period), wrapping like the register.
+        let offset = |speed: f64| (speed * per_speed).round() as i64 as u32;
+        let m = self.spec.magnitude_or(0.0);
+        let out = match self.spec.kind {
+            FaultKind::EncoderFreeze => {
+                let moved = self.last_moved;
+                self.last_counts = [0, 1].map(|i| self.last_counts[i].wrapping_add(moved[i]));
+                self.last_counts
+            }
+            FaultKind::EncoderZero => self.last_counts,
+            FaultKind::EncoderGlitch => counts.map(|c| c.wrapping_add(offset(m))),
+            FaultKind::NoiseRamp => {
+                let (start, end) = (self.timing.start_k, self.timing.end_k);
+                let ramp = ((k - start) as f64 / (end - start) as f64).min(1.0);
+                let g = self.noise.normal_pair();
+                [0, 1].map(|i| counts[i].wrapping_add(offset(m * ramp * g[i])))
+            }
+            _ => counts,
+        };
+        [0, 1].map(|i| if wheel.hits(i) { out[i] } else { counts[i] })
     }
 
     fn controller_runs(&mut self, k: usize) -> bool {

@@ -9,9 +9,9 @@
 
 use crate::scenario::LawConfig;
 use ndo_smc::{
-    Cascade, ConfigError, I16F16, InputFault, KanayamaGains, NominalModel, OuterLoop, PiConfig,
-    PiGains, Pose, ReferenceState, Scalar, SmcConfig, StepRecord, VelocityController,
-    VelocityInput, WheelReference, Wheels,
+    Cascade, ConfigError, EncoderSpeed, EstimatorParams, I16F16, InputFault, KanayamaGains,
+    NominalModel, OuterLoop, PiConfig, PiGains, Pose, ReferenceState, Scalar, SmcConfig,
+    SpeedEstimator, StepRecord, VelocityController, VelocityInput, WheelReference, Wheels,
 };
 use std::sync::Arc;
 
@@ -24,8 +24,12 @@ pub struct Observation {
     pub reference: ReferenceState,
     /// The robot's true pose (x \[m\], y \[m\], θ \[rad\]).
     pub pose: Pose,
-    /// Measured wheel speeds \[rad/s\].
+    /// Measured wheel speeds \[rad/s\] (the sensor's reading; with an encoder, the
+    /// count difference over one period).
     pub w: Wheels<f32>,
+    /// The encoder counters (32-bit, wrapping) when an encoder is fitted: what a law
+    /// with a speed estimator reads instead of `w`.
+    pub counts: Option<Wheels<u32>>,
 }
 
 /// What a controller produced in one period.
@@ -36,6 +40,16 @@ pub struct ControlOutput {
     /// The velocity law's record: applied torque \[N m\] (what the plant gets), torque
     /// before the clamp, s \[rad/s\], d̂ \[rad/s²\], saturation flags; in `f32`.
     pub record: StepRecord<f32>,
+    /// The speed estimate the law read instead of the measured speeds \[rad/s\], when
+    /// it estimates from encoder counts (`None`: it read [`Observation::w`]).
+    pub w_estimate: Option<Wheels<f32>>,
+}
+
+impl ControlOutput {
+    /// The wheel speeds the law used \[rad/s\]: its estimate, or the measured `obs.w`.
+    pub fn speed_used(&self, obs: &Observation) -> Wheels<f32> {
+        self.w_estimate.unwrap_or(obs.w)
+    }
 }
 
 /// A controller the closed loop can drive: called once per period, in order, k = 0, 1, ….
@@ -59,26 +73,61 @@ pub trait ControlLaw {
 #[derive(Debug, Clone)]
 pub struct CoreLaw<S: Scalar, C: VelocityController<S>> {
     cascade: Cascade<S, C>,
+    encoder: Option<EncoderSpeed<S, u32>>,
     fault: InputFault,
 }
 
 impl<S: Scalar, C: VelocityController<S>> CoreLaw<S, C> {
-    /// A law from an outer loop and a velocity controller, with fresh state.
+    /// A law from an outer loop and a velocity controller, with fresh state, reading the
+    /// measured speeds.
     pub fn new(outer: OuterLoop, velocity: C) -> Self {
+        Self::with_estimator(outer, velocity, None)
+    }
+
+    /// A law that reads `estimator`'s speed from the encoder counts when given one.
+    pub fn with_estimator(
+        outer: OuterLoop,
+        velocity: C,
+        estimator: Option<SpeedEstimator<S>>,
+    ) -> Self {
         Self {
             cascade: Cascade::new(outer, velocity),
+            encoder: estimator.map(EncoderSpeed::new),
             fault: InputFault::NONE,
         }
     }
 }
 
+/// The estimate from the counts when the law has an estimator and the observation
+/// carries counts.
+fn estimate<S: Scalar>(
+    encoder: &mut Option<EncoderSpeed<S, u32>>,
+    obs: &Observation,
+) -> Option<Wheels<f32>> {
+    match (encoder, obs.counts) {
+        (Some(encoder), Some(counts)) => Some(encoder.read(counts).w.map(S::to_f32)),
+        _ => None,
+    }
+}
+
+/// Tells the estimator, if any, the torque the law applies until the next period.
+fn feed_back<S: Scalar>(encoder: &mut Option<EncoderSpeed<S, u32>>, record: &StepRecord<S>) {
+    if let Some(encoder) = encoder {
+        encoder.applied(record.torque);
+    }
+}
+
 impl<S: Scalar, C: VelocityController<S>> ControlLaw for CoreLaw<S, C> {
     fn step(&mut self, obs: &Observation) -> ControlOutput {
-        let step = self.cascade.step(&obs.reference, &obs.pose, obs.w);
+        let w_estimate = estimate(&mut self.encoder, obs);
+        let w = w_estimate.unwrap_or(obs.w);
+        let step = self.cascade.step(&obs.reference, &obs.pose, w);
+        feed_back(&mut self.encoder, &step.record);
         self.fault = step.fault;
         ControlOutput {
             wheel_ref: step.wheel_ref,
             record: step.record.map(S::to_f32),
+            w_estimate,
         }
     }
 
@@ -92,6 +141,7 @@ impl<S: Scalar, C: VelocityController<S>> ControlLaw for CoreLaw<S, C> {
 #[derive(Debug, Clone)]
 pub struct WheelTrackingLaw<S: Scalar, C: VelocityController<S>> {
     cascade: Cascade<S, C>,
+    encoder: Option<EncoderSpeed<S, u32>>,
     /// w_d per period k \[rad/s\], `[R, L]`; the last one holds after the end.
     w_ref: Arc<[[f32; 2]]>,
     fault: InputFault,
@@ -107,8 +157,10 @@ impl<S: Scalar, C: VelocityController<S>> ControlLaw for WheelTrackingLaw<S, C> 
             .unwrap_or([0.0; 2]);
         let w_ref = Wheels::new(r[0], r[1]);
         let zero = Wheels::splat(0.0);
-        let input = VelocityInput::from_f32(obs.w, w_ref, zero);
+        let w_estimate = estimate(&mut self.encoder, obs);
+        let input = VelocityInput::from_f32(w_estimate.unwrap_or(obs.w), w_ref, zero);
         let (record, fault) = self.cascade.velocity_step(&input);
+        feed_back(&mut self.encoder, &record);
         self.fault = fault;
         ControlOutput {
             wheel_ref: WheelReference {
@@ -117,6 +169,7 @@ impl<S: Scalar, C: VelocityController<S>> ControlLaw for WheelTrackingLaw<S, C> 
                 ..WheelReference::default()
             },
             record: record.map(S::to_f32),
+            w_estimate,
         }
     }
 
@@ -138,10 +191,34 @@ enum Velocity {
 pub struct LawFactory {
     outer: OuterLoop,
     velocity: Velocity,
+    estimator: Option<Estimator>,
+}
+
+/// A validated speed estimator in the scalar of the law it feeds.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Estimator {
+    Float(SpeedEstimator<f32>),
+    Fixed(SpeedEstimator<I16F16>),
+}
+
+impl Estimator {
+    fn float(self) -> Option<SpeedEstimator<f32>> {
+        match self {
+            Estimator::Float(e) => Some(e),
+            Estimator::Fixed(_) => None,
+        }
+    }
+    fn fixed(self) -> Option<SpeedEstimator<I16F16>> {
+        match self {
+            Estimator::Fixed(e) => Some(e),
+            Estimator::Float(_) => None,
+        }
+    }
 }
 
 impl LawFactory {
-    /// Validates and quantises `law` for the nominal `model` at period `period_s` \[s\].
+    /// Validates and quantises `law` for the nominal `model` at period `period_s` \[s\],
+    /// reading the speed from `estimator` on the encoder counts when given one.
     ///
     /// # Errors
     /// The core's [`ConfigError`], naming the offending field.
@@ -149,6 +226,7 @@ impl LawFactory {
         law: &LawConfig,
         model: &NominalModel,
         outer: &KanayamaGains,
+        estimator: Option<&EstimatorParams>,
         period_s: f32,
     ) -> Result<Self, ConfigError> {
         let outer = OuterLoop::new(model, outer)?;
@@ -169,15 +247,35 @@ impl LawFactory {
                 }
             }
         };
-        Ok(Self { outer, velocity })
+        let estimator = match (estimator, velocity) {
+            (None, _) => None,
+            (Some(p), Velocity::SmcFixed(_)) => {
+                Some(Estimator::Fixed(SpeedEstimator::new(model, p, period_s)?))
+            }
+            (Some(p), _) => Some(Estimator::Float(SpeedEstimator::new(model, p, period_s)?)),
+        };
+        Ok(Self {
+            outer,
+            velocity,
+            estimator,
+        })
+    }
+
+    /// Whether the law reads an estimator's speed from the encoder counts.
+    pub fn has_estimator(&self) -> bool {
+        self.estimator.is_some()
     }
 
     /// A fresh law (state created at its first step).
     pub fn instantiate(&self) -> Box<dyn ControlLaw + Send> {
+        let float = self.estimator.and_then(Estimator::float);
+        let fixed = self.estimator.and_then(Estimator::fixed);
         match self.velocity {
-            Velocity::Pi(c) => Box::new(CoreLaw::<f32, _>::new(self.outer, c)),
-            Velocity::Smc(c) => Box::new(CoreLaw::<f32, _>::new(self.outer, c)),
-            Velocity::SmcFixed(c) => Box::new(CoreLaw::<I16F16, _>::new(self.outer, c)),
+            Velocity::Pi(c) => Box::new(CoreLaw::<f32, _>::with_estimator(self.outer, c, float)),
+            Velocity::Smc(c) => Box::new(CoreLaw::<f32, _>::with_estimator(self.outer, c, float)),
+            Velocity::SmcFixed(c) => {
+                Box::new(CoreLaw::<I16F16, _>::with_estimator(self.outer, c, fixed))
+            }
         }
     }
 
@@ -187,6 +285,7 @@ impl LawFactory {
         fn law<S: Scalar + Send + 'static, C: VelocityController<S> + Send + 'static>(
             outer: OuterLoop,
             velocity: C,
+            estimator: Option<SpeedEstimator<S>>,
             w_ref: Arc<[[f32; 2]]>,
         ) -> Box<dyn ControlLaw + Send>
         where
@@ -194,14 +293,17 @@ impl LawFactory {
         {
             Box::new(WheelTrackingLaw {
                 cascade: Cascade::<S, C>::new(outer, velocity),
+                encoder: estimator.map(EncoderSpeed::new),
                 w_ref,
                 fault: InputFault::NONE,
             })
         }
+        let float = self.estimator.and_then(Estimator::float);
+        let fixed = self.estimator.and_then(Estimator::fixed);
         match self.velocity {
-            Velocity::Pi(c) => law::<f32, _>(self.outer, c, w_ref),
-            Velocity::Smc(c) => law::<f32, _>(self.outer, c, w_ref),
-            Velocity::SmcFixed(c) => law::<I16F16, _>(self.outer, c, w_ref),
+            Velocity::Pi(c) => law::<f32, _>(self.outer, c, float, w_ref),
+            Velocity::Smc(c) => law::<f32, _>(self.outer, c, float, w_ref),
+            Velocity::SmcFixed(c) => law::<I16F16, _>(self.outer, c, fixed, w_ref),
         }
     }
 }

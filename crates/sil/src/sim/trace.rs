@@ -33,8 +33,11 @@ pub struct TraceRow {
     pub y_r: f64,
     /// Reference heading θ_r \[rad\].
     pub theta_r: f64,
-    /// Measured wheel speeds \[rad/s\], `[R, L]`.
+    /// The wheel speeds the controller read \[rad/s\], `[R, L]`: the sensor's, or the
+    /// estimate from the encoder counts.
     pub w: [f64; WHEELS],
+    /// The true wheel speeds \[rad/s\].
+    pub w_true: [f64; WHEELS],
     /// Wheel-speed references w_d \[rad/s\].
     pub w_ref: [f64; WHEELS],
     /// Applied (clamped) wheel torques \[N m\].
@@ -81,8 +84,10 @@ pub struct Trace {
     pub y_r: Vec<f64>,
     /// Reference heading θ_r \[rad\].
     pub theta_r: Vec<f64>,
-    /// Measured wheel speeds \[rad/s\].
+    /// The wheel speeds the controller read \[rad/s\] (measured or estimated).
     pub w: Vec<[f64; WHEELS]>,
+    /// The true wheel speeds \[rad/s\].
+    pub w_true: Vec<[f64; WHEELS]>,
     /// Wheel-speed references \[rad/s\].
     pub w_ref: Vec<[f64; WHEELS]>,
     /// Applied (clamped) torques \[N m\].
@@ -214,6 +219,7 @@ impl Trace {
         }
         for c in [
             &mut self.w,
+            &mut self.w_true,
             &mut self.w_ref,
             &mut self.torque,
             &mut self.torque_unsat,
@@ -258,6 +264,7 @@ impl Trace {
         self.y_r.push(row.y_r);
         self.theta_r.push(row.theta_r);
         self.w.push(row.w);
+        self.w_true.push(row.w_true);
         self.w_ref.push(row.w_ref);
         self.torque.push(row.torque);
         self.torque_unsat.push(row.torque_unsat);

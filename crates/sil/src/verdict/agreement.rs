@@ -22,6 +22,12 @@ pub const MAX_POSITION_DIFF_M: f64 = 1e-4;
 pub const MAX_TORQUE_RMS_DIFF_NM: f64 = 2e-2;
 /// f32 vs fixed point: largest accepted relative difference of `dev_rms`.
 pub const MAX_DEV_RMS_REL_DIFF: f64 = 0.10;
+/// f32 vs fixed point on encoder counts: largest accepted position difference \[m\]. The
+/// two builds estimate speed from the same counts with different rounding, a count that
+/// flips one period earlier in one of them changes both loops from there on: they agree
+/// as runs (the deviation, the position within a millimetre), not period by period, so
+/// the torque difference is reported but not bounded.
+pub const MAX_POSITION_DIFF_ON_COUNTS_M: f64 = 1e-3;
 
 /// The f32 and fixed-point SMC-NDO runs of one preset, compared.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -34,6 +40,9 @@ pub struct FixedAgreement {
     pub dev_rms_f32: f64,
     /// dev_rms of the fixed-point run \[m\].
     pub dev_rms_fixed: f64,
+    /// Both runs read encoder counts through a speed estimator (the bounds of
+    /// [`MAX_POSITION_DIFF_ON_COUNTS_M`] apply).
+    pub on_counts: bool,
 }
 
 impl FixedAgreement {
@@ -42,18 +51,31 @@ impl FixedAgreement {
         (self.dev_rms_fixed - self.dev_rms_f32).abs() / self.dev_rms_f32
     }
 
-    /// All three bounds hold (NaN fails).
+    /// The largest accepted position difference \[m\] and torque RMS difference \[N m\]
+    /// (`None`: not bounded) for these runs.
+    fn bounds(&self) -> (f64, Option<f64>) {
+        if self.on_counts {
+            (MAX_POSITION_DIFF_ON_COUNTS_M, None)
+        } else {
+            (MAX_POSITION_DIFF_M, Some(MAX_TORQUE_RMS_DIFF_NM))
+        }
+    }
+
+    /// Every bound holds (NaN fails).
     pub fn passed(&self) -> bool {
-        self.max_position_diff <= MAX_POSITION_DIFF_M
-            && self.torque_rms_diff <= MAX_TORQUE_RMS_DIFF_NM
+        let (position, torque) = self.bounds();
+        self.max_position_diff <= position
+            && torque.is_none_or(|t| self.torque_rms_diff <= t)
             && self.dev_rms_rel_diff() <= MAX_DEV_RMS_REL_DIFF
     }
 
     /// The numbers, each against its bound.
     pub fn detail(&self) -> String {
+        let (position, torque) = self.bounds();
+        let torque = torque.map_or("not bounded on counts".to_string(), |t| format!("≤ {t:e}"));
         format!(
-            "max position diff {:.3e} m (≤ {MAX_POSITION_DIFF_M:e}), torque RMS diff {:.3e} N m \
-             (≤ {MAX_TORQUE_RMS_DIFF_NM:e}), dev_rms {:.4} mm vs {:.4} mm: {:.2} % (≤ {} %)",
+            "max position diff {:.3e} m (≤ {position:e}), torque RMS diff {:.3e} N m \
+             ({torque}), dev_rms {:.4} mm vs {:.4} mm: {:.2} % (≤ {} %)",
             self.max_position_diff,
             self.torque_rms_diff,
             self.dev_rms_f32 * 1e3,
@@ -65,12 +87,14 @@ impl FixedAgreement {
 }
 
 /// Compares two runs of the same scenario over their common length; `dev_rms_*` are
-/// passed in (from the metrics) so that the window definition lives in one place.
+/// passed in (from the metrics) so that the window definition lives in one place;
+/// `on_counts`: both read encoder counts through a speed estimator.
 pub fn fixed_vs_f32(
     f32_run: &Trace,
     fixed_run: &Trace,
     dev_rms_f32: f64,
     dev_rms_fixed: f64,
+    on_counts: bool,
 ) -> FixedAgreement {
     let n = f32_run.len().min(fixed_run.len());
     let mut max_position_diff = 0.0f64;
@@ -93,6 +117,7 @@ pub fn fixed_vs_f32(
         torque_rms_diff,
         dev_rms_f32,
         dev_rms_fixed,
+        on_counts,
     }
 }
 
@@ -160,10 +185,12 @@ pub fn first_difference(a: &Trace, b: &Trace) -> Option<String> {
     None
 }
 
-/// `agreement.fixed_point` on every preset that ran both SMC-NDO builds.
+/// `agreement.fixed_point` on every preset that ran both SMC-NDO builds; `on_counts`:
+/// the controllers read encoder counts through a speed estimator.
 pub fn fixed_point_findings(
     runs: &[PresetRun],
     metrics: &BTreeMap<String, ControllerMetrics>,
+    on_counts: bool,
 ) -> Vec<Finding> {
     let mut out = Vec::new();
     for run in runs {
@@ -179,6 +206,7 @@ pub fn fixed_point_findings(
             b,
             m[&Controller::SmcNdo].dev_rms,
             m[&Controller::SmcNdoFixed].dev_rms,
+            on_counts,
         );
         out.push(
             Finding::new(

@@ -8,7 +8,7 @@ use crate::scenario::{Bound, Criterion, Scenario, ScenarioError};
 use std::collections::BTreeMap;
 
 /// The metrics a criterion may name (metrics.json's keys).
-pub const METRICS: [&str; 15] = [
+pub const METRICS: [&str; 16] = [
     "dev_rms",
     "dev_max",
     "dev_max_all",
@@ -24,6 +24,7 @@ pub const METRICS: [&str; 15] = [
     "d_peak",
     "energy_u2",
     "sat_frac",
+    "speed_err_rms",
 ];
 
 /// The id of criterion `i` (its `name`, else its index).

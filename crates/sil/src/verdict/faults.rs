@@ -236,7 +236,14 @@ pub fn run_faults(plan: &Plan, controllers: &[Controller]) -> Result<Vec<FaultOu
                 }
                 Some(f) => {
                     let mut judges = [judge(&faults[f])];
-                    let mut hook = FaultInjector::new(&faults[f], setup.period_s);
+                    let mut hook = FaultInjector::new(&faults[f], setup.period_s).on_encoder(
+                        setup
+                            .plant
+                            .sensor
+                            .encoder
+                            .as_ref()
+                            .map(|e| e.counts_per_rev),
+                    );
                     judged_run(setup, law, &mut hook, &mut judges)?;
                     Ok(judges.into_iter().map(Judge::finish).collect())
                 }

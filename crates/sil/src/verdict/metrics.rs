@@ -117,6 +117,11 @@ pub struct Metrics {
     pub energy_u2: f64,
     /// Fraction of (sample, wheel) pairs in the window with the torque at the limit \[1\].
     pub sat_frac: f64,
+    /// RMS of the speed the controller read minus the true wheel speed over the window,
+    /// both wheels \[rad/s\]: the f32 rounding (≈ 10⁻⁷) with the ideal sensor, the estimator's error with an
+    /// encoder. Absent from files written before it existed (read as 0).
+    #[serde(default)]
+    pub speed_err_rms: f64,
 }
 
 /// First sample index with `k·T_s ≥ t0`, tolerant of the rounding in `t0 / T_s`.
@@ -200,6 +205,12 @@ impl Metrics {
             .filter(|&&b| b)
             .count();
         let sat_frac = sat_count as f64 / (WHEELS * nw) as f64;
+        let speed_err: Vec<[f64; WHEELS]> = trace.w[k0..]
+            .iter()
+            .zip(&trace.w_true[k0..])
+            .map(|(w, t)| [w[0] - t[0], w[1] - t[1]])
+            .collect();
+        let speed_err_rms = rms(sum_sq_pairs(&speed_err), WHEELS * nw);
 
         Ok(Self {
             dev_rms,
@@ -217,6 +228,7 @@ impl Metrics {
             d_peak,
             energy_u2,
             sat_frac,
+            speed_err_rms,
         })
     }
 }

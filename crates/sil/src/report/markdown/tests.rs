@@ -20,6 +20,7 @@ fn metrics(dev_rms: f64, observer: bool) -> Metrics {
         d_peak: 55.0,
         energy_u2: 10.0,
         sat_frac: 0.0,
+        speed_err_rms: 0.0,
     }
 }
 

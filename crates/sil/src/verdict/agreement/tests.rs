@@ -26,7 +26,7 @@ fn fixed_vs_f32_measures_position_and_torque_differences() {
         r.torque[1] += 0.01;
         r
     });
-    let agr = fixed_vs_f32(&a, &b, 1.0e-4, 1.05e-4);
+    let agr = fixed_vs_f32(&a, &b, 1.0e-4, 1.05e-4, false);
     assert!((agr.max_position_diff - 5e-5).abs() < 1e-12);
     assert!((agr.torque_rms_diff - 0.01 / 2f64.sqrt()).abs() < 1e-12);
     assert!((agr.dev_rms_rel_diff() - 0.05).abs() < 1e-9);
@@ -40,16 +40,25 @@ fn fixed_vs_f32_fails_on_each_bound() {
         x: 4.0 + t + 2e-4,
         ..base(k, t)
     });
-    assert!(!fixed_vs_f32(&a, &far, 1.0, 1.0).passed());
+    assert!(!fixed_vs_f32(&a, &far, 1.0, 1.0, false).passed());
     let loud = synthetic(1e-3, 10, true, |k, t| {
         let mut r = base(k, t);
         r.torque = [r.torque[0] + 0.03, r.torque[1] - 0.03];
         r
     });
-    assert!(!fixed_vs_f32(&a, &loud, 1.0, 1.0).passed());
-    assert!(!fixed_vs_f32(&a, &a, 1.0, 1.11).passed());
-    assert!(fixed_vs_f32(&a, &a, 1.0, 1.09).passed());
-    assert!(!fixed_vs_f32(&a, &a, 1.0, f64::NAN).passed());
+    assert!(!fixed_vs_f32(&a, &loud, 1.0, 1.0, false).passed());
+    assert!(!fixed_vs_f32(&a, &a, 1.0, 1.11, false).passed());
+    assert!(fixed_vs_f32(&a, &a, 1.0, 1.09, false).passed());
+    assert!(!fixed_vs_f32(&a, &a, 1.0, f64::NAN, false).passed());
+    // On counts the torque is not bounded, the position within a millimetre is.
+    assert!(fixed_vs_f32(&a, &loud, 1.0, 1.0, true).passed());
+    assert!(fixed_vs_f32(&a, &far, 1.0, 1.0, true).passed());
+    let farther = synthetic(1e-3, 10, true, |k, t| TraceRow {
+        x: 4.0 + t + 2e-3,
+        ..base(k, t)
+    });
+    assert!(!fixed_vs_f32(&a, &farther, 1.0, 1.0, true).passed());
+    assert!(!fixed_vs_f32(&a, &a, 1.0, 1.11, true).passed());
 }
 
 #[test]

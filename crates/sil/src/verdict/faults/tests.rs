@@ -144,6 +144,50 @@ fn sensor_faults_rewrite_the_reading_in_their_periods_only() {
 }
 
 #[test]
+fn on_an_encoder_the_sensor_faults_act_on_the_counter() {
+    use crate::sim::closed_loop::LoopHook;
+    // 2π·1000 counts per rev at 1 ms: one count per period is 1 rad/s.
+    let cpr = Some((std::f64::consts::TAU * 1000.0).round() as u32);
+    let read = |spec: FaultSpec| -> Vec<[u32; 2]> {
+        let mut h = FaultInjector::new(&spec, 1e-3).on_encoder(cpr);
+        // Right wheel 3 counts per period forward; left 2 backwards through the wrap.
+        (0..10u32)
+            .map(|k| h.counts(k as usize, [3 * k, 2u32.wrapping_sub(2 * k)]))
+            .collect()
+    };
+    let frozen = read(case(
+        FaultKind::EncoderFreeze,
+        Some(0.003),
+        Some(FaultWheel::Right),
+        None,
+    ));
+    // The reading froze at its rate: the counter goes on at 3 per period.
+    assert_eq!(frozen[6], [18, 2u32.wrapping_sub(12)]);
+    let zero = read(case(FaultKind::EncoderZero, Some(0.002), None, None));
+    assert_eq!(
+        &zero[4..7],
+        &[[12, 2u32.wrapping_sub(8)]; 3],
+        "stopped at its last count"
+    );
+    assert_eq!(
+        zero[7],
+        [21, 2u32.wrapping_sub(14)],
+        "running again after it"
+    );
+    let glitch = read(case(
+        FaultKind::EncoderGlitch,
+        None,
+        Some(FaultWheel::Left),
+        Some(100.0),
+    ));
+    assert_eq!(glitch[5], [15, 2u32.wrapping_sub(10).wrapping_add(100)]);
+    assert_eq!(glitch[6], [18, 2u32.wrapping_sub(12)]);
+    // Without an encoder the counter is left alone.
+    let mut h = FaultInjector::new(&case(FaultKind::EncoderZero, Some(0.002), None, None), 1e-3);
+    assert_eq!(h.counts(5, [7, 9]), [7, 9]);
+}
+
+#[test]
 fn the_noise_ramp_grows_to_its_sigma_and_stays() {
     use crate::sim::closed_loop::LoopHook;
     let spec = FaultSpec {
