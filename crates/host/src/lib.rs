@@ -6,8 +6,10 @@
 //! [`read`](Client::read) / [`write`](Client::write) pair is what a fixed-rate control
 //! loop (a ROS 2 `ros2_control` hardware interface, say) calls once per cycle; the other
 //! methods are the acknowledged requests. [`sim`] is a simulated board running the
-//! firmware's own service, for trying the tool without hardware.
+//! firmware's own service on the plant crate's robot, for trying the tool without
+//! hardware. [`angles`] accumulates the wheel angles from the telemetry's 16-bit counters.
 
+pub mod angles;
 mod client;
 pub mod emulator;
 mod error;

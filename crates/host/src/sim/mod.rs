@@ -1,10 +1,15 @@
 //! A simulated board: the firmware's own link service, receiver and parameter store
-//! logic on the host, driving two simulated wheels, behind any [`Transport`]-like byte
-//! pipe. For trying `ndo-smc-ctl` without hardware and for the loopback tests.
+//! logic on the host, driving the plant crate's robot ([`robot`]), behind any
+//! [`Transport`](crate::Transport)-like byte pipe. `ndo-smc-ctl sim`, the ROS 2 node's
+//! `sim` backend and the loopback tests all run this one board.
 //!
-//! Stand-ins: the wheels (a first-order model below, not the plant crate), the clock
-//! (simulated at 1 µs resolution), the store (RAM, forgotten when the process ends).
-//! Everything between the bytes and the bridges is the shipped code.
+//! Stand-ins: the robot, motors and encoders (the plant crate's, built from the robot,
+//! motor and encoder parameters the board holds, so a log recorded from it identifies
+//! the robot that was loaded), the clock (simulated at 1 µs resolution), the store (RAM,
+//! forgotten when the process ends). Everything between the bytes and the bridges is the
+//! shipped code.
+
+pub mod robot;
 
 use std::io;
 use std::time::{Duration, Instant};
@@ -12,94 +17,15 @@ use std::time::{Duration, Instant};
 use ndo_smc_app::link::{
     Answer, BoardInfo, Loaded, ParamStore, RECORD_MAX, RamFlash, Service, Settings,
 };
-use ndo_smc_app::{DriveOutput, Hardware, Wheels};
+use ndo_smc_app::Hardware;
 use ndo_smc_protocol::link::{
     BoardMessage, FaultFlags, Incoming, LinkCounters, Receiver, encode_board,
 };
 
+pub use robot::{SimRobot, SimWorld};
+
 /// Control rate of the simulated board \[Hz\].
 pub const CONTROL_HZ: u32 = 1000;
-
-/// Two wheels: J·ẇ = τ − b·w − τ_load, τ from the duty through the default motor
-/// (1 N m/V at the wheel, 1 N m s/rad back-EMF, 24 V), encoders at 8192 counts per
-/// motor revolution through a 20:1 gearbox.
-#[derive(Clone, Debug)]
-pub struct SimWheels {
-    /// Wheel speeds [rad/s].
-    pub w: [f64; 2],
-    /// Wheel angles [rad].
-    pub angle: [f64; 2],
-    /// Load torque per wheel [N m] (a slope, a push).
-    pub load: [f64; 2],
-    now_us: u32,
-    duty: [f64; 2],
-}
-
-impl Default for SimWheels {
-    fn default() -> Self {
-        Self::new()
-    }
-}
-
-/// Reflected inertia per wheel [kg m²] (the 15 kg robot's share plus the wheel's).
-const J: f64 = 0.02;
-/// Viscous friction [N m s/rad].
-const B: f64 = 0.005;
-/// Counts per wheel radian: 8192 counts × 20 / 2π.
-const COUNTS_PER_RAD: f64 = 8192.0 * 20.0 / std::f64::consts::TAU;
-
-impl SimWheels {
-    /// At rest.
-    pub fn new() -> Self {
-        Self {
-            w: [0.0; 2],
-            angle: [0.0; 2],
-            load: [0.0; 2],
-            now_us: 0,
-            duty: [0.0; 2],
-        }
-    }
-
-    /// Advances the wheels by one control period `dt_us` \[µs\] (10 Euler substeps).
-    pub fn advance(&mut self, dt_us: u32) {
-        let dt = f64::from(dt_us) * 1e-6 / 10.0;
-        for _ in 0..10 {
-            for i in 0..2 {
-                // Wheel coordinates: the left bridge is mirrored (`motor.invert.left`).
-                let duty = if i == 1 { -self.duty[i] } else { self.duty[i] };
-                let torque = 24.0 * duty - self.w[i];
-                let acc = (torque - B * self.w[i] - self.load[i]) / J;
-                self.w[i] += acc * dt;
-                self.angle[i] += self.w[i] * dt;
-            }
-        }
-        self.now_us = self.now_us.wrapping_add(dt_us);
-    }
-}
-
-impl Hardware for SimWheels {
-    fn read_encoders(&mut self) -> Wheels<u16> {
-        // The left encoder is mirrored (`encoder.invert.left`).
-        #[allow(clippy::cast_possible_truncation)] // wrapping 16-bit counter
-        let count = |a: f64| (a * COUNTS_PER_RAD).round() as i64 as u16;
-        Wheels::new(count(self.angle[0]), count(-self.angle[1]))
-    }
-
-    fn write_outputs(&mut self, output: DriveOutput) {
-        self.duty = match output {
-            DriveOutput::Run(d) => [f64::from(d.right), f64::from(d.left)],
-            // Braking shorts the motor: zero volts, the back-EMF damps.
-            DriveOutput::Brake => [0.0; 2],
-            // Coasting: no current at all (approximated by zero duty minus the
-            // back-EMF term, which `advance` adds back).
-            DriveOutput::Coast => [self.w[0] / 24.0, -self.w[1] / 24.0],
-        };
-    }
-
-    fn now_us(&mut self) -> u32 {
-        self.now_us
-    }
-}
 
 /// A byte pipe the simulated board can serve.
 pub trait BoardPort {
@@ -143,24 +69,29 @@ impl BoardPort for std::net::TcpStream {
     }
 }
 
-/// The simulated board: service, receiver, store and wheels.
+/// The simulated board: service, receiver, store and robot.
 pub struct SimBoard {
     /// The drive service (the firmware's).
     pub service: Service,
     /// The link receiver (the firmware's).
     pub receiver: Receiver,
-    /// The wheels.
-    pub wheels: SimWheels,
+    /// The robot, its motors and encoders.
+    pub robot: SimRobot,
     store: ParamStore<RamFlash<RECORD_MAX>>,
     telemetry_sent: u64,
 }
 
 impl SimBoard {
-    /// A board with a blank store.
+    /// A board with a blank store on a flat floor without rolling resistance.
+    pub fn new() -> Self {
+        Self::on(SimWorld::default())
+    }
+
+    /// A board with a blank store in `world`.
     ///
     /// # Panics
     /// Never: the compiled-in defaults are valid (tested).
-    pub fn new() -> Self {
+    pub fn on(world: SimWorld) -> Self {
         let defaults = Settings::defaults(1.0 / 1000.0);
         let (store, loaded) = ParamStore::open(RamFlash::new(), &defaults);
         let (stored, blank) = match loaded {
@@ -171,8 +102,10 @@ impl SimBoard {
             Loaded::Blank => (None, true),
             Loaded::Corrupt => (None, false),
         };
-        let mut wheels = SimWheels::new();
-        let counts = wheels.read_encoders();
+        #[allow(clippy::expect_used)] // the defaults are a build constant
+        let mut robot = SimRobot::new(world, &defaults.params, 1.0 / f64::from(CONTROL_HZ))
+            .expect("the default parameters make a valid plant");
+        let counts = robot.read_encoders();
         #[allow(clippy::expect_used)] // the defaults are a build constant
         let service = Service::start(
             stored,
@@ -191,7 +124,7 @@ impl SimBoard {
         Self {
             service,
             receiver: Receiver::new(),
-            wheels,
+            robot,
             store,
             telemetry_sent: 0,
         }
@@ -224,8 +157,9 @@ impl SimBoard {
 
     /// One control period; the telemetry frame if this period is sampled.
     pub fn tick(&mut self) -> Option<Vec<u8>> {
-        self.wheels.advance(1_000_000 / CONTROL_HZ);
-        let record = self.service.tick(&mut self.wheels);
+        self.robot.follow(&self.service.settings().params);
+        self.robot.advance(1_000_000 / CONTROL_HZ);
+        let record = self.service.tick(&mut self.robot);
         let t = self.service.telemetry(&record, self.counters())?;
         self.telemetry_sent += 1;
         encode_board(&BoardMessage::Telemetry(t))

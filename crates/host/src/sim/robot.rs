@@ -1,0 +1,206 @@
+//! The simulated board's hardware: the plant crate's robot, DC motors and encoders,
+//! built from the board's own robot, motor and encoder parameters (what the host loaded),
+//! or from a scenario's true robot and terrain.
+//!
+//! Per control period: the bridges' duty becomes the motor voltage (polarity undone with
+//! `motor.invert`), the plant advances one RK4 period, and the wheel angles become 16-bit
+//! counter readings (`encoder.counts_per_rev` × `motor.gear_ratio` per wheel revolution,
+//! negated where `encoder.invert`). When the board's parameters change, the plant is
+//! rebuilt on the new values from the current pose, speeds and angles.
+
+use ndo_smc_app::{AppParams, DriveOutput, Hardware, Wheels};
+use ndo_smc_plant::{
+    ConfigError, MotorConfig, Plant, PlantConfig, RobotConfig, RobotState, SensorConfig,
+    TerrainConfig,
+};
+
+/// What the board's parameters do not say about the simulated world.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SimWorld {
+    /// The floor.
+    pub terrain: TerrainConfig,
+    /// Seed of the terrain noise.
+    pub seed: u64,
+    /// The robot as it really is (a scenario's preset, mismatch factors included);
+    /// `None`: the robot the board's parameters describe, exactly.
+    pub robot: Option<RobotConfig>,
+}
+
+impl Default for SimWorld {
+    /// A flat floor without rolling resistance, the board's own robot.
+    fn default() -> Self {
+        Self {
+            terrain: TerrainConfig::none(),
+            seed: ndo_smc_plant::REFERENCE_SEED,
+            robot: None,
+        }
+    }
+}
+
+/// The robot the board's parameters describe: nominal values, no mismatch, the larger
+/// of the torque limits' magnitudes as the plant's symmetric limit.
+pub fn robot_of(params: &AppParams) -> RobotConfig {
+    let r = &params.robot;
+    let limit = [r.torque_min.right, r.torque_min.left, r.torque_max.right, r.torque_max.left]
+        .into_iter()
+        .fold(0.0_f32, |m, t| m.max(t.abs()));
+    RobotConfig {
+        mass: f64::from(r.mass),
+        yaw_inertia: f64::from(r.yaw_inertia),
+        wheel_radius: f64::from(r.wheel_radius),
+        track_width: f64::from(r.track_width),
+        wheel_inertia: f64::from(r.wheel_inertia),
+        viscous_friction: f64::from(r.viscous_friction),
+        com_offset: 0.0,
+        torque_limit: f64::from(limit),
+        mass_factor: 1.0,
+        inertia_factor: 1.0,
+    }
+}
+
+/// The board's motor parameters as the plant's motor.
+pub fn motor_of(params: &AppParams) -> MotorConfig {
+    let m = &params.motor;
+    MotorConfig {
+        resistance: f64::from(m.resistance),
+        torque_constant: f64::from(m.torque_constant),
+        back_emf_constant: f64::from(m.back_emf_constant),
+        gear_ratio: f64::from(m.gear_ratio),
+        gear_efficiency: f64::from(m.gear_efficiency),
+        supply_voltage: f64::from(m.supply_voltage),
+    }
+}
+
+/// The plant, its motors and encoders, as the app's [`Hardware`].
+#[derive(Clone, Debug)]
+pub struct SimRobot {
+    world: SimWorld,
+    period_s: f64,
+    /// The parameters the plant was built from.
+    params: AppParams,
+    plant: Plant,
+    /// Wheel angles of earlier plants (before a rebuild) [rad].
+    angle_offset: [f64; 2],
+    /// Bridge voltages held over the next period, wheel coordinates \[V\].
+    voltage: [f64; 2],
+    /// `true` while the bridges are off: the voltage follows the back-EMF (no current).
+    coasting: bool,
+    now_us: u32,
+}
+
+impl SimRobot {
+    /// At rest at the origin, heading +x, on `world`, as `params` describe the board.
+    ///
+    /// # Errors
+    /// [`ConfigError`] naming the field if the parameters make no valid plant.
+    pub fn new(world: SimWorld, params: &AppParams, period_s: f64) -> Result<Self, ConfigError> {
+        let plant = build(&world, params, period_s, RobotState::default())?;
+        Ok(Self {
+            world,
+            period_s,
+            params: *params,
+            plant,
+            angle_offset: [0.0; 2],
+            voltage: [0.0; 2],
+            coasting: false,
+            now_us: 0,
+        })
+    }
+
+    /// Follows the board's parameters: rebuilds the plant if they changed. A set of
+    /// parameters that makes no valid plant (the board validated them, so this is rare)
+    /// keeps the old plant.
+    pub fn follow(&mut self, params: &AppParams) {
+        if *params == self.params {
+            return;
+        }
+        let state = *self.plant.state();
+        if let Ok(plant) = build(&self.world, params, self.period_s, state) {
+            let angles = self.plant.wheel_angles();
+            self.angle_offset = [0, 1].map(|i| self.angle_offset[i] + angles[i]);
+            self.plant = plant;
+        }
+        self.params = *params;
+    }
+
+    /// Advances one control period `dt_us` \[µs\] with the outputs last written.
+    pub fn advance(&mut self, dt_us: u32) {
+        let voltage = if self.coasting {
+            let m = motor_of(&self.params);
+            let w = self.plant.state().w;
+            w.map(|w| m.back_emf_constant * m.gear_ratio * w)
+        } else {
+            self.voltage
+        };
+        self.plant.step_voltage(voltage);
+        self.now_us = self.now_us.wrapping_add(dt_us);
+    }
+
+    /// Pose and wheel speeds of the simulated robot.
+    pub fn state(&self) -> &RobotState {
+        self.plant.state()
+    }
+
+    /// Wheel angles since start-up `[right, left]` [rad].
+    pub fn wheel_angles(&self) -> [f64; 2] {
+        let a = self.plant.wheel_angles();
+        [0, 1].map(|i| self.angle_offset[i] + a[i])
+    }
+}
+
+fn build(
+    world: &SimWorld,
+    params: &AppParams,
+    period_s: f64,
+    initial: RobotState,
+) -> Result<Plant, ConfigError> {
+    let config = PlantConfig {
+        robot: world.robot.clone().unwrap_or_else(|| robot_of(params)),
+        terrain: world.terrain.clone(),
+        sensor: SensorConfig::default(),
+        motor: Some(motor_of(params)),
+        seed: world.seed,
+    };
+    // Noise beyond the table comes from the generator's tail: nothing to precompute.
+    Plant::new(&config, period_s, 0, initial)
+}
+
+impl Hardware for SimRobot {
+    fn read_encoders(&mut self) -> Wheels<u16> {
+        let e = &self.params.encoder;
+        let per_rad = f64::from(e.counts_per_rev) * f64::from(self.params.motor.gear_ratio)
+            / std::f64::consts::TAU;
+        let angles = self.wheel_angles();
+        #[allow(clippy::cast_possible_truncation)] // a wrapping 16-bit counter
+        let count = |angle: f64, invert: bool| {
+            let c = (angle * per_rad).round() as i64;
+            (if invert { -c } else { c }) as u16
+        };
+        Wheels::new(
+            count(angles[0], e.invert.right),
+            count(angles[1], e.invert.left),
+        )
+    }
+
+    fn write_outputs(&mut self, output: DriveOutput) {
+        let m = &self.params.motor;
+        let supply = f64::from(m.supply_voltage);
+        let wheel = |duty: f32, invert: bool| {
+            let d = f64::from(duty);
+            supply * if invert { -d } else { d }
+        };
+        (self.voltage, self.coasting) = match output {
+            DriveOutput::Run(d) => (
+                [wheel(d.right, m.invert.right), wheel(d.left, m.invert.left)],
+                false,
+            ),
+            // Braking shorts the motor: zero volts, the back-EMF damps.
+            DriveOutput::Brake => ([0.0; 2], false),
+            DriveOutput::Coast => ([0.0; 2], true),
+        };
+    }
+
+    fn now_us(&mut self) -> u32 {
+        self.now_us
+    }
+}

@@ -1,0 +1,206 @@
+#!/usr/bin/env python3
+"""The ROS 2 node against an independent DDS implementation (Eclipse Cyclone DDS's
+Python binding), on the loopback interface only.
+
+    python3 tools/ros_interop/run.py --node target/debug/ndo-smc-ros [sim | tcp HOST:PORT]
+
+Sets itself up on a fresh machine: a virtual environment under target/ros-interop/venv
+with `cyclonedds` from PyPI (pinned below), then runs the check in it. It starts the node
+(the `sim` backend on scenarios/paper.toml's paper-figures robot, or a board over TCP),
+publishes a Twist on `rt/cmd_vel` for 5 s, reads `rt/odom` and `rt/tf`, and checks:
+
+* the odometry twist follows the command within 5 % after settling (the last 2 s);
+* the pose follows the commanded arc within 5 cm over the 5 s (the ideal arc from the
+  pose at the first command, same elapsed time);
+* `/tf` carries odom -> base_link at the odometry's pose;
+* the robot is still moving 0.3 s after the last command (before the 0.5 s timeout) and
+  has stopped 1.5 s after it;
+* `/odom` arrives at 50 Hz within 1 %.
+
+Exits 0 if every check holds, 1 if one fails, 2 if it could not run. Bounded: the node
+runs for at most --run-for seconds and the whole check gives up after 120 s.
+"""
+
+import argparse
+import math
+import os
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[2]
+VENV = ROOT / "target" / "ros-interop" / "venv"
+CYCLONEDDS = "cyclonedds==11.0.1"
+
+# Cyclone on the loopback interface only, no multicast, peers on this host.
+CYCLONE_CONFIG = """<CycloneDDS><Domain id="any">
+  <General><Interfaces><NetworkInterface name="lo"/></Interfaces>
+    <AllowMulticast>false</AllowMulticast></General>
+  <Discovery><ParticipantIndex>auto</ParticipantIndex><MaxAutoParticipantIndex>40</MaxAutoParticipantIndex>
+    <Peers><Peer Address="127.0.0.1"/></Peers></Discovery>
+</Domain></CycloneDDS>"""
+
+V, OMEGA = 0.2, 0.4  # the command [m/s, rad/s]: an arc of radius 0.5 m
+DRIVE_S = 5.0
+TIMEOUT_S = 0.5
+RATE_HZ = 50.0
+
+
+def in_venv():
+    return Path(sys.prefix).resolve() == VENV.resolve()
+
+
+def bootstrap():
+    """Creates the venv with cyclonedds if missing; re-runs this script in it."""
+    py = VENV / "bin" / "python3"
+    if not py.exists():
+        print(f"setting up {VENV} with {CYCLONEDDS}", flush=True)
+        subprocess.run([sys.executable, "-m", "venv", str(VENV)], check=True)
+        subprocess.run([str(py), "-m", "pip", "install", "-q", CYCLONEDDS], check=True, timeout=600)
+    os.execv(str(py), [str(py), *sys.argv])
+
+
+def ideal_pose(x0, y0, th0, t):
+    """The commanded arc from (x0, y0, th0) after t seconds."""
+    th = th0 + OMEGA * t
+    r = V / OMEGA
+    return x0 + r * (math.sin(th) - math.sin(th0)), y0 - r * (math.cos(th) - math.cos(th0)), th
+
+
+def yaw(q):
+    return 2.0 * math.atan2(q.z, q.w)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--node", required=True, help="the ndo-smc-ros binary")
+    ap.add_argument("backend", nargs="*", default=["sim"], help="sim | tcp HOST:PORT")
+    args = ap.parse_args()
+    if not in_venv():
+        bootstrap()
+
+    from cyclonedds.core import Policy, Qos
+    from cyclonedds.domain import DomainParticipant
+    from cyclonedds.pub import DataWriter
+    from cyclonedds.sub import DataReader
+    from cyclonedds.topic import Topic
+
+    from messages import Odometry, TFMessage, Twist, Vector3
+
+    domain = 100 + os.getpid() % 100  # away from other runs on this machine
+    env = dict(os.environ, ROS_DOMAIN_ID=str(domain), ROS_LOCALHOST_ONLY="1",
+               ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST", CYCLONEDDS_URI=CYCLONE_CONFIG)
+    os.environ["CYCLONEDDS_URI"] = CYCLONE_CONFIG
+    if args.backend[0] == "sim":
+        backend = ["sim", "--scenario", str(ROOT / "scenarios/paper.toml"), "--preset", "paper-figures"]
+    else:
+        backend = args.backend
+    node_cmd = [args.node, *backend, "--arm", "--run-for", "40",
+                "--set", f"cmd_vel_timeout_s={TIMEOUT_S}", "--set", f"publish_rate_hz={RATE_HZ}"]
+    print("node:", " ".join(node_cmd), f"(ROS_DOMAIN_ID={domain}, localhost only)", flush=True)
+    node = subprocess.Popen(node_cmd, cwd=ROOT, env=env, stdout=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 120.0
+
+    qos = Qos(Policy.Reliability.Reliable(max_blocking_time=0.1), Policy.Durability.Volatile,
+              Policy.History.KeepLast(10))
+    tf_qos = Qos(Policy.Reliability.Reliable(max_blocking_time=0.1), Policy.Durability.Volatile,
+                 Policy.History.KeepLast(100))
+    dp = DomainParticipant(domain)
+    cmd = DataWriter(dp, Topic(dp, "rt/cmd_vel", Twist, qos=qos), qos=qos)
+    odom_reader = DataReader(dp, Topic(dp, "rt/odom", Odometry, qos=qos), qos=qos)
+    tf_reader = DataReader(dp, Topic(dp, "rt/tf", TFMessage, qos=tf_qos), qos=tf_qos)
+
+    odom = []  # (receive time [s], x, y, theta, v, omega)
+    tfs = []
+
+    def take():
+        now = time.monotonic()
+        for m in odom_reader.take(N=100):
+            if isinstance(m, Odometry):
+                p, t = m.pose.pose, m.twist.twist
+                odom.append((now, p.position.x, p.position.y, yaw(p.orientation), t.linear.x, t.angular.z,
+                             m.header.frame_id, m.child_frame_id))
+        for m in tf_reader.take(N=100):
+            if isinstance(m, TFMessage):
+                tfs.extend(m.transforms)
+
+    def failed_to_run(why):
+        print(f"could not run: {why}", flush=True)
+        node.kill()
+        sys.exit(2)
+
+    # Discovery: wait for odometry.
+    while not odom:
+        if time.monotonic() > deadline - 90 or node.poll() is not None:
+            failed_to_run("no /odom from the node within 30 s (discovery over loopback)")
+        take()
+        time.sleep(0.01)
+    # Wait until the command writer is matched too.
+    while cmd.get_matched_subscriptions() == [] if hasattr(cmd, "get_matched_subscriptions") else False:
+        if time.monotonic() > deadline - 80:
+            failed_to_run("the node's /cmd_vel subscription did not match")
+        time.sleep(0.01)
+    time.sleep(0.5)
+    take()
+    _, x0, y0, th0, *_ = odom[-1]
+    t0 = time.monotonic()
+    twist = Twist(linear=Vector3(V, 0.0, 0.0), angular=Vector3(0.0, 0.0, OMEGA))
+    while time.monotonic() - t0 < DRIVE_S:
+        cmd.write(twist)
+        take()
+        time.sleep(0.05)
+    t_stop = time.monotonic()
+    while time.monotonic() - t_stop < 1.6:
+        take()
+        time.sleep(0.01)
+    node.terminate() if node.poll() is None else None
+    out, _ = node.communicate(timeout=10)
+
+    failures = []
+
+    def check(ok, what):
+        print(("ok   " if ok else "FAIL ") + what, flush=True)
+        if not ok:
+            failures.append(what)
+
+    drive = [o for o in odom if t0 <= o[0] <= t_stop]
+    settled = [o for o in drive if o[0] >= t_stop - 2.0]
+    v_mean = sum(o[4] for o in settled) / max(len(settled), 1)
+    w_mean = sum(o[5] for o in settled) / max(len(settled), 1)
+    check(len(settled) > 50 and abs(v_mean - V) <= 0.05 * V and abs(w_mean - OMEGA) <= 0.05 * OMEGA,
+          f"twist after settling: v = {v_mean:.4f} m/s, omega = {w_mean:.4f} rad/s "
+          f"(command {V}, {OMEGA}; within 5 %; {len(settled)} samples)")
+    worst = 0.0
+    for t, x, y, *_ in drive:
+        xi, yi, _ = ideal_pose(x0, y0, th0, t - t0)
+        worst = max(worst, math.hypot(x - xi, y - yi))
+    end = drive[-1] if drive else (t0, x0, y0)
+    travelled = math.hypot(end[1] - x0, end[2] - y0)
+    check(len(drive) > 100 and worst <= 0.05 and travelled > 0.5,
+          f"pose on the commanded arc over {DRIVE_S} s: worst distance {100 * worst:.2f} cm "
+          f"(within 5 cm), chord {travelled:.3f} m")
+    frames = {(o[6], o[7]) for o in odom}
+    check(frames == {("odom", "base_link")}, f"/odom frames {sorted(frames)}")
+    tf_ok = bool(tfs) and all(t.header.frame_id == "odom" and t.child_frame_id == "base_link" for t in tfs)
+    last_tf = tfs[-1].transform.translation if tfs else None
+    last_odom = odom[-1]
+    tf_near = last_tf is not None and math.hypot(last_tf.x - last_odom[1], last_tf.y - last_odom[2]) < 0.01
+    check(tf_ok and tf_near, f"/tf odom -> base_link at the odometry's pose ({len(tfs)} transforms)")
+    before = [o for o in odom if t_stop + 0.2 <= o[0] <= t_stop + 0.3]
+    after = [o for o in odom if o[0] >= t_stop + 1.3]
+    moving = bool(before) and min(abs(o[4]) for o in before) > 0.5 * V
+    stopped = bool(after) and max(abs(o[4]) for o in after) < 0.005 and max(abs(o[5]) for o in after) < 0.01
+    check(moving and stopped,
+          f"stop after the {TIMEOUT_S} s cmd_vel timeout: moving 0.2-0.3 s after the last command "
+          f"({moving}), stopped from 1.3 s ({stopped}, |v| max "
+          f"{max((abs(o[4]) for o in after), default=float('nan')):.4f} m/s)")
+    window = [o[0] for o in odom if t0 <= o[0] <= t_stop + 1.5]
+    rate = (len(window) - 1) / (window[-1] - window[0]) if len(window) > 1 else 0.0
+    check(abs(rate - RATE_HZ) <= 0.01 * RATE_HZ, f"/odom received at {rate:.2f} Hz (set {RATE_HZ}, within 1 %)")
+    print("node says:", out.strip().replace("\n", "; "), flush=True)
+    sys.exit(1 if failures else 0)
+
+
+if __name__ == "__main__":
+    main()
