@@ -85,6 +85,7 @@ def main():
     from cyclonedds.pub import DataWriter
     from cyclonedds.sub import DataReader
     from cyclonedds.topic import Topic
+    from cyclonedds.util import duration
 
     from messages import Odometry, TFMessage, Twist, Vector3
 
@@ -100,11 +101,21 @@ def main():
                 "--set", f"cmd_vel_timeout_s={TIMEOUT_S}", "--set", f"publish_rate_hz={RATE_HZ}"]
     print("node:", " ".join(node_cmd), f"(ROS_DOMAIN_ID={domain}, localhost only)", flush=True)
     node = subprocess.Popen(node_cmd, cwd=ROOT, env=env, stdout=subprocess.PIPE, text=True)
+    try:
+        check_node(node, domain, Qos, Policy, duration, DomainParticipant, DataWriter, DataReader, Topic,
+                   Odometry, TFMessage, Twist, Vector3)
+    finally:
+        if node.poll() is None:
+            node.kill()
+
+
+def check_node(node, domain, Qos, Policy, duration, DomainParticipant, DataWriter, DataReader, Topic,
+               Odometry, TFMessage, Twist, Vector3):
     deadline = time.monotonic() + 120.0
 
-    qos = Qos(Policy.Reliability.Reliable(max_blocking_time=0.1), Policy.Durability.Volatile,
+    qos = Qos(Policy.Reliability.Reliable(max_blocking_time=duration(milliseconds=100)), Policy.Durability.Volatile,
               Policy.History.KeepLast(10))
-    tf_qos = Qos(Policy.Reliability.Reliable(max_blocking_time=0.1), Policy.Durability.Volatile,
+    tf_qos = Qos(Policy.Reliability.Reliable(max_blocking_time=duration(milliseconds=100)), Policy.Durability.Volatile,
                  Policy.History.KeepLast(100))
     dp = DomainParticipant(domain)
     cmd = DataWriter(dp, Topic(dp, "rt/cmd_vel", Twist, qos=qos), qos=qos)
@@ -190,11 +201,21 @@ def main():
     before = [o for o in odom if t_stop + 0.2 <= o[0] <= t_stop + 0.3]
     after = [o for o in odom if o[0] >= t_stop + 1.3]
     moving = bool(before) and min(abs(o[4]) for o in before) > 0.5 * V
-    stopped = bool(after) and max(abs(o[4]) for o in after) < 0.005 and max(abs(o[5]) for o in after) < 0.01
+    # Stopped: the pose no longer moves, and the twist is zero on average (a single
+    # sample's yaw rate is one encoder count per period on this narrow robot).
+    if len(after) > 5:
+        moved = math.hypot(after[-1][1] - after[0][1], after[-1][2] - after[0][2])
+        turned = abs(after[-1][3] - after[0][3])
+        v_rest = abs(sum(o[4] for o in after) / len(after))
+        w_rest = abs(sum(o[5] for o in after) / len(after))
+        stopped = moved < 0.002 and turned < 0.01 and v_rest < 0.005 and w_rest < 0.01
+    else:
+        moved = turned = v_rest = w_rest = float("nan")
+        stopped = False
     check(moving and stopped,
           f"stop after the {TIMEOUT_S} s cmd_vel timeout: moving 0.2-0.3 s after the last command "
-          f"({moving}), stopped from 1.3 s ({stopped}, |v| max "
-          f"{max((abs(o[4]) for o in after), default=float('nan')):.4f} m/s)")
+          f"({moving}); from 1.3 s on moved {1000 * moved:.2f} mm, turned {turned:.4f} rad, "
+          f"mean v {v_rest:.4f} m/s, mean omega {w_rest:.4f} rad/s ({stopped})")
     window = [o[0] for o in odom if t0 <= o[0] <= t_stop + 1.5]
     rate = (len(window) - 1) / (window[-1] - window[0]) if len(window) > 1 else 0.0
     check(abs(rate - RATE_HZ) <= 0.01 * RATE_HZ, f"/odom received at {rate:.2f} Hz (set {RATE_HZ}, within 1 %)")

@@ -66,7 +66,11 @@ pub struct Board {
 /// # Errors
 /// [`BackendError`]: the port, the scenario, the preset, the board's answers.
 pub fn connect(target: &Target) -> Result<Board, BackendError> {
-    let options = ClientOptions::default();
+    // Every telemetry sample is kept for the node: the wheel-angle unwrap needs each one.
+    let options = ClientOptions {
+        record: true,
+        ..ClientOptions::default()
+    };
     let (link, sim): (Link, Option<BoardParams>) = match target {
         Target::Serial { port, baud } => (Box::new(SerialTransport::open(port, *baud)?), None),
         Target::Tcp(address) => (Box::new(TcpTransport::connect(address)?), None),

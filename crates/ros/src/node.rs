@@ -186,7 +186,11 @@ impl Driver {
                 break;
             }
             let wake = publish.next.min(resend.next).min(diagnose.next);
-            poll.poll(&mut events, Some(wake.saturating_duration_since(now).min(MAX_SLEEP)))?;
+            match poll.poll(&mut events, Some(wake.saturating_duration_since(now).min(MAX_SLEEP))) {
+                // A signal (the stop request itself, usually): look at the flag again.
+                Err(e) if e.kind() == std::io::ErrorKind::Interrupted => continue,
+                other => other?,
+            }
 
             // Commands first: the latency counts from here.
             let taken = self.take_cmd_vel(topics);
@@ -208,8 +212,7 @@ impl Driver {
             if resend.due(now) && taken.is_none() {
                 self.command(board, now)?;
             }
-            if publish.due(now) {
-                self.publish(topics);
+            if publish.due(now) && self.publish(topics) {
                 report.odom_published += 1;
                 let first = *first_odom.get_or_insert(now);
                 report.odom_span_s = now.duration_since(first).as_secs_f64();
@@ -270,9 +273,11 @@ impl Driver {
         Ok(())
     }
 
-    fn publish(&mut self, topics: &Topics) {
+    /// Publishes the odometry, transform and joint states; `false` before the first
+    /// telemetry sample (nothing to say yet).
+    fn publish(&mut self, topics: &Topics) -> bool {
         let Some(t) = self.last_telemetry else {
-            return;
+            return false;
         };
         let stamp = Time::now();
         let pose = self.odometry.pose();
@@ -290,6 +295,7 @@ impl Driver {
         if let Err(e) = topics.joint_states.publish(joints) {
             eprintln!("/joint_states: {e:?}");
         }
+        true
     }
 
     fn diagnose(&self, board: &Board, topics: &Topics, telemetry_rate_hz: f64, now: Instant) {
