@@ -75,6 +75,8 @@ def yaw(q):
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--node", required=True, help="the ndo-smc-ros binary")
+    ap.add_argument("--node-set", action="append", default=[], metavar="KEY=VALUE",
+                    help="an extra node parameter (to watch a check fail)")
     ap.add_argument("backend", nargs="*", default=["sim"], help="sim | tcp HOST:PORT")
     args = ap.parse_args()
     if not in_venv():
@@ -93,12 +95,14 @@ def main():
     env = dict(os.environ, ROS_DOMAIN_ID=str(domain), ROS_LOCALHOST_ONLY="1",
                ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST", CYCLONEDDS_URI=CYCLONE_CONFIG)
     os.environ["CYCLONEDDS_URI"] = CYCLONE_CONFIG
-    if args.backend[0] == "sim":
+    if not args.backend or args.backend[0] == "sim":
         backend = ["sim", "--scenario", str(ROOT / "scenarios/paper.toml"), "--preset", "paper-figures"]
     else:
         backend = args.backend
     node_cmd = [args.node, *backend, "--arm", "--run-for", "40",
                 "--set", f"cmd_vel_timeout_s={TIMEOUT_S}", "--set", f"publish_rate_hz={RATE_HZ}"]
+    for kv in args.node_set:
+        node_cmd += ["--set", kv]
     print("node:", " ".join(node_cmd), f"(ROS_DOMAIN_ID={domain}, localhost only)", flush=True)
     node = subprocess.Popen(node_cmd, cwd=ROOT, env=env, stdout=subprocess.PIPE, text=True)
     try:

@@ -218,6 +218,33 @@ mod tests {
         );
     }
 
+    /// `crates/ros/src`, as its `lib.rs` lists them.
+    const ROS_LAYERS: &layers::Layers = &[
+        ("msg", 0),
+        ("latency", 1),
+        ("limits", 1),
+        ("odometry", 1),
+        ("params", 1),
+        ("messages", 2),
+        ("dds", 2),
+        ("topics", 2),
+        ("backend", 2),
+        ("node", 3),
+        ("cli", 4),
+        ("app", 5),
+        // The crate roots, `lib.rs` and `main.rs`.
+        ("", 6),
+    ];
+
+    #[test]
+    fn the_ros_node_keeps_to_its_layers() {
+        let ros = run::repo_root().join("crates/ros/src");
+        assert_eq!(
+            layers::layer_violations(&ros, ROS_LAYERS),
+            Vec::<String>::new()
+        );
+    }
+
     #[test]
     fn the_layer_check_sees_this_crate_s_uses() {
         // `plan` uses `run`: with the two swapped that is an upward use.

@@ -19,6 +19,7 @@ pub fn run() -> u8 {
 /// shows this run's Cortex-M counts against the cycle-time budget.
 pub fn steps() -> Vec<Step> {
     let mut plan = host_steps();
+    plan.extend(ros_steps());
     plan.extend(pil::steps());
     plan.extend(sil::check_steps());
     plan.push(Step::new(
@@ -32,6 +33,28 @@ pub fn steps() -> Vec<Step> {
     plan.push(sil::course_step());
     plan.extend(fw::steps());
     plan
+}
+
+/// The ROS 2 node against an independent DDS implementation: Cyclone DDS's Python
+/// binding (installed by the script into `target/ros-interop/venv`), loopback only.
+fn ros_steps() -> Vec<Step> {
+    vec![
+        Step::new(
+            "ROS 2 node (build)",
+            "cargo",
+            &["build", "--package", "ndo-smc-ros"],
+        ),
+        Step::new(
+            "ROS 2 node against Cyclone DDS: cmd_vel, odom, tf, timeout (sim backend)",
+            "python3",
+            &[
+                "tools/ros_interop/run.py",
+                "--node",
+                "target/debug/ndo-smc-ros",
+                "sim",
+            ],
+        ),
+    ]
 }
 
 /// The host workspace's checks: toolchain, fmt, clippy, tests, thumb builds of the core.

@@ -108,7 +108,10 @@ mod tests {
         };
         Telemetry {
             t_us,
-            counts: [count(angle[0], scale.invert[0]), count(angle[1], scale.invert[1])],
+            counts: [
+                count(angle[0], scale.invert[0]),
+                count(angle[1], scale.invert[1]),
+            ],
             w,
             ..Telemetry::default()
         }
@@ -122,6 +125,7 @@ mod tests {
         // 20 ms with every third lost: 0.6 rad = 15 600 counts, 1.2 rad over a gap.
         let w = [30.0_f32, -20.0];
         let mut got = [0.0; 2];
+        // The last sample (k = 299) is one of the lost ones: the last one read is 298.
         for k in 0..300_u32 {
             if k % 3 == 2 {
                 continue;
@@ -130,19 +134,23 @@ mod tests {
             let truth = [f64::from(w[0]) * t, f64::from(w[1]) * t];
             got = angles.update(&sample(k * 20_000, truth, w, &scale));
         }
-        let t = 299.0 * 0.02;
+        let t = 298.0 * 0.02;
         assert!((got[0] - 30.0 * t).abs() < 1e-4, "{got:?}");
         assert!((got[1] + 20.0 * t).abs() < 1e-4, "{got:?}");
     }
 
     #[test]
     fn without_the_speeds_a_long_gap_is_ambiguous() {
-        // The same move with the speeds reported as zero: the unwrap can only take the
-        // nearest reading, which is off by whole wraps. (The unwrap depends on w.)
+        // 2 rad (52 152 counts) in one gap: with the speeds it unwraps, with the speeds
+        // reported as zero the unwrap can only take the nearest reading, a wrap off.
         let scale = EncoderScale::new(8192, 20.0, [false, false]);
-        let mut angles = WheelAngles::new(scale);
-        angles.update(&sample(0, [0.0; 2], [0.0; 2], &scale));
-        let got = angles.update(&sample(40_000, [1.2, 1.2], [0.0; 2], &scale));
-        assert!((got[0] - 1.2).abs() > 0.3, "{got:?}");
+        let mut with = WheelAngles::new(scale);
+        with.update(&sample(0, [0.0; 2], [50.0; 2], &scale));
+        let got = with.update(&sample(40_000, [2.0, 2.0], [50.0; 2], &scale));
+        assert!((got[0] - 2.0).abs() < 1e-4, "{got:?}");
+        let mut without = WheelAngles::new(scale);
+        without.update(&sample(0, [0.0; 2], [0.0; 2], &scale));
+        let got = without.update(&sample(40_000, [2.0, 2.0], [0.0; 2], &scale));
+        assert!((got[0] - 2.0).abs() > 2.0, "{got:?}");
     }
 }

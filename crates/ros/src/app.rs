@@ -17,10 +17,10 @@ use crate::{dds, params, topics};
 /// A message naming what failed: a parameter, the board, DDS.
 pub fn run(cli: &Cli) -> Result<(), String> {
     let loaded = params::load(cli.params.as_deref(), &cli.overrides).map_err(|e| e.to_string())?;
-    if let Some(s) = cli.run_for {
-        if !(s.is_finite() && s > 0.0) {
-            return Err(format!("--run-for {s}: expected seconds > 0"));
-        }
+    if let Some(s) = cli.run_for
+        && !(s.is_finite() && s > 0.0)
+    {
+        return Err(format!("--run-for {s}: expected seconds > 0"));
     }
     let target = match &cli.backend {
         Backend::Serial { port, baud } => Target::Serial {
@@ -58,8 +58,14 @@ pub fn run(cli: &Cli) -> Result<(), String> {
     eprintln!(
         "ndo-smc-ros: {hardware_id}, domain {domain}, {range:?}, telemetry {} Hz, odometry r = {} m, b = {} m",
         geometry.telemetry_hz,
-        loaded.robot.as_ref().map_or(f64::from(geometry.robot.wheel_radius), |r| r.wheel_radius),
-        loaded.robot.as_ref().map_or(f64::from(geometry.robot.track_width), |r| r.track_width),
+        loaded
+            .robot
+            .as_ref()
+            .map_or(f64::from(geometry.robot.wheel_radius), |r| r.wheel_radius),
+        loaded
+            .robot
+            .as_ref()
+            .map_or(f64::from(geometry.robot.track_width), |r| r.track_width),
     );
 
     let robot_geometry = loaded.robot.as_ref().map(|r| Geometry {

@@ -8,7 +8,9 @@ use std::time::Duration;
 
 use ndo_smc_host::protocol::{Identity, MotorWire, ParamGroup, Params, RobotWire, TelemetryWire};
 use ndo_smc_host::sim::{SimBoard, SimWorld};
-use ndo_smc_host::{Client, ClientOptions, HostError, SerialTransport, TcpTransport, Transport, pipe};
+use ndo_smc_host::{
+    Client, ClientOptions, HostError, SerialTransport, TcpTransport, Transport, pipe,
+};
 use ndo_smc_sil::export::board::BoardParams;
 use ndo_smc_sil::scenario::Scenario;
 
@@ -25,7 +27,9 @@ pub enum BackendError {
     #[error("--scenario: {0}")]
     Scenario(String),
     /// An unknown preset.
-    #[error("--preset {0}: no [robots.{0}] table in the scenario and no built-in preset of that name")]
+    #[error(
+        "--preset {0}: no [robots.{0}] table in the scenario and no built-in preset of that name"
+    )]
     Preset(String),
 }
 

@@ -47,7 +47,14 @@ pub fn from_env(
     };
     let local = localhost_only.map(str::trim) == Some("1")
         || discovery_range.is_some_and(|r| r.trim().eq_ignore_ascii_case("LOCALHOST"));
-    Ok((domain, if local { Range::Localhost } else { Range::Subnet }))
+    Ok((
+        domain,
+        if local {
+            Range::Localhost
+        } else {
+            Range::Subnet
+        },
+    ))
 }
 
 /// A ROS 2 context on `domain` within `range`.
@@ -73,12 +80,18 @@ mod tests {
     #[test]
     fn the_ros_switches_select_the_range_and_a_bad_domain_is_named() {
         assert_eq!(from_env(None, None, None).unwrap(), (0, Range::Subnet));
-        assert_eq!(from_env(Some("7"), Some("1"), None).unwrap(), (7, Range::Localhost));
+        assert_eq!(
+            from_env(Some("7"), Some("1"), None).unwrap(),
+            (7, Range::Localhost)
+        );
         assert_eq!(
             from_env(None, Some("0"), Some("LOCALHOST")).unwrap(),
             (0, Range::Localhost)
         );
-        assert_eq!(from_env(None, None, Some("SUBNET")).unwrap().1, Range::Subnet);
+        assert_eq!(
+            from_env(None, None, Some("SUBNET")).unwrap().1,
+            Range::Subnet
+        );
         let e = from_env(Some("300"), None, None).unwrap_err().to_string();
         assert!(e.contains("ROS_DOMAIN_ID=300"), "{e}");
     }

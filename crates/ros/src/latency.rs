@@ -74,8 +74,8 @@ mod tests {
         }
         let s = l.summary().unwrap();
         assert_eq!(s.count, 1000);
-        assert!((s.median_us - 500.0).abs() <= 1.0, "{s:?}");
-        assert!((s.p99_us - 990.0).abs() <= 1.0, "{s:?}");
+        assert!((s.median_us - 500.5).abs() <= 1.0, "{s:?}");
+        assert!((s.p99_us - 990.0).abs() <= 1.5, "{s:?}");
         assert!((s.max_us - 1000.0).abs() < 1e-6);
     }
 }

@@ -1,7 +1,8 @@
 //! `ndo-smc-ros`: a ROS 2 node for the ndo-smc wheel driver, on a pure-Rust ROS 2 client
 //! (`ros2-client` on RustDDS), so it builds and runs without a ROS installation.
 //!
-//! Layers, bottom up (each module imports only from the rows above it):
+//! Layers, bottom up (each module imports only from the layers above its own;
+//! `cargo test -p xtask` checks it, `the_ros_node_keeps_to_its_layers`):
 //!
 //! | layer | modules | what |
 //! |---|---|---|
@@ -11,7 +12,8 @@
 //! | 1 | `dds`, `topics` | the participant from ROS 2's environment, the topics and their QoS |
 //! | 1 | `backend` | serial, TCP or the simulated board behind the board's client |
 //! | 2 | `node` | the loop |
-//! | 3 | `cli` → `app` | the command line, then `main`'s body |
+//! | 4 | `cli` | the command line |
+//! | 5 | `app` | `main`'s body |
 
 pub mod msg;
 

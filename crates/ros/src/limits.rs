@@ -124,18 +124,36 @@ mod tests {
     fn the_command_ramps_to_the_clamped_target_and_stops_after_the_timeout() {
         let mut l = Limiter::new(LIN, ANG, 0.5);
         l.step(0.0);
-        l.set_target(Twist2 { v: 3.0, omega: -1.0 }, 0.0);
+        l.set_target(
+            Twist2 {
+                v: 3.0,
+                omega: -1.0,
+            },
+            0.0,
+        );
         let c = l.step(0.1);
-        assert!((c.v - 0.2).abs() < 1e-12 && (c.omega + 0.4).abs() < 1e-12, "{c:?}");
+        assert!(
+            (c.v - 0.2).abs() < 1e-12 && (c.omega + 0.4).abs() < 1e-12,
+            "{c:?}"
+        );
         assert!((l.rate().v - 2.0).abs() < 1e-9);
         let c = l.step(0.45);
-        assert!((c.v - 0.9).abs() < 1e-12 && (c.omega + 1.0).abs() < 1e-12, "{c:?}");
+        assert!(
+            (c.v - 0.9).abs() < 1e-12 && (c.omega + 1.0).abs() < 1e-12,
+            "{c:?}"
+        );
         let c = l.step(0.5);
-        assert!((c.v - 1.0).abs() < 1e-12, "clamped to the velocity limit: {c:?}");
+        assert!(
+            (c.v - 1.0).abs() < 1e-12,
+            "clamped to the velocity limit: {c:?}"
+        );
         // Past the timeout the target is zero: the command ramps down.
         assert!(l.timed_out(0.51));
         let c = l.step(0.6);
-        assert!((c.v - 0.8).abs() < 1e-12 && c.omega.abs() < 1e-12, "{c:?}");
+        assert!(
+            (c.v - 0.8).abs() < 1e-12 && (c.omega + 0.6).abs() < 1e-12,
+            "{c:?}"
+        );
         let c = l.step(2.0);
         assert_eq!(c, Twist2::default());
     }

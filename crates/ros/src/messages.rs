@@ -114,7 +114,9 @@ pub fn diagnostics(stamp: Time, t: Option<&Telemetry>, r: &LinkReport) -> Diagno
         None => (DiagnosticStatus::STALE, "no telemetry".to_owned()),
         Some(DriveState::Running) => (DiagnosticStatus::OK, "running".to_owned()),
         Some(DriveState::Disarmed) => (DiagnosticStatus::OK, "disarmed".to_owned()),
-        Some(DriveState::LinkLost) => (DiagnosticStatus::WARN, "stopped after link loss".to_owned()),
+        Some(DriveState::LinkLost) => {
+            (DiagnosticStatus::WARN, "stopped after link loss".to_owned())
+        }
         Some(DriveState::Faulted) => (DiagnosticStatus::ERROR, "faulted".to_owned()),
     };
     let mut values = vec![

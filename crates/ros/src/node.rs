@@ -10,10 +10,10 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
+use ndo_smc_host::HostError;
 use ndo_smc_host::angles::{EncoderScale, WheelAngles};
 use ndo_smc_host::kinematics::Geometry;
 use ndo_smc_host::protocol::Telemetry;
-use ndo_smc_host::HostError;
 use ros2_client::builtin_interfaces::Time;
 use rustdds::mio1::{Events, Interest, Poll, Token};
 
@@ -103,7 +103,12 @@ pub struct Driver {
 
 impl Driver {
     /// For `board`'s geometry (or `geometry`, if the parameters gave a robot).
-    pub fn new(params: NodeParams, board: &BoardGeometry, geometry: Option<Geometry>, hardware_id: String) -> Self {
+    pub fn new(
+        params: NodeParams,
+        board: &BoardGeometry,
+        geometry: Option<Geometry>,
+        hardware_id: String,
+    ) -> Self {
         let geometry = geometry.unwrap_or(Geometry {
             wheel_radius: f64::from(board.robot.wheel_radius),
             track_width: f64::from(board.robot.track_width),
@@ -149,7 +154,9 @@ impl Driver {
         let w = self.odometry.wheels(c.v, c.omega);
         let w_dot = self.odometry.wheels(rate.v, rate.omega);
         #[allow(clippy::cast_possible_truncation)] // the board's references are f32
-        board.client.write(w.map(|x| x as f32), w_dot.map(|x| x as f32))
+        board
+            .client
+            .write(w.map(|x| x as f32), w_dot.map(|x| x as f32))
     }
 
     /// Runs until `run_for` has passed (or forever), or `stop` is set.
@@ -168,7 +175,8 @@ impl Driver {
             CmdVel::Plain(s) => poll.registry().register(s, CMD_VEL, Interest::READABLE)?,
             CmdVel::Stamped(s) => poll.registry().register(s, CMD_VEL, Interest::READABLE)?,
         }
-        poll.registry().register(&mut topics.arm, ARM, Interest::READABLE)?;
+        poll.registry()
+            .register(&mut topics.arm, ARM, Interest::READABLE)?;
         let mut events = Events::with_capacity(8);
 
         let start = Instant::now();
@@ -182,11 +190,16 @@ impl Driver {
 
         loop {
             let now = Instant::now();
-            if stop.load(Ordering::Relaxed) || run_for.is_some_and(|d| now.duration_since(start) >= d) {
+            if stop.load(Ordering::Relaxed)
+                || run_for.is_some_and(|d| now.duration_since(start) >= d)
+            {
                 break;
             }
             let wake = publish.next.min(resend.next).min(diagnose.next);
-            match poll.poll(&mut events, Some(wake.saturating_duration_since(now).min(MAX_SLEEP))) {
+            match poll.poll(
+                &mut events,
+                Some(wake.saturating_duration_since(now).min(MAX_SLEEP)),
+            ) {
                 // A signal (the stop request itself, usually): look at the flag again.
                 Err(e) if e.kind() == std::io::ErrorKind::Interrupted => continue,
                 other => other?,
@@ -283,13 +296,16 @@ impl Driver {
         let pose = self.odometry.pose();
         let twist = self.odometry.twist(t.w.map(f64::from));
         // A full send window is the subscriber's problem, not the loop's: logged, dropped.
-        if let Err(e) = topics.odom.publish(messages::odometry(&self.params, stamp, pose, twist)) {
+        if let Err(e) = topics
+            .odom
+            .publish(messages::odometry(&self.params, stamp, pose, twist))
+        {
             eprintln!("/odom: {e:?}");
         }
-        if let Some(tf) = &topics.tf {
-            if let Err(e) = tf.publish(messages::transform(&self.params, stamp, pose)) {
-                eprintln!("/tf: {e:?}");
-            }
+        if let Some(tf) = &topics.tf
+            && let Err(e) = tf.publish(messages::transform(&self.params, stamp, pose))
+        {
+            eprintln!("/tf: {e:?}");
         }
         let joints = messages::joints(&self.params, stamp, self.angles.angles(), &t);
         if let Err(e) = topics.joint_states.publish(joints) {

@@ -68,7 +68,10 @@ mod tests {
             o.update([w[0] * t, w[1] * t]);
         }
         let p = o.pose();
-        assert!((p.x - 1.0).abs() < 1e-6 && (p.y - 1.0).abs() < 1e-6, "{p:?}");
+        assert!(
+            (p.x - 1.0).abs() < 1e-6 && (p.y - 1.0).abs() < 1e-6,
+            "{p:?}"
+        );
         assert!((p.theta - std::f64::consts::FRAC_PI_2).abs() < 1e-9);
     }
 }

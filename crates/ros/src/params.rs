@@ -165,14 +165,15 @@ pub fn load(file: Option<&Path>, overrides: &[String]) -> Result<Loaded, ParamEr
             .unwrap_or_else(|| toml::Value::String(value.to_owned()));
         node.insert(key.trim().to_owned(), value);
     }
-    let node = NodeParams::deserialize(toml::Value::Table(node)).map_err(|e| ParamError::Parse {
-        origin: if overrides.is_empty() {
-            origin
-        } else {
-            format!("{origin} with --set")
-        },
-        message: format!("[node] {}", e.message()),
-    })?;
+    let node =
+        NodeParams::deserialize(toml::Value::Table(node)).map_err(|e| ParamError::Parse {
+            origin: if overrides.is_empty() {
+                origin
+            } else {
+                format!("{origin} with --set")
+            },
+            message: format!("[node] {}", e.message()),
+        })?;
     node.check()?;
     Ok(Loaded { node, robot })
 }
@@ -269,8 +270,11 @@ mod tests {
             "[node]\nodom_frame_id = \"map_odom\"\npublish_rate_hz = 20.0\n\
              [robot]\npreset = \"paper-figures\"\nwheel_radius = 0.08\ntrack_width = 0.4\n",
         );
-        let l = load(Some(f.path()), &["publish_rate_hz=25.0".into(), "base_frame_id=base".into()])
-            .unwrap();
+        let l = load(
+            Some(f.path()),
+            &["publish_rate_hz=25.0".into(), "base_frame_id=base".into()],
+        )
+        .unwrap();
         assert_eq!(l.node.odom_frame_id, "map_odom");
         assert_eq!(l.node.publish_rate_hz, 25.0);
         assert_eq!(l.node.base_frame_id, "base");
@@ -283,11 +287,17 @@ mod tests {
         let f = file("[node]\npublish_rate = 20.0\n");
         let e = load(Some(f.path()), &[]).unwrap_err().to_string();
         assert!(e.contains("publish_rate"), "{e}");
-        let e = load(None, &["cmd_vel_timeout_s=-1.0".into()]).unwrap_err().to_string();
+        let e = load(None, &["cmd_vel_timeout_s=-1.0".into()])
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("node.cmd_vel_timeout_s"), "{e}");
-        let e = load(None, &["allow_arming=maybe".into()]).unwrap_err().to_string();
+        let e = load(None, &["allow_arming=maybe".into()])
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("allow_arming") || e.contains("bool"), "{e}");
-        let e = load(None, &["publish_rate_hz".into()]).unwrap_err().to_string();
+        let e = load(None, &["publish_rate_hz".into()])
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("KEY=VALUE"), "{e}");
     }
 }

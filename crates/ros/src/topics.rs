@@ -3,7 +3,9 @@
 //! tf2's broadcaster publishes it.
 
 use ros2_client::qos::{Durability, History, Reliability, WhenFull};
-use ros2_client::{MessageTypeName, Name, Node, NodeName, NodeOptions, Publisher, QosProfile, Subscription};
+use ros2_client::{
+    MessageTypeName, Name, Node, NodeName, NodeOptions, Publisher, QosProfile, Subscription,
+};
 use serde::Serialize;
 
 use crate::msg::RosType;
@@ -67,7 +69,11 @@ fn name(namespace: &str, base: &str) -> Result<Name, TopicError> {
     })
 }
 
-fn topic<M: RosType>(node: &mut Node, name: &Name, qos: &QosProfile) -> Result<rustdds::Topic, TopicError> {
+fn topic<M: RosType>(
+    node: &mut Node,
+    name: &Name,
+    qos: &QosProfile,
+) -> Result<rustdds::Topic, TopicError> {
     node.create_topic(name, MessageTypeName::new(M::PACKAGE, M::NAME), qos)
         .map_err(|e| TopicError {
             what: format!("topic of {}", M::NAME),

@@ -14,10 +14,10 @@ pub mod robot;
 use std::io;
 use std::time::{Duration, Instant};
 
+use ndo_smc_app::Hardware;
 use ndo_smc_app::link::{
     Answer, BoardInfo, Loaded, ParamStore, RECORD_MAX, RamFlash, Service, Settings,
 };
-use ndo_smc_app::Hardware;
 use ndo_smc_protocol::link::{
     BoardMessage, FaultFlags, Incoming, LinkCounters, Receiver, encode_board,
 };

@@ -41,9 +41,14 @@ impl Default for SimWorld {
 /// of the torque limits' magnitudes as the plant's symmetric limit.
 pub fn robot_of(params: &AppParams) -> RobotConfig {
     let r = &params.robot;
-    let limit = [r.torque_min.right, r.torque_min.left, r.torque_max.right, r.torque_max.left]
-        .into_iter()
-        .fold(0.0_f32, |m, t| m.max(t.abs()));
+    let limit = [
+        r.torque_min.right,
+        r.torque_min.left,
+        r.torque_max.right,
+        r.torque_max.left,
+    ]
+    .into_iter()
+    .fold(0.0_f32, |m, t| m.max(t.abs()));
     RobotConfig {
         mass: f64::from(r.mass),
         yaw_inertia: f64::from(r.yaw_inertia),
@@ -202,5 +207,56 @@ impl Hardware for SimRobot {
 
     fn now_us(&mut self) -> u32 {
         self.now_us
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used)]
+    use super::*;
+
+    /// Wheel speed after `periods` at a fixed duty [rad/s].
+    fn spin_up(robot: &mut SimRobot, periods: u32) -> f64 {
+        for _ in 0..periods {
+            robot.write_outputs(DriveOutput::Run(Wheels::new(0.2, -0.2)));
+            robot.advance(1000);
+        }
+        robot.state().w[0]
+    }
+
+    #[test]
+    fn the_plant_follows_the_parameters_the_board_holds() {
+        let light = AppParams::default();
+        let mut heavy = light;
+        heavy.robot.mass *= 4.0;
+        heavy.robot.yaw_inertia *= 4.0;
+        let mut a = SimRobot::new(SimWorld::default(), &light, 1e-3).unwrap();
+        let mut b = SimRobot::new(SimWorld::default(), &light, 1e-3).unwrap();
+        b.follow(&heavy);
+        let (wa, wb) = (spin_up(&mut a, 50), spin_up(&mut b, 50));
+        // Same duty, the same motor: the heavier robot is slower after 50 ms.
+        assert!(wa > 0.0 && wb > 0.0 && wb < 0.7 * wa, "{wa} vs {wb}");
+        // The mirrored left bridge drives the left wheel forwards too.
+        assert!((a.state().w[0] - a.state().w[1]).abs() < 1e-9);
+    }
+
+    #[test]
+    fn encoder_counts_follow_the_resolution_direction_and_survive_a_rebuild() {
+        let mut p = AppParams::default();
+        let mut r = SimRobot::new(SimWorld::default(), &p, 1e-3).unwrap();
+        spin_up(&mut r, 200);
+        let angles = r.wheel_angles();
+        let per_rad = 8192.0 * 20.0 / std::f64::consts::TAU;
+        let c = r.read_encoders();
+        #[allow(clippy::cast_possible_truncation)]
+        let expect = |a: f64| (a * per_rad).round() as i64 as u16;
+        assert_eq!(c.right, expect(angles[0]));
+        // The left encoder is mirrored in the defaults.
+        assert_eq!(c.left, expect(-angles[1]));
+        // A new encoder resolution rebuilds nothing of the motion: the angles carry on.
+        p.encoder.counts_per_rev = 4096;
+        r.follow(&p);
+        assert_eq!(r.wheel_angles(), angles);
+        assert_eq!(r.read_encoders().right, expect(angles[0] / 2.0));
     }
 }
