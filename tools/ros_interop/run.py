@@ -126,15 +126,17 @@ def check_node(node, domain, Qos, Policy, duration, DomainParticipant, DataWrite
     odom_reader = DataReader(dp, Topic(dp, "rt/odom", Odometry, qos=qos), qos=qos)
     tf_reader = DataReader(dp, Topic(dp, "rt/tf", TFMessage, qos=tf_qos), qos=tf_qos)
 
-    odom = []  # (receive time [s], x, y, theta, v, omega)
+    # (publish stamp [s, system clock], x, y, theta, v, omega, frame, child frame): the
+    # node stamps each message when it publishes it, on this host's clock.
+    odom = []
     tfs = []
 
     def take():
-        now = time.monotonic()
         for m in odom_reader.take(N=100):
             if isinstance(m, Odometry):
                 p, t = m.pose.pose, m.twist.twist
-                odom.append((now, p.position.x, p.position.y, yaw(p.orientation), t.linear.x, t.angular.z,
+                stamp = m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec
+                odom.append((stamp, p.position.x, p.position.y, yaw(p.orientation), t.linear.x, t.angular.z,
                              m.header.frame_id, m.child_frame_id))
         for m in tf_reader.take(N=100):
             if isinstance(m, TFMessage):
@@ -152,21 +154,24 @@ def check_node(node, domain, Qos, Policy, duration, DomainParticipant, DataWrite
         take()
         time.sleep(0.01)
     # Wait until the command writer is matched too.
-    while cmd.get_matched_subscriptions() == [] if hasattr(cmd, "get_matched_subscriptions") else False:
+    while not cmd.get_matched_subscriptions():
         if time.monotonic() > deadline - 80:
             failed_to_run("the node's /cmd_vel subscription did not match")
         time.sleep(0.01)
     time.sleep(0.5)
     take()
     _, x0, y0, th0, *_ = odom[-1]
-    t0 = time.monotonic()
+    t0 = time.time()
     twist = Twist(linear=Vector3(V, 0.0, 0.0), angular=Vector3(0.0, 0.0, OMEGA))
-    while time.monotonic() - t0 < DRIVE_S:
-        cmd.write(twist)
+    next_cmd = t0
+    while time.time() - t0 < DRIVE_S:
+        if time.time() >= next_cmd:
+            cmd.write(twist)
+            next_cmd += 0.05
         take()
-        time.sleep(0.05)
-    t_stop = time.monotonic()
-    while time.monotonic() - t_stop < 1.6:
+        time.sleep(0.005)
+    t_stop = time.time()
+    while time.time() - t_stop < 1.6:
         take()
         time.sleep(0.01)
     node.terminate() if node.poll() is None else None
@@ -222,7 +227,8 @@ def check_node(node, domain, Qos, Policy, duration, DomainParticipant, DataWrite
           f"mean v {v_rest:.4f} m/s, mean omega {w_rest:.4f} rad/s ({stopped})")
     window = [o[0] for o in odom if t0 <= o[0] <= t_stop + 1.5]
     rate = (len(window) - 1) / (window[-1] - window[0]) if len(window) > 1 else 0.0
-    check(abs(rate - RATE_HZ) <= 0.01 * RATE_HZ, f"/odom received at {rate:.2f} Hz (set {RATE_HZ}, within 1 %)")
+    check(abs(rate - RATE_HZ) <= 0.01 * RATE_HZ,
+          f"/odom at {rate:.3f} Hz: messages received over their stamps' span (set {RATE_HZ}, within 1 %)")
     print("node says:", out.strip().replace("\n", "; "), flush=True)
     sys.exit(1 if failures else 0)
 

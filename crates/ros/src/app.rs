@@ -42,9 +42,6 @@ pub fn run(cli: &Cli) -> Result<(), String> {
         board.identity.board.as_str(),
         board.identity.firmware.as_str()
     );
-    if cli.arm {
-        board.client.arm().map_err(|e| format!("--arm: {e}"))?;
-    }
 
     let env = |k: &str| std::env::var(k).ok();
     let (domain, range) = dds::from_env(
@@ -81,6 +78,7 @@ pub fn run(cli: &Cli) -> Result<(), String> {
         .run(
             &mut board,
             &mut topics,
+            cli.arm,
             cli.run_for.map(Duration::from_secs_f64),
             &stop,
         )

@@ -157,7 +157,8 @@ pub fn diagnostics(stamp: Time, t: Option<&Telemetry>, r: &LinkReport) -> Diagno
     }
 }
 
-fn fault_names(f: FaultFlags) -> String {
+/// The names of the set fault flags, comma-separated, or `none`.
+pub fn fault_names(f: FaultFlags) -> String {
     let names: Vec<&str> = FaultFlags::NAMES
         .iter()
         .filter(|(bit, _)| f.has(*bit))

@@ -159,7 +159,9 @@ impl Driver {
             .write(w.map(|x| x as f32), w_dot.map(|x| x as f32))
     }
 
-    /// Runs until `run_for` has passed (or forever), or `stop` is set.
+    /// Runs until `run_for` has passed (or forever), or `stop` is set; arms the drive
+    /// first if `arm` (here, right before the first command: an armed board that hears
+    /// nothing for its command timeout stops).
     ///
     /// # Errors
     /// [`NodeError`]: the board's link failed, or the poll did.
@@ -167,6 +169,7 @@ impl Driver {
         &mut self,
         board: &mut Board,
         topics: &mut Topics,
+        arm: bool,
         run_for: Option<Duration>,
         stop: &Arc<AtomicBool>,
     ) -> Result<RunReport, NodeError> {
@@ -179,6 +182,10 @@ impl Driver {
             .register(&mut topics.arm, ARM, Interest::READABLE)?;
         let mut events = Events::with_capacity(8);
 
+        if arm {
+            board.client.arm()?;
+            self.command(board, Instant::now())?;
+        }
         let start = Instant::now();
         let mut publish = Schedule::new(start, self.params.publish_rate_hz);
         let mut resend = Schedule::new(start, self.params.command_rate_hz);
@@ -215,6 +222,16 @@ impl Driver {
 
             board.client.read()?;
             for t in board.client.take_telemetry() {
+                if self
+                    .last_telemetry
+                    .is_none_or(|l| l.state != t.state || l.faults != t.faults)
+                {
+                    eprintln!(
+                        "drive {:?}, faults {}",
+                        t.state,
+                        messages::fault_names(t.faults)
+                    );
+                }
                 let angles = self.angles.update(&t);
                 self.odometry.update(angles);
                 self.last_telemetry = Some(t);
