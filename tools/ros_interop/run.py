@@ -2,11 +2,13 @@
 """The ROS 2 node against an independent DDS implementation (Eclipse Cyclone DDS's
 Python binding), on the loopback interface only.
 
-    python3 tools/ros_interop/run.py --node target/debug/ndo-smc-ros [sim | tcp HOST:PORT]
+    python3 tools/ros_interop/run.py --node target/debug/ndo-smc-ros [sim | ctl-sim CTL | tcp HOST:PORT]
 
 Sets itself up on a fresh machine: a virtual environment under target/ros-interop/venv
 with `cyclonedds` from PyPI (pinned below), then runs the check in it. It starts the node
-(the `sim` backend on scenarios/paper.toml's paper-figures robot, or a board over TCP),
+(the `sim` backend on scenarios/paper.toml's paper-figures robot; `ctl-sim CTL`: the `tcp`
+backend against `CTL sim --listen` on a free loopback port, the same simulated board with the
+board's default parameters; or any board over TCP),
 publishes a Twist on `rt/cmd_vel` for 5 s, reads `rt/odom` and `rt/tf`, and checks:
 
 * the odometry twist follows the command within 5 % after settling (the last 2 s);
@@ -24,6 +26,7 @@ runs for at most --run-for seconds and the whole check gives up after 120 s.
 import argparse
 import math
 import os
+import socket
 import subprocess
 import sys
 import time
@@ -77,7 +80,7 @@ def main():
     ap.add_argument("--node", required=True, help="the ndo-smc-ros binary")
     ap.add_argument("--node-set", action="append", default=[], metavar="KEY=VALUE",
                     help="an extra node parameter (to watch a check fail)")
-    ap.add_argument("backend", nargs="*", default=["sim"], help="sim | tcp HOST:PORT")
+    ap.add_argument("backend", nargs="*", default=["sim"], help="sim | ctl-sim CTL | tcp HOST:PORT")
     args = ap.parse_args()
     if not in_venv():
         bootstrap()
@@ -95,8 +98,17 @@ def main():
     env = dict(os.environ, ROS_DOMAIN_ID=str(domain), ROS_LOCALHOST_ONLY="1",
                ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST", CYCLONEDDS_URI=CYCLONE_CONFIG)
     os.environ["CYCLONEDDS_URI"] = CYCLONE_CONFIG
+    board = None
     if not args.backend or args.backend[0] == "sim":
         backend = ["sim", "--scenario", str(ROOT / "scenarios/paper.toml"), "--preset", "paper-figures"]
+    elif args.backend[0] == "ctl-sim" and len(args.backend) == 2:
+        with socket.socket() as s:
+            s.bind(("127.0.0.1", 0))
+            address = f"127.0.0.1:{s.getsockname()[1]}"
+        board = subprocess.Popen([args.backend[1], "sim", "--listen", address], cwd=ROOT,
+                                 stderr=subprocess.DEVNULL)
+        time.sleep(0.5)
+        backend = ["tcp", address]
     else:
         backend = args.backend
     node_cmd = [args.node, *backend, "--arm", "--run-for", "40",
@@ -111,6 +123,8 @@ def main():
     finally:
         if node.poll() is None:
             node.kill()
+        if board is not None:
+            board.kill()
 
 
 def check_node(node, domain, Qos, Policy, duration, DomainParticipant, DataWriter, DataReader, Topic,
@@ -210,14 +224,15 @@ def check_node(node, domain, Qos, Policy, duration, DomainParticipant, DataWrite
     before = [o for o in odom if t_stop + 0.2 <= o[0] <= t_stop + 0.3]
     after = [o for o in odom if o[0] >= t_stop + 1.3]
     moving = bool(before) and min(abs(o[4]) for o in before) > 0.5 * V
-    # Stopped: the pose no longer moves, and the twist is zero on average (a single
-    # sample's yaw rate is one encoder count per period on this narrow robot).
+    # Stopped: the pose no longer moves, and the twist is zero on average. One encoder
+    # count in one 1 ms period is 0.038 rad/s of wheel speed, which on this 5 cm track is
+    # 0.038 rad/s of yaw rate: the mean's bound is half of that.
     if len(after) > 5:
         moved = math.hypot(after[-1][1] - after[0][1], after[-1][2] - after[0][2])
         turned = abs(after[-1][3] - after[0][3])
         v_rest = abs(sum(o[4] for o in after) / len(after))
         w_rest = abs(sum(o[5] for o in after) / len(after))
-        stopped = moved < 0.002 and turned < 0.01 and v_rest < 0.005 and w_rest < 0.01
+        stopped = moved < 0.002 and turned < 0.01 and v_rest < 0.005 and w_rest < 0.02
     else:
         moved = turned = v_rest = w_rest = float("nan")
         stopped = False

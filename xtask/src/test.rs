@@ -54,6 +54,18 @@ fn ros_steps() -> Vec<Step> {
                 "sim",
             ],
         ),
+        // The `tcp` backend against `ndo-smc-ctl sim` (built by the tests step).
+        Step::new(
+            "ROS 2 node against Cyclone DDS: the same over TCP (ndo-smc-ctl sim)",
+            "python3",
+            &[
+                "tools/ros_interop/run.py",
+                "--node",
+                "target/debug/ndo-smc-ros",
+                "ctl-sim",
+                "target/debug/ndo-smc-ctl",
+            ],
+        ),
     ]
 }
 
