@@ -55,12 +55,23 @@ def in_venv():
 
 
 def bootstrap():
-    """Creates the venv with cyclonedds if missing; re-runs this script in it."""
+    """Creates the venv with cyclonedds unless a complete one is there; re-runs this
+    script in it."""
     py = VENV / "bin" / "python3"
-    if not py.exists():
-        print(f"setting up {VENV} with {CYCLONEDDS}", flush=True)
-        subprocess.run([sys.executable, "-m", "venv", str(VENV)], check=True)
-        subprocess.run([str(py), "-m", "pip", "install", "-q", CYCLONEDDS], check=True, timeout=600)
+    done = VENV / f".installed-{CYCLONEDDS}"
+    if not done.exists():
+        print(f"setting up {VENV} with {CYCLONEDDS} from PyPI", flush=True)
+        try:
+            subprocess.run([sys.executable, "-m", "venv", "--clear", str(VENV)], check=True)
+        except subprocess.CalledProcessError:
+            print("could not run: python3 -m venv failed (Debian: apt-get install -y python3-venv)")
+            sys.exit(2)
+        try:
+            subprocess.run([str(py), "-m", "pip", "install", "-q", CYCLONEDDS], check=True, timeout=600)
+        except (subprocess.CalledProcessError, subprocess.TimeoutExpired) as e:
+            print(f"could not run: pip install {CYCLONEDDS} failed: {e}")
+            sys.exit(2)
+        done.touch()
     os.execv(str(py), [str(py), *sys.argv])
 
 
