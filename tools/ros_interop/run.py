@@ -17,6 +17,9 @@ publishes a Twist on `rt/cmd_vel` for 5 s, reads `rt/odom` and `rt/tf`, and chec
 * `/tf` carries odom -> base_link at the odometry's pose;
 * the robot is still moving 0.3 s after the last command (before the 0.5 s timeout) and
   has stopped 1.5 s after it;
+* `/joint_states` names the two wheels, and over the settled 2 s their angles turn as the
+  arc's wheel speeds (v ± ω b/2)/r say, within 5 % (the paper-figures robot, r = b = 0.05 m);
+* `/diagnostics` reports the drive OK and running, with the telemetry at 100 Hz;
 * `/odom` arrives at 50 Hz within 1 %.
 
 Exits 0 if every check holds, 1 if one fails, 2 if it could not run. Bounded: the node
@@ -103,6 +106,7 @@ def main():
     from cyclonedds.topic import Topic
     from cyclonedds.util import duration
 
+    import messages
     from messages import Odometry, TFMessage, Twist, Vector3
 
     domain = 100 + os.getpid() % 100  # away from other runs on this machine
@@ -130,7 +134,7 @@ def main():
     node = subprocess.Popen(node_cmd, cwd=ROOT, env=env, stdout=subprocess.PIPE, text=True)
     try:
         check_node(node, domain, Qos, Policy, duration, DomainParticipant, DataWriter, DataReader, Topic,
-                   Odometry, TFMessage, Twist, Vector3)
+                   Odometry, TFMessage, Twist, Vector3, messages)
     finally:
         if node.poll() is None:
             node.kill()
@@ -139,7 +143,7 @@ def main():
 
 
 def check_node(node, domain, Qos, Policy, duration, DomainParticipant, DataWriter, DataReader, Topic,
-               Odometry, TFMessage, Twist, Vector3):
+               Odometry, TFMessage, Twist, Vector3, messages):
     deadline = time.monotonic() + 120.0
 
     qos = Qos(Policy.Reliability.Reliable(max_blocking_time=duration(milliseconds=100)), Policy.Durability.Volatile,
@@ -150,6 +154,10 @@ def check_node(node, domain, Qos, Policy, duration, DomainParticipant, DataWrite
     cmd = DataWriter(dp, Topic(dp, "rt/cmd_vel", Twist, qos=qos), qos=qos)
     odom_reader = DataReader(dp, Topic(dp, "rt/odom", Odometry, qos=qos), qos=qos)
     tf_reader = DataReader(dp, Topic(dp, "rt/tf", TFMessage, qos=tf_qos), qos=tf_qos)
+    joint_reader = DataReader(dp, Topic(dp, "rt/joint_states", messages.JointState, qos=qos), qos=qos)
+    diag_reader = DataReader(dp, Topic(dp, "rt/diagnostics", messages.DiagnosticArray, qos=qos), qos=qos)
+    joints = []  # (stamp [s], names, positions [rad], velocities [rad/s])
+    diags = []
 
     # (publish stamp [s, system clock], x, y, theta, v, omega, frame, child frame): the
     # node stamps each message when it publishes it, on this host's clock.
@@ -166,6 +174,13 @@ def check_node(node, domain, Qos, Policy, duration, DomainParticipant, DataWrite
         for m in tf_reader.take(N=100):
             if isinstance(m, TFMessage):
                 tfs.extend(m.transforms)
+        for m in joint_reader.take(N=100):
+            if isinstance(m, messages.JointState):
+                stamp = m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec
+                joints.append((stamp, list(m.name), list(m.position), list(m.velocity)))
+        for m in diag_reader.take(N=10):
+            if isinstance(m, messages.DiagnosticArray):
+                diags.extend(m.status)
 
     def failed_to_run(why):
         print(f"could not run: {why}", flush=True)
@@ -251,6 +266,28 @@ def check_node(node, domain, Qos, Policy, duration, DomainParticipant, DataWrite
           f"stop after the {TIMEOUT_S} s cmd_vel timeout: moving 0.2-0.3 s after the last command "
           f"({moving}); from 1.3 s on moved {1000 * moved:.2f} mm, turned {turned:.4f} rad, "
           f"mean v {v_rest:.4f} m/s, mean omega {w_rest:.4f} rad/s ({stopped})")
+    # /joint_states: the wheels turned by the arc's wheel angles, (v ± ω b/2) T / r for the
+    # paper-figures robot's r = b = 0.05 m, which both CI backends run (within 5 %, the
+    # twist's own tolerance).
+    jd = [j for j in joints if t0 <= j[0] <= t_stop]
+    names_ok = bool(joints) and all(j[1] == ["right_wheel_joint", "left_wheel_joint"] for j in joints)
+    if len(jd) > 2:
+        # The first 0.5 s are the ramp: compare over the settled part only.
+        settled_j = [j for j in jd if j[0] >= t_stop - 2.0]
+        sspan = settled_j[-1][0] - settled_j[0][0]
+        sr = settled_j[-1][2][0] - settled_j[0][2][0]
+        sl = settled_j[-1][2][1] - settled_j[0][2][1]
+        er, el = (V + OMEGA * 0.025) / 0.05 * sspan, (V - OMEGA * 0.025) / 0.05 * sspan
+        joints_ok = names_ok and abs(sr - er) <= 0.05 * er and abs(sl - el) <= 0.05 * el
+        detail = f"settled 2 s: right {sr:.3f} rad (arc {er:.3f}), left {sl:.3f} rad (arc {el:.3f})"
+    else:
+        joints_ok, detail = False, f"{len(jd)} messages while driving"
+    check(joints_ok, f"/joint_states wheel angles follow the arc within 5 %: {detail}")
+    running = [d for d in diags if d.message == "running"]
+    diag_ok = bool(running) and all(d.level == 0 and d.hardware_id for d in running) and any(
+        kv.key == "telemetry_rate_hz" and abs(float(kv.value) - 100.0) < 5.0 for d in running for kv in d.values)
+    check(diag_ok, f"/diagnostics: OK running, telemetry at 100 Hz ({len(diags)} reports, "
+                   f"{sorted({d.message for d in diags})})")
     window = [o[0] for o in odom if t0 <= o[0] <= t_stop + 1.5]
     rate = (len(window) - 1) / (window[-1] - window[0]) if len(window) > 1 else 0.0
     check(abs(rate - RATE_HZ) <= 0.01 * RATE_HZ,

@@ -69,10 +69,13 @@ struct Schedule {
 }
 
 impl Schedule {
+    /// At `rate_hz` (checked > 0 by the parameters; a rate too low for a `Duration`
+    /// is once a day).
     fn new(start: Instant, rate_hz: f64) -> Self {
         Self {
             next: start,
-            period: Duration::from_secs_f64(1.0 / rate_hz),
+            period: Duration::try_from_secs_f64(1.0 / rate_hz)
+                .unwrap_or(Duration::from_secs(86_400)),
         }
     }
 
