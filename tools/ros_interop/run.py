@@ -20,6 +20,7 @@ publishes a Twist on `rt/cmd_vel` for 5 s, reads `rt/odom` and `rt/tf`, and chec
 * `/joint_states` names the two wheels, and over the settled 2 s their angles turn as the
   arc's wheel speeds (v ± ω b/2)/r say, within 5 % (the paper-figures robot, r = b = 0.05 m);
 * `/diagnostics` reports the drive OK and running, with the telemetry at 100 Hz;
+* `rt/arm`: `false` disarms the drive; `true` is ignored (arming over ROS is off by default);
 * `/odom` arrives at 50 Hz within 1 %.
 
 Exits 0 if every check holds, 1 if one fails, 2 if it could not run. Bounded: the node
@@ -127,7 +128,7 @@ def main():
     else:
         backend = args.backend
     node_cmd = [args.node, *backend, "--arm", "--run-for", "40",
-                "--set", f"cmd_vel_timeout_s={TIMEOUT_S}", "--set", f"publish_rate_hz={RATE_HZ}"]
+                "--set", f"cmd_vel_timeout_s={TIMEOUT_S}", "--set", f"publish_rate_hz={RATE_HZ}", "--set", "diagnostics_rate_hz=10"]
     for kv in args.node_set:
         node_cmd += ["--set", kv]
     print("node:", " ".join(node_cmd), f"(ROS_DOMAIN_ID={domain}, localhost only)", flush=True)
@@ -154,6 +155,7 @@ def check_node(node, domain, Qos, Policy, duration, DomainParticipant, DataWrite
     cmd = DataWriter(dp, Topic(dp, "rt/cmd_vel", Twist, qos=qos), qos=qos)
     odom_reader = DataReader(dp, Topic(dp, "rt/odom", Odometry, qos=qos), qos=qos)
     tf_reader = DataReader(dp, Topic(dp, "rt/tf", TFMessage, qos=tf_qos), qos=tf_qos)
+    arm_writer = DataWriter(dp, Topic(dp, "rt/arm", messages.Bool, qos=qos), qos=qos)
     joint_reader = DataReader(dp, Topic(dp, "rt/joint_states", messages.JointState, qos=qos), qos=qos)
     diag_reader = DataReader(dp, Topic(dp, "rt/diagnostics", messages.DiagnosticArray, qos=qos), qos=qos)
     joints = []  # (stamp [s], names, positions [rad], velocities [rad/s])
@@ -214,6 +216,17 @@ def check_node(node, domain, Qos, Policy, duration, DomainParticipant, DataWrite
     while time.time() - t_stop < 1.6:
         take()
         time.sleep(0.01)
+    t_arm = time.time()
+    # Arming over ROS: a disarm is obeyed; an arm is ignored (allow_arming is false).
+    def state_after(data):
+        arm_writer.write(messages.Bool(data))
+        t = time.time()
+        while time.time() - t < 0.6:
+            take()
+            time.sleep(0.01)
+        return diags[-1].message if diags else None
+    after_disarm = state_after(False)
+    after_arm = state_after(True)
     node.terminate() if node.poll() is None else None
     out, _ = node.communicate(timeout=10)
 
@@ -248,7 +261,7 @@ def check_node(node, domain, Qos, Policy, duration, DomainParticipant, DataWrite
     tf_near = last_tf is not None and math.hypot(last_tf.x - last_odom[1], last_tf.y - last_odom[2]) < 0.01
     check(tf_ok and tf_near, f"/tf odom -> base_link at the odometry's pose ({len(tfs)} transforms)")
     before = [o for o in odom if t_stop + 0.2 <= o[0] <= t_stop + 0.3]
-    after = [o for o in odom if o[0] >= t_stop + 1.3]
+    after = [o for o in odom if t_stop + 1.3 <= o[0] <= t_stop + 1.6]
     moving = bool(before) and min(abs(o[4]) for o in before) > 0.5 * V
     # Stopped: the pose no longer moves, and the twist is zero on average. One encoder
     # count in one 1 ms period is 0.038 rad/s of wheel speed, which on this 5 cm track is
@@ -288,7 +301,10 @@ def check_node(node, domain, Qos, Policy, duration, DomainParticipant, DataWrite
         kv.key == "telemetry_rate_hz" and abs(float(kv.value) - 100.0) < 5.0 for d in running for kv in d.values)
     check(diag_ok, f"/diagnostics: OK running, telemetry at 100 Hz ({len(diags)} reports, "
                    f"{sorted({d.message for d in diags})})")
-    window = [o[0] for o in odom if t0 <= o[0] <= t_stop + 1.5]
+    check(after_disarm == "disarmed" and after_arm == "disarmed",
+          f"arm topic: after `false` the drive is {after_disarm!r}, after `true` (arming over ROS not "
+          f"allowed) still {after_arm!r}")
+    window = [o[0] for o in odom if t0 <= o[0] <= t_arm]
     rate = (len(window) - 1) / (window[-1] - window[0]) if len(window) > 1 else 0.0
     check(abs(rate - RATE_HZ) <= 0.01 * RATE_HZ,
           f"/odom at {rate:.3f} Hz: messages received over their stamps' span (set {RATE_HZ}, within 1 %)")
