@@ -144,3 +144,10 @@ class DiagnosticArray(IdlStruct, typename="diagnostic_msgs::msg::dds_::Diagnosti
 @annotate.final
 class Bool(IdlStruct, typename="std_msgs::msg::dds_::Bool_"):
     data: bool
+
+
+@dataclass
+@annotate.final
+class TwistStamped(IdlStruct, typename="geometry_msgs::msg::dds_::TwistStamped_"):
+    header: Header
+    twist: Twist

@@ -95,6 +95,8 @@ def main():
     ap.add_argument("--node", required=True, help="the ndo-smc-ros binary")
     ap.add_argument("--node-set", action="append", default=[], metavar="KEY=VALUE",
                     help="an extra node parameter (to watch a check fail)")
+    ap.add_argument("--stamped", action="store_true",
+                    help="command with geometry_msgs/TwistStamped (the node's use_stamped_vel)")
     ap.add_argument("backend", nargs="*", default=["sim"], help="sim | ctl-sim CTL | tcp HOST:PORT")
     args = ap.parse_args()
     if not in_venv():
@@ -129,13 +131,15 @@ def main():
         backend = args.backend
     node_cmd = [args.node, *backend, "--arm", "--run-for", "40",
                 "--set", f"cmd_vel_timeout_s={TIMEOUT_S}", "--set", f"publish_rate_hz={RATE_HZ}", "--set", "diagnostics_rate_hz=10"]
+    if args.stamped:
+        node_cmd += ["--set", "use_stamped_vel=true"]
     for kv in args.node_set:
         node_cmd += ["--set", kv]
     print("node:", " ".join(node_cmd), f"(ROS_DOMAIN_ID={domain}, localhost only)", flush=True)
     node = subprocess.Popen(node_cmd, cwd=ROOT, env=env, stdout=subprocess.PIPE, text=True)
     try:
         check_node(node, domain, Qos, Policy, duration, DomainParticipant, DataWriter, DataReader, Topic,
-                   Odometry, TFMessage, Twist, Vector3, messages)
+                   Odometry, TFMessage, Twist, Vector3, messages, args.stamped)
     finally:
         if node.poll() is None:
             node.kill()
@@ -144,7 +148,7 @@ def main():
 
 
 def check_node(node, domain, Qos, Policy, duration, DomainParticipant, DataWriter, DataReader, Topic,
-               Odometry, TFMessage, Twist, Vector3, messages):
+               Odometry, TFMessage, Twist, Vector3, messages, stamped):
     deadline = time.monotonic() + 120.0
 
     qos = Qos(Policy.Reliability.Reliable(max_blocking_time=duration(milliseconds=100)), Policy.Durability.Volatile,
@@ -152,7 +156,8 @@ def check_node(node, domain, Qos, Policy, duration, DomainParticipant, DataWrite
     tf_qos = Qos(Policy.Reliability.Reliable(max_blocking_time=duration(milliseconds=100)), Policy.Durability.Volatile,
                  Policy.History.KeepLast(100))
     dp = DomainParticipant(domain)
-    cmd = DataWriter(dp, Topic(dp, "rt/cmd_vel", Twist, qos=qos), qos=qos)
+    cmd_type = messages.TwistStamped if stamped else Twist
+    cmd = DataWriter(dp, Topic(dp, "rt/cmd_vel", cmd_type, qos=qos), qos=qos)
     odom_reader = DataReader(dp, Topic(dp, "rt/odom", Odometry, qos=qos), qos=qos)
     tf_reader = DataReader(dp, Topic(dp, "rt/tf", TFMessage, qos=tf_qos), qos=tf_qos)
     arm_writer = DataWriter(dp, Topic(dp, "rt/arm", messages.Bool, qos=qos), qos=qos)
@@ -208,7 +213,12 @@ def check_node(node, domain, Qos, Policy, duration, DomainParticipant, DataWrite
     next_cmd = t0
     while time.time() - t0 < DRIVE_S:
         if time.time() >= next_cmd:
-            cmd.write(twist)
+            if stamped:
+                now = time.time()
+                stamp = messages.Time(int(now), int((now % 1.0) * 1e9))
+                cmd.write(messages.TwistStamped(messages.Header(stamp, "base_link"), twist))
+            else:
+                cmd.write(twist)
             next_cmd += 0.05
         take()
         time.sleep(0.005)

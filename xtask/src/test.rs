@@ -54,14 +54,16 @@ fn ros_steps() -> Vec<Step> {
                 "sim",
             ],
         ),
-        // The `tcp` backend against `ndo-smc-ctl sim` (built by the tests step).
+        // The `tcp` backend against `ndo-smc-ctl sim` (built by the tests step), commanded
+        // with TwistStamped.
         Step::new(
-            "ROS 2 node against Cyclone DDS: the same over TCP (ndo-smc-ctl sim)",
+            "ROS 2 node against Cyclone DDS: the same over TCP (ndo-smc-ctl sim), TwistStamped",
             "python3",
             &[
                 "tools/ros_interop/run.py",
                 "--node",
                 "target/debug/ndo-smc-ros",
+                "--stamped",
                 "ctl-sim",
                 "target/debug/ndo-smc-ctl",
             ],
