@@ -1,7 +1,8 @@
 //! The DDS participant as ROS 2's environment asks for it: `ROS_DOMAIN_ID`, and
 //! `ROS_LOCALHOST_ONLY=1` or `ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST` for same-host
-//! discovery over the loopback interface (RustDDS announces itself to the well-known
-//! SPDP ports on 127.0.0.1 and advertises loopback locators only: no multicast).
+//! discovery over the loopback interface: RustDDS announces itself to the well-known
+//! SPDP ports on 127.0.0.1, advertises loopback locators only and sends multicast, if at
+//! all, only on the loopback interface; peers that send no multicast are found too.
 
 use std::net::{IpAddr, Ipv4Addr};
 
