@@ -26,6 +26,9 @@ pub enum BackendError {
     /// The scenario file.
     #[error("--scenario: {0}")]
     Scenario(String),
+    /// A scenario that lists no preset, and no `--preset`.
+    #[error("--scenario: the scenario lists no presets; name one with --preset")]
+    NoPreset,
     /// An unknown preset.
     #[error(
         "--preset {0}: no [robots.{0}] table in the scenario and no built-in preset of that name"
@@ -109,7 +112,7 @@ fn sim_world(file: &Path, preset: Option<&str>) -> Result<(SimWorld, BoardParams
             .presets
             .first()
             .cloned()
-            .ok_or_else(|| BackendError::Preset(String::new()))?,
+            .ok_or(BackendError::NoPreset)?,
     };
     let plant = scenario
         .plant_config(&name)
