@@ -131,7 +131,7 @@ impl EvaluationHeader {
         }
     }
 
-    fn constraints(&self) -> Constraints {
+    pub(crate) fn constraints(&self) -> Constraints {
         Constraints {
             t_conv_max_s: self.t_conv_max_s,
             sat_frac_max: self.sat_frac_max,
@@ -163,6 +163,8 @@ pub struct SetSummary {
     pub violations: usize,
     /// Every member met every constraint and the means exist.
     pub feasible: bool,
+    /// Which constraints the violating members broke.
+    pub reasons: cost::Reasons,
 }
 
 /// An evaluation that cannot run, be written or be merged.
@@ -392,6 +394,7 @@ pub fn summaries(header: &EvaluationHeader, results: &[MemberResult]) -> Vec<Set
                 hf_u_mean: means.map(|m| m.1),
                 violations,
                 feasible: violations == 0 && means.is_some(),
+                reasons: cost::Reasons::of(&outcomes, &c),
             })
         })
         .collect()

@@ -72,6 +72,15 @@ pub fn evaluation_markdown(
             if set.feasible { "yes" } else { "no" }
         );
     }
+    let c = h.constraints();
+    for set in sets.iter().filter(|set| !set.feasible) {
+        let _ = writeln!(
+            s,
+            "\n{} infeasible: {}",
+            set.set.name(),
+            set.reasons.describe(&c)
+        );
+    }
     s.push_str(
         "\nMeans as the tuner's cost takes them (docs/tune.md); \
          every member's draw and metrics are in evaluation.json.\n",

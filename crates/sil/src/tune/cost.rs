@@ -106,6 +106,68 @@ pub fn means(outcomes: &[Outcome]) -> Option<(f64, f64)> {
     Some((d, h))
 }
 
+/// How many members broke each constraint (a member counts once, for the first it breaks).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
+pub struct Reasons {
+    /// A core builder rejected the gains.
+    pub rejected: usize,
+    /// A metric was not finite.
+    pub not_finite: usize,
+    /// The torque saturated more often than `sat_frac_max`.
+    pub saturates: usize,
+    /// t_conv missing or above `t_conv_max_s`.
+    pub slow_convergence: usize,
+}
+
+impl Reasons {
+    /// The reasons `outcomes` break `c`.
+    pub fn of(outcomes: &[Outcome], c: &Constraints) -> Self {
+        let mut reasons = Self::default();
+        for v in outcomes.iter().filter_map(|o| c.violation(o)) {
+            reasons.count(v);
+        }
+        reasons
+    }
+
+    fn count(&mut self, v: Violation) {
+        let n = match v {
+            Violation::Rejected => &mut self.rejected,
+            Violation::NotFinite => &mut self.not_finite,
+            Violation::Saturates => &mut self.saturates,
+            Violation::SlowConvergence => &mut self.slow_convergence,
+        };
+        *n += 1;
+    }
+
+    /// Each reason with its count, in words (empty when none), against `c`'s limits.
+    pub fn describe(&self, c: &Constraints) -> String {
+        let parts = [
+            (self.rejected, "rejected by a core builder".to_string()),
+            (self.not_finite, "a metric not finite".to_string()),
+            (
+                self.saturates,
+                format!(
+                    "torque at its limit beyond sat_frac_max = {}",
+                    c.sat_frac_max
+                ),
+            ),
+            (
+                self.slow_convergence,
+                format!(
+                    "|s| never within Φ for 1 s before t_conv_max_s = {} s",
+                    c.t_conv_max_s
+                ),
+            ),
+        ];
+        parts
+            .iter()
+            .filter(|(n, _)| *n > 0)
+            .map(|(n, what)| format!("{n} member(s): {what}"))
+            .collect::<Vec<_>>()
+            .join("; ")
+    }
+}
+
 /// One candidate judged on one set of members.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Score {
@@ -115,6 +177,8 @@ pub struct Score {
     pub feasible: bool,
     /// Members that broke a constraint.
     pub violations: usize,
+    /// Which constraints they broke.
+    pub reasons: Reasons,
     /// Mean dev_rms \[m\] (`None` when a builder rejected the gains).
     pub dev_rms: Option<f64>,
     /// Mean hf_u \[N m\].
@@ -123,6 +187,7 @@ pub struct Score {
 
 /// The score of `outcomes` with weight `w` on hf_u.
 pub fn score(outcomes: &[Outcome], norm: &Normaliser, w: f64, c: &Constraints) -> Score {
+    let reasons = Reasons::of(outcomes, c);
     let violations = outcomes.iter().filter(|o| c.violation(o).is_some()).count();
     let means = means(outcomes);
     let share = violations as f64 / outcomes.len().max(1) as f64;
@@ -135,6 +200,7 @@ pub fn score(outcomes: &[Outcome], norm: &Normaliser, w: f64, c: &Constraints) -
         cost,
         feasible: violations == 0 && means.is_some(),
         violations,
+        reasons,
         dev_rms: means.map(|m| m.0),
         hf_u: means.map(|m| m.1),
     }

@@ -316,6 +316,15 @@ pub fn tune(request: &Request) -> Result<TuneOutcome, TuneError> {
     let first_weight = section.weights.first().copied().unwrap_or(1.0);
     let scenario_gains = ctx.candidate(&space.base, first_weight)?;
     spinner.finish_and_clear();
+    if !scenario_gains.tuning.feasible {
+        eprintln!(
+            "ndo-smc-sil tune: warning: the search starts from infeasible gains (the \
+             scenario's {}) on the tuning members: {}; it can only rank candidates by how \
+             many members break a constraint (docs/tune.md, \"Cost\")",
+            controller.name(),
+            scenario_gains.tuning.reasons.describe(&ctx.constraints)
+        );
+    }
     let settings = Settings {
         evaluations: section.evaluations,
         ..Settings::default()
@@ -389,7 +398,7 @@ pub fn tune(request: &Request) -> Result<TuneOutcome, TuneError> {
         ),
         &pareto_series(&record),
     )?;
-    let summary = summary(&record, &request.out);
+    let summary = summary(&record, &ctx.constraints, &request.out);
     Ok(TuneOutcome { record, summary })
 }
 
@@ -427,7 +436,7 @@ pub fn pareto_series(r: &TuneRecord) -> Vec<Series> {
 }
 
 /// The terminal summary: scenario and tuned gains on both sets, held-out first.
-pub fn summary(r: &TuneRecord, out: &Path) -> String {
+pub fn summary(r: &TuneRecord, constraints: &Constraints, out: &Path) -> String {
     let mut s = String::new();
     let _ = writeln!(
         s,
@@ -470,6 +479,21 @@ pub fn summary(r: &TuneRecord, out: &Path) -> String {
     row(&mut s, "scenario", &r.scenario_gains);
     for w in &r.weights {
         row(&mut s, &format!("tuned w = {}", w.weight), &w.tuned);
+    }
+    let mut why = |name: &str, c: &Candidate| {
+        for (set, score) in [("held-out", &c.held_out), ("tuning", &c.tuning)] {
+            if !score.feasible {
+                let _ = writeln!(
+                    s,
+                    "{name} infeasible on the {set} members: {}",
+                    score.reasons.describe(constraints)
+                );
+            }
+        }
+    };
+    why("scenario", &r.scenario_gains);
+    for w in &r.weights {
+        why(&format!("tuned w = {}", w.weight), &w.tuned);
     }
     for w in &r.weights {
         let gains: Vec<String> = w

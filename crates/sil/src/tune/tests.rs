@@ -219,10 +219,21 @@ fn constraints_reject_saturation_slow_convergence_and_non_finite_metrics() {
         (s.cost, s.feasible, s.violations),
         (INFEASIBLE * 1.25, false, 1)
     );
+    // Its reason is named, with the limit it broke.
+    assert_eq!(s.reasons.saturates, 1);
+    assert_eq!(s.reasons.slow_convergence + s.reasons.rejected, 0);
+    let why = s.reasons.describe(&LIMITS);
+    assert!(why.starts_with("1 member(s): torque at its limit"), "{why}");
+    assert!(why.contains("sat_frac_max"), "{why}");
     let s = score(&[cases[0].0, Outcome::Rejected], &norm, 1.0, &LIMITS);
     assert_eq!(
         (s.cost, s.feasible, s.dev_rms),
         (2.0 * INFEASIBLE, false, None)
+    );
+    assert!(
+        s.reasons
+            .describe(&LIMITS)
+            .contains("rejected by a core builder")
     );
     // A feasible cost never exceeds an infeasible one.
     let huge = [ran(1.0, 1e3)];
