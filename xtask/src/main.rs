@@ -6,7 +6,7 @@
 //! 0. `run`: starting a program, its exit status as xtask's; `layers`: the check.
 //! 1. `plan`: steps run in order, the summary.
 //! 2. `preflight`: QEMU installed; `firmware`: the firmware workspace's shared steps.
-//! 3. One module per command: `sil`, `pil`, `budget`, `fw`, `fuzz`.
+//! 3. One module per command: `sil`, `pil`, `budget`, `fw`, `fuzz`, `docs`.
 //! 4. `test`: the CI plan, made of the commands' steps.
 //! 5. This file: the command line.
 
@@ -14,6 +14,7 @@
 mod layers;
 
 mod budget;
+mod docs;
 mod firmware;
 mod fuzz;
 mod fw;
@@ -38,6 +39,7 @@ const LAYERS: &layers::Layers = &[
     ("sil", 3),
     ("pil", 3),
     ("budget", 3),
+    ("docs", 3),
     ("fw", 3),
     ("fuzz", 3),
     ("test", 4),
@@ -91,6 +93,12 @@ enum Command {
     /// Needs nightly (cargo-fuzz is installed when missing); host only, not part of
     /// `test` or CI.
     Fuzz(fuzz::Args),
+    /// Run the shell blocks of README.md and docs/*.md as written
+    ///
+    /// Each block marked `<!-- doc-test: run -->` runs in a fresh folder against the
+    /// release binaries and must exit 0 and print what its markers expect; every other
+    /// shell block must say why it is not run.
+    Docs,
 }
 
 fn main() -> ExitCode {
@@ -103,6 +111,7 @@ fn main() -> ExitCode {
         Command::Budget => budget::run(),
         Command::Fw(args) => fw::run(args),
         Command::Fuzz(args) => fuzz::run(args),
+        Command::Docs => docs::run(),
     })
 }
 
@@ -185,8 +194,10 @@ mod tests {
         ("identify::log", 71),
         ("identify::filter", 71),
         ("identify::excite", 71),
+        ("identify::fit", 71),
         ("identify::regress", 72),
-        ("identify::fit", 72),
+        ("identify::bounded", 72),
+        ("identify::whiten", 72),
         ("identify::model", 73),
         ("identify::figure", 73),
         ("identify::pipeline", 74),

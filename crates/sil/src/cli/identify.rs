@@ -4,7 +4,7 @@ use crate::controller::Controller;
 use crate::identify::command::{ExciteRequest, IdentifyRequest};
 use crate::identify::excite::ExcitationConfig;
 use crate::identify::model::{Geometry, check_name};
-use crate::identify::pipeline::{DEFAULT_CUTOFF_HZ, IdentifyOptions};
+use crate::identify::pipeline::DEFAULT_CUTOFF_HZ;
 use std::path::PathBuf;
 
 fn geometry(text: &str) -> Result<Geometry, String> {
@@ -23,19 +23,31 @@ pub struct IdentifyArgs {
     /// `ndo-smc-ctl log`'s telemetry; other columns are ignored).
     #[arg(long, value_name = "FILE")]
     pub log: PathBuf,
+    /// The scenario whose robot (--preset, default its first) gives the geometry and the
+    /// wheel inertia (--geometry and --wheel-inertia override them).
+    #[arg(long, value_name = "FILE")]
+    pub scenario: Option<PathBuf>,
+    /// The scenario's robot preset for --scenario (default: its first).
+    #[arg(long, value_name = "NAME", requires = "scenario")]
+    pub preset: Option<String>,
+    /// Write the identified robot into the --scenario file as its `[robots.NAME]`
+    /// table (--name, default the preset), the rest of the file kept.
+    #[arg(long, requires = "scenario")]
+    pub update: bool,
     /// Wheel radius and track width [m], e.g. 0.05,0.3: gives m, I and the robot snippet.
     #[arg(long, value_name = "R,B", value_parser = geometry)]
     pub geometry: Option<Geometry>,
     /// Reflected wheel inertia I_w per wheel to assume [kg m²] (the log cannot tell it
-    /// from m and I; 0 folds it into them).
-    #[arg(long, value_name = "KG_M2", default_value_t = 0.0)]
-    pub wheel_inertia: f64,
+    /// from m and I; default the --scenario robot's, else 0: folded into them).
+    #[arg(long, value_name = "KG_M2")]
+    pub wheel_inertia: Option<f64>,
     /// Cutoff of the zero-phase low-pass on every column [Hz].
     #[arg(long, value_name = "HZ", default_value_t = DEFAULT_CUTOFF_HZ)]
     pub cutoff_hz: f64,
-    /// Name of the robot table (`[robots.NAME]`).
-    #[arg(long, default_value = "identified", value_parser = name)]
-    pub name: String,
+    /// Name of the robot table (`[robots.NAME]`; default: the --scenario preset, else
+    /// `identified`).
+    #[arg(long, value_parser = name)]
+    pub name: Option<String>,
     /// Output directory for identify.json, robot.toml and identify_residuals.svg.
     #[arg(long, value_name = "DIR", default_value = "target/identify")]
     pub out: PathBuf,
@@ -46,11 +58,12 @@ impl IdentifyArgs {
     pub fn request(&self) -> IdentifyRequest {
         IdentifyRequest {
             log: self.log.clone(),
-            options: IdentifyOptions {
-                geometry: self.geometry,
-                wheel_inertia: self.wheel_inertia,
-                cutoff_hz: self.cutoff_hz,
-            },
+            scenario: self.scenario.clone(),
+            preset: self.preset.clone(),
+            geometry: self.geometry,
+            wheel_inertia: self.wheel_inertia,
+            cutoff_hz: self.cutoff_hz,
+            update: self.update,
             name: self.name.clone(),
             out: self.out.clone(),
         }
@@ -142,9 +155,11 @@ mod tests {
             panic!("{c:?}")
         };
         let r = a.request();
-        let g = r.options.geometry.unwrap();
+        let g = r.geometry.unwrap();
         assert_eq!((g.wheel_radius, g.track_width), (0.05, 0.3));
-        assert_eq!((r.name.as_str(), r.options.wheel_inertia), ("bot", 0.0));
+        assert_eq!((r.name.as_deref(), r.wheel_inertia), (Some("bot"), None));
+        let o = r.options().unwrap();
+        assert_eq!(o.wheel_inertia, 0.0, "no scenario: I_w folded into m and I");
         assert!(r.out.ends_with("identify"));
     }
 

@@ -7,7 +7,9 @@
 //! m = 2·(d + k − I_w)/r², I = b²·(d − k − I_w)/(2·r²). M_n, what the controller uses,
 //! is the same whatever I_w is assumed.
 
+use super::bounded::BoundedFit;
 use super::fit::Fit;
+use super::regress::PARAMETERS;
 use serde::Serialize;
 use std::fmt::Write;
 
@@ -128,6 +130,71 @@ pub struct Estimate {
     pub cutoff_hz: f64,
     /// Largest |torque| in the log \[N m\].
     pub torque_max_abs: f64,
+    /// Fraction of the samples at the largest |torque| (the larger wheel's) \[-\]: a drive
+    /// at its limit logs the limit, not the torque the wheel needed.
+    pub saturated_fraction: f64,
+    /// The lag-1 autocorrelation ρ of the fit's residuals that the rows were whitened
+    /// with (`whiten`) \[-\].
+    pub residual_ar1: f64,
+    /// The parameters the log could not pin down, and why.
+    pub not_pinned: Vec<NotPinned>,
+}
+
+/// Above this fraction of the samples at the torque limit `identify` warns.
+pub const SATURATION_WARNING: f64 = 0.01;
+
+/// A parameter whose standard error exceeds this fraction of its value is not pinned down.
+pub const LOOSE_RELATIVE_ERROR: f64 = 0.5;
+
+/// A parameter the log could not pin down.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct NotPinned {
+    /// Its name (`regress::PARAMETERS`).
+    pub parameter: &'static str,
+    /// What the log alone says: the unconstrained fit's value and standard error.
+    pub unconstrained: Estimated,
+    /// Held at its physical bound (0) instead of the unconstrained value.
+    pub held_at_bound: bool,
+    /// Why, in a sentence.
+    pub why: String,
+}
+
+/// The parameters of `bounded` held at a bound or loosely determined.
+fn not_pinned(bounded: &BoundedFit) -> Vec<NotPinned> {
+    let names = PARAMETERS.map(|p| p.0);
+    let mut out = Vec::new();
+    for (j, name) in names.iter().enumerate() {
+        let unconstrained = Estimated {
+            value: bounded.unconstrained.theta[j],
+            std_error: bounded.unconstrained.std_error(j),
+        };
+        let held = bounded.held.contains(&j);
+        let value = bounded.fit.theta[j];
+        let se = bounded.fit.std_error(j);
+        let why = if held {
+            format!(
+                "the unconstrained fit gives {:.3e} ± {:.1e}, below 0: torque the model does not \
+                 have (a rough floor's slow contact force) correlates with this column, so it is \
+                 held at 0 and the rest refitted",
+                unconstrained.value, unconstrained.std_error
+            )
+        } else if se > LOOSE_RELATIVE_ERROR * value.abs() {
+            format!(
+                "its standard error {se:.1e} exceeds {:.0} % of the value {value:.3e}: the log \
+                 hardly excites it",
+                LOOSE_RELATIVE_ERROR * 100.0
+            )
+        } else {
+            continue;
+        };
+        out.push(NotPinned {
+            parameter: name,
+            unconstrained,
+            held_at_bound: held,
+            why,
+        });
+    }
+    out
 }
 
 fn est(fit: &Fit, i: usize) -> Estimated {
@@ -154,7 +221,13 @@ pub struct EstimateContext {
 
 impl Estimate {
     /// The estimate from a fit with parameters in `regress::PARAMETERS` order.
-    pub fn new(fit: &Fit, ctx: &EstimateContext) -> Self {
+    pub fn new(
+        fit: &Fit,
+        ctx: &EstimateContext,
+        bounded: &BoundedFit,
+        saturated_fraction: f64,
+        residual_ar1: f64,
+    ) -> Self {
         let body = ctx.geometry.map(|g| {
             let (r, b) = (g.wheel_radius, g.track_width);
             let c = &fit.covariance;
@@ -187,7 +260,31 @@ impl Estimate {
             rows: ctx.rows,
             cutoff_hz: ctx.cutoff_hz,
             torque_max_abs: ctx.torque_max_abs,
+            saturated_fraction,
+            residual_ar1,
+            not_pinned: not_pinned(bounded),
         }
+    }
+
+    /// Warnings for the user: a log at the torque limit, parameters not pinned down.
+    pub fn warnings(&self) -> Vec<String> {
+        let mut w = Vec::new();
+        if self.saturated_fraction > SATURATION_WARNING {
+            w.push(format!(
+                "{:.1} % of the samples sit at the largest |torque| ({:.3} N m): the drive was \
+                 saturated or the log clipped, and those samples log the limit, not the torque \
+                 the wheels needed; record again with a smaller amplitude (`excite --amplitude`)",
+                100.0 * self.saturated_fraction,
+                self.torque_max_abs
+            ));
+        }
+        for n in &self.not_pinned {
+            w.push(format!(
+                "{} is not pinned down by the log: {}",
+                n.parameter, n.why
+            ));
+        }
+        w
     }
 
     /// The `[robots.NAME]` table for a scenario; `None` without the geometry.
@@ -243,7 +340,18 @@ impl Estimate {
             "wheel_inertia = {}         # [kg m²] (assumed; the fit sees only m·r²/2 + I_w and 2·I·r²/b² + I_w)",
             body.wheel_inertia_assumed
         );
-        if viscous == self.viscous_friction.value {
+        let held = self
+            .not_pinned
+            .iter()
+            .any(|n| n.held_at_bound && n.parameter == PARAMETERS[2].0);
+        if held {
+            let _ = writeln!(
+                t,
+                "viscous_friction = 0.0     # [N m s/rad] per wheel: held at 0 (unconstrained {:.6} ± {:.2e}; the floor's slow force hides b_w)",
+                self.viscous_friction_unconstrained().value,
+                self.viscous_friction_unconstrained().std_error
+            );
+        } else if viscous == self.viscous_friction.value {
             let _ = writeln!(
                 t,
                 "viscous_friction = {:.6}  # [N m s/rad] per wheel ± {:.2e}",
@@ -290,6 +398,15 @@ impl Estimate {
         }
     }
 
+    /// b as the log alone gives it (the unconstrained fit), when it was held at its bound;
+    /// else the estimate.
+    fn viscous_friction_unconstrained(&self) -> Estimated {
+        self.not_pinned
+            .iter()
+            .find(|n| n.parameter == PARAMETERS[2].0)
+            .map_or(self.viscous_friction, |n| n.unconstrained)
+    }
+
     /// The summary table printed by `identify` (plain text, one parameter a line).
     pub fn summary(&self) -> String {
         let mut t = String::new();
@@ -316,8 +433,9 @@ impl Estimate {
         }
         let _ = writeln!(
             t,
-            "fit: {} rows per wheel, R² = {:.5}, residual RMS {:.5} N m, cutoff {} Hz",
-            self.rows, self.r_squared, self.residual_rms, self.cutoff_hz
+            "fit: {} rows per wheel, R² = {:.5}, residual RMS {:.5} N m, cutoff {} Hz, \
+             rows whitened with the residuals' AR(1) ρ = {:.3}",
+            self.rows, self.r_squared, self.residual_rms, self.cutoff_hz, self.residual_ar1
         );
         t
     }
@@ -375,6 +493,9 @@ mod tests {
             rows: 1000,
             cutoff_hz: 5.0,
             torque_max_abs: 3.0,
+            saturated_fraction: 0.0,
+            residual_ar1: 0.0,
+            not_pinned: Vec::new(),
         }
     }
 

@@ -1,11 +1,14 @@
 //! From a log to an estimate: regression, least squares, robot parameters.
 
-use super::fit::{Fit, FitError, least_squares};
+use super::bounded::bounded_least_squares;
+use super::fit::{Fit, FitError};
 use super::log::Log;
 use super::model::{Estimate, EstimateContext, Geometry, ModelError};
 use super::regress::{
     CONTACT_SMOOTHING_SPEED, PARAMETERS, RegressError, Regression, RegressionConfig, regression,
 };
+use super::whiten::{ROUNDS, ar1_coefficient, whiten};
+use nalgebra::DVector;
 
 /// Default cutoff of the zero-phase low-pass \[Hz\].
 pub const DEFAULT_CUTOFF_HZ: f64 = 5.0;
@@ -60,6 +63,56 @@ pub struct Identified {
     pub fit: Fit,
 }
 
+/// The residuals y − A·θ of the (unwhitened) regression.
+fn residual_of(regression: &Regression, theta: &[f64]) -> Vec<f64> {
+    let fitted = &regression.a * DVector::from_column_slice(theta);
+    (&regression.y - fitted).iter().copied().collect()
+}
+
+/// `fit`'s θ and covariance (from the whitened rows, whose errors are nearly
+/// independent) with the residuals, their RMS and R² of the filtered torques, which
+/// the figure and the summary show.
+fn on_filtered_torques(regression: &Regression, fit: &Fit) -> Fit {
+    let residual = residual_of(regression, &fit.theta);
+    let ss_res: f64 = residual.iter().map(|e| e * e).sum();
+    let y = &regression.y;
+    let mean = y.mean();
+    let ss_tot: f64 = y.iter().map(|v| (v - mean) * (v - mean)).sum();
+    #[allow(clippy::cast_precision_loss)] // row counts
+    let residual_rms = (ss_res / residual.len().max(1) as f64).sqrt();
+    Fit {
+        theta: fit.theta.clone(),
+        covariance: fit.covariance.clone(),
+        residual,
+        residual_rms,
+        r_squared: if ss_tot > 0.0 {
+            1.0 - ss_res / ss_tot
+        } else {
+            0.0
+        },
+    }
+}
+
+/// A torque within this fraction of the log's largest |torque| counts as at the limit.
+const AT_LIMIT: f64 = 1e-3;
+
+/// Fraction of the samples (per wheel, the larger) whose |torque| sits at the log's
+/// largest: a drive at its limit, where the torque logged is not what the wheel needed.
+fn saturation(log: &Log, torque_max_abs: f64) -> f64 {
+    if log.is_empty() || torque_max_abs <= 0.0 {
+        return 0.0;
+    }
+    let at = |i: usize| {
+        log.torque
+            .iter()
+            .filter(|t| t[i].abs() >= (1.0 - AT_LIMIT) * torque_max_abs)
+            .count()
+    };
+    #[allow(clippy::cast_precision_loss)] // sample counts
+    let share = at(0).max(at(1)) as f64 / log.len() as f64;
+    share
+}
+
 /// Identifies the wheel-space model from `log`.
 ///
 /// # Errors
@@ -80,7 +133,20 @@ pub fn identify(log: &Log, options: &IdentifyOptions) -> Result<Identified, Iden
         },
     )?;
     let names = PARAMETERS.map(|p| p.0);
-    let fit = least_squares(&regression.a, &regression.y, &names)?;
+    // Friction is never negative: b ≥ 0, c_R ≥ 0, c_L ≥ 0 (a rough floor's slow random
+    // force otherwise buys a negative b and the snippet would be refused).
+    let lower = [None, None, Some(0.0), Some(0.0), Some(0.0)];
+    let mut bounded = bounded_least_squares(&regression.a, &regression.y, &names, &lower)?;
+    // The floor's slow force leaves correlated residuals: refit on rows with their
+    // AR(1) part taken out (`whiten`), ρ from the previous round.
+    let mut rho = 0.0;
+    for _ in 0..ROUNDS {
+        let residual = residual_of(&regression, &bounded.fit.theta);
+        rho = ar1_coefficient(&residual, 2);
+        let (a, y) = whiten(&regression.a, &regression.y, 2, rho);
+        bounded = bounded_least_squares(&a, &y, &names, &lower)?;
+    }
+    let fit = on_filtered_torques(&regression, &bounded.fit);
     let torque_max_abs = log
         .torque
         .iter()
@@ -95,6 +161,9 @@ pub fn identify(log: &Log, options: &IdentifyOptions) -> Result<Identified, Iden
             cutoff_hz: options.cutoff_hz,
             torque_max_abs,
         },
+        &bounded,
+        saturation(log, torque_max_abs),
+        rho,
     );
     Ok(Identified {
         estimate,

@@ -7,11 +7,11 @@ use super::command::{
 use super::excite::ExcitationConfig;
 use super::figure::FIGURE_FILE;
 use super::model::Geometry;
-use super::pipeline::IdentifyOptions;
+use super::pipeline::DEFAULT_CUTOFF_HZ;
 use crate::controller::Controller;
 use crate::plan::Plan;
 use crate::scenario::Scenario;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 /// Short logs keep the debug `cargo test` fast; the full table is the
 /// `identify_accuracy` example's.
@@ -91,20 +91,28 @@ fn excite_and_identify_from_files_write_a_snippet_that_runs_as_a_scenario() {
     let reference = Scenario::reference().unwrap();
     let robot = reference.robot("paper-figures").unwrap();
     let out = dir.join("out");
-    let found = run_identify(&IdentifyRequest {
+    // The geometry and the wheel inertia from the scenario's robot, as `--scenario` gives them.
+    let request = IdentifyRequest {
         log,
-        options: IdentifyOptions {
-            geometry: Some(Geometry {
-                wheel_radius: robot.wheel_radius,
-                track_width: robot.track_width,
-            }),
-            wheel_inertia: robot.wheel_inertia,
-            ..IdentifyOptions::default()
-        },
-        name: "mybot".into(),
+        scenario: Some(Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/paper.toml")),
+        preset: Some("paper-figures".into()),
+        geometry: None,
+        wheel_inertia: None,
+        cutoff_hz: DEFAULT_CUTOFF_HZ,
+        update: false,
+        name: Some("mybot".into()),
         out: out.clone(),
-    })
-    .unwrap();
+    };
+    let options = request.options().unwrap();
+    assert_eq!(
+        options.geometry,
+        Some(Geometry {
+            wheel_radius: robot.wheel_radius,
+            track_width: robot.track_width,
+        })
+    );
+    assert_eq!(options.wheel_inertia, robot.wheel_inertia);
+    let found = run_identify(&request).unwrap();
     for f in [ESTIMATE_FILE, FIGURE_FILE, SNIPPET_FILE] {
         assert!(out.join(f).is_file(), "{f}");
     }
@@ -170,8 +178,13 @@ fn without_the_geometry_there_is_no_snippet_and_a_bad_name_is_refused() {
     .unwrap();
     let req = IdentifyRequest {
         log,
-        options: IdentifyOptions::default(),
-        name: "bot".into(),
+        scenario: None,
+        preset: None,
+        geometry: None,
+        wheel_inertia: None,
+        cutoff_hz: DEFAULT_CUTOFF_HZ,
+        update: false,
+        name: Some("bot".into()),
         out: dir.join("out"),
     };
     let found = run_identify(&req).unwrap();
@@ -179,7 +192,7 @@ fn without_the_geometry_there_is_no_snippet_and_a_bad_name_is_refused() {
     assert!(!dir.join("out").join(SNIPPET_FILE).exists());
     assert!(found.estimate.inertia_diagonal.value > 0.0);
     let bad = IdentifyRequest {
-        name: "a b".into(),
+        name: Some("a b".into()),
         ..req
     };
     assert!(

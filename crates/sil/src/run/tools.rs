@@ -9,10 +9,13 @@ pub fn identify(args: &IdentifyArgs) -> ExitCode {
     match run_identify(&args.request()) {
         Ok(outcome) => {
             print!("{}", outcome.estimate.summary());
+            for w in outcome.estimate.warnings() {
+                eprintln!("ndo-smc-sil identify: warning: {w}");
+            }
             if outcome.snippet.is_none() {
                 println!(
-                    "no robot snippet: give --geometry r,b for m, I and [robots.{}]",
-                    args.name
+                    "no robot snippet: give --geometry r,b (or --scenario FILE) for m, I and [robots.{}]",
+                    args.name.as_deref().unwrap_or("identified")
                 );
             }
             for f in &outcome.files {
