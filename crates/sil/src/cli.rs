@@ -134,6 +134,10 @@ pub struct BoardParamsArgs {
     /// The parameter file to write.
     #[arg(long, value_name = "FILE", default_value = "board.toml")]
     pub out: PathBuf,
+    /// The smc_ndo gains from this gains file (as `tune` writes it) instead of the
+    /// scenario's `[smc_ndo]`.
+    #[arg(long, value_name = "FILE")]
+    pub gains: Option<PathBuf>,
 }
 
 /// `ndo-smc-sil tune`'s arguments.
@@ -240,23 +244,61 @@ pub struct NewArgs {
     #[arg(long, default_value = "mybot")]
     pub name: String,
     /// Body mass [kg].
-    #[arg(long, default_value_t = 15.0)]
+    #[arg(long, default_value_t = 15.0, value_parser = positive, allow_negative_numbers = true)]
     pub mass: f64,
     /// Yaw inertia about the axle midpoint [kg m²] (default m·b²/6).
-    #[arg(long)]
+    #[arg(long, value_parser = positive, allow_negative_numbers = true)]
     pub yaw_inertia: Option<f64>,
     /// Wheel radius [m].
-    #[arg(long, default_value_t = 0.05)]
+    #[arg(long, default_value_t = 0.05, value_parser = positive, allow_negative_numbers = true)]
     pub wheel_radius: f64,
     /// Track width [m].
-    #[arg(long, default_value_t = 0.3)]
+    #[arg(long, default_value_t = 0.3, value_parser = positive, allow_negative_numbers = true)]
     pub track_width: f64,
     /// Torque limit per wheel [N m] (default: the paper robot's 3 N m scaled with the radius and, above 15 kg, the mass).
-    #[arg(long)]
+    #[arg(long, value_parser = positive, allow_negative_numbers = true)]
     pub torque_limit: Option<f64>,
-    /// The path.
-    #[arg(long, value_enum, default_value = "lemniscate")]
-    pub path: PathKind,
+    /// The path (default lemniscate; waypoints with --waypoints).
+    #[arg(long, value_enum)]
+    pub path: Option<PathKind>,
+    /// The points of a `waypoints` path [m], each X,Y, e.g. --waypoints 0,0 2,0 2,1.5 0,1.5
+    /// (a negative coordinate: one quoted list, --waypoints='-1,0 2,0 2,1.5').
+    #[arg(long, value_name = "X,Y", num_args = 1.., value_parser = points, allow_negative_numbers = true)]
+    pub waypoints: Vec<Points>,
+    /// Top (waypoints) or cruise (segments) speed [m/s].
+    #[arg(long, value_name = "M_S", value_parser = positive, allow_negative_numbers = true)]
+    pub speed: Option<f64>,
+}
+
+/// A finite number > 0.
+fn positive(s: &str) -> Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
+        _ => Err(format!("`{s}` is not a finite number > 0")),
+    }
+}
+
+/// Points X,Y \[m\] from one `--waypoints` value (one point, or several separated by
+/// spaces or `;`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Points(pub Vec<[f64; 2]>);
+
+/// `X,Y` in metres, several separated by spaces or `;`.
+fn points(s: &str) -> Result<Points, String> {
+    let mut out = Vec::new();
+    for p in s
+        .split(|c: char| c == ';' || c.is_whitespace())
+        .filter(|p| !p.is_empty())
+    {
+        let bad = || format!("`{p}` is not X,Y in metres (two finite numbers, e.g. 2,1.5)");
+        let (x, y) = p.split_once(',').ok_or_else(bad)?;
+        let parse = |t: &str| t.trim().parse::<f64>().ok().filter(|v| v.is_finite());
+        out.push([parse(x).ok_or_else(bad)?, parse(y).ok_or_else(bad)?]);
+    }
+    if out.is_empty() {
+        return Err("expected points X,Y".into());
+    }
+    Ok(Points(out))
 }
 
 #[cfg(test)]
@@ -331,6 +373,43 @@ mod tests {
             assert!(e.contains("--shard"), "{bad}: {e}");
         }
         assert!(parse(&["merge"]).is_err(), "merge needs parts");
+    }
+
+    #[test]
+    fn new_names_the_option_of_a_bad_number_in_either_spelling() {
+        for args in [
+            &["new", "--mass=-12"][..],
+            &["new", "--mass", "-12"],
+            &["new", "--mass", "0"],
+        ] {
+            let e = parse(args).unwrap_err().to_string();
+            assert!(e.contains("--mass") && e.contains("> 0"), "{args:?}: {e}");
+        }
+        let e = parse(&["new", "--waypoints", "0,0", "2", "--speed", "1"]).unwrap_err();
+        assert!(e.to_string().contains("--waypoints"), "{e}");
+        let c = parse(&[
+            "new",
+            "--waypoints",
+            "0,0",
+            "2,0",
+            "2,1.5",
+            "--speed",
+            "0.4",
+        ])
+        .unwrap();
+        let Some(Command::New(a)) = c.command else {
+            panic!("{c:?}")
+        };
+        let flat = |a: &NewArgs| -> Vec<[f64; 2]> {
+            a.waypoints.iter().flat_map(|p| p.0.clone()).collect()
+        };
+        assert_eq!(flat(&a), [[0.0, 0.0], [2.0, 0.0], [2.0, 1.5]]);
+        assert_eq!(a.speed, Some(0.4));
+        let c = parse(&["new", "--waypoints=-1,0 2,0;2,1.5", "--speed", "0.4"]).unwrap();
+        let Some(Command::New(a)) = c.command else {
+            panic!("{c:?}")
+        };
+        assert_eq!(flat(&a), [[-1.0, 0.0], [2.0, 0.0], [2.0, 1.5]]);
     }
 
     #[test]

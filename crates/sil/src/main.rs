@@ -83,9 +83,13 @@ fn new_scenario(args: &ndo_smc_sil::cli::NewArgs) -> ExitCode {
     match run::write_starter(args) {
         Ok(()) => {
             println!(
-                "wrote {}: run it with `cargo xtask sil --scenario {} --check`",
+                "wrote {}: run it with `ndo-smc-sil --scenario {} --check` \
+                 (from the repository: `cargo xtask sil --scenario {} --check`)",
                 args.out.display(),
-                args.out.display()
+                args.out.display(),
+                std::path::absolute(&args.out)
+                    .unwrap_or_else(|_| args.out.clone())
+                    .display()
             );
             ExitCode::SUCCESS
         }
@@ -207,7 +211,21 @@ fn board_params(args: &ndo_smc_sil::cli::BoardParamsArgs) -> ExitCode {
             }
         },
     };
-    let source = format!("{source}, preset {}", args.preset);
+    let mut scenario = scenario;
+    let mut source = format!("{source}, preset {}", args.preset);
+    if let Some(gains) = &args.gains {
+        // Checked as `evaluate --gains` reads it: only an [smc_ndo] table, every value valid.
+        let tuned = evaluate::gains::from_file(gains, ndo_smc_sil::controller::Controller::SmcNdo)
+            .and_then(|_| ndo_smc_sil::scenario::Scenario::from_file(gains));
+        match tuned {
+            Ok(t) => scenario.smc_ndo = t.smc_ndo,
+            Err(e) => {
+                eprintln!("ndo-smc-sil board-params: error: --gains: {e}");
+                return ExitCode::FAILURE;
+            }
+        }
+        source = format!("{source}, smc_ndo gains from {}", gains.display());
+    }
     match ndo_smc_sil::export::board::write(&scenario, &args.preset, &source, &args.out) {
         Ok(_) => {
             println!(

@@ -3,19 +3,20 @@
 
 mod job;
 pub mod merge;
+mod new;
 mod phases;
 mod tools;
 
 pub use job::run;
+pub use new::write_starter;
 pub use phases::Phases;
 pub use tools::{excite, identify};
 
-use crate::cli::{Cli, NewArgs};
+use crate::cli::Cli;
 use crate::output::OutputError;
 use crate::plan::Plan;
 use crate::report::{Report, ReportError};
-use crate::scenario::starter::Starter;
-use crate::scenario::{PathKind, Scenario, ScenarioError};
+use crate::scenario::{Scenario, ScenarioError};
 use crate::sim::closed_loop::LoopError;
 use crate::verdict::criteria;
 use crate::verdict::error::VerdictError;
@@ -41,6 +42,14 @@ pub enum SilError {
     /// `new` would overwrite a file.
     #[error("{} exists (--force overwrites it)", .0.display())]
     Exists(std::path::PathBuf),
+    /// An option of `new` is refused (the robot or path it would write).
+    #[error("{option}: {message}")]
+    NewOption {
+        /// The option, e.g. `--mass`.
+        option: String,
+        /// What is wrong.
+        message: String,
+    },
     /// A verdict could not be reached.
     #[error(transparent)]
     Verdict(#[from] VerdictError),
@@ -70,34 +79,6 @@ pub struct Outcome {
     pub soak: Option<SoakReport>,
     /// Wall time of each phase, the output files included.
     pub phases: Phases,
-}
-
-/// `ndo-smc-sil new`: writes a starter scenario for the robot and path of `args`, after
-/// checking that it parses and that every selected controller accepts the robot.
-///
-/// # Errors
-/// A robot field the plant or a controller rejects (named `robots.NAME.field`), a file
-/// that exists (without `--force`), or one that cannot be written.
-pub fn write_starter(args: &NewArgs) -> Result<(), SilError> {
-    let starter = Starter {
-        name: args.name.clone(),
-        mass: args.mass,
-        yaw_inertia: args.yaw_inertia,
-        wheel_radius: args.wheel_radius,
-        track_width: args.track_width,
-        torque_limit: args.torque_limit,
-        path: args.path,
-    };
-    let text = starter.toml();
-    let scenario = Scenario::from_toml_str(&text)?;
-    if args.path != PathKind::Csv {
-        Plan::new(&scenario, &[], &[])?;
-    }
-    if args.out.exists() && !args.force {
-        return Err(SilError::Exists(args.out.clone()));
-    }
-    crate::output::write_atomic(&args.out, text.as_bytes())?;
-    Ok(())
 }
 
 /// The scenario of `cli` (its file, or the reference one) as a plan for the presets and

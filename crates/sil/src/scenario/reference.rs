@@ -171,7 +171,10 @@ impl ReferenceSection {
                 positive(&p("accel"), self.accel)?;
                 positive(&p("lateral_accel"), self.lateral_accel)?;
                 if self.points.len() < 3 {
-                    return Err(err(p("points"), "must list at least 3 points"));
+                    return Err(err(
+                        p("points"),
+                        "must list at least 3 points (a straight line between two: kind = \"segments\" with segments = [{ line = LENGTH }])",
+                    ));
                 }
                 for (i, q) in self.points.iter().enumerate() {
                     finite(&p(&format!("points[{i}][0]")), q[0])?;

@@ -23,6 +23,12 @@ pub struct Starter {
     pub torque_limit: Option<f64>,
     /// The path.
     pub path: PathKind,
+    /// The points of a `waypoints` path \[m\]; empty: the starter's own.
+    pub waypoints: Vec<[f64; 2]>,
+    /// Top (waypoints) or cruise (segments) speed \[m/s\]; `None`: the starter's own.
+    pub speed: Option<f64>,
+    /// Run length \[s\].
+    pub duration_s: f64,
 }
 
 impl Default for Starter {
@@ -35,8 +41,16 @@ impl Default for Starter {
             track_width: 0.3,
             torque_limit: None,
             path: PathKind::Lemniscate,
+            waypoints: Vec::new(),
+            speed: None,
+            duration_s: 40.0,
         }
     }
+}
+
+/// A length or coordinate as TOML writes it (always with a decimal point).
+fn num(v: f64) -> String {
+    toml::Value::Float(v).to_string()
 }
 
 impl Starter {
@@ -54,15 +68,16 @@ impl Starter {
         let _ = writeln!(
             t,
             "# A starter scenario for `{name}` (written by `ndo-smc-sil new`). Run it with\n\
-             #   cargo xtask sil --scenario THIS_FILE --check\n\
+             #   ndo-smc-sil --scenario THIS_FILE --check   (or `cargo xtask sil …` in the repository)\n\
              # Units: SI (m, s, rad, N m, kg). Everything left out takes the reference\n\
              # scenario's value (docs/sil.md lists every field). Wheel index 0 = right.\n\n\
              presets = [\"{name}\"]\n\
              # f32 controllers; add \"smc_ndo_fixed\" for the Q16.16 build, \"pid_fwd\" for the\n\
              # paper's forward-tuned PI.\n\
              controllers = [\"pid\", \"smc\", \"smc_ndo\"]\n\n\
-             [run]\nduration_s = 40.0\nperiod_s = 0.001\n",
-            name = self.name
+             [run]\nduration_s = {duration}   # [s]; a path that ends: its end plus 2 s at rest\nperiod_s = 0.001\n",
+            name = self.name,
+            duration = num(self.duration_s),
         );
         let _ = writeln!(
             t,
@@ -86,23 +101,38 @@ impl Starter {
             iw = 0.0075 * (self.mass / 15.0) * (self.wheel_radius / 0.05).powi(2),
         );
         t.push_str("# The path (docs/sil.md, Reference paths). The robot starts on it, at rest.\n");
-        t.push_str(match self.path {
+        let reference: String = match self.path {
             PathKind::Circle => {
                 "[reference]\nkind = \"circle\"\ncenter = [2.0, 2.0]\nradius = 1.5          # [m]\nangular_rate = 0.3    # [rad/s]; negative: clockwise\n"
+                .into()
             }
             PathKind::Lemniscate => {
                 "[reference]\nkind = \"lemniscate\"\ncenter = [2.0, 2.0]\nsize = 1.5            # half-width a [m]\nrate = 0.2            # [rad/s]: one figure-eight every 31 s\n"
+                .into()
             }
             PathKind::Segments => {
-                "[reference]\nkind = \"segments\"\nstart = [0.5, 0.5, 0.0]   # x, y [m], heading [rad]\nspeed = 0.4               # cruise [m/s]; ω jumps by speed/radius at a line–arc joint\naccel = 0.3               # [m/s²]\nsegments = [\n  { line = 3.0 },\n  { radius = 1.5, angle = 3.14159 },\n  { line = 3.0 },\n  { radius = 1.5, angle = 3.14159 },\n]\n"
+                let speed = num(self.speed.unwrap_or(0.4));
+                format!("[reference]\nkind = \"segments\"\nstart = [0.5, 0.5, 0.0]   # x, y [m], heading [rad]\nspeed = {speed}               # cruise [m/s]; ω jumps by speed/radius at a line–arc joint\naccel = 0.3               # [m/s²]\nsegments = [\n  {{ line = 3.0 }},\n  {{ radius = 1.5, angle = 3.14159 }},\n  {{ line = 3.0 }},\n  {{ radius = 1.5, angle = 3.14159 }},\n]\n")
             }
             PathKind::Waypoints => {
-                "[reference]\nkind = \"waypoints\"\npoints = [[0.5, 0.5], [2.0, 1.0], [3.5, 2.5], [2.0, 3.5], [0.5, 2.5]]\nspeed = 0.5           # top speed [m/s]\naccel = 0.5           # [m/s²]\nlateral_accel = 0.5   # v²·κ [m/s²]\n"
+                let points = if self.waypoints.is_empty() {
+                    vec![[0.5, 0.5], [2.0, 1.0], [3.5, 2.5], [2.0, 3.5], [0.5, 2.5]]
+                } else {
+                    self.waypoints.clone()
+                };
+                let points: Vec<String> = points
+                    .iter()
+                    .map(|p| format!("[{}, {}]", num(p[0]), num(p[1])))
+                    .collect();
+                let speed = num(self.speed.unwrap_or(0.5));
+                format!("[reference]\nkind = \"waypoints\"\npoints = [{}]\nspeed = {speed}           # top speed [m/s]\naccel = 0.5           # [m/s²]\nlateral_accel = 0.5   # v²·κ [m/s²]\n", points.join(", "))
             }
             PathKind::Csv => {
                 "[reference]\nkind = \"csv\"\nfile = \"path.csv\"    # t, x, y, theta, v, omega [, v_dot, omega_dot]; next to this file\n"
+                .into()
             }
-        });
+        };
+        t.push_str(&reference);
         t.push_str(
             "\n# Your pass criteria, enforced by --check (metrics as in metrics.json, SI units).\n\
              [[criteria]]\nname = \"tracks\"\nmetric = \"dev_max\"\ncontroller = \"smc_ndo\"\nmax = 0.02   # 20 mm after the first 5 s\n\n\
