@@ -272,8 +272,9 @@ pub fn headline_table(r: &Report) -> String {
         "tv_u N m/s",
         "hf_u N m",
         "ndo_rms",
+        "sat_frac %",
     ];
-    let mut rows: Vec<[String; 8]> = vec![head.map(str::to_string)];
+    let mut rows: Vec<[String; 9]> = vec![head.map(str::to_string)];
     for p in &r.presets {
         for (c, m) in &p.metrics {
             rows.push([
@@ -285,10 +286,11 @@ pub fn headline_table(r: &Report) -> String {
                 sig(m.tv_u),
                 sig(m.hf_u),
                 cell(m.ndo_rms),
+                sig(m.sat_frac * 100.0),
             ]);
         }
     }
-    let mut width = [0usize; 8];
+    let mut width = [0usize; 9];
     for row in &rows {
         for (w, c) in width.iter_mut().zip(row) {
             *w = (*w).max(c.chars().count());

@@ -133,6 +133,31 @@ pub fn summary_markdown(input: &SummaryInput<'_>, toc: &Toc) -> String {
         .collect();
     let mut md = String::new();
 
+    // The scenario's own pass criteria first: they are what a user's `--check` is about.
+    let criteria: Vec<&Finding> = all
+        .iter()
+        .copied()
+        .filter(|f| f.id.starts_with("criterion."))
+        .collect();
+    if !criteria.is_empty() {
+        let _ = writeln!(md, "- **Criteria** (`[[criteria]]`):");
+        for f in criteria {
+            let place = match (&f.preset, f.controller) {
+                (Some(p), Some(c)) => format!(" on `{p}`/`{c}`"),
+                (Some(p), None) => format!(" on `{p}`"),
+                _ => String::new(),
+            };
+            // The statement starts with the criterion's name when it has one.
+            let _ = writeln!(
+                md,
+                "  - {}{place}: {}: {}",
+                f.statement,
+                f.detail,
+                Status::of(f, known).markdown()
+            );
+        }
+    }
+
     let claims = Tally::of(input.presets.iter().flat_map(|(_, c)| c.iter()), known);
     let per_preset: Vec<String> = input
         .presets
@@ -273,6 +298,45 @@ pub fn summary_markdown(input: &SummaryInput<'_>, toc: &Toc) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_summary_lists_every_criterion_with_its_value_and_verdict_first() {
+        let findings = [
+            Finding::new("criterion.tracks", "tracks: smc_ndo dev_max ≤ 0.02", true)
+                .on("bot")
+                .of(Controller::SmcNdo)
+                .with_detail("0.0042 (dev_max ≤ 0.02)"),
+            Finding::new(
+                "criterion.rarely_saturated",
+                "rarely_saturated: smc_ndo sat_frac ≤ 0.001",
+                false,
+            )
+            .on("bot")
+            .of(Controller::SmcNdo)
+            .with_detail("0.31 (sat_frac ≤ 0.001)"),
+        ];
+        let input = SummaryInput {
+            presets: &[],
+            findings: &findings,
+            known: &[],
+            budget: None,
+        };
+        let md = summary_markdown(&input, &Toc::of(""));
+        let lines: Vec<&str> = md.lines().collect();
+        assert_eq!(lines[0], "- **Criteria** (`[[criteria]]`):", "{md}");
+        assert!(
+            lines[1].contains("tracks: smc_ndo dev_max ≤ 0.02 on `bot`/`smc_ndo`")
+                && lines[1].contains("0.0042")
+                && lines[1].contains("holds"),
+            "{md}"
+        );
+        assert!(
+            lines[2].contains("rarely_saturated")
+                && lines[2].contains("0.31")
+                && lines[2].contains("**fails**"),
+            "{md}"
+        );
+    }
 
     #[test]
     fn the_summary_names_known_deviations_and_counts_unlisted_failures() {

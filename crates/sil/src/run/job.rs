@@ -63,7 +63,7 @@ pub fn run(cli: &Cli) -> Result<Outcome, SilError> {
         Some(s) => run_studies(&plan, s, &metrics, cli.runs as usize, &cfg, &mut clock)?,
     };
 
-    let fault_outcomes = if cli.no_faults {
+    let fault_outcomes = if cli.no_faults || scenario.faults.is_empty() {
         Vec::new()
     } else {
         let o = faults::run_faults(&plan, &scenario.fault_controllers)?;
