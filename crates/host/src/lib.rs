@@ -15,6 +15,7 @@ pub mod kinematics;
 pub mod load;
 pub mod pipe;
 pub mod profile;
+pub mod scenario;
 pub mod sim;
 pub mod trace;
 mod transport;

@@ -7,10 +7,10 @@
 //! track_width = 0.30     # m
 //! [gains]
 //! lambda = 20.0
-//! law = "BoundaryLayer"  # or "Sign"
+//! law = "boundary-layer"  # or "sign"
 //! [safety]
 //! command_timeout_s = 0.2
-//! link_loss = "HoldZero" # "Coast", "Brake" or "HoldZero"
+//! link_loss = "hold-zero" # "coast", "brake" or "hold-zero"
 //! ```
 //!
 //! A table may name only some fields: the others keep the board's current values.
@@ -44,7 +44,7 @@ pub fn groups(file: &toml::Table) -> Result<Vec<(ParamGroup, &toml::Table)>, Str
     for (name, value) in file {
         let group = group_named(name).ok_or_else(|| {
             format!(
-                "unknown table [{name}] (robot, motor, encoder, gains, observer, safety, telemetry)"
+                "unknown table [{name}] (robot, motor, encoder, gains, observer, safety, telemetry; a SIL scenario names `presets` or [robots.NAME])"
             )
         })?;
         let table = value
@@ -155,7 +155,7 @@ mod tests {
 
     #[test]
     fn a_partial_table_keeps_the_other_fields() {
-        let file: toml::Table = toml::from_str("[gains]\nlambda = 20.0\nlaw = \"Sign\"\n").unwrap();
+        let file: toml::Table = toml::from_str("[gains]\nlambda = 20.0\nlaw = \"sign\"\n").unwrap();
         let groups = groups(&file).unwrap();
         let merged = merge(&GAINS, "gains", groups[0].1).unwrap();
         assert_eq!(

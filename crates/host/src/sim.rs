@@ -209,7 +209,11 @@ impl SimBoard {
                     Answer::Reply(m) => Some(m),
                     Answer::Silent => None,
                     Answer::Save { seq, settings } => {
-                        Some(Service::saved(seq, self.store.save(&settings)))
+                        let result = self.store.save(&settings);
+                        if let Ok(generation) = result {
+                            self.service.stored(generation);
+                        }
+                        Some(Service::saved(seq, result))
                     }
                 },
                 Incoming::Refused { seq, reason } => Some(BoardMessage::Rejected { seq, reason }),

@@ -67,6 +67,19 @@ fn identify_reports_the_defaults_and_why() {
 }
 
 #[test]
+fn after_a_save_identify_reports_the_stored_generation() {
+    let (mut s, _) = start();
+    s.stored(4);
+    match reply(s.handle(1, Request::Identify)) {
+        BoardMessage::Ack {
+            ack: Ack::Identity(id),
+            ..
+        } => assert_eq!(id.params, ParamsSource::Stored { generation: 4 }),
+        other => panic!("{other:?}"),
+    }
+}
+
+#[test]
 fn an_invalid_parameter_is_rejected_by_name_and_nothing_changes() {
     let (mut s, _) = start();
     let before = *s.settings();

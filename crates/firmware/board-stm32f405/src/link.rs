@@ -14,6 +14,23 @@ pub static REFUSED: AtomicU32 = AtomicU32::new(0);
 /// Requests lost to a full request queue (UART task).
 pub static QUEUE_FULL: AtomicU32 = AtomicU32::new(0);
 
+/// The generation of the last successful save plus one, 0 for none (idle task; taken
+/// by the control task, which owns the service).
+pub static SAVED: AtomicU32 = AtomicU32::new(0);
+
+/// Records a successful save of `generation` (idle task).
+pub fn saved(generation: u32) {
+    SAVED.store(generation.wrapping_add(1), Ordering::Relaxed);
+}
+
+/// The generation saved since the last call, if any (control task).
+pub fn take_saved() -> Option<u32> {
+    match SAVED.swap(0, Ordering::Relaxed) {
+        0 => None,
+        g => Some(g.wrapping_sub(1)),
+    }
+}
+
 /// Publishes the receiver's counters (UART task).
 pub fn publish(c: &LinkCounters, queue_full: u32) {
     ACCEPTED.store(c.accepted, Ordering::Relaxed);

@@ -292,6 +292,9 @@ mod app {
         telemetry_dropped: &mut u32,
     ) {
         let dropped = *telemetry_dropped;
+        if let Some(generation) = crate::link::take_saved() {
+            drive.service.stored(generation);
+        }
         let period = link::control_period(
             &mut drive.service,
             &mut drive.board,
@@ -344,6 +347,9 @@ mod app {
                     let stretched = stretch_watchdog();
                     let result = cx.local.store.save(&settings);
                     restore_watchdog(stretched);
+                    if let Ok(generation) = result {
+                        crate::link::saved(generation);
+                    }
                     Service::saved(seq, result)
                 }
             };

@@ -335,9 +335,15 @@ fn run(transport: TcpTransport, o: &mut Outcome) -> Result<(), HostError> {
         format!("{saved:?}"),
     );
 
-    // The host restarts: a new session is heard at once.
+    // The host restarts: a new session is heard at once, and the board says its
+    // parameters are the stored ones now, not the defaults it started with.
     let transport = c.into_transport();
-    let (mut c, _) = Client::connect(transport, ClientOptions::default())?;
+    let (mut c, id) = Client::connect(transport, ClientOptions::default())?;
+    o.check(
+        id.params == ParamsSource::Stored { generation: 1 },
+        "after the save, Identify reports the stored parameters",
+        format!("{:?}", id.params),
+    );
     c.arm()?;
     let t = drive(&mut c, [2.0, 2.0], 0.5)?;
     o.check(

@@ -10,7 +10,7 @@ use ndo_smc_host::protocol::{Identity, LINK_BAUD, ParamGroup, Params, ParamsSour
 use ndo_smc_host::trace::{CsvLog, fault_names, state_name};
 use ndo_smc_host::{
     Client, ClientOptions, HostError, SerialTransport, TcpTransport, Transport, list_ports, load,
-    profile, sim,
+    profile, scenario, sim,
 };
 
 #[derive(Parser)]
@@ -20,17 +20,20 @@ use ndo_smc_host::{
     about = "Control and inspect an ndo-smc wheel-driver board"
 )]
 struct Cli {
+    // The link's options come before the command (`ndo-smc-ctl --tcp ADDR info`), so that
+    // `sim --help` and `ports --help` show only what those use.
     /// Serial port of the board (e.g. /dev/ttyUSB0); or set NDO_SMC_PORT.
-    #[arg(long, env = "NDO_SMC_PORT", global = true, conflicts_with = "tcp")]
+    #[arg(long, env = "NDO_SMC_PORT", conflicts_with = "tcp")]
     port: Option<String>,
-    /// TCP address instead of a serial port (emulator or `sim`), e.g. 127.0.0.1:4000.
-    #[arg(long, global = true)]
+    /// TCP address instead of a serial port (emulator or `sim`), e.g. 127.0.0.1:4000; or
+    /// set NDO_SMC_TCP.
+    #[arg(long, env = "NDO_SMC_TCP")]
     tcp: Option<String>,
     /// Baud rate [bit/s].
-    #[arg(long, default_value_t = LINK_BAUD, global = true)]
+    #[arg(long, default_value_t = LINK_BAUD)]
     baud: u32,
     /// How long a request waits for its answer [ms].
-    #[arg(long, default_value_t = 500, global = true)]
+    #[arg(long, default_value_t = 500)]
     timeout_ms: u64,
     #[command(subcommand)]
     command: Cmd,
@@ -76,7 +79,7 @@ enum Cmd {
         /// robot, motor, encoder, gains, observer, safety, telemetry.
         groups: Vec<String>,
     },
-    /// Set parameters: `section.field=value`, e.g. gains.lambda=20 safety.link_loss=HoldZero.
+    /// Set parameters: `section.field=value`, e.g. gains.lambda=20 safety.link_loss=hold-zero.
     Set {
         /// Assignments.
         #[arg(required = true)]
@@ -84,10 +87,15 @@ enum Cmd {
     },
     /// Save the running parameters on the board (disarm first).
     Save,
-    /// Set parameters from a TOML file (tables robot, motor, encoder, gains, observer, safety, telemetry).
+    /// Set parameters from a TOML file: tables robot, motor, encoder, gains, observer,
+    /// safety, telemetry (`ndo-smc-sil board-params` writes one), or a SIL scenario (its
+    /// robot's nominal model and its [smc_ndo] gains).
     Load {
         /// The file.
         file: PathBuf,
+        /// The scenario's robot (default: its first preset); scenarios only.
+        #[arg(long, value_name = "NAME")]
+        preset: Option<String>,
     },
     /// Record telemetry to CSV.
     Log {
@@ -226,12 +234,22 @@ fn run(cli: &Cli) -> Result<(), HostError> {
             let generation = client.save()?;
             println!("saved (generation {generation})");
         }
-        Cmd::Load { file } => {
+        Cmd::Load { file, preset } => {
             let name = file.display().to_string();
             let text =
                 std::fs::read_to_string(file).map_err(|e| file_error(&name, e.to_string()))?;
             let doc: toml::Table =
                 toml::from_str(&text).map_err(|e| file_error(&name, e.to_string()))?;
+            let doc = if scenario::is_scenario(&doc) {
+                scenario::board_tables(file, preset.as_deref()).map_err(|e| file_error(&name, e))?
+            } else if preset.is_some() {
+                return Err(file_error(
+                    &name,
+                    "--preset: the file is a board parameter file, not a scenario".to_owned(),
+                ));
+            } else {
+                doc
+            };
             apply_file(&mut client, &doc, &name)?;
         }
         Cmd::Log { csv, seconds } => {
@@ -309,13 +327,28 @@ fn run(cli: &Cli) -> Result<(), HostError> {
     Ok(())
 }
 
+/// How long a TCP connection is retried while nothing listens yet.
+const TCP_START_WAIT: Duration = Duration::from_secs(2);
+
 fn open(cli: &Cli) -> Result<Box<dyn Transport>, HostError> {
     match (&cli.tcp, &cli.port) {
-        (Some(addr), _) => Ok(Box::new(TcpTransport::connect(addr)?)),
+        (Some(addr), _) => {
+            // A board just started (`ndo-smc-ctl sim &`, the emulator) may not listen yet.
+            let deadline = Instant::now() + TCP_START_WAIT;
+            loop {
+                match TcpTransport::connect(addr) {
+                    Ok(t) => return Ok(Box::new(t)),
+                    Err(_) if Instant::now() < deadline => {
+                        std::thread::sleep(Duration::from_millis(50));
+                    }
+                    Err(e) => return Err(e),
+                }
+            }
+        }
         (None, Some(port)) => Ok(Box::new(SerialTransport::open(port, cli.baud)?)),
         (None, None) => Err(HostError::Port {
             port: "(none given)".to_owned(),
-            reason: "pass --port PATH, --tcp ADDR or set NDO_SMC_PORT".to_owned(),
+            reason: "pass --port PATH or --tcp ADDR before the command, or set NDO_SMC_PORT or NDO_SMC_TCP".to_owned(),
             available: {
                 let p = list_ports();
                 if p.is_empty() {
@@ -454,5 +487,27 @@ fn serve_sim(listen: &str) -> Result<(), HostError> {
         if let Err(e) = board.serve(&mut stream, 1.0, None) {
             eprintln!("connection ended: {e}");
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::CommandFactory;
+
+    #[test]
+    fn sim_help_shows_only_what_sim_uses_and_the_link_options_come_first() {
+        let mut cmd = Cli::command();
+        cmd.build();
+        let sim = cmd.find_subcommand_mut("sim").unwrap();
+        let help = sim.render_long_help().to_string();
+        assert!(help.contains("--listen"), "{help}");
+        for other in ["--port", "--tcp", "--baud", "--timeout-ms"] {
+            assert!(!help.contains(other), "{other} in sim --help:\n{help}");
+        }
+        let c = Cli::try_parse_from(["ndo-smc-ctl", "--tcp", "127.0.0.1:4000", "info"]).unwrap();
+        assert_eq!(c.tcp.as_deref(), Some("127.0.0.1:4000"));
+        let c = Cli::try_parse_from(["ndo-smc-ctl", "load", "my.toml", "--preset", "bot"]).unwrap();
+        assert!(matches!(c.command, Cmd::Load { preset: Some(ref p), .. } if p == "bot"));
     }
 }

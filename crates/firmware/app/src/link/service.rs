@@ -289,9 +289,15 @@ impl Service {
         &self.state
     }
 
-    /// Where the start-up settings came from.
+    /// Where the settings come from (start-up, or the last successful save).
     pub fn source(&self) -> ParamsSource {
         self.source
+    }
+
+    /// A save of the running settings wrote `generation`: the store now holds them, and
+    /// `Identify` says so (not the defaults the board started with).
+    pub fn stored(&mut self, generation: u32) {
+        self.source = ParamsSource::Stored { generation };
     }
 }
 

@@ -171,6 +171,9 @@ pub struct EncoderWire {
 
 /// The switching term of the sliding-mode law.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+// Named as the scenarios name their values (`boundary-layer`) in every TOML file and
+// `ndo-smc-ctl set`; postcard encodes the variant index, so the wire is unchanged.
+#[serde(rename_all = "kebab-case")]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub enum LawWire {
     /// sat(s/Φ).
@@ -207,6 +210,9 @@ pub struct ObserverWire {
 
 /// What the bridges do while disarmed or faulted.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+// Named as the scenarios name their values (`boundary-layer`) in every TOML file and
+// `ndo-smc-ctl set`; postcard encodes the variant index, so the wire is unchanged.
+#[serde(rename_all = "kebab-case")]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub enum SafeOutputWire {
     /// Both low sides on.
@@ -217,6 +223,9 @@ pub enum SafeOutputWire {
 
 /// What the drive does once the reference has ramped to zero after a command timeout.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+// Named as the scenarios name their values (`boundary-layer`) in every TOML file and
+// `ndo-smc-ctl set`; postcard encodes the variant index, so the wire is unchanged.
+#[serde(rename_all = "kebab-case")]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub enum LinkLossWire {
     /// Bridges off.

@@ -54,13 +54,15 @@ pub struct Identity {
     pub control_hz: u32,
     /// Telemetry rate \[Hz\].
     pub telemetry_hz: u16,
-    /// Where the running parameters came from at start-up.
+    /// Where the parameters come from: the store's generation once the board started
+    /// from it or saved to it, else the defaults it started with and why.
     pub params: ParamsSource,
     /// Start-up faults (watchdog reset, crystal fallback), as in the telemetry.
     pub faults: super::FaultFlags,
 }
 
-/// Where the parameters the board started with came from.
+/// Where the board's parameters come from: the store (read at start-up or written by a
+/// save since), or the compiled-in defaults.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub enum ParamsSource {
