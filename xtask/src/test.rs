@@ -2,7 +2,7 @@
 //! host workspace's checks with the steps of the `pil`, `sil` and `fw` commands.
 
 use crate::plan::{self, Step};
-use crate::{fw, pil, preflight, sil};
+use crate::{docs, fw, pil, preflight, sil};
 
 /// Makes sure QEMU is there (a system package), then runs [`steps`].
 pub fn run() -> u8 {
@@ -15,7 +15,7 @@ pub fn run() -> u8 {
 /// The project's full test suite: static checks, host tests, thumb builds of the core,
 /// the firmware's QEMU processor-in-the-loop runs and instruction budget, the SIL job
 /// with its claims and agreement checks, the independent cross-check of its metrics,
-/// then the STM32F405 image. The budget runs before the SIL job so that the report
+/// the README's and docs' shell blocks, then the STM32F405 image. The budget runs before the SIL job so that the report
 /// shows this run's Cortex-M counts against the cycle-time budget.
 pub fn steps() -> Vec<Step> {
     let mut plan = host_steps();
@@ -30,6 +30,7 @@ pub fn steps() -> Vec<Step> {
         ],
     ));
     plan.push(sil::course_step());
+    plan.extend(docs::steps());
     plan.extend(fw::steps());
     plan
 }

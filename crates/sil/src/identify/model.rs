@@ -272,8 +272,10 @@ impl Estimate {
         if self.saturated_fraction > SATURATION_WARNING {
             w.push(format!(
                 "{:.1} % of the samples sit at the largest |torque| ({:.3} N m): the drive was \
-                 saturated or the log clipped, and those samples log the limit, not the torque \
-                 the wheels needed; record again with a smaller amplitude (`excite --amplitude`)",
+                 at its limit or the log is clipped; where the torque applied at the limit is \
+                 not the one logged (a current limit, a clipped log) those samples bias the fit, \
+                 and a saturated loop follows the profile less; record again with a smaller \
+                 amplitude (`excite --amplitude`, or a slower profile on the board)",
                 100.0 * self.saturated_fraction,
                 self.torque_max_abs
             ));
