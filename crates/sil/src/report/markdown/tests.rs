@@ -82,8 +82,15 @@ fn headline_table_is_aligned_with_one_row_per_run() {
     assert!(lines[0].ends_with("ndo_rms  sat_frac %"), "{t}");
     let cells = |l: &str| l.split_whitespace().map(str::to_owned).collect::<Vec<_>>();
     let smc_ndo = cells(lines[3]);
-    assert!(smc_ndo[1] == "smc_ndo" && lines[3].contains("0.0120"), "{t}");
-    assert_eq!(smc_ndo[smc_ndo.len() - 2], "1.50", "ndo_rms before sat_frac: {t}");
+    assert!(
+        smc_ndo[1] == "smc_ndo" && lines[3].contains("0.0120"),
+        "{t}"
+    );
+    assert_eq!(
+        smc_ndo[smc_ndo.len() - 2],
+        "1.50",
+        "ndo_rms before sat_frac: {t}"
+    );
     let smc = cells(lines[2]);
     assert_eq!(smc[smc.len() - 2], "—", "no observer: ndo_rms blank: {t}");
     // Right-aligned numeric columns end at the same character position.
