@@ -17,6 +17,7 @@ pub mod kinematics;
 pub mod load;
 pub mod pipe;
 pub mod profile;
+pub mod scenario;
 pub mod sim;
 pub mod trace;
 mod transport;
