@@ -268,6 +268,10 @@ pub struct NewArgs {
     /// Top (waypoints) or cruise (segments) speed [m/s].
     #[arg(long, value_name = "M_S", value_parser = positive, allow_negative_numbers = true)]
     pub speed: Option<f64>,
+    /// An encoder of N counts per wheel revolution after quadrature decoding (4 × lines ×
+    /// gear ratio on a motor shaft); left out, the ideal speed sensor.
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..))]
+    pub encoder_counts: Option<u32>,
 }
 
 /// A finite number > 0.

@@ -72,6 +72,40 @@ fn initial_state(scenario: &Scenario, path: &Trajectory) -> (RobotState, Vec<Str
     (x0.robot_state(), warnings)
 }
 
+/// A warning when one count per period is coarser than the wheel speeds the path needs:
+/// the count difference then reads 0 or one count, and even an estimator has to bridge
+/// several periods without an edge. `robot` gives the wheel radius and track width.
+fn coarse_encoder(
+    scenario: &Scenario,
+    path: &Trajectory,
+    robot: &ndo_smc_plant::RobotConfig,
+    preset: &str,
+) -> Option<String> {
+    let encoder = scenario.plant.sensor.encoder.as_ref()?;
+    let count_speed =
+        std::f64::consts::TAU / (f64::from(encoder.counts_per_rev) * scenario.run.period_s);
+    // The path's mean wheel speed |v ± ω·b/2|/r over the run, sampled every 10 ms.
+    let n = ((scenario.run.duration_s / 0.01) as usize).max(1);
+    let mean = (0..n)
+        .map(|i| {
+            let r = path.at(i as f64 * 0.01);
+            let half = r.omega * robot.track_width / 2.0;
+            ((r.v + half).abs() + (r.v - half).abs()) / (2.0 * robot.wheel_radius)
+        })
+        .sum::<f64>()
+        / n as f64;
+    (count_speed > mean).then(|| {
+        format!(
+            "plant.sensor.encoder: one count per period is {count_speed:.3} rad/s of wheel \
+             speed, above the path's mean wheel speed of {mean:.3} rad/s on `{preset}`: the \
+             count changes less than once a period; expect the speed estimate (and the \
+             torque) to be as coarse (counts_per_rev = {} per wheel revolution: with the \
+             encoder on the motor shaft, times the gear ratio)",
+            encoder.counts_per_rev
+        )
+    })
+}
+
 fn selection_error(path: &str, message: String) -> ScenarioError {
     ScenarioError::new(path, message)
 }
@@ -171,7 +205,7 @@ impl Plan {
         let steps = scenario.run.steps();
         let reference = Trajectory::new(&scenario.reference, scenario.base_dir())
             .map_err(|e| scenario.locate(e))?;
-        let (initial, warnings) = initial_state(scenario, &reference);
+        let (initial, mut warnings) = initial_state(scenario, &reference);
         let noise = NoiseTable::new(scenario.plant.seed, scenario.run.period_s, steps);
         let mut out = Vec::new();
         for name in chosen_presets {
@@ -180,6 +214,7 @@ impl Plan {
                 .ok_or_else(|| selection_error("presets", format!("unknown preset `{name}`")))?;
             let model = NominalModel::new(&nominal_params(&plant.robot))
                 .map_err(|e| scenario.locate(core_error(e, "", name)))?;
+            warnings.extend(coarse_encoder(scenario, &reference, &plant.robot, name));
             let mut laws = Vec::new();
             for &c in &chosen_controllers {
                 let f = Self::factory(scenario, &model, &scenario.law_config(c))

@@ -44,6 +44,7 @@ pub fn write_starter(args: &NewArgs) -> Result<(), SilError> {
         path,
         waypoints,
         speed: args.speed,
+        encoder_counts: args.encoder_counts,
         ..Starter::default()
     };
     let scenario = Scenario::from_toml_str(&starter.toml()).map_err(|e| as_option(&e))?;
@@ -56,7 +57,10 @@ pub fn write_starter(args: &NewArgs) -> Result<(), SilError> {
     let text = starter.toml();
     let scenario = Scenario::from_toml_str(&text).map_err(|e| as_option(&e))?;
     if path != PathKind::Csv {
-        Plan::new(&scenario, &[], &[]).map_err(|e| as_option(&e))?;
+        let plan = Plan::new(&scenario, &[], &[]).map_err(|e| as_option(&e))?;
+        for w in &plan.warnings {
+            eprintln!("ndo-smc-sil new: warning: {w}");
+        }
     }
     if args.out.exists() && !args.force {
         return Err(SilError::Exists(args.out.clone()));
@@ -73,6 +77,7 @@ fn as_option(e: &ScenarioError) -> SilError {
     let field = field.split('[').next().unwrap_or(field);
     let option = match field {
         "points" => "--waypoints".to_string(),
+        "counts_per_rev" => "--encoder-counts".to_string(),
         "mass" | "yaw_inertia" | "wheel_radius" | "track_width" | "torque_limit" | "speed" => {
             format!("--{}", field.replace('_', "-"))
         }

@@ -29,6 +29,9 @@ pub struct Starter {
     pub speed: Option<f64>,
     /// Run length \[s\].
     pub duration_s: f64,
+    /// Counts per wheel revolution of the encoder, after quadrature decoding; `None`: the
+    /// ideal speed sensor.
+    pub encoder_counts: Option<u32>,
 }
 
 impl Default for Starter {
@@ -44,6 +47,7 @@ impl Default for Starter {
             waypoints: Vec::new(),
             speed: None,
             duration_s: 40.0,
+            encoder_counts: None,
         }
     }
 }
@@ -133,6 +137,19 @@ impl Starter {
             }
         };
         t.push_str(&reference);
+        if let Some(counts) = self.encoder_counts {
+            let _ = write!(
+                t,
+                "\n# The encoder on each wheel: every controller reads the speed estimator on its\n\
+                 # counts (docs/sil.md, Sensors). Counts per wheel revolution after quadrature\n\
+                 # decoding: 4 × lines × gear ratio when it sits on the motor shaft.\n\
+                 [plant.sensor.encoder]\ncounts_per_rev = {counts}\n\n\
+                 # Left out, the recommended estimator: kind = \"observer\", bandwidth from the\n\
+                 # resolution (docs/design.md, Speed from encoder counts).\n\
+                 # [speed_estimator]\n# kind = \"observer\"   # \"difference\" | \"pll\" | \"observer\"\n\
+                 # bandwidth = 100.0    # [rad/s]\n"
+            );
+        }
         t.push_str(
             "\n# Your pass criteria, enforced by --check (metrics as in metrics.json, SI units).\n\
              [[criteria]]\nname = \"tracks\"\nmetric = \"dev_max\"\ncontroller = \"smc_ndo\"\nmax = 0.02   # 20 mm after the first 5 s\n\n\
@@ -170,6 +187,20 @@ mod tests {
             assert_eq!(scenario.robots["mybot"].mass, 40.0);
             assert_eq!(scenario.criteria.len(), 2);
             assert!(scenario.soak.is_none() && scenario.faults.is_empty());
+            assert!(scenario.estimator().is_none());
         }
+    }
+
+    #[test]
+    fn an_encoder_is_written_with_the_recommended_estimator() {
+        let s = Starter {
+            encoder_counts: Some(1440),
+            ..Starter::default()
+        };
+        let scenario = Scenario::from_toml_str(&s.toml()).unwrap();
+        let e = scenario.estimator().expect("an encoder is fitted");
+        assert_eq!(e.counts_per_rev, 1440);
+        assert_eq!(e.kind, ndo_smc::EstimatorKind::Observer);
+        assert_eq!(e, ndo_smc::EstimatorParams::recommended(1440, 1e-3));
     }
 }
