@@ -92,7 +92,7 @@ fn face(
     lower: &[Option<f64>],
     held: &[usize],
 ) -> Result<Option<Fit>, FitError> {
-    let (rows, p) = a.shape();
+    let p = a.ncols();
     let free: Vec<usize> = (0..p).filter(|j| !held.contains(j)).collect();
     let mut target = y.clone();
     let mut theta = vec![0.0; p];
@@ -104,7 +104,7 @@ fn face(
     let mut covariance = DMatrix::zeros(p, p);
     if free.is_empty() {
         let residual: Vec<f64> = target.iter().copied().collect();
-        return Ok(Some(statistics(y, residual, theta, covariance, rows)));
+        return Ok(Some(Fit::from_residual(y, residual, theta, covariance)));
     }
     let sub = a.select_columns(&free);
     let sub_names: Vec<&'static str> = free
@@ -122,32 +122,7 @@ fn face(
             covariance[(j, l)] = fit.covariance[(i, k)];
         }
     }
-    Ok(Some(statistics(y, fit.residual, theta, covariance, rows)))
-}
-
-fn statistics(
-    y: &DVector<f64>,
-    residual: Vec<f64>,
-    theta: Vec<f64>,
-    covariance: DMatrix<f64>,
-    rows: usize,
-) -> Fit {
-    let ss_res: f64 = residual.iter().map(|e| e * e).sum();
-    let mean = y.mean();
-    let ss_tot: f64 = y.iter().map(|v| (v - mean) * (v - mean)).sum();
-    #[allow(clippy::cast_precision_loss)] // row counts
-    let residual_rms = (ss_res / rows as f64).sqrt();
-    Fit {
-        theta,
-        covariance,
-        residual,
-        residual_rms,
-        r_squared: if ss_tot > 0.0 {
-            1.0 - ss_res / ss_tot
-        } else {
-            0.0
-        },
-    }
+    Ok(Some(Fit::from_residual(y, fit.residual, theta, covariance)))
 }
 
 #[cfg(test)]

@@ -102,8 +102,6 @@ pub fn least_squares(
     let fitted = a * DVector::from_column_slice(&theta);
     let residual: Vec<f64> = (y - fitted).iter().copied().collect();
     let ss_res: f64 = residual.iter().map(|e| e * e).sum();
-    let mean = y.mean();
-    let ss_tot: f64 = y.iter().map(|v| (v - mean) * (v - mean)).sum();
     #[allow(clippy::cast_precision_loss)] // row counts
     let sigma2 = ss_res / (rows - p) as f64;
     // Cov(φ) = σ² V Σ⁻² Vᵀ; Cov(θ)_ij = Cov(φ)_ij / (s_i s_j).
@@ -114,19 +112,35 @@ pub fn least_squares(
             covariance[(i, j)] /= scale[i] * scale[j];
         }
     }
-    #[allow(clippy::cast_precision_loss)]
-    let residual_rms = (ss_res / rows as f64).sqrt();
-    Ok(Fit {
-        theta,
-        covariance,
-        residual,
-        residual_rms,
-        r_squared: if ss_tot > 0.0 {
-            1.0 - ss_res / ss_tot
-        } else {
-            0.0
-        },
-    })
+    Ok(Fit::from_residual(y, residual, theta, covariance))
+}
+
+impl Fit {
+    /// The fit `theta` with `covariance`, and its `residual` against `y`, with the
+    /// residual's RMS and R².
+    pub(crate) fn from_residual(
+        y: &DVector<f64>,
+        residual: Vec<f64>,
+        theta: Vec<f64>,
+        covariance: DMatrix<f64>,
+    ) -> Self {
+        let ss_res: f64 = residual.iter().map(|e| e * e).sum();
+        let mean = y.mean();
+        let ss_tot: f64 = y.iter().map(|v| (v - mean) * (v - mean)).sum();
+        #[allow(clippy::cast_precision_loss)] // row counts
+        let residual_rms = (ss_res / residual.len().max(1) as f64).sqrt();
+        Self {
+            theta,
+            covariance,
+            residual,
+            residual_rms,
+            r_squared: if ss_tot > 0.0 {
+                1.0 - ss_res / ss_tot
+            } else {
+                0.0
+            },
+        }
+    }
 }
 
 #[cfg(test)]
