@@ -100,6 +100,8 @@ fn core_field_path(field: Field, section: &str, preset: &str) -> String {
         Field::Kx => "outer_loop.kx".into(),
         Field::Ky => "outer_loop.ky".into(),
         Field::Ktheta => "outer_loop.ktheta".into(),
+        Field::EstimatorBandwidth => "speed_estimator.bandwidth".into(),
+        Field::CountsPerRev => "plant.sensor.encoder.counts_per_rev".into(),
     }
 }
 
