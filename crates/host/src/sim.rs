@@ -21,8 +21,8 @@ use ndo_smc_protocol::link::{
 pub const CONTROL_HZ: u32 = 1000;
 
 /// Two wheels: J·ẇ = τ − b·w − τ_load, τ from the duty through the default motor
-/// (1 N m/V at the wheel, 1 N m s/rad back-EMF, 24 V), encoders at 8192 counts per
-/// motor revolution through a 20:1 gearbox.
+/// (1 N m/V at the wheel, 1 N m s/rad back-EMF, 24 V), encoders at the default 163 840
+/// counts per wheel revolution (`encoder.counts_per_rev`).
 #[derive(Clone, Debug)]
 pub struct SimWheels {
     /// Wheel speeds [rad/s].
@@ -45,8 +45,8 @@ impl Default for SimWheels {
 const J: f64 = 0.02;
 /// Viscous friction [N m s/rad].
 const B: f64 = 0.005;
-/// Counts per wheel radian: 8192 counts × 20 / 2π.
-const COUNTS_PER_RAD: f64 = 8192.0 * 20.0 / std::f64::consts::TAU;
+/// Counts per wheel radian: 163 840 counts per wheel revolution / 2π.
+const COUNTS_PER_RAD: f64 = 163_840.0 / std::f64::consts::TAU;
 
 impl SimWheels {
     /// At rest.

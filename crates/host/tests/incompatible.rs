@@ -50,7 +50,8 @@ fn a_board_speaking_another_version_is_named() {
             assert_eq!((board, host), (next, PROTOCOL_VERSION));
             let text = HostError::Incompatible { board, host }.to_string();
             assert!(
-                text.contains("protocol version 3") && text.contains("this host 2"),
+                text.contains(&format!("protocol version {next}"))
+                    && text.contains(&format!("this host {PROTOCOL_VERSION}")),
                 "{text}"
             );
         }

@@ -1,8 +1,10 @@
 //! The control tick: encoders → safety → velocity law → motor map → bridges.
 
-use ndo_smc::{NominalModel, Scalar, SmcConfig, SmcState, TorqueRange, VelocityInput, Wheels};
+use ndo_smc::{
+    EstimatorState, NominalModel, Scalar, SmcConfig, SmcState, TorqueRange, VelocityInput, Wheels,
+};
 
-use crate::encoder::{SpeedScale, count_delta};
+use crate::encoder::Encoder;
 use crate::error::{in_unit_range, positive};
 use crate::reference::{ReferenceLimits, ReferenceState};
 use crate::safety::SafetyLimits;
@@ -17,16 +19,18 @@ pub const MIN_PERIOD_S: f32 = 1.0e-4;
 pub const MAX_PERIOD_S: f32 = 0.1;
 /// Longest command timeout \[s\]: well inside the 2³¹ µs half-range of the clock.
 pub const MAX_COMMAND_TIMEOUT_S: f32 = 1000.0;
-/// Largest count change per period the over-speed limit may allow \[counts\]: half the
-/// 16-bit range, so that a wheel trips before its count difference can alias.
+/// Largest count change per period the over-speed limit may allow \[counts\]: a quarter
+/// of the 16-bit range, so that a wheel trips (on the estimate, or on a count change of
+/// twice the limit) before its count difference can alias.
 pub const MAX_COUNTS_PER_PERIOD: f32 = 16_384.0;
 
 /// Validated configuration of the whole drive (immutable in the loop). `S` is the
-/// velocity law's scalar: `f32` (default) or, with `fixed-point`, `I16F16`.
+/// scalar of the velocity law and of the speed estimator: `f32` (default) or, with
+/// `fixed-point`, `I16F16`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct AppConfig<S = f32> {
     smc: SmcConfig<S>,
-    speed: SpeedScale,
+    encoder: Encoder<S>,
     motor: MotorMap,
     motor_sign: Wheels<f32>,
     reference: ReferenceLimits,
@@ -42,6 +46,13 @@ pub struct AppState<S = f32> {
     mode: Mode,
     counts: Wheels<u16>,
     last_now_us: u32,
+    estimator: EstimatorState<S, u16>,
+    /// Torque the wheels got during the period now ending [N m]: the estimator's input.
+    applied: Wheels<S>,
+    /// The estimate of the last tick [rad/s], in the law's scalar.
+    w: Wheels<S>,
+    /// Counts each wheel moved in the last period.
+    moved: Wheels<i32>,
     controller: SmcState<S>,
     reference: ReferenceState,
     stale_periods: Wheels<u32>,
@@ -59,8 +70,9 @@ impl<S: Scalar> AppConfig<S> {
     /// # Errors
     /// [`AppError`] naming the first offending field: the velocity law's own errors
     /// (robot, gains, observer, period) as [`AppError::Controller`]; the period outside
-    /// [[`MIN_PERIOD_S`], [`MAX_PERIOD_S`]]; any motor, encoder or safety field that is
-    /// not finite, not positive or outside its documented range.
+    /// [[`MIN_PERIOD_S`], [`MAX_PERIOD_S`]]; any motor, encoder (resolution, estimator
+    /// bandwidth) or safety field that is not finite, not positive or outside its
+    /// documented range.
     pub fn new(p: &AppParams) -> Result<Self, AppError> {
         let period = positive(p.period_s, AppField::Period)?;
         if !(f64::from(MIN_PERIOD_S)..=f64::from(MAX_PERIOD_S)).contains(&period) {
@@ -69,8 +81,7 @@ impl<S: Scalar> AppConfig<S> {
         let model = NominalModel::new(&p.robot)?;
         let smc = SmcConfig::new(&model, &p.gains, p.observer.as_ref(), p.period_s)?;
         let motor = MotorMap::new(&p.motor)?;
-        let gear_ratio = f64::from(p.motor.gear_ratio);
-        let speed = SpeedScale::new(&p.encoder, gear_ratio, period)?;
+        let encoder = Encoder::new(&p.encoder, &model, p.period_s)?;
 
         let s = &p.safety;
         let timeout = positive(s.command_timeout_s, AppField::CommandTimeout)?;
@@ -81,10 +92,13 @@ impl<S: Scalar> AppConfig<S> {
         let limit = positive(s.reference_limit, AppField::ReferenceLimit)?;
         positive(s.reference_rate_limit, AppField::ReferenceRateLimit)?;
         let over_speed = positive(s.over_speed, AppField::OverSpeed)?;
-        let counts_at_over_speed = over_speed / f64::from(speed.resolution());
+        let counts_at_over_speed = over_speed / f64::from(encoder.count_speed());
         if over_speed <= limit || counts_at_over_speed > f64::from(MAX_COUNTS_PER_PERIOD) {
             return Err(AppError::OutOfRange(AppField::OverSpeed));
         }
+        // ≤ 2 · 16 384: the backstop on the raw count change.
+        #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)] // range checked
+        let over_speed_counts = libm::ceil(2.0 * counts_at_over_speed) as u32;
         in_unit_range(s.stale_duty, motor.max_duty(), AppField::StaleDuty)?;
         let stale_periods = positive(s.stale_time_s, AppField::StaleTime)? / period;
         if !(2.0..=f64::from(u32::MAX)).contains(&stale_periods) {
@@ -114,7 +128,7 @@ impl<S: Scalar> AppConfig<S> {
         let sign = |invert: bool| if invert { -1.0 } else { 1.0 };
         Ok(Self {
             smc,
-            speed,
+            encoder,
             motor,
             motor_sign: p.motor.invert.map(sign),
             reference: ReferenceLimits {
@@ -126,6 +140,7 @@ impl<S: Scalar> AppConfig<S> {
             },
             safety: SafetyLimits {
                 over_speed: s.over_speed,
+                over_speed_counts,
                 stale_duty: s.stale_duty,
                 stale_ticks,
                 period_us,
@@ -137,10 +152,11 @@ impl<S: Scalar> AppConfig<S> {
         })
     }
 
-    /// One control period: read the encoders and the clock, apply `commands` (those
-    /// received since the last tick, in order; an `Option` or a drained queue), check
-    /// for faults, run the velocity law and write the bridges. Never fails and never
-    /// panics; writes the outputs exactly once.
+    /// One control period: read the encoders and the clock, estimate the wheel speeds
+    /// from the counts and the torque applied since the last tick, apply `commands`
+    /// (those received since the last tick, in order; an `Option` or a drained queue),
+    /// check for faults, run the velocity law on the estimate and write the bridges.
+    /// Never fails and never panics; writes the outputs exactly once.
     pub fn tick<H: Hardware>(
         &self,
         state: &mut AppState<S>,
@@ -149,11 +165,17 @@ impl<S: Scalar> AppConfig<S> {
     ) -> TickRecord {
         let counts = hw.read_encoders();
         let now = hw.now_us();
-        let delta = counts.zip_with(state.counts, count_delta);
-        let w = self.speed.speed(delta);
+        let estimate = self.encoder.estimator().step(
+            &mut state.estimator,
+            self.encoder.forward(counts),
+            state.applied,
+        );
+        let w = estimate.w.map(S::to_f32);
         let period_us = now.wrapping_sub(state.last_now_us);
         state.counts = counts;
         state.last_now_us = now;
+        state.w = estimate.w;
+        state.moved = estimate.counts_moved;
         state.last_w = w;
 
         for command in commands {
@@ -161,11 +183,14 @@ impl<S: Scalar> AppConfig<S> {
             let _ = self.command(state, command);
         }
         if self.loop_runs(state) {
+            // Stale on the counts themselves: the estimate of a dead encoder under torque
+            // still moves (the observer's model), its count does not.
             let stale = self
                 .safety
-                .stale(&mut state.stale_periods, delta, state.last_duty);
+                .stale(&mut state.stale_periods, state.moved, state.last_duty);
             let timing = self.safety.timing(&mut state.off_periods, period_us);
-            if let Some(fault) = self.safety.over_speed(w).or(stale).or(timing) {
+            let over = self.safety.over_speed(w, state.moved);
+            if let Some(fault) = over.or(stale).or(timing) {
                 state.mode = Mode::Faulted(fault);
                 state.link_lost = false;
             }
@@ -198,16 +223,32 @@ impl<S: Scalar> AppConfig<S> {
             self.drive(state, &mut record);
         }
         state.last_duty = record.duty;
+        state.applied = self.applied(&record).map(S::from_f32);
         hw.write_outputs(record.output);
         record
+    }
+
+    /// The wheel torque \[N m\] the output of `record` gives until the next tick, for the
+    /// estimator: what the motors deliver at the duty; braking shorts them (the
+    /// back-EMF torque at zero volts); coasting gives none.
+    fn applied(&self, record: &TickRecord) -> Wheels<f32> {
+        match record.output {
+            DriveOutput::Run(_) => record.torque_applied,
+            DriveOutput::Brake => record.w.map(|w| self.motor.torque_at(0.0, w)),
+            DriveOutput::Coast => Wheels::splat(0.0),
+        }
     }
 
     /// The velocity law within what the motors can deliver at this speed, and the motor
     /// map.
     fn drive(&self, state: &mut AppState<S>, record: &mut TickRecord) {
-        // The same f32 → S conversion as the core's Cascade (the outer loop runs on the
-        // robot computer here, which sends the wheel references).
-        let input = VelocityInput::from_f32(record.w, record.w_ref, record.w_ref_dot);
+        // The estimate as the estimator gave it; the references with the same f32 → S
+        // conversion as the core's Cascade (the outer loop runs on the robot computer
+        // here, which sends the wheel references).
+        let input = VelocityInput {
+            w: state.w,
+            ..VelocityInput::from_f32(record.w, record.w_ref, record.w_ref_dot)
+        };
         // At speed the duty limit delivers less than the law's limits (back-EMF, a weak
         // supply). The core clamps to the deliverable torque and feeds its observer that,
         // so the estimate does not absorb the shortfall as a "disturbance".
@@ -272,13 +313,13 @@ impl<S: Scalar> AppConfig<S> {
                 if state.mode == Mode::Running {
                     return Ok(());
                 }
-                if let Some(fault) = self.safety.over_speed(state.last_w) {
+                if let Some(fault) = self.safety.over_speed(state.last_w, state.moved) {
                     state.mode = Mode::Faulted(fault);
                     return Err(Refusal::Faulted(fault));
                 }
                 // Holding zero, the loop already runs: keep its observer (no bump).
                 if !self.loop_runs(state) {
-                    state.controller = SmcState::new(&self.smc, state.last_w.map(S::from_f32));
+                    state.controller = SmcState::new(&self.smc, state.w);
                 }
                 state.reference = ReferenceState::armed(state.last_now_us);
                 state.stale_periods = Wheels::splat(0);
@@ -340,9 +381,9 @@ impl<S: Scalar> AppConfig<S> {
         &self.motor
     }
 
-    /// The encoder speed scale.
-    pub fn speed_scale(&self) -> &SpeedScale {
-        &self.speed
+    /// The encoders and their speed estimator.
+    pub fn encoder(&self) -> &Encoder<S> {
+        &self.encoder
     }
 
     /// The control period T_s \[s\].
@@ -359,6 +400,10 @@ impl<S: Scalar> AppState<S> {
             mode: Mode::Disarmed,
             counts,
             last_now_us: now_us,
+            estimator: config.encoder.reset(counts),
+            applied: Wheels::splat(S::ZERO),
+            w: Wheels::splat(S::ZERO),
+            moved: Wheels::splat(0),
             controller: SmcState::new(&config.smc, Wheels::splat(S::ZERO)),
             reference: ReferenceState::at_rest(),
             stale_periods: Wheels::splat(0),
@@ -373,10 +418,15 @@ impl<S: Scalar> AppState<S> {
 
     /// Moves the state from configuration `from` to `to` (new parameters set at run
     /// time) so that the next disturbance estimate is unchanged: no bump in the torque
-    /// from the swap itself. Counters, mode and reference carry over.
+    /// from the swap itself. Counters, mode and reference carry over. The speed
+    /// estimator keeps its state across a new bandwidth or model; a new kind,
+    /// resolution or mounting restarts it at rest at the last counts (its state would
+    /// mean something else), so the speed reads zero until it has caught up.
     pub fn retune(&mut self, from: &AppConfig<S>, to: &AppConfig<S>) {
-        self.controller
-            .retune(&from.smc, &to.smc, self.last_w.map(S::from_f32));
+        self.controller.retune(&from.smc, &to.smc, self.w);
+        if !to.encoder.same_state_as(&from.encoder) {
+            self.estimator = to.encoder.reset(self.counts);
+        }
     }
 
     /// The raw encoder counters read at the last tick \[counts\].
@@ -410,6 +460,17 @@ impl<S: Scalar> AppState<S> {
             Mode::Faulted(f) => Some(f),
             _ => None,
         }
+    }
+
+    /// The estimated wheel speeds of the last tick [rad/s], in the law's scalar: what
+    /// the law read.
+    pub fn speed(&self) -> Wheels<S> {
+        self.w
+    }
+
+    /// The counts each wheel moved in the last period (mirrored encoders negated).
+    pub fn counts_moved(&self) -> Wheels<i32> {
+        self.moved
     }
 
     /// The velocity law's state (observer z).

@@ -1,53 +1,85 @@
-//! Quadrature counts → wheel speed.
+//! Quadrature counts → wheel speed: the core's speed estimator on the board's counters.
 
-use ndo_smc::Wheels;
+use ndo_smc::{ConfigError, EstimatorState, Field, NominalModel, Scalar, SpeedEstimator, Wheels};
 
-use crate::error::positive;
 use crate::{AppError, AppField, EncoderParams};
 
-/// Counts moved between two reads of a 16-bit counter, in −32768 ..= 32767.
-///
-/// The wrapping difference is exact as long as the true movement between the reads is
-/// within that range (the configuration's over-speed limit guarantees half of it), in
-/// either direction and across the 65535 → 0 wrap.
-pub fn count_delta(now: u16, before: u16) -> i16 {
-    now.wrapping_sub(before).cast_signed()
-}
-
-/// Wheel speed per count moved in one period, sign included for mirrored encoders.
+/// The validated encoders: the estimator in the law's scalar, the mounting and the
+/// over-speed limit on the raw count change.
 #[derive(Clone, Copy, Debug, PartialEq)]
-#[cfg_attr(feature = "defmt", derive(defmt::Format))]
-pub struct SpeedScale {
-    per_count: Wheels<f32>,
+pub struct Encoder<S> {
+    estimator: SpeedEstimator<S>,
+    params: EncoderParams,
+    /// One count per period [rad/s] (f64 from the parameters, rounded once).
+    count_speed: f32,
 }
 
-impl SpeedScale {
-    /// 2π / (counts_per_rev · N · T_s) [rad/s per count], negated where inverted.
+impl<S: Scalar> Encoder<S> {
+    /// Builds the estimator for `model` at period `period_s` \[s\] (already validated).
+    ///
+    /// # Errors
+    /// `encoder.counts_per_rev` zero, or so fine or coarse that a coefficient leaves
+    /// `S`'s range; `encoder.bandwidth` not finite, not positive or above the
+    /// estimator's stable range.
     pub(crate) fn new(
-        encoder: &EncoderParams,
-        gear_ratio: f64,
-        period_s: f64,
+        p: &EncoderParams,
+        model: &NominalModel,
+        period_s: f32,
     ) -> Result<Self, AppError> {
-        if encoder.counts_per_rev == 0 {
-            return Err(AppError::NonPositive(AppField::CountsPerRev));
-        }
+        let estimator =
+            SpeedEstimator::new(model, &p.estimator_params(), period_s).map_err(estimator_error)?;
         let per_count =
-            core::f64::consts::TAU / (f64::from(encoder.counts_per_rev) * gear_ratio * period_s);
+            core::f64::consts::TAU / (f64::from(p.counts_per_rev) * f64::from(period_s));
         #[allow(clippy::cast_possible_truncation)] // rounding to f32 is the intent
-        let k = positive(per_count as f32, AppField::CountsPerRev)? as f32;
-        let signed = |invert: bool| if invert { -k } else { k };
+        let count_speed = per_count as f32;
         Ok(Self {
-            per_count: encoder.invert.map(signed),
+            estimator,
+            params: *p,
+            count_speed,
         })
     }
 
-    /// Wheel speeds [rad/s] from the counts each encoder moved during one period.
-    pub fn speed(&self, delta: Wheels<i16>) -> Wheels<f32> {
-        delta.zip_with(self.per_count, |d, k| f32::from(d) * k)
+    /// The counter readings as the estimator takes them: mirrored encoders negated
+    /// (still a wrapping 16-bit counter), so that forwards counts up on both wheels.
+    pub(crate) fn forward(&self, counts: Wheels<u16>) -> Wheels<u16> {
+        counts.zip_with(self.params.invert, |c, invert| {
+            if invert { c.wrapping_neg() } else { c }
+        })
     }
 
-    /// Speed resolution: one count per period [rad/s].
-    pub fn resolution(&self) -> f32 {
-        self.per_count.right.abs()
+    /// A state at rest at the raw counter readings `counts`.
+    pub(crate) fn reset(&self, counts: Wheels<u16>) -> EstimatorState<S, u16> {
+        self.estimator.reset(self.forward(counts))
+    }
+
+    /// `true` if a state of `other` means the same here (same kind, resolution and
+    /// mounting: only the bandwidth or the model may differ).
+    pub(crate) fn same_state_as(&self, other: &Self) -> bool {
+        let (a, b) = (&self.params, &other.params);
+        a.estimator == b.estimator && a.counts_per_rev == b.counts_per_rev && a.invert == b.invert
+    }
+
+    /// The estimator.
+    pub fn estimator(&self) -> &SpeedEstimator<S> {
+        &self.estimator
+    }
+
+    /// Speed resolution of the count difference: one count per period [rad/s].
+    pub fn count_speed(&self) -> f32 {
+        self.count_speed
+    }
+}
+
+/// The estimator's error as the board's field: the bandwidth, or else the resolution
+/// (every other coefficient scales with the counts per revolution).
+fn estimator_error(e: ConfigError) -> AppError {
+    let field = match e.field() {
+        Field::EstimatorBandwidth => AppField::EstimatorBandwidth,
+        _ => AppField::CountsPerRev,
+    };
+    match e {
+        ConfigError::NonFinite(_) => AppError::NonFinite(field),
+        ConfigError::NonPositive(_) => AppError::NonPositive(field),
+        _ => AppError::OutOfRange(field),
     }
 }

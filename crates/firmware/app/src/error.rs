@@ -26,6 +26,8 @@ pub enum AppField {
     MaxDuty,
     /// `encoder.counts_per_rev`.
     CountsPerRev,
+    /// `encoder.bandwidth`.
+    EstimatorBandwidth,
     /// `safety.command_timeout_s`.
     CommandTimeout,
     /// `safety.timeout_decel`.
@@ -59,6 +61,7 @@ impl AppField {
             AppField::SupplyVoltage => "motor.supply_voltage",
             AppField::MaxDuty => "motor.max_duty",
             AppField::CountsPerRev => "encoder.counts_per_rev",
+            AppField::EstimatorBandwidth => "encoder.bandwidth",
             AppField::CommandTimeout => "safety.command_timeout_s",
             AppField::TimeoutDecel => "safety.timeout_decel",
             AppField::ReferenceLimit => "safety.reference_limit",

@@ -20,7 +20,7 @@ pub use app::{
 };
 pub use bridge::{BridgeInputs, compare_value};
 pub use command::{Command, Refusal};
-pub use encoder::{SpeedScale, count_delta};
+pub use encoder::Encoder;
 pub use error::{AppError, AppField};
 pub use hardware::{DriveOutput, Hardware};
 pub use motor::{Actuation, MotorMap};

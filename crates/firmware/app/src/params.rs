@@ -1,6 +1,6 @@
 //! Physical parameters of the drive, in SI units: the builder input of [`crate::AppConfig`].
 
-use ndo_smc::{ObserverGains, RobotParams, SmcGains, Wheels};
+use ndo_smc::{EstimatorKind, EstimatorParams, ObserverGains, RobotParams, SmcGains, Wheels};
 
 /// Everything [`crate::AppConfig::new`] validates.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -52,7 +52,8 @@ pub struct MotorParams {
     pub back_emf_constant: f32,
     /// Armature resistance R \[Ω\], > 0.
     pub resistance: f32,
-    /// Gear ratio N = motor speed / wheel speed [–], > 0.
+    /// Gear ratio N = motor speed / wheel speed [–], > 0: the motor's torque and back-EMF
+    /// at the wheel only (the encoder's resolution is stated per wheel revolution).
     pub gear_ratio: f32,
     /// Gearbox efficiency η [–], in (0, 1].
     pub gear_efficiency: f32,
@@ -82,23 +83,55 @@ impl Default for MotorParams {
     }
 }
 
-/// Incremental quadrature encoder on each motor shaft, read through a 16-bit counter.
+/// Incremental quadrature encoder on each wheel's drive, read through a 16-bit counter,
+/// and the estimator that turns its counts into the wheel speed the drive runs on.
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub struct EncoderParams {
-    /// Counts per motor revolution, quadrature edges included (4 × lines) \[counts\], > 0.
+    /// Counts per **wheel** revolution after quadrature decoding: 4 × lines × the gear
+    /// ratio between the encoder's shaft and the wheel (an encoder on the motor shaft of
+    /// an N : 1 gearbox gives 4 × lines × N) [1/rev], > 0.
     pub counts_per_rev: u32,
     /// Per wheel: `true` if the count decreases when the wheel turns forwards.
     pub invert: Wheels<bool>,
+    /// How the speed is estimated from the counts (and the applied torque).
+    pub estimator: EstimatorKind,
+    /// The estimator's bandwidth ω₀ [rad/s]: > 0 and ω₀·T_s ≤
+    /// [`ndo_smc::MAX_BANDWIDTH_PERIODS`]; not used by [`EstimatorKind::Difference`].
+    pub bandwidth: f32,
+}
+
+impl EncoderParams {
+    /// The core's recommended estimator (`EstimatorParams::recommended`) on an encoder
+    /// of `counts_per_rev` counts per wheel revolution, not mirrored.
+    pub const fn recommended(counts_per_rev: u32) -> Self {
+        let e = EstimatorParams::recommended(counts_per_rev);
+        Self {
+            counts_per_rev,
+            invert: Wheels::new(false, false),
+            estimator: e.kind,
+            bandwidth: e.bandwidth,
+        }
+    }
+
+    /// The core estimator's parameters.
+    pub const fn estimator_params(&self) -> EstimatorParams {
+        EstimatorParams {
+            kind: self.estimator,
+            bandwidth: self.bandwidth,
+            counts_per_rev: self.counts_per_rev,
+        }
+    }
 }
 
 impl Default for EncoderParams {
-    /// 2048 lines (8192 counts per motor revolution), left encoder mirrored: with N = 20
-    /// a speed resolution of 2π/(8192·20·T_s) = 0.038 rad/s at 1 kHz.
+    /// 2048 lines on the motor shaft of the default 20 : 1 gearbox: 4 · 2048 · 20 =
+    /// 163 840 counts per wheel revolution (one count per 1 ms period is 0.038 rad/s),
+    /// left encoder mirrored, the recommended estimator.
     fn default() -> Self {
         Self {
-            counts_per_rev: 8192,
             invert: Wheels::new(false, true),
+            ..Self::recommended(163_840)
         }
     }
 }
@@ -142,9 +175,10 @@ pub struct SafetyParams {
     pub reference_limit: f32,
     /// Commanded ẇ_d is clamped to ± this [rad/s²], > 0.
     pub reference_rate_limit: f32,
-    /// A measured wheel speed above this latches an over-speed fault [rad/s]; above
-    /// `reference_limit`, and low enough that one period's counts fit half the 16-bit
-    /// counter range (so a fast wheel cannot alias to a slow one before it trips).
+    /// An estimated wheel speed above this, or a count change in one period of twice
+    /// its counts, latches an over-speed fault [rad/s]; above `reference_limit`, and low
+    /// enough that one period's counts fit half the 16-bit counter range (so a fast
+    /// wheel cannot alias to a slow one before it trips).
     pub over_speed: f32,
     /// Duty magnitude at or above which an unchanged encoder count is suspicious [–],
     /// in (0, `motor.max_duty`].
@@ -153,8 +187,8 @@ pub struct SafetyParams {
     /// encoder-stale fault \[s\]; at least two periods.
     pub stale_time_s: f32,
     /// Largest deviation of a measured control period from `period_s`, as a fraction
-    /// of it [–], in (0, 1). Speeds are count differences over the nominal period, so
-    /// a tick at the wrong rate misreads every speed, and the over-speed check with them.
+    /// of it [–], in (0, 1). The speed estimator assumes the nominal period, so a tick
+    /// at the wrong rate misreads every speed, and the over-speed check with them.
     pub period_tolerance: f32,
     /// Consecutive periods off by more than `period_tolerance` for this long latch a
     /// timing fault \[s\]; at least two periods, so one late tick (a skipped interrupt)

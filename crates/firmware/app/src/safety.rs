@@ -33,6 +33,9 @@ pub enum Fault {
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub(crate) struct SafetyLimits {
     pub(crate) over_speed: f32,
+    /// Count change in one period that latches over-speed whatever the estimate says
+    /// \[counts\].
+    pub(crate) over_speed_counts: u32,
     pub(crate) stale_duty: f32,
     pub(crate) stale_ticks: u32,
     /// Accepted measured periods, `[min, max]` \[µs\].
@@ -41,9 +44,12 @@ pub(crate) struct SafetyLimits {
 }
 
 impl SafetyLimits {
-    /// The first wheel (right first) whose speed `w` [rad/s] exceeds the limit.
-    pub(crate) fn over_speed(&self, w: Wheels<f32>) -> Option<Fault> {
-        let over = w.map(|w| w.abs() > self.over_speed);
+    /// The first wheel (right first) whose estimated speed `w` [rad/s] exceeds the
+    /// limit, or whose count change `moved` in the last period exceeds its backstop.
+    pub(crate) fn over_speed(&self, w: Wheels<f32>, moved: Wheels<i32>) -> Option<Fault> {
+        let over = w.zip_with(moved, |w, n| {
+            w.abs() > self.over_speed || n.unsigned_abs() > self.over_speed_counts
+        });
         first(over).map(Fault::OverSpeed)
     }
 
@@ -52,10 +58,10 @@ impl SafetyLimits {
     pub(crate) fn stale(
         &self,
         periods: &mut Wheels<u32>,
-        delta: Wheels<i16>,
+        delta: Wheels<i32>,
         duty: Wheels<f32>,
     ) -> Option<Fault> {
-        let next = |n: u32, (d, u): (i16, f32)| {
+        let next = |n: u32, (d, u): (i32, f32)| {
             if d == 0 && u.abs() >= self.stale_duty {
                 n.saturating_add(1)
             } else {

@@ -12,32 +12,24 @@
 mod common;
 
 use common::Bench;
+use ndo_smc::EstimatorKind;
 use ndo_smc_app::{
     AppConfig, AppParams, AppState, BridgeInputs, DriveOutput, MotorMap, MotorParams, Wheels,
-    compare_value, count_delta,
+    compare_value,
 };
 
-#[test]
-fn count_delta_wraps_in_both_directions() {
-    assert_eq!(count_delta(4, 65_530), 10); // forwards across 65535 → 0
-    assert_eq!(count_delta(65_530, 4), -10); // backwards across 0 → 65535
-    assert_eq!(count_delta(1_000, 990), 10);
-    assert_eq!(count_delta(990, 1_000), -10);
-    assert_eq!(count_delta(7, 7), 0);
-    // The range is −32768 ..= 32767: half a turn of the counter either way.
-    assert_eq!(count_delta(32_767, 0), 32_767);
-    assert_eq!(count_delta(32_768, 0), -32_768);
-    assert_eq!(count_delta(0, 32_769), 32_767);
-}
-
-/// Default encoder: 8192 counts per motor revolution, N = 20, T_s = 1 ms:
-/// 2π/(8192·20·0.001) = 0.038349519697141 rad/s per count.
+/// Default encoder: 163 840 counts per wheel revolution, T_s = 1 ms:
+/// 2π/(163 840·0.001) = 0.038349519697141 rad/s per count.
 const PER_COUNT: f32 = 0.038_349_52;
 
+/// The plain difference kind: speed = counts moved · PER_COUNT, across the 16-bit wrap
+/// in both directions, the mirrored left encoder counting down when forwards.
 #[test]
-fn speeds_follow_the_counts_across_the_wrap_with_mirrored_left_encoder() {
-    let config = AppConfig::<f32>::new(&AppParams::default()).unwrap();
-    assert!((config.speed_scale().resolution() - PER_COUNT).abs() < 1e-7);
+fn difference_speeds_follow_the_counts_across_the_wrap_with_mirrored_left_encoder() {
+    let mut params = AppParams::default();
+    params.encoder.estimator = EstimatorKind::Difference;
+    let config = AppConfig::<f32>::new(&params).unwrap();
+    assert!((config.encoder().count_speed() - PER_COUNT).abs() < 1e-7);
     let mut hw = Bench::new();
     hw.counts = Wheels::new(65_530, 3);
     let mut state = AppState::new(&config, hw.counts, hw.now);
@@ -46,12 +38,17 @@ fn speeds_follow_the_counts_across_the_wrap_with_mirrored_left_encoder() {
     let r = config.tick(&mut state, &mut hw, None);
     assert!((r.w.right - 10.0 * PER_COUNT).abs() < 1e-6, "{:?}", r.w);
     assert!((r.w.left - 10.0 * PER_COUNT).abs() < 1e-6, "{:?}", r.w);
+    assert_eq!(state.counts_moved(), Wheels::new(10, 10));
     // And back.
     hw.advance(Wheels::new(-300, 300), 1000);
     let r = config.tick(&mut state, &mut hw, None);
     assert!((r.w.right + 300.0 * PER_COUNT).abs() < 1e-5);
     assert!((r.w.left + 300.0 * PER_COUNT).abs() < 1e-5);
     assert_eq!(r.period_us, 1000);
+    // Half the counter either way is still read as such.
+    hw.advance(Wheels::new(32_767, -32_767), 1000);
+    config.tick(&mut state, &mut hw, None);
+    assert_eq!(state.counts_moved(), Wheels::new(32_767, 32_767));
 }
 
 #[test]

@@ -95,31 +95,76 @@ fn references_are_ignored_unless_running_or_if_not_finite() {
     assert_eq!(r.w_ref, Wheels::splat(25.0));
 }
 
-/// 40 rad/s at 0.0383495 rad/s per count is 1043.0 counts per tick.
+/// 40 rad/s at 0.0383495 rad/s per count is 1043.0 counts per tick. The limit applies
+/// to the estimate, which a wheel reaches by accelerating (here over 0.5 s), and to a
+/// count change of twice that (2086 counts) in a single period, however sudden (a
+/// reference every period keeps the command timeout away). Both
+/// wheels turn (a frozen one under drive would latch the stale fault); the right, a
+/// count faster, trips first.
 #[test]
 fn over_speed_latches_until_rearmed_at_a_safe_speed() {
+    const HOLD: Option<Command> = Some(Command::Reference {
+        w_ref: Wheels::new(0.0, 0.0),
+        w_ref_dot: Wheels::new(0.0, 0.0),
+    });
     let (config, mut state, mut hw) = setup(&AppParams::default());
     tick(&config, &mut state, &mut hw, STILL, Some(Command::Arm));
-    let r = tick(&config, &mut state, &mut hw, Wheels::new(1040, 0), None);
-    assert_eq!(r.mode, Mode::Running, "39.9 rad/s is allowed");
-    let r = tick(&config, &mut state, &mut hw, Wheels::new(1046, 0), None);
+    for k in 1..=500 {
+        let r = tick(
+            &config,
+            &mut state,
+            &mut hw,
+            Wheels::new(k * 1040 / 500, -k * 1039 / 500),
+            HOLD,
+        );
+        assert_eq!(r.mode, Mode::Running, "period {k}: {:?}", r.w);
+    }
+    for _ in 0..200 {
+        let r = tick(&config, &mut state, &mut hw, Wheels::new(1040, -1039), HOLD);
+        assert_eq!(r.mode, Mode::Running, "39.9 rad/s is allowed: {:?}", r.w);
+    }
+    let r = tick(&config, &mut state, &mut hw, Wheels::new(1040, -1039), HOLD);
+    assert!(
+        (r.w.right - 1040.0 * 0.038_349_52).abs() < 1e-3,
+        "{:?}",
+        r.w
+    );
+    // 40.1 rad/s: the estimate crosses the limit within its settling time.
+    let tripped = (0..100).find_map(|_| {
+        let r = tick(&config, &mut state, &mut hw, Wheels::new(1046, -1045), HOLD);
+        (r.mode != Mode::Running).then_some(r)
+    });
+    let r = tripped.unwrap_or_else(|| panic!("no over-speed at 40.1 rad/s"));
     assert_eq!(r.mode, Mode::Faulted(Fault::OverSpeed(Side::Right)));
+    assert!(r.w.right > 40.0, "{:?}", r.w);
     assert_eq!(hw.output, Some(DriveOutput::Brake));
     // Latched: slowing down does not clear it, references are ignored.
     let r = tick(&config, &mut state, &mut hw, STILL, Some(reference(1.0)));
     assert_eq!(r.mode, Mode::Faulted(Fault::OverSpeed(Side::Right)));
     assert_eq!(hw.output, Some(DriveOutput::Brake));
-    // Re-arming while a wheel (here the left, backwards) is over speed is refused…
+    for _ in 0..500 {
+        tick(&config, &mut state, &mut hw, STILL, None);
+    }
+    // Re-arming while a wheel (here the left, backwards) is over speed is refused: a
+    // jump of 2100 counts in one period trips on the count change alone.
     let r = tick(
         &config,
         &mut state,
         &mut hw,
-        Wheels::new(0, 2000),
+        Wheels::new(0, 2100),
         Some(Command::Arm),
+    );
+    assert!(
+        r.w.left.abs() < 40.0,
+        "the estimate lags the jump: {:?}",
+        r.w
     );
     assert_eq!(r.mode, Mode::Faulted(Fault::OverSpeed(Side::Left)));
     assert_eq!(hw.output, Some(DriveOutput::Brake));
-    // …and accepted once both are below the limit.
+    // …and accepted once both are below the limit (the estimate has settled).
+    for _ in 0..500 {
+        tick(&config, &mut state, &mut hw, Wheels::new(5, -5), None);
+    }
     let r = tick(
         &config,
         &mut state,

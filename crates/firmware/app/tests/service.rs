@@ -88,6 +88,45 @@ fn an_invalid_parameter_is_rejected_by_name_and_nothing_changes() {
     assert_eq!(*s.settings(), before);
 }
 
+/// The encoder group carries the estimator: a bad bandwidth is refused naming
+/// `encoder.bandwidth` and changes nothing; a good one reads back.
+#[test]
+fn the_estimator_is_set_through_the_encoder_group() {
+    use ndo_smc_protocol::link::EstimatorWire;
+    let (mut s, _) = start();
+    let before = *s.settings();
+    let Params::Encoder(mut encoder) = group_of(&before, ParamGroup::Encoder) else {
+        panic!()
+    };
+    assert_eq!(encoder.estimator, EstimatorWire::Observer);
+    assert_eq!(
+        (encoder.counts_per_rev, encoder.bandwidth),
+        (163_840, 100.0)
+    );
+    encoder.bandwidth = -3.0;
+    match rejection(s.handle(2, Request::SetParams(Params::Encoder(encoder)))) {
+        Rejection::Invalid(r) => assert!(r.contains("encoder.bandwidth"), "{r}"),
+        other => panic!("{other:?}"),
+    }
+    assert_eq!(*s.settings(), before);
+    encoder.bandwidth = 60.0;
+    encoder.estimator = EstimatorWire::Pll;
+    encoder.counts_per_rev = 1440;
+    let done = reply(s.handle(3, Request::SetParams(Params::Encoder(encoder))));
+    assert!(
+        matches!(done, BoardMessage::Ack { ack: Ack::Done, .. }),
+        "{done:?}"
+    );
+    assert_eq!(
+        group_of(s.settings(), ParamGroup::Encoder),
+        Params::Encoder(encoder)
+    );
+    assert_eq!(
+        s.settings().params.encoder.estimator,
+        ndo_smc::EstimatorKind::Pll
+    );
+}
+
 #[test]
 fn a_valid_parameter_is_applied_and_reads_back() {
     let (mut s, _) = start();

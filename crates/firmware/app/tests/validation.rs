@@ -76,6 +76,44 @@ fn motor_constants_are_checked() {
     );
 }
 
+/// The estimator's bandwidth is named `encoder.bandwidth`: not finite, not positive, or
+/// ω₀·T_s above 2 (2001 rad/s at 1 kHz); the difference kind has none to check. A
+/// resolution so coarse that over-speed would be under one count per period is refused
+/// on the over-speed limit, as before.
+#[test]
+fn estimator_fields_are_checked_by_name() {
+    use AppError::*;
+    use ndo_smc::EstimatorKind;
+    check(
+        |p| p.encoder.bandwidth = 0.0,
+        NonPositive(AppField::EstimatorBandwidth),
+    );
+    check(
+        |p| p.encoder.bandwidth = f32::NAN,
+        NonFinite(AppField::EstimatorBandwidth),
+    );
+    check(
+        |p| p.encoder.bandwidth = 2001.0,
+        OutOfRange(AppField::EstimatorBandwidth),
+    );
+    check(
+        |p| {
+            p.encoder.estimator = EstimatorKind::Pll;
+            p.encoder.bandwidth = -1.0;
+        },
+        NonPositive(AppField::EstimatorBandwidth),
+    );
+    assert_eq!(AppField::EstimatorBandwidth.name(), "encoder.bandwidth");
+    let mut p = AppParams::default();
+    p.encoder.estimator = EstimatorKind::Difference;
+    p.encoder.bandwidth = f32::NAN;
+    assert!(AppConfig::<f32>::new(&p).is_ok());
+    p.encoder.bandwidth = 1999.0;
+    p.encoder.estimator = EstimatorKind::Observer;
+    assert_eq!(AppConfig::<f32>::new(&p).err(), None);
+    assert!(AppConfig::<ndo_smc::I16F16>::new(&p).is_ok());
+}
+
 #[test]
 fn encoder_and_safety_fields_are_checked() {
     use AppError::*;

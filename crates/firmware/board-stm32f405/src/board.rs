@@ -59,7 +59,7 @@ impl Hardware for Stm32f405 {
 /// Sets both encoder timers' input filters to f_CK_INT, N = 8 (ICxF = 0b0011): an edge
 /// must hold for 8 timer clocks (95 ns at 84 MHz) to count, which rejects ringing on a
 /// long cable yet passes the fastest legitimate edges (40 rad/s over-speed limit ×
-/// 20 : 1 × 8192 counts per revolution ≈ 1 M edges/s, ≥ 1 µs apart).
+/// 163 840 counts per wheel revolution / 2π ≈ 1 M edges/s, ≥ 1 µs apart).
 pub fn filter_encoder_inputs() {
     // SAFETY: TIM3 and TIM4 are owned by the two `Qei`s, which never write CCMR1 after
     // `Qei::new`; this runs once in `init`, before any interrupt is enabled.

@@ -18,8 +18,9 @@ const B: f32 = 0.005;
 /// Wheel torque per volt and back-EMF damping at the wheel: the default motor
 /// (`ndo-smc-app`): 1 N m/V, 1 N m s/rad, 24 V supply.
 const SUPPLY_V: f32 = 24.0;
-/// Encoder counts per wheel radian: 8192 counts per motor revolution × 20 : 1 / 2π.
-const COUNTS_PER_RAD: f32 = 8192.0 * 20.0 / core::f32::consts::TAU;
+/// Encoder counts per wheel radian: the default encoder's 163 840 counts per wheel
+/// revolution (`encoder.counts_per_rev`) / 2π.
+const COUNTS_PER_RAD: f32 = 163_840.0 / core::f32::consts::TAU;
 
 /// Two wheels J·ẇ = τ − b·w, τ = V_s·duty − w, integrated over one control period at
 /// every `write_outputs`, read through encoder counts

@@ -35,8 +35,8 @@ impl SimDrive {
         let sign = |invert: bool| if invert { -1.0 } else { 1.0 };
         #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)] // 1000 µs, rounded
         let period_us = (params.period_s * 1.0e6 + 0.5) as u32;
-        #[allow(clippy::cast_precision_loss)] // 8192 · 20 is exact in f32
-        let counts = params.encoder.counts_per_rev as f32 * params.motor.gear_ratio;
+        #[allow(clippy::cast_precision_loss)] // 163 840 is exact in f32
+        let counts = params.encoder.counts_per_rev as f32;
         Self {
             w: Wheels::splat(0.0),
             position: Wheels::splat(0.0),

@@ -21,8 +21,9 @@ use ndo_smc_protocol::link::{ParamGroup, Params};
 
 use super::{Settings, apply_group, group_of};
 
-/// Version of the record layout and body; a record of another format is not read.
-pub const STORE_FORMAT: u16 = 1;
+/// Version of the record layout and body; a record of another format is not read
+/// (format 1 counted the encoder per motor revolution and had no speed estimator).
+pub const STORE_FORMAT: u16 = 2;
 /// Largest record \[bytes\]; a slot must hold at least this.
 pub const RECORD_MAX: usize = 256;
 

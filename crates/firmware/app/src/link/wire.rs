@@ -1,9 +1,11 @@
 //! `AppParams` ↔ the protocol's parameter groups, field for field.
 
-use ndo_smc::{Discretisation, ObserverGains, RobotParams, SmcGains, SwitchingLaw, Wheels};
+use ndo_smc::{
+    Discretisation, EstimatorKind, ObserverGains, RobotParams, SmcGains, SwitchingLaw, Wheels,
+};
 use ndo_smc_protocol::link::{
-    EncoderWire, GainsWire, LawWire, LinkLossWire, MotorWire, ObserverWire, ParamGroup, Params,
-    RobotWire, SafeOutputWire, SafetyWire, TelemetryWire,
+    EncoderWire, EstimatorWire, GainsWire, LawWire, LinkLossWire, MotorWire, ObserverWire,
+    ParamGroup, Params, RobotWire, SafeOutputWire, SafetyWire, TelemetryWire,
 };
 
 use super::Settings;
@@ -27,6 +29,12 @@ pub fn group_of(settings: &Settings, group: ParamGroup) -> Params {
         ParamGroup::Encoder => Params::Encoder(EncoderWire {
             counts_per_rev: p.encoder.counts_per_rev,
             invert: p.encoder.invert.into(),
+            estimator: match p.encoder.estimator {
+                EstimatorKind::Difference => EstimatorWire::Difference,
+                EstimatorKind::Pll => EstimatorWire::Pll,
+                EstimatorKind::Observer => EstimatorWire::Observer,
+            },
+            bandwidth: p.encoder.bandwidth,
         }),
         ParamGroup::Gains => Params::Gains(GainsWire {
             lambda: p.gains.lambda,
@@ -89,6 +97,12 @@ pub fn apply_group(settings: &Settings, params: &Params) -> Settings {
             p.encoder = EncoderParams {
                 counts_per_rev: e.counts_per_rev,
                 invert: Wheels::from(e.invert),
+                estimator: match e.estimator {
+                    EstimatorWire::Difference => EstimatorKind::Difference,
+                    EstimatorWire::Pll => EstimatorKind::Pll,
+                    EstimatorWire::Observer => EstimatorKind::Observer,
+                },
+                bandwidth: e.bandwidth,
             }
         }
         Params::Gains(g) => {

@@ -108,7 +108,7 @@ impl Plant {
         robot: &RobotParams,
         mass_scale: f64,
         motor: &MotorParams,
-        counts_per_rev: u32,
+        counts_per_rev: u32, // per wheel revolution
         period_us: u32,
     ) -> Self {
         let n = f64::from(motor.gear_ratio);
@@ -127,7 +127,7 @@ impl Plant {
             g_v,
             b_emf: g_v * n * f64::from(motor.back_emf_constant),
             supply: f64::from(motor.supply_voltage),
-            counts_per_rad: f64::from(counts_per_rev) * n / core::f64::consts::TAU,
+            counts_per_rad: f64::from(counts_per_rev) / core::f64::consts::TAU,
             motor_sign: [sign(motor.invert.right), sign(motor.invert.left)],
             // The bench mounts the encoders like the motors.
             encoder_sign: [sign(motor.invert.right), sign(motor.invert.left)],

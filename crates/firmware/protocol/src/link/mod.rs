@@ -31,8 +31,8 @@ pub use codec::{
 };
 pub use error::{LinkError, Rejection};
 pub use params::{
-    EncoderWire, GainsWire, LawWire, LinkLossWire, MotorWire, ObserverWire, ParamGroup, Params,
-    RobotWire, SafeOutputWire, SafetyWire, TelemetryWire,
+    EncoderWire, EstimatorWire, GainsWire, LawWire, LinkLossWire, MotorWire, ObserverWire,
+    ParamGroup, Params, RobotWire, SafeOutputWire, SafetyWire, TelemetryWire,
 };
 pub use reader::{BoardReader, HostReader};
 pub use reply::{Ack, BoardMessage, Identity, ParamsSource, Reason};
@@ -41,5 +41,6 @@ pub use session::{Incoming, Receiver, Session};
 pub use telemetry::{DriveState, FaultFlags, LinkCounters, Telemetry};
 
 /// Version of this wire format: the first byte of every frame. Version 1 was the
-/// one-way reference link without a version byte ([`crate::Message`]).
-pub const PROTOCOL_VERSION: u8 = 2;
+/// one-way reference link without a version byte ([`crate::Message`]); version 2 counted
+/// the encoder per motor revolution and had no speed estimator.
+pub const PROTOCOL_VERSION: u8 = 3;

@@ -97,7 +97,8 @@ impl Params {
                 m.supply_voltage,
                 m.max_duty,
             ]),
-            Params::Encoder(_) | Params::Telemetry(_) => true,
+            Params::Encoder(e) => e.bandwidth.is_finite(),
+            Params::Telemetry(_) => true,
             Params::Gains(g) => all(&[g.lambda, g.switching_gain, g.boundary_layer]),
             Params::Observer(o) => o.gain.is_finite(),
             Params::Safety(s) => all(&[
@@ -147,7 +148,8 @@ pub struct MotorWire {
     pub back_emf_constant: f32,
     /// R \[Ω\].
     pub resistance: f32,
-    /// N [–].
+    /// N = motor speed / wheel speed [–]: the motor's only (the encoder's resolution is
+    /// per wheel revolution).
     pub gear_ratio: f32,
     /// η [–].
     pub gear_efficiency: f32,
@@ -159,14 +161,31 @@ pub struct MotorWire {
     pub invert: [bool; 2],
 }
 
-/// Quadrature encoders.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+/// Quadrature encoders and the speed estimator that reads them.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub struct EncoderWire {
-    /// Counts per motor revolution (4 × lines).
+    /// Counts per wheel revolution after quadrature decoding (4 × lines × the gear ratio
+    /// between encoder and wheel) [1/rev].
     pub counts_per_rev: u32,
     /// Mirrored encoders `[right, left]`.
     pub invert: [bool; 2],
+    /// How the speed is estimated from the counts.
+    pub estimator: EstimatorWire,
+    /// The estimator's bandwidth ω₀ [rad/s] (unused by `Difference`).
+    pub bandwidth: f32,
+}
+
+/// The wheel-speed estimator.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub enum EstimatorWire {
+    /// Count change per period / T_s.
+    Difference,
+    /// Second-order tracking loop on the counted angle.
+    Pll,
+    /// Model-based observer on the counted angle and the applied torque.
+    Observer,
 }
 
 /// The switching term of the sliding-mode law.

@@ -95,7 +95,8 @@ pub struct Telemetry {
     pub state: DriveState,
     /// Latched faults and start-up flags.
     pub faults: FaultFlags,
-    /// Measured wheel speeds w [rad/s].
+    /// Estimated wheel speeds ŵ [rad/s]: the speed estimator's output from the encoder
+    /// counts (`encoder.estimator`), what the velocity law and the over-speed check read.
     pub w: [f32; 2],
     /// Raw encoder counters (16-bit, wrapping) \[counts\].
     pub counts: [u16; 2],
