@@ -174,8 +174,11 @@ fn another_version_is_named() {
             got: PROTOCOL_VERSION + 1
         })]
     );
-    let text = LinkError::Version { got: 3 }.to_string();
-    assert!(text.contains('3') && text.contains('2'), "{text}");
+    let text = LinkError::Version { got: 7 }.to_string();
+    assert!(
+        text.contains('7') && text.contains(&PROTOCOL_VERSION.to_string()),
+        "{text}"
+    );
 }
 
 #[test]
