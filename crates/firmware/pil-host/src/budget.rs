@@ -162,6 +162,43 @@ const LINK_ITEMS: [LinkItem; 5] = [
     },
 ];
 
+/// One measured speed-estimator run (`pil-host/src/estimator.rs`): the item name, the
+/// image it runs on and its index in the kernel's `estimator::RUNS`.
+struct EstimatorItem {
+    name: &'static str,
+    image: Image,
+    run: usize,
+    what: &'static str,
+}
+
+/// The board's estimator per call (both wheels): the M4F in f32, the M0 in Q16.16.
+const ESTIMATOR_ITEMS: [EstimatorItem; 4] = [
+    EstimatorItem {
+        name: "estimator_observer_f32_m4f",
+        image: Image::M4,
+        run: 0,
+        what: "speed estimator step, observer (default), f32, Cortex-M4F",
+    },
+    EstimatorItem {
+        name: "estimator_pll_f32_m4f",
+        image: Image::M4,
+        run: 1,
+        what: "speed estimator step, PLL, f32, Cortex-M4F",
+    },
+    EstimatorItem {
+        name: "estimator_observer_i16f16_m0",
+        image: Image::M0,
+        run: 2,
+        what: "speed estimator step, observer (default), I16F16, Cortex-M0",
+    },
+    EstimatorItem {
+        name: "estimator_pll_i16f16_m0",
+        image: Image::M0,
+        run: 3,
+        what: "speed estimator step, PLL, I16F16, Cortex-M0",
+    },
+];
+
 /// One item's budget.
 #[derive(Clone, Copy, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -394,6 +431,45 @@ pub fn run(
             );
         }
     }
+    let mut estimator_stats: BTreeMap<&Path, Vec<Stats>> = BTreeMap::new();
+    for item in &ESTIMATOR_ITEMS {
+        let (board, path) = images.get(item.image);
+        if !estimator_stats.contains_key(path) {
+            let overhead = match overheads.get(path) {
+                Some(o) => *o,
+                None => calibrate::overhead(board, path, plugin, work)?,
+            };
+            let stats = crate::estimator::measure(board, path, plugin, overhead, work)?;
+            estimator_stats.insert(path, stats);
+        }
+        let stats = *estimator_stats
+            .get(path)
+            .and_then(|s| s.get(item.run))
+            .ok_or("estimator: run not measured")?;
+        let limit = budget.items.get(item.name).copied();
+        let goal = limit.and_then(|l| l.goal);
+        let (verdict, goal_note, failure) = judge(&stats, limit);
+        if let Some(f) = failure {
+            failures.push(format!("{}: {f} ({})", item.name, budget_path.display()));
+        }
+        println!(
+            "{:<30} {:>6} {:>9.1} {:>6}  {verdict:<18} {goal_note:<18} {}",
+            item.name, stats.min, stats.mean, stats.max, item.what
+        );
+        items.insert(
+            item.name.to_owned(),
+            Measured {
+                what: item.what,
+                board: board.machine(),
+                controller: "speed-estimator",
+                probe: "estimator",
+                stats,
+                budget_max: limit.map(|l| l.max).unwrap_or_default(),
+                goal,
+                goal_met: goal.map(|g| stats.max <= g),
+            },
+        );
+    }
     let accuracy = accuracy.ok_or("no micromath measurement")?;
     println!(
         "micromath outer loop vs the core's trig over {} reference steps: max |Δw_ref| = {:.3e} rad/s, \
@@ -424,7 +500,8 @@ pub fn run(
     std::fs::write(out, json + "\n").map_err(|e| format!("{}: {e}", out.display()))?;
     // The SIL harness reads this file: check it with the harness's own reader.
     match ndo_smc_sil::verdict::budget::read_counts(out) {
-        Ok(Some(c)) if c.items.len() == ITEMS.len() + 2 * LINK_ITEMS.len() => {}
+        Ok(Some(c))
+            if c.items.len() == ITEMS.len() + 2 * LINK_ITEMS.len() + ESTIMATOR_ITEMS.len() => {}
         other => return Err(format!("the SIL cannot read {}: {other:?}", out.display())),
     }
     println!(
@@ -471,8 +548,21 @@ mod tests {
                 assert!(b.items.contains_key(&name), "{name}");
             }
         }
+        for item in &ESTIMATOR_ITEMS {
+            assert!(b.items.contains_key(item.name), "{}", item.name);
+            let run = ndo_smc_pil_kernel::estimator::RUNS[item.run];
+            let scalar = if item.name.contains("f32") {
+                ndo_smc_pil_kernel::ScalarKind::F32
+            } else {
+                ndo_smc_pil_kernel::ScalarKind::I16F16
+            };
+            assert_eq!(run.scalar, scalar, "{}", item.name);
+            assert!(item.name.contains(&run.kind.name().replace('-', "_")));
+        }
         // The stated goals, recorded as goals.
         let goal = |k: &str| b.items.get(k).and_then(|i| i.goal);
+        assert_eq!(goal("estimator_observer_f32_m4f"), Some(60));
+        assert_eq!(goal("estimator_observer_i16f16_m0"), Some(600));
         assert_eq!(goal("smc_ndo_f32_m4f"), Some(300));
         assert_eq!(goal("smc_ndo_i16f16_m0"), Some(1500));
         assert_eq!(goal("outer_velocity_micromath_m4f"), Some(1500));

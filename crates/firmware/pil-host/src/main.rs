@@ -25,6 +25,7 @@
 mod board;
 mod budget;
 mod calibrate;
+mod estimator;
 mod flood;
 mod image;
 mod inputs;

@@ -29,6 +29,8 @@
 //!   frame's encoding, each between the probe markers (see `period.rs`).
 //! - `<image> link-flood <schedule> <output> <tick|none>`: the same flood on the two-way
 //!   link: `link::Receiver`, then the control period of `period` (see `link_flood.rs`).
+//! - `<image> estimator <output>`: the board's speed estimator, each kind and scalar of
+//!   the kernel's runs, one call per window on a fixed wheel motion (see `estimator.rs`).
 //! - `<image>` alone: a short self test (what `cargo run` does).
 //!
 //! Every run ends with a semihosting exit: 0 on success, 1 on any error, panic or
@@ -40,6 +42,7 @@
 
 mod calibrate;
 mod drive;
+mod estimator;
 mod faults;
 mod flood;
 mod link_flood;
@@ -114,6 +117,16 @@ fn run(line: &str, console: &mut Console) -> bool {
                 false
             }
         },
+        (Some("estimator"), Some(output), None, None) => match estimator::run_all(output) {
+            Ok(n) => {
+                let _ = uwriteln!(console, "ndo-smc-pil: estimator ran {} steps", n);
+                true
+            }
+            Err(e) => {
+                let _ = uwriteln!(console, "ndo-smc-pil: estimator failed: {}", e.as_str());
+                false
+            }
+        },
         (None, None, None, None) => {
             let ok = selftest::run();
             calibrate::nop_blocks();
@@ -124,7 +137,7 @@ fn run(line: &str, console: &mut Console) -> bool {
         _ => {
             let _ = uwriteln!(
                 console,
-                "ndo-smc-pil: usage: <image> [replay <input> <output> | lockstep | calibrate | systick | fault | watchdog hang|fed <periods> | flood <schedule> <output> tick|link|none | link-flood <schedule> <output> tick|none | period <output>]"
+                "ndo-smc-pil: usage: <image> [replay <input> <output> | lockstep | calibrate | systick | fault | watchdog hang|fed <periods> | flood <schedule> <output> tick|link|none | link-flood <schedule> <output> tick|none | period <output> | estimator <output>]"
             );
             false
         }
