@@ -18,14 +18,14 @@ const B: f32 = 0.005;
 /// Wheel torque per volt and back-EMF damping at the wheel: the default motor
 /// (`ndo-smc-app`): 1 N m/V, 1 N m s/rad, 24 V supply.
 const SUPPLY_V: f32 = 24.0;
-/// Encoder counts per wheel radian: the default encoder's 163 840 counts per wheel
-/// revolution (`encoder.counts_per_rev`) / 2π.
-const COUNTS_PER_RAD: f32 = 163_840.0 / core::f32::consts::TAU;
+/// The default encoder's counts per wheel revolution (`encoder.counts_per_rev`).
+const DEFAULT_COUNTS_PER_REV: u32 = 163_840;
 
 /// Two wheels J·ẇ = τ − b·w, τ = V_s·duty − w, integrated over one control period at
 /// every `write_outputs`, read through encoder counts
 /// as the QEI would count them (left encoder and motor mounted mirrored, as the
-/// default parameters say).
+/// default parameters say), at the resolution `encoder.counts_per_rev` says (as if the
+/// encoder fitted were the one configured; [`Emulated::fit_encoder`]).
 pub struct Emulated {
     /// TIM5 counting microseconds.
     pub clock: TIM5,
@@ -33,6 +33,10 @@ pub struct Emulated {
     angle: [f32; 2],
     duty: [f32; 2],
     period_s: f32,
+    counts_per_rev: u32,
+    counts_per_rad: f32,
+    /// Added to each counter so that a change of resolution does not move it \[counts\].
+    offset: [i32; 2],
 }
 
 impl Emulated {
@@ -44,7 +48,35 @@ impl Emulated {
             angle: [0.0; 2],
             duty: [0.0; 2],
             period_s,
+            counts_per_rev: DEFAULT_COUNTS_PER_REV,
+            counts_per_rad: per_rad(DEFAULT_COUNTS_PER_REV),
+            offset: [0; 2],
         }
+    }
+
+    /// Fits an encoder of `counts_per_rev` counts per wheel revolution; the counters
+    /// keep their readings (a resolution set at run time is not a jump of the wheel).
+    pub fn fit_encoder(&mut self, counts_per_rev: u32) {
+        if counts_per_rev == self.counts_per_rev || counts_per_rev == 0 {
+            return;
+        }
+        let before = self.raw();
+        self.counts_per_rev = counts_per_rev;
+        self.counts_per_rad = per_rad(counts_per_rev);
+        let after = self.raw();
+        self.offset = [0, 1].map(|i| {
+            let (b, a) = (before.get(i).copied(), after.get(i).copied());
+            let o = self.offset.get(i).copied().unwrap_or(0);
+            o.wrapping_add(b.unwrap_or(0).wrapping_sub(a.unwrap_or(0)))
+        });
+    }
+
+    /// The counts of the wheel angles at the current resolution, without the offset
+    /// (the left mirrored).
+    fn raw(&self) -> [i32; 2] {
+        #[allow(clippy::cast_possible_truncation)] // wraps like the 16-bit counter below
+        let count = |a: f32| (a * self.counts_per_rad) as i32;
+        [count(self.angle[0]), count(-self.angle[1])]
     }
 
     fn advance(&mut self, dt: f32) {
@@ -62,9 +94,11 @@ impl Emulated {
 
 impl Hardware for Emulated {
     fn read_encoders(&mut self) -> Wheels<u16> {
+        let [r, l] = self.raw();
+        let [or, ol] = self.offset;
         #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)] // wrapping 16-bit
-        let count = |a: f32| (a * COUNTS_PER_RAD) as i32 as u16;
-        Wheels::new(count(self.angle[0]), count(-self.angle[1]))
+        let counter = |c: i32, o: i32| c.wrapping_add(o) as u16;
+        Wheels::new(counter(r, or), counter(l, ol))
     }
 
     fn write_outputs(&mut self, output: DriveOutput) {
@@ -85,4 +119,11 @@ impl Hardware for Emulated {
     fn now_us(&mut self) -> u32 {
         self.clock.cnt().read().bits()
     }
+}
+
+/// Counts per wheel radian of an encoder of `counts_per_rev` counts per revolution.
+fn per_rad(counts_per_rev: u32) -> f32 {
+    #[allow(clippy::cast_precision_loss)] // a resolution, rounded to f32
+    let counts = counts_per_rev as f32;
+    counts / core::f32::consts::TAU
 }

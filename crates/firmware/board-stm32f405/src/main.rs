@@ -292,6 +292,11 @@ mod app {
         telemetry_dropped: &mut u32,
     ) {
         let dropped = *telemetry_dropped;
+        // The emulated wheels carry the encoder the parameters describe.
+        #[cfg(feature = "emulation")]
+        drive
+            .board
+            .fit_encoder(drive.service.settings().params.encoder.counts_per_rev);
         let period = link::control_period(
             &mut drive.service,
             &mut drive.board,

@@ -346,5 +346,39 @@ fn run(transport: TcpTransport, o: &mut Outcome) -> Result<(), HostError> {
         format!("{:?}, w {:?}", t.state, t.w),
     );
     c.disarm()?;
+
+    // A coarse encoder, 1440 counts per wheel revolution (360 lines on the axle), set at
+    // rest (the emulated wheels then carry it): arms and drives without an over-speed
+    // fault, on the speed estimator's reading.
+    let rest = Instant::now();
+    while rest.elapsed() < Duration::from_millis(500) {
+        c.pump(Duration::from_millis(20))?;
+    }
+    let Params::Encoder(mut encoder) = c.get(ParamGroup::Encoder)? else {
+        return Err(HostError::Unexpected {
+            what: "get encoder".to_owned(),
+            answer: String::new(),
+        });
+    };
+    encoder.counts_per_rev = 1440;
+    c.set(Params::Encoder(encoder))?;
+    c.arm()?;
+    let t = drive(&mut c, [5.0, 4.0], 1.5)?;
+    o.check(
+        t.state == DriveState::Running
+            && (t.w[0] - 5.0).abs() < 0.5
+            && (t.w[1] - 4.0).abs() < 0.5
+            && !t.faults.has(FaultFlags::OVER_SPEED_RIGHT)
+            && !t.faults.has(FaultFlags::OVER_SPEED_LEFT),
+        "1440 counts per wheel revolution: arm and drive 5 / 4 rad/s",
+        format!(
+            "state {:?}, w {:?}, torque {:?}, flags {}",
+            t.state,
+            t.w,
+            t.torque,
+            fault_names(t.faults)
+        ),
+    );
+    c.disarm()?;
     Ok(())
 }
