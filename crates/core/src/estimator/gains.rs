@@ -6,42 +6,94 @@
 //! estimator predicts x⁻ = A·x and corrects x = x⁻ + L·(y − C·x⁻), so its error obeys
 //! e_{k+1} = (I − L·C)·A·e_k. Ackermann's formula for the pair (A, C·A) places every
 //! eigenvalue of that matrix at z = exp(−ω₀·T_s): L = φ(A)·O⁻¹·eₙ with φ(A) = (A − z·I)ⁿ
-//! and O = [C·A; C·A²; …; C·Aⁿ].
-
-// f64 matrix products of a builder, not of the step: nalgebra's operators on floats
-// cannot overflow into a panic.
-#![allow(clippy::arithmetic_side_effects)]
-
-use nalgebra::{Matrix2, Matrix3, Vector2, Vector3};
+//! and O = [C·A; C·A²; …; C·Aⁿ], here in closed form (the tests check it against the
+//! matrices).
 
 /// [l_angle, l_speed] of the two-state tracking loop (angle, speed) with a double pole
-/// at `z` (per period: l_angle dimensionless, l_speed per period).
+/// at `z` (per period: l_angle dimensionless, l_speed per period): Ackermann's formula
+/// in closed form, l = [1 − z², (1 − z)²].
 pub(crate) fn two_state(z: f64) -> Option<[f64; 2]> {
-    let a = Matrix2::new(1.0, 1.0, 0.0, 1.0);
-    let shifted = a - Matrix2::identity() * z;
-    let c = |m: Matrix2<f64>| m.row(0).into_owned();
-    let a2 = a * a;
-    let o = Matrix2::from_rows(&[c(a), c(a2)]);
-    let l = shifted * shifted * o.try_inverse()? * Vector2::new(0.0, 1.0);
-    Some([l.x, l.y])
+    let w = 1.0 - z;
+    Some([1.0 - z * z, w * w])
 }
 
 /// [l_angle, l_speed, l_accel] of the three-state observer (angle, speed, disturbance
-/// acceleration) with a triple pole at `z`.
+/// acceleration) with a triple pole at `z`: Ackermann's formula in closed form,
+/// l = [1 − z³, 3/2·(1 − z)²·(1 + z), (1 − z)³].
 pub(crate) fn three_state(z: f64) -> Option<[f64; 3]> {
-    let a = Matrix3::new(1.0, 1.0, 0.5, 0.0, 1.0, 1.0, 0.0, 0.0, 1.0);
-    let shifted = a - Matrix3::identity() * z;
-    let c = |m: Matrix3<f64>| m.row(0).into_owned();
-    let a2 = a * a;
-    let a3 = a2 * a;
-    let o = Matrix3::from_rows(&[c(a), c(a2), c(a3)]);
-    let l = shifted * shifted * shifted * o.try_inverse()? * Vector3::new(0.0, 0.0, 1.0);
-    Some([l.x, l.y, l.z])
+    let w = 1.0 - z;
+    Some([1.0 - z * z * z, 1.5 * w * w * (1.0 + z), w * w * w])
 }
 
 #[cfg(test)]
 mod tests {
+    // f64 matrix products of a test: nalgebra's operators on floats cannot overflow.
+    #![allow(clippy::arithmetic_side_effects)]
+
     use super::*;
+    use nalgebra::{Matrix2, Matrix3, Vector2, Vector3};
+
+    /// Ackermann's formula as matrices, the closed forms' reference.
+    fn ackermann_two(z: f64) -> Option<[f64; 2]> {
+        let a = Matrix2::new(1.0, 1.0, 0.0, 1.0);
+        let shifted = a - Matrix2::identity() * z;
+        let c = |m: Matrix2<f64>| m.row(0).into_owned();
+        let o = Matrix2::from_rows(&[c(a), c(a * a)]);
+        let l = shifted * shifted * o.try_inverse()? * Vector2::new(0.0, 1.0);
+        Some([l.x, l.y])
+    }
+
+    fn ackermann_three(z: f64) -> Option<[f64; 3]> {
+        let a = Matrix3::new(1.0, 1.0, 0.5, 0.0, 1.0, 1.0, 0.0, 0.0, 1.0);
+        let shifted = a - Matrix3::identity() * z;
+        let c = |m: Matrix3<f64>| m.row(0).into_owned();
+        let a2 = a * a;
+        let o = Matrix3::from_rows(&[c(a), c(a2), c(a2 * a)]);
+        let l = shifted * shifted * shifted * o.try_inverse()? * Vector3::new(0.0, 0.0, 1.0);
+        Some([l.x, l.y, l.z])
+    }
+
+    /// The closed forms give the matrix formula's gains as the estimators hold them: the
+    /// same f32 and Q16.16 coefficients at every bandwidth from 1 to 2000 rad/s in steps
+    /// of 1 rad/s, at 10 kHz, 1 kHz and 100 Hz (where ω₀·T_s ≤ 2).
+    #[test]
+    fn the_closed_forms_quantise_like_the_matrix_formula() {
+        use crate::scalar::quantise;
+        use crate::{Field, I16F16};
+        let f = Field::EstimatorBandwidth;
+        let same = |a: f64, b: f64| {
+            assert!((a - b).abs() <= 1e-12 * (1.0 + a.abs()), "{a} {b}");
+            assert_eq!(
+                quantise::<f32>(a, f).ok(),
+                quantise::<f32>(b, f).ok(),
+                "{a} {b}"
+            );
+            assert_eq!(
+                quantise::<I16F16>(a, f).ok(),
+                quantise::<I16F16>(b, f).ok(),
+                "{a} {b}"
+            );
+        };
+        for ts in [1.0e-4f64, 1.0e-3, 1.0e-2] {
+            for bw in 1..=2000 {
+                let x = f64::from(bw) * ts;
+                if x > 2.0 {
+                    break;
+                }
+                let z = libm::exp(-x);
+                for (a, b) in three_state(z)
+                    .unwrap()
+                    .iter()
+                    .zip(ackermann_three(z).unwrap())
+                {
+                    same(*a, b);
+                }
+                for (a, b) in two_state(z).unwrap().iter().zip(ackermann_two(z).unwrap()) {
+                    same(*a, b);
+                }
+            }
+        }
+    }
 
     /// Cayley–Hamilton: the error matrix has every eigenvalue at z iff (M − z·I)ⁿ = 0.
     #[test]
