@@ -20,7 +20,8 @@ use ndo_smc_protocol::link::{
 /// Control rate of the simulated board \[Hz\].
 pub const CONTROL_HZ: u32 = 1000;
 
-/// Two wheels: J·ẇ = τ − b·w − τ_load, τ from the duty through the default motor
+/// Two wheels of the default robot: M·ẇ = τ − b·w − τ_load with the coupled wheel-space
+/// inertia of the controller's model, τ from the duty through the default motor
 /// (1 N m/V at the wheel, 1 N m s/rad back-EMF, 24 V), encoders at the default 163 840
 /// counts per wheel revolution (`encoder.counts_per_rev`).
 #[derive(Clone, Debug)]
@@ -41,8 +42,12 @@ impl Default for SimWheels {
     }
 }
 
-/// Reflected inertia per wheel [kg m²] (the 15 kg robot's share plus the wheel's).
-const J: f64 = 0.02;
+/// M⁻¹ [1/(kg m²)] of the paper's 15 kg robot: M = Tᵀ·diag(m, I)·T + I_w·I₂, T = [[r/2,
+/// r/2], [r/b, −r/b]] = [[0.286875, −0.260625], [−0.260625, 0.286875]] kg m².
+const INERTIA_INV: [[f64; 2]; 2] = [
+    [19.960_861_056_751_42, 18.134_377_038_486_58],
+    [18.134_377_038_486_58, 19.960_861_056_751_42],
+];
 /// Viscous friction [N m s/rad].
 const B: f64 = 0.005;
 /// Counts per wheel radian: 163 840 counts per wheel revolution / 2π.
@@ -64,11 +69,14 @@ impl SimWheels {
     pub fn advance(&mut self, dt_us: u32) {
         let dt = f64::from(dt_us) * 1e-6 / 10.0;
         for _ in 0..10 {
+            let mut net = [0.0; 2];
             for i in 0..2 {
                 // Wheel coordinates: the left bridge is mirrored (`motor.invert.left`).
                 let duty = if i == 1 { -self.duty[i] } else { self.duty[i] };
-                let torque = 24.0 * duty - self.w[i];
-                let acc = (torque - B * self.w[i] - self.load[i]) / J;
+                net[i] = 24.0 * duty - self.w[i] - B * self.w[i] - self.load[i];
+            }
+            for i in 0..2 {
+                let acc = INERTIA_INV[i][0] * net[0] + INERTIA_INV[i][1] * net[1];
                 self.w[i] += acc * dt;
                 self.angle[i] += self.w[i] * dt;
             }

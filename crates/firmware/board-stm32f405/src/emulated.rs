@@ -11,8 +11,10 @@ use stm32f4xx_hal::pac::TIM5;
 /// The parameter store's stand-in: two RAM slots, blank at every start.
 pub type StoreFlash = RamFlash<RECORD_MAX>;
 
-/// Reflected inertia per wheel [kg m²].
-const J: f32 = 0.02;
+/// Wheel-space inertia M⁻¹ [1/(kg m²)] of the default robot (the paper's, 15 kg): M =
+/// Tᵀ·diag(m, I)·T + I_w·I₂ with T = [[r/2, r/2], [r/b, −r/b]] gives M = [[0.286875,
+/// −0.260625], [−0.260625, 0.286875]] kg m², the coupled inertia the controller's model has.
+const INERTIA_INV: [[f32; 2]; 2] = [[19.960_861, 18.134_377], [18.134_377, 19.960_861]];
 /// Viscous friction [N m s/rad].
 const B: f32 = 0.005;
 /// Wheel torque per volt and back-EMF damping at the wheel: the default motor
@@ -21,7 +23,8 @@ const SUPPLY_V: f32 = 24.0;
 /// The default encoder's counts per wheel revolution (`encoder.counts_per_rev`).
 const DEFAULT_COUNTS_PER_REV: u32 = 163_840;
 
-/// Two wheels J·ẇ = τ − b·w, τ = V_s·duty − w, integrated over one control period at
+/// Two wheels of the default robot M·ẇ = τ − b·w, τ = V_s·duty − w, integrated over one
+/// control period at
 /// every `write_outputs`, read through encoder counts
 /// as the QEI would count them (left encoder and motor mounted mirrored, as the
 /// default parameters say), at the resolution `encoder.counts_per_rev` says (as if the
@@ -80,13 +83,20 @@ impl Emulated {
     }
 
     fn advance(&mut self, dt: f32) {
-        // Four Euler substeps: at 1 kHz, dt/4 = 250 µs ≪ J / (1 + b) = 20 ms.
+        // Four Euler substeps: at 1 kHz, dt/4 = 250 µs ≪ the fastest time constant, the
+        // common mode's (M·[1, 1] = 0.026 kg m² against 1 + b N m s/rad: 26 ms).
         let h = dt / 4.0;
         for _ in 0..4 {
-            for i in 0..2 {
-                let torque = SUPPLY_V * self.duty[i] - self.w[i];
-                self.w[i] += (torque - B * self.w[i]) / J * h;
-                self.angle[i] += self.w[i] * h;
+            let net = [0, 1].map(|i| {
+                let (d, w) = (self.duty.get(i).copied(), self.w.get(i).copied());
+                let (d, w) = (d.unwrap_or(0.0), w.unwrap_or(0.0));
+                SUPPLY_V * d - w - B * w
+            });
+            let [[a, b], [c, d]] = INERTIA_INV;
+            let acc = [a * net[0] + b * net[1], c * net[0] + d * net[1]];
+            for ((w, angle), acc) in self.w.iter_mut().zip(self.angle.iter_mut()).zip(acc) {
+                *w += acc * h;
+                *angle += *w * h;
             }
         }
     }
