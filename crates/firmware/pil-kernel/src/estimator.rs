@@ -73,9 +73,9 @@ impl Motion {
 
     /// The next step's counter readings and the torque applied before it \[N m\]
     /// (multiples of 1/16 N m, exact in both scalar types).
-    pub fn next(&mut self) -> (Wheels<u16>, Wheels<f32>) {
+    pub fn step(&mut self) -> (Wheels<u16>, Wheels<f32>) {
         let v = Self::speed(self.k);
-        let flicker = if self.k >= 1750 && self.k % 2 == 0 {
+        let flicker = if self.k >= 1750 && self.k.is_multiple_of(2) {
             256
         } else {
             0
@@ -125,7 +125,7 @@ pub fn run<S: WireScalar, W: Window, E: From<ConfigError>>(
     let mut motion = Motion::default();
     let mut state = estimator.reset(Wheels::<u16>::new(0, 0));
     for _ in 0..STEPS {
-        let (counts, torque) = motion.next();
+        let (counts, torque) = motion.step();
         let torque = torque.map(S::from_f32);
         let estimate = window.measure((counts, torque), |(c, t)| estimator.step(&mut state, c, t));
         out([estimate.w.right.to_word(), estimate.w.left.to_word()])?;
@@ -135,6 +135,7 @@ pub fn run<S: WireScalar, W: Window, E: From<ConfigError>>(
 
 #[cfg(test)]
 mod tests {
+    #![allow(clippy::unwrap_used)]
     extern crate std;
     use super::*;
     use crate::law::Unmeasured;
@@ -145,7 +146,7 @@ mod tests {
         let mut last = Wheels::new(0u16, 0u16);
         let (mut wraps, mut largest) = (0, 0i32);
         for _ in 0..STEPS {
-            let (c, _) = m.next();
+            let (c, _) = m.step();
             let moved = i32::from(c.right.wrapping_sub(last.right).cast_signed());
             largest = largest.max(moved.abs());
             wraps += i32::from(
@@ -185,6 +186,7 @@ mod tests {
                 w.push(f32::from_bits(x[0]));
                 Ok(())
             });
-        assert!((w[499] - 19.9).abs() < 0.6, "{}", w[499]);
+        let top = w.get(499).copied().unwrap_or(f32::NAN);
+        assert!((top - 19.9).abs() < 0.6, "{top}");
     }
 }
