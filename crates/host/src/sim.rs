@@ -68,17 +68,14 @@ impl SimWheels {
     /// Advances the wheels by one control period `dt_us` \[µs\] (10 Euler substeps).
     pub fn advance(&mut self, dt_us: u32) {
         let dt = f64::from(dt_us) * 1e-6 / 10.0;
+        // Wheel coordinates: the left bridge is mirrored (`motor.invert.left`).
+        let duty = [self.duty[0], -self.duty[1]];
         for _ in 0..10 {
-            let mut net = [0.0; 2];
-            for i in 0..2 {
-                // Wheel coordinates: the left bridge is mirrored (`motor.invert.left`).
-                let duty = if i == 1 { -self.duty[i] } else { self.duty[i] };
-                net[i] = 24.0 * duty - self.w[i] - B * self.w[i] - self.load[i];
-            }
-            for i in 0..2 {
-                let acc = INERTIA_INV[i][0] * net[0] + INERTIA_INV[i][1] * net[1];
-                self.w[i] += acc * dt;
-                self.angle[i] += self.w[i] * dt;
+            let net = [0, 1].map(|i| 24.0 * duty[i] - self.w[i] - B * self.w[i] - self.load[i]);
+            let acc = INERTIA_INV.map(|row| row[0] * net[0] + row[1] * net[1]);
+            for ((w, angle), acc) in self.w.iter_mut().zip(&mut self.angle).zip(acc) {
+                *w += acc * dt;
+                *angle += *w * dt;
             }
         }
         self.now_us = self.now_us.wrapping_add(dt_us);
