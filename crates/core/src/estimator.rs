@@ -242,7 +242,7 @@ impl<S: Scalar> SpeedEstimator<S> {
             // frame moved to the new count.
             let drive = sub(torque, scale(self.viscous, state.speed));
             let a = add(mat_vec(&self.inertia_inv, drive), state.accel);
-            let angle = add(state.angle, add(state.speed, scale(self.half, a)));
+            let angle = add(state.angle, add(state.speed, a.map(S::half)));
             let angle = sub(angle, delta);
             let speed = add(state.speed, a);
             // The true angle is in [0, 1) counts of the new frame: correct by the

@@ -68,6 +68,11 @@ pub trait Scalar: Copy + PartialOrd + PartialEq + Default + core::fmt::Debug {
     fn mul(self, rhs: Self) -> Self;
     /// `−self` (saturating for fixed point).
     fn neg(self) -> Self;
+    /// `self · ½`, bit for bit what `mul` by one half gives (exact in `f32` but for
+    /// subnormals; the fixed-point product's floor, an arithmetic shift).
+    fn half(self) -> Self {
+        self.mul(Self::from_f64(0.5))
+    }
 
     /// `self` limited to `[lo, hi]`; callers guarantee `lo ≤ hi`.
     fn clamp_to(self, lo: Self, hi: Self) -> Self {

@@ -56,6 +56,10 @@ impl Scalar for I16F16 {
         let product = self.saturating_mul(rhs);
         product
     }
+    fn half(self) -> Self {
+        // x · 0x8000 / 2¹⁶ rounded toward −∞ is x >> 1; it cannot saturate.
+        I16F16::from_bits(self.to_bits().wrapping_shr(1))
+    }
     fn neg(self) -> Self {
         self.saturating_neg()
     }
@@ -141,8 +145,24 @@ mod tests {
         }
     }
 
+    #[test]
+    fn half_is_the_product_by_one_half_on_every_edge() {
+        let one_half = I16F16::from_bits(0x8000);
+        for a in EDGES {
+            let x = I16F16::from_bits(a);
+            assert_eq!(Scalar::half(x), x.saturating_mul(one_half), "{a:#x}");
+            assert_eq!(Scalar::half(x), split_mul(x, one_half), "{a:#x}");
+        }
+    }
+
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(20_000))]
+        #[test]
+        fn half_is_the_product_by_one_half(a in any::<i32>()) {
+            let x = I16F16::from_bits(a);
+            prop_assert_eq!(Scalar::half(x), x.saturating_mul(I16F16::from_bits(0x8000)));
+        }
+
         #[test]
         fn split_product_equals_fixed(a in any::<i32>(), b in any::<i32>()) {
             let (x, y) = (I16F16::from_bits(a), I16F16::from_bits(b));
