@@ -18,17 +18,17 @@ const WRAP: f64 = 65_536.0;
 /// Counts per wheel radian and direction of each encoder.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct EncoderScale {
-    /// Counts per wheel radian: counts per motor revolution × gear ratio / 2π.
+    /// Counts per wheel radian: counts per wheel revolution / 2π.
     pub counts_per_rad: f64,
     /// Per wheel `[right, left]`: `true` if the count decreases when the wheel turns forwards.
     pub invert: [bool; 2],
 }
 
 impl EncoderScale {
-    /// From the board's encoder resolution \[counts per motor revolution\] and gear ratio.
-    pub fn new(counts_per_rev: u32, gear_ratio: f64, invert: [bool; 2]) -> Self {
+    /// From the board's encoder resolution \[counts per wheel revolution\].
+    pub fn new(counts_per_rev: u32, invert: [bool; 2]) -> Self {
         Self {
-            counts_per_rad: f64::from(counts_per_rev) * gear_ratio / std::f64::consts::TAU,
+            counts_per_rad: f64::from(counts_per_rev) / std::f64::consts::TAU,
             invert,
         }
     }
@@ -119,7 +119,7 @@ mod tests {
 
     #[test]
     fn fast_wheels_and_lost_samples_unwrap_to_the_true_angle() {
-        let scale = EncoderScale::new(8192, 20.0, [false, true]);
+        let scale = EncoderScale::new(8192 * 20, [false, true]);
         let mut angles = WheelAngles::new(scale);
         // 30 rad/s forward on the right, 20 rad/s backward on the left, samples every
         // 20 ms with every third lost: 0.6 rad = 15 600 counts, 1.2 rad over a gap.
@@ -143,7 +143,7 @@ mod tests {
     fn without_the_speeds_a_long_gap_is_ambiguous() {
         // 2 rad (52 152 counts) in one gap: with the speeds it unwraps, with the speeds
         // reported as zero the unwrap can only take the nearest reading, a wrap off.
-        let scale = EncoderScale::new(8192, 20.0, [false, false]);
+        let scale = EncoderScale::new(8192 * 20, [false, false]);
         let mut with = WheelAngles::new(scale);
         with.update(&sample(0, [0.0; 2], [50.0; 2], &scale));
         let got = with.update(&sample(40_000, [2.0, 2.0], [50.0; 2], &scale));

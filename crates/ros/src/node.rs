@@ -116,11 +116,7 @@ impl Driver {
             wheel_radius: f64::from(board.robot.wheel_radius),
             track_width: f64::from(board.robot.track_width),
         });
-        let scale = EncoderScale::new(
-            board.counts_per_rev,
-            f64::from(board.motor.gear_ratio),
-            board.encoder_invert,
-        );
+        let scale = EncoderScale::new(board.counts_per_rev, board.encoder_invert);
         let limiter = Limiter::new(
             AxisLimits {
                 velocity: params.max_linear_velocity,

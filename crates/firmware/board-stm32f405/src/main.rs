@@ -295,6 +295,11 @@ mod app {
         if let Some(generation) = crate::link::take_saved() {
             drive.service.stored(generation);
         }
+        // The emulated wheels carry the encoder the parameters describe.
+        #[cfg(feature = "emulation")]
+        drive
+            .board
+            .fit_encoder(drive.service.settings().params.encoder.counts_per_rev);
         let period = link::control_period(
             &mut drive.service,
             &mut drive.board,

@@ -4,8 +4,8 @@
 //!
 //! Per control period: the bridges' duty becomes the motor voltage (polarity undone with
 //! `motor.invert`), the plant advances one RK4 period, and the wheel angles become 16-bit
-//! counter readings (`encoder.counts_per_rev` × `motor.gear_ratio` per wheel revolution,
-//! negated where `encoder.invert`). When the board's parameters change, the plant is
+//! counter readings (`encoder.counts_per_rev` per wheel revolution, negated where
+//! `encoder.invert`). When the board's parameters change, the plant is
 //! rebuilt on the new values from the current pose, speeds and angles.
 
 use ndo_smc_app::{AppParams, DriveOutput, Hardware, Wheels};
@@ -173,8 +173,7 @@ fn build(
 impl Hardware for SimRobot {
     fn read_encoders(&mut self) -> Wheels<u16> {
         let e = &self.params.encoder;
-        let per_rad = f64::from(e.counts_per_rev) * f64::from(self.params.motor.gear_ratio)
-            / std::f64::consts::TAU;
+        let per_rad = f64::from(e.counts_per_rev) / std::f64::consts::TAU;
         let angles = self.wheel_angles();
         #[allow(clippy::cast_possible_truncation)] // a wrapping 16-bit counter
         let count = |angle: f64, invert: bool| {
@@ -257,6 +256,6 @@ mod tests {
         p.encoder.counts_per_rev = 4096;
         r.follow(&p);
         assert_eq!(r.wheel_angles(), angles);
-        assert_eq!(r.read_encoders().right, expect(angles[0] / 2.0));
+        assert_eq!(r.read_encoders().right, expect(angles[0] / 40.0));
     }
 }
