@@ -56,6 +56,7 @@ fn new_scenario(out: &Path) {
         path: None,
         waypoints: vec![Points(vec![[0.0, 0.0], [2.0, 0.0], [2.0, 1.5], [0.0, 1.5]])],
         speed: Some(0.4),
+        encoder_counts: None,
     })
     .unwrap();
 }

@@ -198,6 +198,8 @@ pub fn control_output(o: &Output, scalar: ScalarKind) -> ControlOutput {
             ScalarKind::F32 => as_f32::<f32>(o),
             ScalarKind::I16F16 => as_f32::<I16F16>(o),
         },
+        // The image runs the cascade on measured speeds (replay, lockstep): no estimate.
+        w_estimate: None,
     }
 }
 
