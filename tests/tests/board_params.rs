@@ -44,10 +44,11 @@ fn load_and_check(scenario: &Scenario, preset: &str) {
     let doc: toml::Table = toml::from_str(&text).unwrap();
     let (mut client, board) = connect();
     let groups = load::groups(&doc).unwrap();
-    assert_eq!(
-        groups.iter().map(|(g, _)| *g).collect::<Vec<_>>(),
-        [ParamGroup::Robot, ParamGroup::Gains, ParamGroup::Observer]
-    );
+    let mut want = vec![ParamGroup::Robot];
+    want.extend(expected.motor.map(|_| ParamGroup::Motor));
+    want.extend(expected.encoder.map(|_| ParamGroup::Encoder));
+    want.extend([ParamGroup::Gains, ParamGroup::Observer]);
+    assert_eq!(groups.iter().map(|(g, _)| *g).collect::<Vec<_>>(), want);
     let mut merged = Vec::new();
     for (group, table) in &groups {
         let current = client.get(*group).unwrap();
@@ -102,6 +103,40 @@ fn check(p: &BoardParams, client: &mut Client<PipeEnd>, preset: &str) {
         (true, p.observer.gain, p.observer.forward_euler),
         "{preset}: observer"
     );
+    if let Some(want) = p.encoder {
+        let Params::Encoder(e) = client.get(ParamGroup::Encoder).unwrap() else {
+            panic!()
+        };
+        assert_eq!(
+            (e.counts_per_rev, e.estimator, e.bandwidth),
+            (want.counts_per_rev, want.estimator, want.bandwidth),
+            "{preset}: encoder"
+        );
+    }
+    if let Some(want) = p.motor {
+        let Params::Motor(m) = client.get(ParamGroup::Motor).unwrap() else {
+            panic!()
+        };
+        assert_eq!(
+            (m.gear_ratio, m.resistance, m.supply_voltage),
+            (want.gear_ratio, want.resistance, want.supply_voltage),
+            "{preset}: motor"
+        );
+    }
+}
+
+/// A 1440-count encoder read through the recommended estimator reaches the board as the
+/// scenario's controllers read it, per wheel revolution.
+#[test]
+fn an_encoder_scenario_s_estimator_reaches_the_board() {
+    let s = Scenario::from_toml_str("[plant.sensor.encoder]\ncounts_per_rev = 1440\n").unwrap();
+    let p = BoardParams::of(&s, "paper-figures").unwrap();
+    assert_eq!(p.encoder.unwrap().counts_per_rev, 1440);
+    assert_eq!(
+        p.encoder.unwrap().bandwidth,
+        s.estimator().unwrap().bandwidth
+    );
+    load_and_check(&s, "paper-figures");
 }
 
 #[test]

@@ -1,9 +1,12 @@
 //! A scenario's robot and SMC-NDO gains as the board's parameter file: the TOML that
 //! `ndo-smc-ctl load FILE` reads (`crates/host/src/load.rs`; tables `robot`, `gains`,
 //! `observer`, each key a field of that parameter group). The tables are the link's own
-//! parameter types (`ndo_smc_protocol::link`), so the file has the board's field names. The other groups (motor,
-//! encoder, safety, telemetry) are the board's own and are left out, so `load` keeps
-//! the board's values for them.
+//! parameter types (`ndo_smc_protocol::link`), so the file has the board's field names.
+//! With `[plant.sensor.encoder]` the file has an `encoder` table too (resolution, the
+//! estimator's kind and bandwidth as the scenario's controllers read them), with
+//! `[plant.motor]` a `motor` table (its electrical constants and gear ratio); both leave
+//! the mounting (`invert`) and the duty limit out, which are the board's wiring. Safety
+//! and telemetry are the board's own, so `load` keeps the board's values for them.
 //!
 //! The robot is the controller's nominal model ([`nominal_params`]: no mass or inertia
 //! mismatch factors, torque limits ±`torque_limit`), the gains are the scenario's
@@ -11,8 +14,8 @@
 
 use std::path::Path;
 
-use ndo_smc::{Discretisation, SwitchingLaw};
-use ndo_smc_protocol::link::{GainsWire, LawWire, ObserverWire, RobotWire};
+use ndo_smc::{Discretisation, EstimatorKind, SwitchingLaw};
+use ndo_smc_protocol::link::{EstimatorWire, GainsWire, LawWire, ObserverWire, RobotWire};
 use serde::Serialize;
 
 use crate::output;
@@ -35,7 +38,7 @@ pub enum BoardParamsError {
     Write(#[from] output::OutputError),
 }
 
-/// The file's three tables.
+/// The file's tables.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct BoardParams {
     /// The robot.
@@ -44,6 +47,42 @@ pub struct BoardParams {
     pub gains: GainsWire,
     /// The observer.
     pub observer: ObserverWire,
+    /// The encoder and its speed estimator, when the scenario fits one.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub encoder: Option<EncoderTable>,
+    /// The motor, when the scenario has one.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub motor: Option<MotorTable>,
+}
+
+/// The fields of the board's encoder group (`EncoderWire`) a scenario knows; the
+/// mounting stays the board's.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct EncoderTable {
+    /// Counts per wheel revolution after quadrature decoding.
+    pub counts_per_rev: u32,
+    /// The speed estimator.
+    pub estimator: EstimatorWire,
+    /// Its bandwidth ω₀ \[rad/s\].
+    pub bandwidth: f32,
+}
+
+/// The fields of the board's motor group (`MotorWire`) a scenario knows; the mounting
+/// and the duty limit stay the board's.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct MotorTable {
+    /// k_t \[N m/A\].
+    pub torque_constant: f32,
+    /// k_e \[V s/rad\].
+    pub back_emf_constant: f32,
+    /// R \[Ω\].
+    pub resistance: f32,
+    /// N = motor speed / wheel speed \[–\].
+    pub gear_ratio: f32,
+    /// η \[–\].
+    pub gear_efficiency: f32,
+    /// V_s \[V\].
+    pub supply_voltage: f32,
 }
 
 impl BoardParams {
@@ -82,6 +121,27 @@ impl BoardParams {
                 gain: g.observer.gain,
                 forward_euler: g.observer.discretisation == Discretisation::ForwardEuler,
             },
+            encoder: scenario.estimator().map(|e| EncoderTable {
+                counts_per_rev: e.counts_per_rev,
+                estimator: match e.kind {
+                    EstimatorKind::Difference => EstimatorWire::Difference,
+                    EstimatorKind::Pll => EstimatorWire::Pll,
+                    EstimatorKind::Observer => EstimatorWire::Observer,
+                },
+                bandwidth: e.bandwidth,
+            }),
+            motor: scenario.plant.motor.as_ref().map(|m| {
+                #[allow(clippy::cast_possible_truncation)] // the board's parameters are f32
+                let f = |x: f64| x as f32;
+                MotorTable {
+                    torque_constant: f(m.torque_constant),
+                    back_emf_constant: f(m.back_emf_constant),
+                    resistance: f(m.resistance),
+                    gear_ratio: f(m.gear_ratio),
+                    gear_efficiency: f(m.gear_efficiency),
+                    supply_voltage: f(m.supply_voltage),
+                }
+            }),
         })
     }
 
@@ -158,6 +218,34 @@ mod tests {
         let back: toml::Table = toml::from_str(&text).unwrap();
         let keys: Vec<&str> = back.keys().map(String::as_str).collect();
         assert_eq!(keys, ["gains", "observer", "robot"]);
+    }
+
+    #[test]
+    fn an_encoder_and_a_motor_are_written_without_the_board_s_mounting() {
+        let s = Scenario::from_toml_str(
+            "[plant.sensor.encoder]\ncounts_per_rev = 1440\n\
+             [speed_estimator]\nkind = \"pll\"\nbandwidth = 40.0\n\
+             [plant.motor]\ngear_ratio = 30.0\n",
+        )
+        .unwrap();
+        let p = BoardParams::of(&s, "paper-figures").unwrap();
+        let e = p.encoder.expect("an encoder is fitted");
+        assert_eq!(
+            (e.counts_per_rev, e.estimator, e.bandwidth),
+            (1440, EstimatorWire::Pll, 40.0)
+        );
+        assert_eq!(p.motor.expect("a motor").gear_ratio, 30.0);
+        let text = p.to_toml("a scenario").unwrap();
+        let back: toml::Table = toml::from_str(&text).unwrap();
+        assert_eq!(back["encoder"]["estimator"].as_str(), Some("pll"), "{text}");
+        assert!(back["encoder"].get("invert").is_none() && back["motor"].get("invert").is_none());
+        // Without an encoder the controllers read the ideal speed: no table.
+        assert!(
+            BoardParams::of(&Scenario::default(), "paper-figures")
+                .unwrap()
+                .encoder
+                .is_none()
+        );
     }
 
     #[test]
