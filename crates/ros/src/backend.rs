@@ -133,7 +133,7 @@ pub struct BoardGeometry {
     pub robot: RobotWire,
     /// The motor (its gear ratio scales the encoders).
     pub motor: MotorWire,
-    /// Encoder counts per motor revolution.
+    /// Encoder counts per wheel revolution, after quadrature decoding.
     pub counts_per_rev: u32,
     /// Encoder direction per wheel `[right, left]`.
     pub encoder_invert: [bool; 2],
