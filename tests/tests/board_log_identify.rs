@@ -1,7 +1,7 @@
 //! The identification chain on the board's side: the excitation played to the firmware's
 //! own service (the host's simulated board, 10× real time, over an in-process pipe), its
 //! telemetry written by the host's CSV log, and `identify` on that file recovers the
-//! simulated wheels' inertia and friction.
+//! simulated robot's wheel-space inertia (coupling included) and friction.
 
 // Tests unwrap and panic freely: a panic is a test failure.
 #![allow(clippy::unwrap_used, clippy::panic, missing_docs)]
@@ -19,9 +19,15 @@ use ndo_smc_sil::identify::excite::{ExcitationConfig, Profile};
 use ndo_smc_sil::identify::log::Log;
 use ndo_smc_sil::identify::pipeline::{IdentifyOptions, identify};
 
-/// The simulated board's wheels (`ndo_smc_host::sim`): reflected inertia per wheel
-/// [kg m²], viscous friction [N m s/rad], no coupling and no Coulomb friction.
-const J: f64 = 0.02;
+/// The simulated board's robot (`ndo_smc_host::sim`: the plant crate's robot built from
+/// the board's parameters, the paper's 15 kg robot by default, on a flat floor): M_n's
+/// diagonal and coupling [kg m²].
+fn inertia() -> [[f64; 2]; 2] {
+    ndo_smc::NominalModel::new(&ndo_smc::RobotParams::paper_figures())
+        .unwrap()
+        .inertia_f64()
+}
+/// Its viscous friction per wheel [N m s/rad].
 const B: f64 = 0.005;
 /// Board time per wall time (a debug build's simulation keeps up with 3×).
 const SPEEDUP: f64 = 3.0;
@@ -113,10 +119,11 @@ fn the_board_s_telemetry_log_identifies_its_wheels() {
     // standard error, five of them, as the jittered residuals are correlated and the
     // error understates the spread (b came out −0.1 to 1.9 × B in five runs; the SIL's drawn
     // robots check b_w to 10 %).
-    assert!((d / J - 1.0).abs() < 0.08, "d = {d} kg m², J = {J}");
+    let [[m00, m01], _] = inertia();
+    assert!((d / m00 - 1.0).abs() < 0.08, "d = {d} kg m², M_n[0][0] = {m00}");
     assert!(
-        k.abs() < 0.05 * J,
-        "k = {k} kg m², the wheels are not coupled"
+        (k / m01 - 1.0).abs() < 0.08,
+        "k = {k} kg m², M_n[0][1] = {m01}: the wheels are coupled through the body"
     );
     assert!(
         (b - B).abs() < 5.0 * b_se && b_se < B,
