@@ -120,7 +120,10 @@ fn the_board_s_telemetry_log_identifies_its_wheels() {
     // error understates the spread (b came out −0.1 to 1.9 × B in five runs; the SIL's drawn
     // robots check b_w to 10 %).
     let [[m00, m01], _] = inertia();
-    assert!((d / m00 - 1.0).abs() < 0.08, "d = {d} kg m², M_n[0][0] = {m00}");
+    assert!(
+        (d / m00 - 1.0).abs() < 0.08,
+        "d = {d} kg m², M_n[0][0] = {m00}"
+    );
     assert!(
         (k / m01 - 1.0).abs() < 0.08,
         "k = {k} kg m², M_n[0][1] = {m01}: the wheels are coupled through the body"
