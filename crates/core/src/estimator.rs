@@ -123,8 +123,6 @@ pub struct SpeedEstimator<S> {
     speed_per_count: S,
     /// rad/s² per unit of the scaled acceleration state: 2π / (counts_per_rev · T_s²) / A.
     accel_per_count: S,
-    /// 1/A, from the scaled acceleration state to counts per period².
-    accel_unscale: S,
     /// Correction gains [angle, speed, acceleration] per count of angle error.
     gains: [S; 3],
     /// M_n⁻¹ in counts per period² per N m (zero for the kinematic kinds).
@@ -152,6 +150,8 @@ pub struct EstimatorState<S, C> {
 /// (ω₀·T_s)³, a few 10⁻⁴ at 60 rad/s and 1 kHz, which Q16.16 would hold to only a few
 /// of its 2⁻¹⁶ steps; scaled, to a few hundred. (f32 is indifferent.)
 const ACCEL_SCALE: f64 = 256.0;
+/// log₂ [`ACCEL_SCALE`]: the step undoes the scale with a shift.
+const ACCEL_SHIFT: u32 = 8;
 
 /// One period's estimate.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -193,7 +193,6 @@ impl<S: Scalar> SpeedEstimator<S> {
             kind: params.kind,
             speed_per_count,
             accel_per_count,
-            accel_unscale: S::from_f64(1.0 / ACCEL_SCALE),
             gains: [zero; 3],
             inertia_inv: [[zero; 2]; 2],
             viscous: zero,
@@ -269,7 +268,7 @@ impl<S: Scalar> SpeedEstimator<S> {
             // Prediction: a = M_n⁻¹·(τ − b_w·w) + d, one period of the chain, then the
             // frame moved to the new count.
             let drive = sub(torque, scale(self.viscous, state.speed));
-            let disturbance = scale(self.accel_unscale, state.accel);
+            let disturbance = state.accel.map(|a| a.shift_down(ACCEL_SHIFT));
             let a = add(mat_vec(&self.inertia_inv, drive), disturbance);
             let angle = add(state.angle, add(state.speed, a.map(S::half)));
             let angle = sub(angle, delta);

@@ -74,6 +74,13 @@ pub trait Scalar: Copy + PartialOrd + PartialEq + Default + core::fmt::Debug {
         self.mul(Self::from_f64(0.5))
     }
 
+    /// `self · 2⁻ⁿ` for `n` ≤ 16, bit for bit what `mul` by that power of two gives (an
+    /// arithmetic shift in fixed point).
+    fn shift_down(self, n: u32) -> Self {
+        #[allow(clippy::cast_possible_wrap)] // n ≤ 16
+        self.mul(Self::from_f64(libm::ldexp(1.0, (n as i32).wrapping_neg())))
+    }
+
     /// `self` limited to `[lo, hi]`; callers guarantee `lo ≤ hi`.
     fn clamp_to(self, lo: Self, hi: Self) -> Self {
         if self < lo {

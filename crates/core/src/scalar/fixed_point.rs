@@ -60,6 +60,10 @@ impl Scalar for I16F16 {
         // x · 0x8000 / 2¹⁶ rounded toward −∞ is x >> 1; it cannot saturate.
         I16F16::from_bits(self.to_bits().wrapping_shr(1))
     }
+    fn shift_down(self, n: u32) -> Self {
+        // x · 2¹⁶⁻ⁿ / 2¹⁶ rounded toward −∞ is x >> n; it cannot saturate.
+        I16F16::from_bits(self.to_bits().wrapping_shr(n))
+    }
     fn neg(self) -> Self {
         self.saturating_neg()
     }
@@ -161,6 +165,12 @@ mod tests {
         fn half_is_the_product_by_one_half(a in any::<i32>()) {
             let x = I16F16::from_bits(a);
             prop_assert_eq!(Scalar::half(x), x.saturating_mul(I16F16::from_bits(0x8000)));
+        }
+
+        #[test]
+        fn shift_down_is_the_product_by_its_power_of_two(a in any::<i32>(), n in 1u32..=16) {
+            let x = I16F16::from_bits(a);
+            prop_assert_eq!(Scalar::shift_down(x, n), x.saturating_mul(I16F16::from_bits(1 << (16 - n))));
         }
 
         #[test]
