@@ -112,9 +112,11 @@ fn the_estimator_is_set_through_the_encoder_group() {
         panic!()
     };
     assert_eq!(encoder.estimator, EstimatorWire::Observer);
+    // The core's recommended bandwidth for the default resolution at 1 kHz.
+    let recommended = ndo_smc::EstimatorParams::recommended(163_840, 1e-3).bandwidth;
     assert_eq!(
         (encoder.counts_per_rev, encoder.bandwidth),
-        (163_840, 100.0)
+        (163_840, recommended)
     );
     encoder.bandwidth = -3.0;
     match rejection(s.handle(2, Request::SetParams(Params::Encoder(encoder)))) {

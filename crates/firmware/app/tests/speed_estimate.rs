@@ -29,10 +29,14 @@ fn reference(w: f32) -> Option<Command> {
     })
 }
 
+/// The default drive with an encoder of `counts_per_rev` read by `kind` at the bandwidth
+/// the core recommends for that resolution (as `ndo-smc-sil board-params` writes it).
 fn with_estimator(kind: EstimatorKind, counts_per_rev: u32) -> AppParams {
     let mut p = AppParams::default();
     p.encoder.estimator = kind;
     p.encoder.counts_per_rev = counts_per_rev;
+    p.encoder.bandwidth =
+        ndo_smc::EstimatorParams::recommended(counts_per_rev, p.period_s).bandwidth;
     p
 }
 

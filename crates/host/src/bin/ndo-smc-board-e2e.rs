@@ -354,7 +354,8 @@ fn run(transport: TcpTransport, o: &mut Outcome) -> Result<(), HostError> {
     c.disarm()?;
 
     // A coarse encoder, 1440 counts per wheel revolution (360 lines on the axle), set at
-    // rest (the emulated wheels then carry it): arms and drives without an over-speed
+    // rest (the emulated wheels then carry it) with the estimator bandwidth recommended
+    // for it (the default's is for 163 840 counts): arms and drives without an over-speed
     // fault, on the speed estimator's reading.
     let rest = Instant::now();
     while rest.elapsed() < Duration::from_millis(500) {
@@ -367,6 +368,7 @@ fn run(transport: TcpTransport, o: &mut Outcome) -> Result<(), HostError> {
         });
     };
     encoder.counts_per_rev = 1440;
+    encoder.bandwidth = ndo_smc::EstimatorParams::recommended(1440, 1e-3).bandwidth;
     c.set(Params::Encoder(encoder))?;
     c.arm()?;
     let t = drive(&mut c, [5.0, 4.0], 1.5)?;
