@@ -81,6 +81,42 @@ pub fn read_counts(path: &Path) -> Result<Vec<u64>, String> {
         .collect()
 }
 
+/// Runs `image`'s `mode` with the instruction counter between its probe markers: the mode
+/// writes its records to `work/MODE-BOARD.out`, the plugin one count per probe window to
+/// `work/MODE-BOARD.counts`. Returns the records' bytes and the counts, after checking that
+/// the run succeeded and every begin had its end.
+///
+/// # Errors
+/// The run failing or leaving a probe unmatched, or a file that cannot be read.
+pub fn counted_run(
+    board: Board,
+    image: &Path,
+    plugin: &Path,
+    work: &Path,
+    mode: &str,
+) -> Result<(Vec<u8>, Vec<u64>), String> {
+    let output = work.join(format!("{mode}-{board}.out"));
+    let m = image::markers(image)?;
+    let counter = Counter {
+        plugin: plugin.to_owned(),
+        begin: m.begin,
+        end: m.end,
+        out: work.join(format!("{mode}-{board}.counts")),
+    };
+    let _ = std::fs::remove_file(&counter.out);
+    let o = output.display().to_string();
+    let run = board::run(board, image, &[mode, &o], Some(&counter)).map_err(|e| e.to_string())?;
+    if !run.success || !run.stderr.contains("unmatched=0") {
+        return Err(format!(
+            "{mode} run failed on {board}:\n{}{}",
+            run.stdout, run.stderr
+        ));
+    }
+    let bytes =
+        std::fs::read(&output).map_err(|e| format!("cannot read {}: {e}", output.display()))?;
+    Ok((bytes, read_counts(&counter.out)?))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -3,8 +3,7 @@
 //! the host's own run of the same code bit for bit, and gives the instruction counts per
 //! run (one call, both wheels) for the budget.
 
-use crate::board::{self, Board, Counter};
-use crate::image;
+use crate::board::Board;
 use crate::stats::Stats;
 use ndo_smc::I16F16;
 use ndo_smc_pil_kernel::estimator::{RUNS, STEPS, run};
@@ -76,28 +75,8 @@ pub fn measure(
     overhead: u64,
     work: &Path,
 ) -> Result<Vec<Stats>, String> {
-    let output = work.join(format!("estimator-{board}.out"));
-    let m = image::markers(image)?;
-    let counter = Counter {
-        plugin: plugin.to_owned(),
-        begin: m.begin,
-        end: m.end,
-        out: work.join(format!("estimator-{board}.counts")),
-    };
-    let _ = std::fs::remove_file(&counter.out);
-    let o = output.display().to_string();
-    let run =
-        board::run(board, image, &["estimator", &o], Some(&counter)).map_err(|e| e.to_string())?;
-    if !run.success || !run.stderr.contains("unmatched=0") {
-        return Err(format!(
-            "estimator run failed on {board}:\n{}{}",
-            run.stdout, run.stderr
-        ));
-    }
-    let bytes =
-        std::fs::read(&output).map_err(|e| format!("cannot read {}: {e}", output.display()))?;
+    let (bytes, counts) = crate::calibrate::counted_run(board, image, plugin, work, "estimator")?;
     let runs = check(&bytes)?;
-    let counts = crate::calibrate::read_counts(&counter.out)?;
     if counts.len() != runs.len() {
         return Err(format!(
             "estimator: {} steps recorded, the plugin counted {}",

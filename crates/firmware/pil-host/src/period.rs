@@ -2,8 +2,7 @@
 //! runs the image once under the instruction-count plugin, checks what each window
 //! did, and gives the instruction counts per window kind for the budget.
 
-use crate::board::{self, Board, Counter};
-use crate::image;
+use crate::board::Board;
 use crate::stats::Stats;
 use std::path::Path;
 
@@ -150,28 +149,8 @@ pub fn measure(
     overhead: u64,
     work: &Path,
 ) -> Result<[Stats; 5], String> {
-    let output = work.join(format!("period-{board}.out"));
-    let m = image::markers(image)?;
-    let counter = Counter {
-        plugin: plugin.to_owned(),
-        begin: m.begin,
-        end: m.end,
-        out: work.join(format!("period-{board}.counts")),
-    };
-    let _ = std::fs::remove_file(&counter.out);
-    let o = output.display().to_string();
-    let run =
-        board::run(board, image, &["period", &o], Some(&counter)).map_err(|e| e.to_string())?;
-    if !run.success || !run.stderr.contains("unmatched=0") {
-        return Err(format!(
-            "period run failed on {board}:\n{}{}",
-            run.stdout, run.stderr
-        ));
-    }
-    let bytes =
-        std::fs::read(&output).map_err(|e| format!("cannot read {}: {e}", output.display()))?;
+    let (bytes, counts) = crate::calibrate::counted_run(board, image, plugin, work, "period")?;
     let kinds = check(&parse(&bytes)?)?;
-    let counts = crate::calibrate::read_counts(&counter.out)?;
     if counts.len() != kinds.len() {
         return Err(format!(
             "period: {} windows recorded, the plugin counted {}",
