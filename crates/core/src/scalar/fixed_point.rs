@@ -34,8 +34,13 @@ impl Scalar for I16F16 {
         quantise(I16F16::checked_from_num(x), x > 0.0)
     }
     fn from_count(x: i32) -> Self {
-        // Integers above the 16 integer bits saturate; no panic path (no NaN).
-        quantise(I16F16::checked_from_num(x), x > 0)
+        // Within the 16 integer bits a count is its bits shifted up (what `checked_from_num`
+        // gives, without its leading-zero count, a library call on the M0); beyond them it
+        // saturates.
+        match i16::try_from(x) {
+            Ok(n) => I16F16::from_bits(i32::from(n).wrapping_shl(16)),
+            Err(_) => quantise(None, x > 0),
+        }
     }
     fn to_f32(self) -> f32 {
         self.to_num::<f32>()
@@ -90,6 +95,15 @@ pub(super) fn split_mul(a: I16F16, b: I16F16) -> I16F16 {
     let (a, b) = (a.to_bits(), b.to_bits());
     let (a_hi, a_lo) = (a >> 16, a & 0xFFFF);
     let (b_hi, b_lo) = (b >> 16, b & 0xFFFF);
+    // A factor in [0, 1) (most gains and coefficients: aₕ or bₕ = 0) leaves two partial
+    // products and no saturation: |a·b| < |the other factor|, and
+    // |bₕ·aₗ| + ⌊aₗbₗ / 2¹⁶⌋ < 2¹⁵·2¹⁶ fits `i32`.
+    if a_hi == 0 {
+        return I16F16::from_bits(fraction_mul(a_lo, b_hi, b_lo));
+    }
+    if b_hi == 0 {
+        return I16F16::from_bits(fraction_mul(b_lo, a_hi, a_lo));
+    }
     // No `wrapping_` operation below wraps: |aₕbₕ| ≤ 2³⁰, |aₕbₗ|, |aₗbₕ| < 2³¹,
     // aₗbₗ < 2³² (unsigned; both low halves are ≥ 0, so `unsigned_abs` only changes the
     // type), `low` < 3·2¹⁶ and |top| < 2³⁰ + 2¹⁷.
@@ -111,6 +125,16 @@ pub(super) fn split_mul(a: I16F16, b: I16F16) -> I16F16 {
     } else {
         I16F16::from_bits(top.wrapping_shl(16) | (low & 0xFFFF))
     }
+}
+
+/// ⌊f·x / 2¹⁶⌋ for a fraction f = `f_lo`·2⁻¹⁶ ∈ [0, 1) and x = `x_hi`·2¹⁶ + `x_lo`
+/// (bits): `x_hi`·f_lo + ⌊x_lo·f_lo / 2¹⁶⌋, exact (the first term is whole), and within
+/// `i32` (|x_hi·f_lo| ≤ 2¹⁵·(2¹⁶ − 1), the second below 2¹⁶).
+#[cfg(any(test, ndo_smc_no_long_multiply))]
+fn fraction_mul(f_lo: i32, x_hi: i32, x_lo: i32) -> i32 {
+    let whole = x_hi.wrapping_mul(f_lo);
+    let part = (x_lo.unsigned_abs().wrapping_mul(f_lo.unsigned_abs()) >> 16).cast_signed();
+    whole.wrapping_add(part)
 }
 
 #[cfg(test)]
@@ -159,8 +183,38 @@ mod tests {
         }
     }
 
+    /// The library's saturating conversion, which `from_count` must equal.
+    fn library_count(x: i32) -> I16F16 {
+        quantise(I16F16::checked_from_num(x), x > 0)
+    }
+
+    #[test]
+    fn a_count_converts_as_the_library_does_at_every_boundary() {
+        for x in [
+            0,
+            1,
+            -1,
+            i32::from(i16::MAX),
+            i32::from(i16::MAX) + 1,
+            i32::from(i16::MIN),
+            i32::from(i16::MIN) - 1,
+            i32::MAX,
+            i32::MIN,
+        ] {
+            assert_eq!(<I16F16 as Scalar>::from_count(x), library_count(x), "{x}");
+        }
+        for x in -70_000..=70_000 {
+            assert_eq!(<I16F16 as Scalar>::from_count(x), library_count(x), "{x}");
+        }
+    }
+
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(20_000))]
+        #[test]
+        fn a_count_converts_as_the_library_does(x in any::<i32>()) {
+            prop_assert_eq!(<I16F16 as Scalar>::from_count(x), library_count(x));
+        }
+
         #[test]
         fn half_is_the_product_by_one_half(a in any::<i32>()) {
             let x = I16F16::from_bits(a);
@@ -177,6 +231,14 @@ mod tests {
         fn split_product_equals_fixed(a in any::<i32>(), b in any::<i32>()) {
             let (x, y) = (I16F16::from_bits(a), I16F16::from_bits(b));
             prop_assert_eq!(split_mul(x, y), x.saturating_mul(y));
+        }
+
+        /// A fraction in [0, 1) on either side: the two-product path.
+        #[test]
+        fn split_product_equals_fixed_with_a_fraction(f in 0i32..0x1_0000, x in any::<i32>(), swap: bool) {
+            let (x, f) = (I16F16::from_bits(x), I16F16::from_bits(f));
+            let (a, b) = if swap { (x, f) } else { (f, x) };
+            prop_assert_eq!(split_mul(a, b), a.saturating_mul(b));
         }
 
         /// Products near the ±2¹⁵ rails, where saturation decides the result.
