@@ -185,9 +185,6 @@ const COUNTS_PER_STEP: (i32, i32) = (i16::MIN as i32, i16::MAX as i32);
 pub struct SpeedEstimate<S> {
     /// Wheel speeds ŵ [rad/s].
     pub w: Wheels<S>,
-    /// The observer's disturbance acceleration [rad/s²] (zero for the other kinds): the
-    /// lumped d of the nominal model M_n·ẇ = τ − b_w·w + M_n·d.
-    pub d: Wheels<S>,
     /// Counts moved since the previous step.
     pub counts_moved: Wheels<i32>,
 }
@@ -285,53 +282,98 @@ impl<S: Scalar> SpeedEstimator<S> {
     /// `torque` \[N m\] applied since the previous sample (after every clamp, as the
     /// wheels got it). Never fails; a counter that jumps moves the estimate as far as the
     /// correction gains let it.
+    #[inline]
     pub fn step<C: EncoderCounter>(
         &self,
         state: &mut EstimatorState<S, C>,
         counts: Wheels<C>,
         torque: Wheels<S>,
     ) -> SpeedEstimate<S> {
-        if self.kind == EstimatorKind::EdgeTiming {
-            return self.edge_step(state, counts, None);
+        match self.kind {
+            EstimatorKind::Pll | EstimatorKind::Observer => self.track_step(state, counts, torque),
+            EstimatorKind::Difference => self.difference_step(state, counts),
+            EstimatorKind::EdgeTiming => self.edge_step(state, counts, None),
         }
+    }
+
+    /// The movement since the last reading, within what one step reads.
+    #[inline(always)]
+    fn moved<C: EncoderCounter>(
+        state: &mut EstimatorState<S, C>,
+        counts: Wheels<C>,
+    ) -> Wheels<i32> {
         let moved = counts.zip_with(state.last, C::counts_since);
         state.last = counts;
+        moved
+    }
+
+    /// One period of [`EstimatorKind::Difference`].
+    #[inline(never)]
+    fn difference_step<C: EncoderCounter>(
+        &self,
+        state: &mut EstimatorState<S, C>,
+        counts: Wheels<C>,
+    ) -> SpeedEstimate<S> {
+        let moved = Self::moved(state, counts);
+        let (lo, hi) = COUNTS_PER_STEP;
+        state.speed = moved.map(|m| S::from_count(m.clamp(lo, hi)));
+        self.estimate(state, moved)
+    }
+
+    /// One period of the tracking kinds ([`EstimatorKind::Pll`], [`EstimatorKind::Observer`]).
+    #[inline(always)]
+    fn track_step<C: EncoderCounter>(
+        &self,
+        state: &mut EstimatorState<S, C>,
+        counts: Wheels<C>,
+        torque: Wheels<S>,
+    ) -> SpeedEstimate<S> {
+        let moved = Self::moved(state, counts);
         // Within Q16.16's integer range the conversion cannot saturate, which the compiler
         // then sees (no range check left, on the M0 a leading-zero count in software).
         let (lo, hi) = COUNTS_PER_STEP;
         let delta = moved.map(|m| S::from_count(m.clamp(lo, hi)));
-        if self.kind == EstimatorKind::Difference {
-            state.speed = delta;
-        } else {
-            // Prediction: a = M_n⁻¹·(τ − b_w·w) + d, one period of the chain, then the
-            // frame moved to the new count. Only the model term couples the wheels; the
-            // rest runs one wheel after the other, which keeps the M0's eight low
-            // registers from spilling.
-            let drive = sub(torque, scale(self.viscous, state.speed));
-            let model = mat_vec(&self.inertia_inv, drive);
-            let right = self.track(
-                state.angle.right,
-                state.speed.right,
-                state.accel.right,
-                model.right,
-                delta.right,
-            );
-            let left = self.track(
-                state.angle.left,
-                state.speed.left,
-                state.accel.left,
-                model.left,
-                delta.left,
-            );
-            state.angle = Wheels::new(right[0], left[0]);
-            state.speed = Wheels::new(right[1], left[1]);
-            state.accel = Wheels::new(right[2], left[2]);
-        }
+        // Prediction: a = M_n⁻¹·(τ − b_w·w) + d, one period of the chain, then the
+        // frame moved to the new count. Only the model term couples the wheels; the
+        // rest runs one wheel after the other, which keeps the M0's eight low
+        // registers from spilling.
+        let drive = sub(torque, scale(self.viscous, state.speed));
+        let model = mat_vec(&self.inertia_inv, drive);
+        let right = self.track(
+            state.angle.right,
+            state.speed.right,
+            state.accel.right,
+            model.right,
+            delta.right,
+        );
+        let left = self.track(
+            state.angle.left,
+            state.speed.left,
+            state.accel.left,
+            model.left,
+            delta.left,
+        );
+        state.angle = Wheels::new(right[0], left[0]);
+        state.speed = Wheels::new(right[1], left[1]);
+        state.accel = Wheels::new(right[2], left[2]);
+        self.estimate(state, moved)
+    }
+
+    /// The estimate of `state`, `moved` counts since the last reading.
+    #[inline(always)]
+    fn estimate<C>(&self, state: &EstimatorState<S, C>, moved: Wheels<i32>) -> SpeedEstimate<S> {
         SpeedEstimate {
             w: scale(self.speed_per_count, state.speed),
-            d: scale(self.accel_per_count, state.accel),
             counts_moved: moved,
         }
+    }
+
+    /// The disturbance acceleration d̂ of `state` [rad/s²]: the lumped d of the nominal
+    /// model M_n·ẇ = τ − b_w·w + M_n·d ([`EstimatorKind::Observer`]; zero for the other
+    /// kinds). Not part of [`step`](Self::step)'s estimate: no law reads it, and the board
+    /// would pay for it every period.
+    pub fn disturbance<C>(&self, state: &EstimatorState<S, C>) -> Wheels<S> {
+        scale(self.accel_per_count, state.accel)
     }
 
     /// [`step`](Self::step) with the capture timer's readings `times` of the same

@@ -118,14 +118,14 @@ pub struct EdgeRef {
 impl<S: Scalar> SpeedEstimator<S> {
     /// One period of the edge-timing kind; without `times` (a caller with no capture
     /// timer) the plain count difference, and the timing starts afresh.
+    #[inline(never)]
     pub(super) fn edge_step<C: EncoderCounter>(
         &self,
         state: &mut EstimatorState<S, C>,
         counts: Wheels<C>,
         times: Option<EdgeTimes>,
     ) -> SpeedEstimate<S> {
-        let moved = counts.zip_with(state.last, C::counts_since);
-        state.last = counts;
+        let moved = Self::moved(state, counts);
         match times {
             None => {
                 state.speed = moved.map(S::from_count);
@@ -153,11 +153,7 @@ impl<S: Scalar> SpeedEstimator<S> {
                 state.edges = refs;
             }
         }
-        SpeedEstimate {
-            w: state.speed.map(|s| self.speed_per_count.mul(s)),
-            d: Wheels::splat(S::ZERO),
-            counts_moved: moved,
-        }
+        self.estimate(state, moved)
     }
 
     /// One wheel: `moved` counts this period, its last edge at `edge` and the sample at

@@ -186,6 +186,15 @@ fn under_a_load_the_observer_has_no_lag_the_pll_has() {
             }
         }
         errors[i] = libm::sqrt(sum / 699.0);
+        // The observer reads the load as its disturbance; the PLL has none.
+        let d = est.disturbance(&state);
+        match kind {
+            EstimatorKind::Observer => assert!(
+                (d.right + 40.0).abs() < 4.0 && (d.left + 40.0).abs() < 4.0,
+                "observer's d̂ {d:?} rad/s², load −40"
+            ),
+            _ => assert_eq!(d, Wheels::splat(0.0)),
+        }
     }
     assert!(
         errors[1] < 0.5 * errors[0],
