@@ -1,6 +1,6 @@
 //! A panel's legend, drawn in a strip to the right of the data so that it covers none.
 
-use super::{Area, DrawResult};
+use super::area::{Area, DrawResult};
 use plotters::prelude::*;
 
 /// Width of the legend strip \[px\].

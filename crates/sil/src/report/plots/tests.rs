@@ -1,5 +1,8 @@
 //! Figures from synthetic circle runs: every figure is written, labelled and keeps peaks.
 
+use super::chart::decimal_label;
+use super::line::{envelope, range_of};
+use super::trajectory::xy_window;
 use super::*;
 use crate::sim::trace::TraceRow;
 use crate::test_util::{scratch_dir, synthetic};
