@@ -3,6 +3,9 @@
 use std::f64::consts::TAU;
 use std::sync::Arc;
 
+/// SplitMix64's state increment per output (the golden ratio's 64-bit fraction).
+const GAMMA: u64 = 0x9E37_79B9_7F4A_7C15;
+
 /// SplitMix64 pseudo-random generator (Steele, Lea & Flood 2014), exactly as in spec §3.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct SplitMix64 {
@@ -17,11 +20,18 @@ impl SplitMix64 {
 
     /// The next 64-bit output.
     pub fn next_u64(&mut self) -> u64 {
-        self.state = self.state.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        self.state = self.state.wrapping_add(GAMMA);
         let mut z = self.state;
         z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
         z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
         z ^ (z >> 31)
+    }
+
+    /// Skips `outputs` outputs: the generator then gives what it would after that many
+    /// [`next_u64`](Self::next_u64) calls (its state moves by a fixed step per output, so
+    /// any position of the stream is reached at once).
+    pub fn advance(&mut self, outputs: u64) {
+        self.state = self.state.wrapping_add(outputs.wrapping_mul(GAMMA));
     }
 
     /// A uniform sample in (0, 1]: ((out >> 11) + 1)·2⁻⁵³, never 0 so that ln is finite.

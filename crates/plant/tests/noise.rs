@@ -164,3 +164,23 @@ fn seeds_give_different_streams() {
     let b = NoiseTable::new(2, 1e-3, 100);
     assert_ne!(a.samples()[99], b.samples()[99]);
 }
+
+/// Seeking gives the stream's later outputs: advancing by n, then drawing, is drawing
+/// n + 1 times, for every n up to 200 and for a far position.
+#[test]
+fn splitmix_advance_seeks_the_stream() {
+    let mut stream = SplitMix64::new(0xDEAD_BEEF);
+    let outputs: Vec<u64> = (0..201).map(|_| stream.next_u64()).collect();
+    for (n, want) in outputs.iter().enumerate() {
+        let mut g = SplitMix64::new(0xDEAD_BEEF);
+        g.advance(n as u64);
+        assert_eq!(g.next_u64(), *want, "after {n}");
+    }
+    let mut far = SplitMix64::new(7);
+    far.advance(1 << 40);
+    let mut near = SplitMix64::new(7);
+    near.advance(1 << 39);
+    near.advance(1 << 39);
+    assert_eq!(far.next_u64(), near.next_u64());
+    assert_ne!(far.next_u64(), SplitMix64::new(7).next_u64());
+}

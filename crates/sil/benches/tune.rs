@@ -1,5 +1,6 @@
 //! One evaluation of `ndo-smc-sil tune`: one 40 s run of one controller on one ensemble
-//! member, scored, no outputs written; and its two parts (the run, the metrics).
+//! member, scored, no outputs written, the member built from its draw first (as every
+//! evaluation builds it); and its two parts (the run, the metrics).
 #![allow(missing_docs)]
 
 use criterion::{Criterion, criterion_group, criterion_main};
@@ -16,7 +17,7 @@ fn evaluation(c: &mut Criterion) {
     // The default [tune]: noise σ = 0.005 rad/s, drawn mass and inertia, the circle.
     let section = TuneSection::default();
     let ensemble = Ensemble::new(&scenario, &section).expect("valid ensemble");
-    let member = &ensemble.members[0];
+    let member = ensemble.member(0).expect("the ensemble has members");
     let mut group = c.benchmark_group("tune_evaluation");
     group.sample_size(20);
     for controller in [Controller::SmcNdo, Controller::Smc, Controller::Pid] {

@@ -20,7 +20,7 @@ use crate::controller::Controller;
 use crate::output::{OutputError, write_atomic};
 use crate::scenario::{LawConfig, Scenario, ScenarioError, TuneSection};
 use crate::tune::cost::{self, Constraints, Violation};
-use crate::tune::ensemble::{Draw, Ensemble, Outcome};
+use crate::tune::ensemble::{Draw, Ensemble, Outcome, draw};
 use crate::tune::space::gains_table;
 use crate::verdict::error::VerdictError;
 use crate::verdict::metrics::Metrics;
@@ -220,7 +220,7 @@ impl Prepared {
         match self.selection {
             Selection::Tuning => self.ensemble.tuning_set(),
             Selection::HeldOut => self.ensemble.held_out_set(),
-            Selection::All => 0..self.ensemble.members.len(),
+            Selection::All => 0..self.ensemble.len(),
         }
     }
 
@@ -300,10 +300,12 @@ pub fn fingerprint(p: &Prepared) -> Fingerprint {
         origin: Default::default(),
         ..p.scenario.clone()
     };
-    let paths = p.section.paths.len().max(1).min(p.ensemble.members.len());
-    let references: Vec<String> = p.ensemble.members[..paths]
-        .iter()
-        .map(|m| format!("{:?}", m.setup.reference))
+    let paths = p.section.paths.len().max(1).min(p.ensemble.len());
+    let references: Vec<String> = p
+        .ensemble
+        .references()
+        .take(paths)
+        .map(|r| format!("{r:?}"))
         .collect();
     let members = p.members();
     FingerprintBuilder::new()
@@ -342,7 +344,7 @@ pub fn run(p: &Prepared, shard: Option<Shard>, out: &Path) -> Result<Written, Ev
         .clone()
         .zip(outcomes)
         .map(|(i, o)| MemberResult {
-            draw: p.ensemble.members[i].draw,
+            draw: draw(&p.section, i),
             metrics: match o {
                 Outcome::Ran(m) => Some(m),
                 Outcome::Rejected => None,

@@ -7,8 +7,10 @@ use serde::Deserialize;
 
 type Check = Result<(), ScenarioError>;
 
-/// Most members an ensemble (tuning plus held out) may have.
-pub const MAX_MEMBERS: usize = 10_000;
+/// Most members an ensemble (tuning plus held out) may have. Members are built one at a
+/// time as they run, so this bounds only the results kept for the outputs (a few hundred
+/// bytes per member, `docs/tune.md`).
+pub const MAX_MEMBERS: usize = 1_000_000;
 
 /// Most cost evaluations one tuning may take.
 pub const MAX_EVALUATIONS: usize = 100_000;

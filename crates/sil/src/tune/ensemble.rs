@@ -8,10 +8,11 @@
 //! evaluated on its own (e.g. one shard of a larger run).
 
 use crate::controller::Controller;
-use crate::plan::{Plan, core_error};
+use crate::plan::{Plan, PresetPlan, core_error};
 use crate::scenario::{LawConfig, Scenario, ScenarioError, TuneSection};
 use crate::sim::closed_loop::LoopSetup;
 use crate::sim::law::LawFactory;
+use crate::sim::path::Trajectory;
 use crate::verdict::error::VerdictError;
 use crate::verdict::metrics::{Metrics, MetricsConfig};
 use crate::verdict::score::score;
@@ -40,29 +41,34 @@ pub struct Draw {
     pub path: usize,
 }
 
-/// The first `n` draws of `section` (per member two seeds, then the three uniforms).
-pub fn draws(section: &TuneSection, n: usize) -> Vec<Draw> {
+/// Generator outputs each draw takes: two seeds, then three uniforms.
+const OUTPUTS_PER_DRAW: u64 = 5;
+
+/// Draw `index` of `section`: the five outputs after the first 5·`index` of the seed's
+/// stream (the generator seeks there, so member i is built without drawing 0..i).
+pub fn draw(section: &TuneSection, index: usize) -> Draw {
     let mut rng = SplitMix64::new(section.seed);
+    rng.advance((index as u64).wrapping_mul(OUTPUTS_PER_DRAW));
     let within = |[lo, hi]: [f64; 2], u: f64| lo + (hi - lo) * u;
-    let paths = section.paths.len().max(1);
-    (0..n)
-        .map(|index| {
-            let terrain_seed = rng.next_u64();
-            let sensor_seed = rng.next_u64();
-            let mass_factor = within(section.mass_factor, rng.uniform());
-            let inertia_factor = within(section.inertia_factor, rng.uniform());
-            let noise_std_dev = within(section.noise_std_dev, rng.uniform());
-            Draw {
-                index,
-                terrain_seed,
-                sensor_seed,
-                mass_factor,
-                inertia_factor,
-                noise_std_dev,
-                path: index % paths,
-            }
-        })
-        .collect()
+    let terrain_seed = rng.next_u64();
+    let sensor_seed = rng.next_u64();
+    let mass_factor = within(section.mass_factor, rng.uniform());
+    let inertia_factor = within(section.inertia_factor, rng.uniform());
+    let noise_std_dev = within(section.noise_std_dev, rng.uniform());
+    Draw {
+        index,
+        terrain_seed,
+        sensor_seed,
+        mass_factor,
+        inertia_factor,
+        noise_std_dev,
+        path: index % section.paths.len().max(1),
+    }
+}
+
+/// The first `n` draws of `section`.
+pub fn draws(section: &TuneSection, n: usize) -> Vec<Draw> {
+    (0..n).map(|i| draw(section, i)).collect()
 }
 
 /// One member: its draw and the closed-loop setup made from it.
@@ -85,15 +91,20 @@ pub enum Outcome {
     Rejected,
 }
 
-/// Every member of a `[tune]` ensemble, ready to run.
+/// A `[tune]` ensemble: what every member shares, each member built from its draw when
+/// it is run and dropped once scored, so memory does not grow with the number of members.
 #[derive(Debug, Clone)]
 pub struct Ensemble {
     /// The scenario (outer loop, period) every controller is built with.
     scenario: Scenario,
     /// The robot preset of every member.
     pub preset: String,
+    /// The draws' seed and ranges.
+    section: TuneSection,
+    /// Per path, the setup a member starts from and the controllers' nominal model.
+    paths: Vec<PresetPlan>,
     /// Tuning members, then held-out members.
-    pub members: Vec<Member>,
+    len: usize,
     /// Number of tuning members (the first ones).
     pub tuning: usize,
     /// The metrics' windows; Φ = 0.1 rad/s for `t_conv` whatever the candidate's Φ.
@@ -140,33 +151,55 @@ impl Ensemble {
             plans.push(p);
         }
         let tuning = section.tuning_members;
-        let members = draws(section, tuning + section.held_out_members)
-            .into_iter()
-            .map(|d| {
-                let p = &plans[d.path];
-                let mut setup = p.setup.clone();
-                setup.plant.seed = d.terrain_seed;
-                setup.noise = NoiseTable::new(d.terrain_seed, setup.period_s, setup.steps);
-                setup.plant.robot.mass_factor = d.mass_factor;
-                setup.plant.robot.inertia_factor = d.inertia_factor;
-                setup.plant.sensor.speed_noise =
-                    (d.noise_std_dev > 0.0).then_some(SpeedNoiseConfig {
-                        std_dev: d.noise_std_dev,
-                        seed: d.sensor_seed,
-                    });
-                Member {
-                    draw: d,
-                    setup,
-                    model: p.model,
-                }
-            })
-            .collect();
         Ok(Self {
             scenario: base,
             preset,
-            members,
+            section: section.clone(),
+            paths: plans,
+            len: tuning + section.held_out_members,
             tuning,
             metrics: MetricsConfig::default(),
+        })
+    }
+
+    /// Members in the ensemble, tuning and held out.
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    /// `true` for an ensemble of no members.
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    /// Draw `index`, `None` outside the ensemble.
+    pub fn draw(&self, index: usize) -> Option<Draw> {
+        (index < self.len).then(|| draw(&self.section, index))
+    }
+
+    /// The reference path of each of the ensemble's paths, in order (member i runs path
+    /// i mod their number).
+    pub fn references(&self) -> impl Iterator<Item = &Trajectory> {
+        self.paths.iter().map(|p| &p.setup.reference)
+    }
+
+    /// Member `index`, built from its draw (`None` outside the ensemble).
+    pub fn member(&self, index: usize) -> Option<Member> {
+        let d = self.draw(index)?;
+        let p = self.paths.get(d.path)?;
+        let mut setup = p.setup.clone();
+        setup.plant.seed = d.terrain_seed;
+        setup.noise = NoiseTable::new(d.terrain_seed, setup.period_s, setup.steps);
+        setup.plant.robot.mass_factor = d.mass_factor;
+        setup.plant.robot.inertia_factor = d.inertia_factor;
+        setup.plant.sensor.speed_noise = (d.noise_std_dev > 0.0).then_some(SpeedNoiseConfig {
+            std_dev: d.noise_std_dev,
+            seed: d.sensor_seed,
+        });
+        Some(Member {
+            draw: d,
+            setup,
+            model: p.model,
         })
     }
 
@@ -177,7 +210,7 @@ impl Ensemble {
 
     /// Indices of the held-out set.
     pub fn held_out_set(&self) -> Range<usize> {
-        self.tuning..self.members.len()
+        self.tuning..self.len
     }
 
     /// The scenario's own gains of `controller` (the "paper" gains in `scenarios/paper.toml`).
@@ -218,13 +251,10 @@ impl Ensemble {
         law: &LawConfig,
         estimator: Option<&EstimatorParams>,
     ) -> Result<Outcome, VerdictError> {
-        let Some(m) = self.members.get(index) else {
+        let Some(m) = self.member(index) else {
             return Err(VerdictError::Scenario(ScenarioError::new(
                 "tune",
-                format!(
-                    "member {index} is not in the ensemble of {}",
-                    self.members.len()
-                ),
+                format!("member {index} is not in the ensemble of {}", self.len),
             )));
         };
         #[allow(clippy::cast_possible_truncation)] // the controllers' period is f32
@@ -238,7 +268,7 @@ impl Ensemble {
 
     /// Why the core rejects `law`, or `None` when it builds (for messages).
     pub fn rejection(&self, controller: Controller, law: &LawConfig) -> Option<ScenarioError> {
-        let m = self.members.first()?;
+        let m = self.paths.first()?;
         Plan::factory(&self.scenario, &m.model, law)
             .err()
             .map(|e| core_error(e, controller.name(), &self.preset))

@@ -375,9 +375,8 @@ pub fn tune(request: &Request) -> Result<TuneOutcome, TuneError> {
         });
     }
     bar.finish_and_clear();
-    let members = |r: std::ops::Range<usize>| -> Vec<Draw> {
-        ensemble.members[r].iter().map(|m| m.draw).collect()
-    };
+    let members =
+        |r: std::ops::Range<usize>| -> Vec<Draw> { r.filter_map(|i| ensemble.draw(i)).collect() };
     let record = TuneRecord {
         controller,
         preset: ensemble.preset.clone(),

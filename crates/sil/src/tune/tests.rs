@@ -2,7 +2,7 @@
 //! determinism, and one small tuning end to end.
 
 use super::cost::{Constraints, INFEASIBLE, Normaliser, Violation, score};
-use super::ensemble::{Ensemble, Outcome, draws};
+use super::ensemble::{Ensemble, Outcome, draw, draws};
 use super::job::{Request, tune};
 use super::optimise::{Settings, best, minimise};
 use super::space::{Space, gains_toml};
@@ -92,6 +92,43 @@ fn draws_are_in_range_seeded_and_stable_by_index() {
     assert_eq!(seeds.len(), 40, "every member has its own terrain");
     let other = draws(&TuneSection { seed: 7, ..s }, 40);
     assert_ne!(a[0], other[0]);
+}
+
+/// A member is found by seeking: its draw is the one a single pass over the stream,
+/// five outputs per member in index order, gives it; and it is built from that draw.
+#[test]
+fn a_members_draw_is_the_streams_whatever_the_order() {
+    let s = section(2);
+    let mut rng = ndo_smc_plant::SplitMix64::new(s.seed);
+    let within = |[lo, hi]: [f64; 2], u: f64| lo + (hi - lo) * u;
+    for i in 0..60 {
+        let (terrain, sensor) = (rng.next_u64(), rng.next_u64());
+        let mass = within(s.mass_factor, rng.uniform());
+        let inertia = within(s.inertia_factor, rng.uniform());
+        let noise = within(s.noise_std_dev, rng.uniform());
+        let d = draw(&s, i);
+        assert_eq!(
+            (
+                d.terrain_seed,
+                d.sensor_seed,
+                d.mass_factor,
+                d.inertia_factor,
+                d.noise_std_dev
+            ),
+            (terrain, sensor, mass, inertia, noise),
+            "member {i}"
+        );
+    }
+    let scenario = Scenario::from_toml_str(SMALL).unwrap();
+    let e = Ensemble::new(&scenario, scenario.tune.as_ref().unwrap()).unwrap();
+    assert_eq!(e.len(), 3);
+    let m = e.member(2).unwrap();
+    assert_eq!(Some(m.draw), e.draw(2));
+    assert_eq!(m.setup.plant.seed, m.draw.terrain_seed);
+    assert_eq!(m.setup.plant.robot.mass_factor, m.draw.mass_factor);
+    assert!(e.member(3).is_none() && e.draw(3).is_none());
+    let law = e.scenario_law(Controller::SmcNdo);
+    assert!(e.evaluate(3, Controller::SmcNdo, &law).is_err());
 }
 
 #[test]
