@@ -21,6 +21,7 @@ use ndo_smc_plant::{NoiseTable, SpeedNoiseConfig, SplitMix64};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::ops::Range;
+use std::sync::OnceLock;
 
 /// What varies between members.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -91,6 +92,10 @@ pub enum Outcome {
     Rejected,
 }
 
+/// Tuning members whose terrain-noise tables an [`Ensemble`] keeps (0.64 MB each for a
+/// 40 s run at 1 kHz: at most 82 MB); the held-out members, each run once, keep none.
+pub const CACHED_TABLES: usize = 128;
+
 /// A `[tune]` ensemble: what every member shares, each member built from its draw when
 /// it is run and dropped once scored, so memory does not grow with the number of members.
 #[derive(Debug, Clone)]
@@ -105,6 +110,10 @@ pub struct Ensemble {
     paths: Vec<PresetPlan>,
     /// Tuning members, then held-out members.
     len: usize,
+    /// The terrain-noise tables of the first [`CACHED_TABLES`] tuning members, made at
+    /// their first run: a search runs each of them once per candidate, and the table is
+    /// the one part of a member that costs time to build (~12 % of a 40 s evaluation).
+    tables: Vec<OnceLock<NoiseTable>>,
     /// Number of tuning members (the first ones).
     pub tuning: usize,
     /// The metrics' windows; Φ = 0.1 rad/s for `t_conv` whatever the candidate's Φ.
@@ -157,6 +166,9 @@ impl Ensemble {
             section: section.clone(),
             paths: plans,
             len: tuning + section.held_out_members,
+            tables: (0..tuning.min(CACHED_TABLES))
+                .map(|_| OnceLock::new())
+                .collect(),
             tuning,
             metrics: MetricsConfig::default(),
         })
@@ -189,7 +201,11 @@ impl Ensemble {
         let p = self.paths.get(d.path)?;
         let mut setup = p.setup.clone();
         setup.plant.seed = d.terrain_seed;
-        setup.noise = NoiseTable::new(d.terrain_seed, setup.period_s, setup.steps);
+        let table = || NoiseTable::new(d.terrain_seed, setup.period_s, setup.steps);
+        setup.noise = match self.tables.get(index) {
+            Some(cached) => cached.get_or_init(table).clone(),
+            None => table(),
+        };
         setup.plant.robot.mass_factor = d.mass_factor;
         setup.plant.robot.inertia_factor = d.inertia_factor;
         setup.plant.sensor.speed_noise = (d.noise_std_dev > 0.0).then_some(SpeedNoiseConfig {
