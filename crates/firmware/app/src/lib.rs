@@ -9,6 +9,7 @@ mod error;
 mod hardware;
 #[cfg(feature = "protocol")]
 pub mod link;
+pub mod mcu;
 mod motor;
 mod params;
 mod record;
