@@ -1,11 +1,18 @@
-//! Clock start-up: the crystal if it starts in time, the internal oscillator if not.
+//! Clock start-up: the crystal if it starts in time and runs at the frequency the build
+//! expects, the internal oscillator if not.
 //!
 //! stm32f4xx-hal's `freeze` waits for HSERDY without a timeout, so a board without a
-//! working crystal (or with another frequency than the image expects, whose PLL then
-//! never locks in range) would hang there. The crystal is started here first, with a
-//! bounded wait; `freeze` is asked for it only once it runs.
+//! working crystal would hang there. The crystal is started here first, with a bounded
+//! wait, then measured against the HSI (`crystal_check.rs`): another crystal than
+//! `NDO_SMC_HSE_HZ` says would put the PLL, and every rate derived from it (control
+//! timer, PWM, microsecond clock, UART baud), off by the ratio. `freeze` is asked for the
+//! crystal only once it runs and measured right. Either way the PLL makes the same
+//! SYSCLK_HZ / PCLK1_HZ / PCLK2_HZ, so nothing downstream depends on the source (`init`
+//! checks the SYSCLK `freeze` reached).
 
-use stm32f4xx_hal::pac::RCC;
+use ndo_smc_app::mcu::clock_check::Verdict;
+use ndo_smc_protocol::link::FaultFlags;
+use stm32f4xx_hal::pac::{RCC, TIM11};
 use stm32f4xx_hal::prelude::*;
 use stm32f4xx_hal::rcc::Config;
 
@@ -20,22 +27,27 @@ pub enum Source {
     Crystal,
     /// The internal 16 MHz RC oscillator (±1 % at 25 °C, −8 / +4.5 % over −40…105 °C
     /// per the datasheet, so every rate and the UART are off by up to that): the crystal
-    /// did not start.
+    /// did not start, or was refused.
     Internal,
 }
 
-/// Starts the crystal and waits at most [`HSE_TIMEOUT_CYCLES`] for it; returns the
-/// clock configuration to freeze and its source. Runs on the reset HSI.
-pub fn start(rcc: &RCC) -> (Config, Source) {
+/// Starts the crystal and waits at most [`HSE_TIMEOUT_CYCLES`] for it, then measures it
+/// (not in the emulated build: QEMU models neither the RCC nor TIM11); returns the clock
+/// configuration to freeze, its source and the measurement's verdict (`None`: not
+/// measured). Runs on the reset HSI.
+pub fn start(rcc: &RCC, tim11: &TIM11) -> (Config, Source, Option<Verdict>) {
     rcc.cr().modify(|_, w| w.hseon().set_bit());
-    let mut ready = false;
+    let mut started = false;
     // Each poll is a few cycles, so this waits at most HSE_TIMEOUT_CYCLES.
     for _ in 0..HSE_TIMEOUT_CYCLES / 4 {
         if rcc.cr().read().hserdy().bit_is_set() {
-            ready = true;
+            started = true;
             break;
         }
     }
+    let verdict = (started && cfg!(not(feature = "emulation")))
+        .then(|| crate::crystal_check::measure(rcc, tim11));
+    let ready = started && verdict.is_none_or(Verdict::accepted);
     let base = if ready {
         // The clock security system: should the running crystal stop, the hardware
         // switches to the HSI and raises the NMI, whose handler puts the bridges in
@@ -44,7 +56,8 @@ pub fn start(rcc: &RCC) -> (Config, Source) {
         rcc.cr().modify(|_, w| w.csson().set_bit());
         Config::hse(HSE_HZ.Hz())
     } else {
-        // Off again, so the clock security system never sees a half-started crystal.
+        // Off again, so the clock security system never sees a half-started or refused
+        // crystal.
         rcc.cr().modify(|_, w| w.hseon().clear_bit());
         Config::hsi()
     };
@@ -66,7 +79,21 @@ pub fn start(rcc: &RCC) -> (Config, Source) {
         } else {
             Source::Internal
         },
+        verdict,
     )
+}
+
+/// The start-up fault flag for a clock tree on `source` after `verdict`: none on the
+/// crystal; `CRYSTAL_FAILED` if it did not start or gave no usable signal;
+/// `CRYSTAL_OFF_FREQUENCY` if it ran at another frequency.
+pub fn fault(source: Source, verdict: Option<Verdict>) -> Option<u16> {
+    match (source, verdict) {
+        (Source::Crystal, _) => None,
+        (Source::Internal, Some(Verdict::OffFrequency { .. } | Verdict::Unreadable)) => {
+            Some(FaultFlags::CRYSTAL_OFF_FREQUENCY)
+        }
+        (Source::Internal, _) => Some(FaultFlags::CRYSTAL_FAILED),
+    }
 }
 
 /// The core clock `freeze` must reach \[Hz\].

@@ -13,6 +13,46 @@ pub static DROPPED: AtomicU32 = AtomicU32::new(0);
 pub static REFUSED: AtomicU32 = AtomicU32::new(0);
 /// Requests lost to a full request queue (UART task).
 pub static QUEUE_FULL: AtomicU32 = AtomicU32::new(0);
+/// USART2 overruns (the UART's line interrupt).
+pub static OVERRUN: AtomicU32 = AtomicU32::new(0);
+/// USART2 framing errors (the UART's line interrupt).
+pub static FRAMING: AtomicU32 = AtomicU32::new(0);
+/// USART2 noise errors (the UART's line interrupt).
+pub static NOISE: AtomicU32 = AtomicU32::new(0);
+/// Laps of the receive DMA over its reader (UART task; 0 in the emulated build).
+pub static DMA_LAPS: AtomicU32 = AtomicU32::new(0);
+
+/// The UART's receive errors seen at once (its status register's ORE, FE, NE).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct LineErrors {
+    /// ORE: a byte lost (the last one was not taken in time).
+    pub overrun: bool,
+    /// FE: no stop bit (a wrong baud rate, a break).
+    pub framing: bool,
+    /// NE: the samples of a bit disagreed.
+    pub noise: bool,
+}
+
+#[cfg(not(feature = "emulation"))]
+impl LineErrors {
+    /// `true` if any is set (the DMA build's line interrupt).
+    pub fn any(self) -> bool {
+        self.overrun || self.framing || self.noise
+    }
+}
+
+/// Counts `errors` (the UART's tasks; the only writers, at one priority).
+pub fn count_line_errors(errors: LineErrors) {
+    let bump = |counter: &AtomicU32, set: bool| {
+        if set {
+            let before = counter.load(Ordering::Relaxed);
+            counter.store(before.saturating_add(1), Ordering::Relaxed);
+        }
+    };
+    bump(&OVERRUN, errors.overrun);
+    bump(&FRAMING, errors.framing);
+    bump(&NOISE, errors.noise);
+}
 
 /// The last save's result for the control task, which owns the service: 0 none, 1 a
 /// failed save, a generation plus 2 a successful one (idle task; taken by the control
@@ -37,8 +77,9 @@ pub fn take_saved() -> Option<Result<u32, ()>> {
     }
 }
 
-/// Publishes the receiver's counters (UART task).
-pub fn publish(c: &LinkCounters, queue_full: u32) {
+/// Publishes the receiver's counters and the DMA's laps (UART task).
+pub fn publish(c: &LinkCounters, queue_full: u32, dma_laps: u32) {
+    DMA_LAPS.store(dma_laps, Ordering::Relaxed);
     ACCEPTED.store(c.accepted, Ordering::Relaxed);
     DROPPED.store(c.dropped, Ordering::Relaxed);
     REFUSED.store(c.refused, Ordering::Relaxed);
@@ -56,5 +97,9 @@ pub fn counters(telemetry_dropped: u32) -> LinkCounters {
         refused: REFUSED.load(Ordering::Relaxed),
         queue_full: QUEUE_FULL.load(Ordering::Relaxed),
         telemetry_dropped,
+        uart_overrun: OVERRUN.load(Ordering::Relaxed),
+        uart_framing: FRAMING.load(Ordering::Relaxed),
+        uart_noise: NOISE.load(Ordering::Relaxed),
+        dma_laps: DMA_LAPS.load(Ordering::Relaxed),
     }
 }

@@ -6,7 +6,8 @@
 //! | task | bound to | priority | does |
 //! |---|---|---|---|
 //! | `control` | TIM2 update, [`settings::CONTROL_HZ`] | 16, the device's highest (NVIC level 0) | the queued requests under the bounded-work rule (`ndo_smc_app::link::control_period`: at most one `SetParams` per period), one tick, feeds the watchdog, queues answers and telemetry |
-//! | `uart` | USART2 RX not empty | 2 | bytes → receiver (frames, session rule) → request queue |
+//! | `uart` | USART2 idle line or receive error, or pended by `uart_marks` (in QEMU: RX not empty) | 2 | counts ORE / FE / NE; the bytes the DMA wrote (in QEMU: the byte) → receiver (frames, session rule) → request queue |
+//! | `uart_marks` | DMA1 Stream 5 half / full transfer (not in QEMU) | 2 | keeps the marks for `uart`'s drain, pends it |
 //! | `idle` | — | 0 | encodes and transmits answers and telemetry on USART2 TX; parameter saves |
 //!
 //! The control task shares nothing that needs a lock: requests and frames cross
@@ -19,6 +20,7 @@
 #[cfg(not(feature = "emulation"))]
 mod board;
 mod clock;
+mod crystal_check;
 #[cfg(feature = "emulation")]
 mod emulated;
 mod link;
@@ -26,6 +28,8 @@ mod safe_state;
 mod settings;
 #[cfg(not(feature = "emulation"))]
 mod store;
+#[cfg(not(feature = "emulation"))]
+mod uart_dma;
 
 use defmt_rtt as _;
 
@@ -33,7 +37,7 @@ use defmt_rtt as _;
 mod app {
     #[cfg(not(feature = "emulation"))]
     use crate::board::Stm32f405 as Board;
-    use crate::clock::{self, Source};
+    use crate::clock;
     #[cfg(feature = "emulation")]
     use crate::emulated::{Emulated as Board, StoreFlash};
     use crate::settings::{self, OUTGOING_QUEUE, REQUEST_QUEUE};
@@ -51,7 +55,7 @@ mod app {
         pac,
         prelude::*,
         rcc,
-        serial::{self, Rx, Serial, Tx},
+        serial::{self, Serial, Tx},
         watchdog::IndependentWatchdog,
     };
 
@@ -73,7 +77,7 @@ mod app {
         requests_out: Producer<'static, Incoming, REQUEST_QUEUE>,
         outgoing_in: Producer<'static, Outgoing, OUTGOING_QUEUE>,
         outgoing_out: Consumer<'static, Outgoing, OUTGOING_QUEUE>,
-        rx: Rx<pac::USART2>,
+        rx: RxPath,
         tx: Tx<pac::USART2>,
         receiver: Receiver,
         store: ParamStore<StoreFlash>,
@@ -83,6 +87,13 @@ mod app {
     /// instead: with QEMU 7.2's TIM2–5 model the counter runs past ARR and the update
     /// interrupts come a few per second, irregularly (measured; `docs/emulation.md`).
     type TickTimer = pac::TIM2;
+
+    /// The host link's receive path: DMA into a ring on the board, a byte per interrupt
+    /// in QEMU (no DMA model; `docs/emulation.md`).
+    #[cfg(not(feature = "emulation"))]
+    type RxPath = crate::uart_dma::DmaRx;
+    #[cfg(feature = "emulation")]
+    type RxPath = stm32f4xx_hal::serial::Rx<pac::USART2>;
 
     #[init(local = [
         requests: Queue<Incoming, REQUEST_QUEUE> = Queue::new(),
@@ -96,7 +107,7 @@ mod app {
         let reset_by_watchdog = csr.wdgrstf().bit_is_set();
         let reset_cause = ResetCause::from_stm32f4_csr(csr.bits());
         dp.RCC.csr().modify(|_, w| w.rmvf().set_bit());
-        let (clock_config, source) = clock::start(&dp.RCC);
+        let (clock_config, source, verdict) = clock::start(&dp.RCC, &dp.TIM11);
         let mut rcc = dp.RCC.freeze(clock_config);
         if rcc.clocks.sysclk().raw() != clock::expected_sysclk() {
             halt_with("the clock tree did not reach SYSCLK_HZ");
@@ -105,8 +116,8 @@ mod app {
         if reset_by_watchdog {
             faults = faults.with(FaultFlags::WATCHDOG_RESET);
         }
-        if source == Source::Internal {
-            faults = faults.with(FaultFlags::CRYSTAL_FAILED);
+        if let Some(flag) = clock::fault(source, verdict) {
+            faults = faults.with(flag);
         }
 
         // Parameters: the store's if valid and accepted by the builder, else defaults.
@@ -213,8 +224,17 @@ mod app {
             Ok(serial) => serial,
             Err(_) => halt_with("USART2 configuration"),
         };
-        let (tx, mut rx) = serial.split();
-        rx.listen();
+        #[cfg(feature = "emulation")]
+        let (tx, rx) = {
+            let (tx, mut rx) = serial.split();
+            rx.listen();
+            (tx, rx)
+        };
+        #[cfg(not(feature = "emulation"))]
+        let (tx, rx) = {
+            let (tx, _rx) = serial.split();
+            (tx, crate::uart_dma::DmaRx::start(dp.DMA1, &mut rcc))
+        };
 
         let (requests_out, requests_in) = cx.local.requests.split();
         let (outgoing_in, outgoing_out) = cx.local.outgoing.split();
@@ -231,8 +251,9 @@ mod app {
 
         let pll = clock::pll_for(source);
         defmt::info!(
-            "ndo-smc board: {} clock, PLL M {} N {} P {} Q {}; control {} Hz, UART {} bit/s, parameters {}, start-up flags {=u16:#x}",
+            "ndo-smc board: {} clock (crystal check {}), PLL M {} N {} P {} Q {}; control {} Hz, UART {} bit/s, parameters {}, start-up flags {=u16:#x}",
             source,
+            verdict,
             pll.m,
             pll.n,
             pll.p,
@@ -324,31 +345,81 @@ mod app {
         }
     }
 
-    /// Host link: every received byte through the receiver; requests (and refusals to
-    /// answer) to the control task's queue.
+    /// Host link: the received bytes through the receiver; requests (and refusals to
+    /// answer) to the control task's queue. On the board at USART2's idle line or a
+    /// receive error, and when `uart_marks` pends it: the bytes the DMA wrote since the
+    /// last drain; in QEMU at each byte (RXNE: no DMA model).
     #[task(binds = USART2, priority = 2, local = [rx, receiver, requests_out, dropping: bool = false])]
     fn uart(cx: uart::Context) {
         let mut queue_full = 0u32;
-        loop {
-            match cx.local.rx.read() {
-                Ok(byte) => match cx.local.receiver.push(byte) {
-                    None => {}
-                    // The first dropped frame of a run goes on, for the service's NACK;
-                    // the rest of a burst of noise must not fill the request queue.
-                    Some(Incoming::Dropped(_)) if *cx.local.dropping => {}
-                    Some(incoming) => {
-                        *cx.local.dropping = matches!(incoming, Incoming::Dropped(_));
-                        if cx.local.requests_out.enqueue(incoming).is_err() {
-                            queue_full += 1;
-                        }
+        let (rx, receiver, requests_out, dropping) = (
+            cx.local.rx,
+            cx.local.receiver,
+            cx.local.requests_out,
+            cx.local.dropping,
+        );
+        #[cfg(not(feature = "emulation"))]
+        {
+            crate::link::count_line_errors(crate::uart_dma::line_event());
+            rx.drain(|received| match received {
+                crate::uart_dma::Received::Byte(byte) => {
+                    receive(byte, receiver, requests_out, dropping, &mut queue_full);
+                }
+                crate::uart_dma::Received::LineError => receiver.line_error(),
+            });
+            crate::link::publish(&receiver.counters(), queue_full, rx.laps());
+        }
+        #[cfg(feature = "emulation")]
+        {
+            loop {
+                match rx.read() {
+                    Ok(byte) => receive(byte, receiver, requests_out, dropping, &mut queue_full),
+                    Err(nb::Error::WouldBlock) => break,
+                    // Overrun, framing, noise or parity: a byte of this frame is lost.
+                    Err(nb::Error::Other(e)) => {
+                        crate::link::count_line_errors(crate::link::LineErrors {
+                            overrun: e == serial::Error::Overrun,
+                            framing: e == serial::Error::FrameFormat,
+                            noise: e == serial::Error::Noise,
+                        });
+                        receiver.line_error();
                     }
-                },
-                Err(nb::Error::WouldBlock) => break,
-                // Overrun, framing, noise or parity: a byte of this frame is lost.
-                Err(nb::Error::Other(_)) => cx.local.receiver.line_error(),
+                }
+            }
+            crate::link::publish(&receiver.counters(), queue_full, 0);
+        }
+    }
+
+    /// The receive DMA's half and full marks (board only): kept for the drain, which
+    /// `uart` runs next (a burst longer than half the buffer is drained before the idle
+    /// line).
+    #[cfg(not(feature = "emulation"))]
+    #[task(binds = DMA1_STREAM5, priority = 2)]
+    fn uart_marks(_: uart_marks::Context) {
+        crate::uart_dma::take_marks();
+        rtic::pend(pac::Interrupt::USART2);
+    }
+
+    /// One received byte through the receiver; what it completes to the request queue.
+    fn receive(
+        byte: u8,
+        receiver: &mut Receiver,
+        requests_out: &mut Producer<'static, Incoming, REQUEST_QUEUE>,
+        dropping: &mut bool,
+        queue_full: &mut u32,
+    ) {
+        match receiver.push(byte) {
+            None => {}
+            // The first dropped frame of a run goes on, for the service's NACK; the rest
+            // of a burst of noise must not fill the request queue.
+            Some(Incoming::Dropped(_)) if *dropping => {}
+            Some(incoming) => {
+                *dropping = matches!(incoming, Incoming::Dropped(_));
+                if requests_out.enqueue(incoming).is_err() {
+                    *queue_full += 1;
+                }
             }
         }
-        crate::link::publish(&cx.local.receiver.counters(), queue_full);
     }
 
     /// The transmitter: answers and telemetry out on USART2 (blocking writes, at the

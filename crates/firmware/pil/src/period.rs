@@ -274,6 +274,10 @@ fn largest_telemetry() -> Telemetry {
             refused: u32::MAX,
             queue_full: u32::MAX,
             telemetry_dropped: u32::MAX,
+            uart_overrun: u32::MAX,
+            uart_framing: u32::MAX,
+            uart_noise: u32::MAX,
+            dma_laps: u32::MAX,
         },
     }
 }

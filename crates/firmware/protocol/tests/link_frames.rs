@@ -7,8 +7,8 @@ use ndo_smc_protocol::link::{
     Ack, BOARD_PAYLOAD_MAX, BoardMessage, BoardReader, DriveState, FaultFlags, HOST_PAYLOAD_MAX,
     HostMessage, HostReader, Identity, Incoming, LINK_BAUD, LawWire, LinkCounters, LinkError,
     LinkLossWire, MAX_TELEMETRY_HZ, PROTOCOL_VERSION, Params, ParamsSource, Reason, Receiver,
-    Rejection, Request, RobotWire, SafeOutputWire, SafetyWire, TELEMETRY_WIRE_MAX, Telemetry,
-    encode_board, encode_host, line_share,
+    Rejection, Request, RobotWire, SafeOutputWire, SafetyWire, TELEMETRY_LINE_SHARE_MAX,
+    TELEMETRY_WIRE_MAX, Telemetry, encode_board, encode_host, line_share,
 };
 use ndo_smc_protocol::{CRC, EncodeError};
 
@@ -44,6 +44,10 @@ fn worst_telemetry() -> Telemetry {
             refused: u32::MAX,
             queue_full: u32::MAX,
             telemetry_dropped: u32::MAX,
+            uart_overrun: u32::MAX,
+            uart_framing: u32::MAX,
+            uart_noise: u32::MAX,
+            dma_laps: u32::MAX,
         },
     }
 }
@@ -55,12 +59,12 @@ fn reason(text: &str) -> Reason {
 }
 
 #[test]
-fn telemetry_at_its_highest_rate_takes_under_half_the_line() {
+fn telemetry_at_its_highest_rate_stays_within_its_line_share() {
     let frame = encode_board(&BoardMessage::Telemetry(worst_telemetry())).unwrap();
     assert_eq!(frame.len(), TELEMETRY_WIRE_MAX);
     let share = line_share(MAX_TELEMETRY_HZ, frame.len(), LINK_BAUD);
     assert!(
-        share <= 0.5,
+        share <= TELEMETRY_LINE_SHARE_MAX,
         "{MAX_TELEMETRY_HZ} Hz × {} B = {share}",
         frame.len()
     );

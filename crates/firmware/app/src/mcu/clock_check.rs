@@ -385,10 +385,7 @@ mod tests {
         assert_eq!(count.overflows(), 10);
         count.poll(false, Some(100), false);
         count.poll(false, Some(356), false);
-        assert_eq!(
-            check().judge(&count),
-            Verdict::TooFewEdges { intervals: 1 }
-        );
+        assert_eq!(check().judge(&count), Verdict::TooFewEdges { intervals: 1 });
         // A signal 100× too slow: within a 12 ms timeout it gives too few intervals.
         let slow = simulate(8e4, 16e6, 128.0, 7, 3 * 65_536);
         assert!(
@@ -437,8 +434,14 @@ mod tests {
         assert_eq!(with(|a| a.1 = 0), ClockCheckError::ReferenceHz);
         assert_eq!(with(|a| a.2 = 0), ClockCheckError::CyclesPerCapture);
         assert_eq!(with(|a| a.3 = 0), ClockCheckError::Intervals);
-        assert_eq!(with(|a| a.3 = MAX_INTERVALS + 1), ClockCheckError::Intervals);
+        assert_eq!(
+            with(|a| a.3 = MAX_INTERVALS + 1),
+            ClockCheckError::Intervals
+        );
         assert_eq!(with(|a| a.4 = 0), ClockCheckError::TolerancePpm);
-        assert_eq!(with(|a| a.5 = 1_000_000), ClockCheckError::ReferenceTolerancePpm);
+        assert_eq!(
+            with(|a| a.5 = 1_000_000),
+            ClockCheckError::ReferenceTolerancePpm
+        );
     }
 }

@@ -12,11 +12,14 @@
 //! the DMA went round. A flag coalesces, though (two crossings of a boundary set it
 //! once), so a drain that finds both flags set cannot tell a path that crosses both from
 //! one that also went round: it counts a lap too. That takes a drain at least half a
-//! buffer behind, which the half and full interrupts prevent unless the CPU stalls
-//! (a flash erase) or the interrupt is held off that long.
+//! buffer behind (a quarter, when a flag is still owed from the last drain; below),
+//! which the half and full interrupts prevent unless the CPU stalls (a flash erase) or
+//! the interrupt is held off that long.
 //!
-//! One byte may land between the flag read and the counter read: a boundary reached by
-//! the drain's last byte may have no flag yet, which then shows at the next drain.
+//! Bytes may land between the flag read and the counter read (an interrupt above the
+//! drain's in between): a boundary they reach has no flag yet, which then shows at the
+//! next drain. That holds as long as at most `len / 4` bytes come in that window
+//! (the tests' bound; at 1 Mbit/s and 256 bytes, 640 µs).
 
 use core::ops::Range;
 
@@ -67,7 +70,7 @@ pub enum RingError {
 pub struct DmaRing {
     len: usize,
     read: usize,
-    /// A boundary the last drain's last byte reached, whose flag it had not seen.
+    /// A boundary the last drain's path crossed, whose flag it had not seen yet.
     owed: Flags,
     laps: u32,
 }
@@ -93,7 +96,7 @@ impl DmaRing {
     }
 
     /// The buffer's length \[bytes\].
-    pub const fn len(&self) -> usize {
+    pub const fn capacity(&self) -> usize {
         self.len
     }
 
@@ -118,12 +121,24 @@ impl DmaRing {
         let (half_at, full_at) = (len / 2, 0);
         let half = crossed(half_at) || self.owed.half;
         let full = crossed(full_at) || self.owed.full;
-        let lapped =
-            (flags.half && flags.full) || (flags.half && !half) || (flags.full && !full);
-        // The last byte's boundary, if any, may have set its flag after the flag read.
+        // A flag the path does not explain, or both (a lap would look the same).
+        let unexplained = (flags.half && !half) || (flags.full && !full);
+        let lapped = unexplained || (flags.half && flags.full);
+        // A boundary crossed without its flag was crossed after the flag read: its flag
+        // shows next time. After a lap the path is unknown: any boundary within the
+        // window's reach (`len / 4`) before the DMA's position may have been crossed
+        // (again) after the flag read, seen flag or not.
+        let recent = |at: usize| (write + len - at) % len < len / 4;
+        let owed = |seen: bool, at: usize| {
+            if lapped {
+                recent(at)
+            } else {
+                !seen && crossed(at)
+            }
+        };
         self.owed = Flags {
-            half: !flags.half && write == half_at && (lapped || crossed(half_at)),
-            full: !flags.full && write == full_at && (lapped || crossed(full_at)),
+            half: owed(flags.half, half_at),
+            full: owed(flags.full, full_at),
         };
         let unread = if lapped {
             self.laps = self.laps.saturating_add(1);
@@ -207,16 +222,17 @@ mod tests {
     enum Op {
         /// The UART receives this many bytes.
         Receive(usize),
-        /// A drain; `true`: one byte lands between its flag read and its counter read;
-        /// the second: NDTR reads 0 rather than `len` at the buffer's start.
-        Drain(bool, bool),
+        /// A drain; this many bytes land between its flag read and its counter read;
+        /// `true`: NDTR reads 0 rather than `len` at the buffer's start.
+        Drain(usize, bool),
     }
 
     fn ops(len: usize) -> impl Strategy<Value = Vec<Op>> {
         let op = prop_oneof![
             3 => (0..=len / 2 + 2).prop_map(Op::Receive),
             1 => (0..=3 * len).prop_map(Op::Receive),
-            4 => (any::<bool>(), any::<bool>()).prop_map(|(r, z)| Op::Drain(r, z)),
+            3 => any::<bool>().prop_map(|z| Op::Drain(0, z)),
+            1 => (1..len / 4 + 1, any::<bool>()).prop_map(|(r, z)| Op::Drain(r, z)),
         ];
         proptest::collection::vec(op, 1..200)
     }
@@ -232,17 +248,16 @@ mod tests {
                 Op::Receive(n) => dma.write(n),
                 Op::Drain(race, zero) => {
                     let flags = core::mem::take(&mut dma.flags);
-                    if race {
-                        dma.write(1);
-                    }
+                    dma.write(race);
                     let gap = dma.written - next;
                     let unread = ring.drain(dma.ndtr(zero), flags);
                     if gap >= len as u64 {
                         prop_assert!(unread.lapped, "a lap of {gap} bytes not counted");
                     }
                     if unread.lapped {
+                        // Both flags with a small gap: one owed from the last drain.
                         prop_assert!(
-                            gap >= len as u64 / 2 || last_lapped,
+                            gap >= len as u64 / 4 || last_lapped,
                             "a lap counted {gap} bytes behind"
                         );
                         prop_assert!(unread.is_empty());
@@ -295,7 +310,11 @@ mod tests {
         let mut dma = Dma::new(16);
         let mut ring = DmaRing::new(16).unwrap();
         dma.write(5);
-        assert_eq!(ring.drain(dma.ndtr(false), core::mem::take(&mut dma.flags)).len(), 5);
+        assert_eq!(
+            ring.drain(dma.ndtr(false), core::mem::take(&mut dma.flags))
+                .len(),
+            5
+        );
         dma.write(16);
         let unread = ring.drain(dma.ndtr(false), core::mem::take(&mut dma.flags));
         assert!(unread.lapped && unread.is_empty());
@@ -303,29 +322,63 @@ mod tests {
         // Then on as before.
         dma.write(4);
         let unread = ring.drain(dma.ndtr(false), core::mem::take(&mut dma.flags));
-        assert_eq!((unread.lapped, unread.first, unread.second), (false, 5..9, 0..0));
+        assert_eq!(
+            (unread.lapped, unread.first, unread.second),
+            (false, 5..9, 0..0)
+        );
     }
 
     #[test]
     fn the_unread_bytes_wrap_in_two_ranges() {
         let mut ring = DmaRing::new(16).unwrap();
         // 12 bytes (half flag), then 8 more across the wrap (full flag).
-        assert_eq!(ring.drain(4, Flags { half: true, full: false }).first, 0..12);
-        let unread = ring.drain(12, Flags { half: false, full: true });
+        assert_eq!(
+            ring.drain(
+                4,
+                Flags {
+                    half: true,
+                    full: false
+                }
+            )
+            .first,
+            0..12
+        );
+        let unread = ring.drain(
+            12,
+            Flags {
+                half: false,
+                full: true,
+            },
+        );
         assert_eq!((unread.first, unread.second), (12..16, 0..4));
     }
 
     #[test]
     fn a_boundary_reached_after_the_flag_read_is_owed_not_a_lap() {
         let mut ring = DmaRing::new(16).unwrap();
-        // The 8th byte came between the flag read (nothing) and NDTR (8 left).
+        // Bytes 6 to 8 came between the flag read (nothing) and NDTR (8 left).
         assert_eq!(ring.drain(8, Flags::default()).first, 0..8);
         // Its half flag now, with 2 more bytes: explained by the owed crossing.
-        let unread = ring.drain(6, Flags { half: true, full: false });
+        let unread = ring.drain(
+            6,
+            Flags {
+                half: true,
+                full: false,
+            },
+        );
         assert!(!unread.lapped);
         assert_eq!(unread.first, 8..10);
         // The same flag again without a crossing: the DMA went round.
-        assert!(ring.drain(6, Flags { half: true, full: false }).lapped);
+        assert!(
+            ring.drain(
+                6,
+                Flags {
+                    half: true,
+                    full: false
+                }
+            )
+            .lapped
+        );
     }
 
     #[test]
@@ -333,6 +386,6 @@ mod tests {
         assert_eq!(DmaRing::new(0), Err(RingError::Len));
         assert_eq!(DmaRing::new(7), Err(RingError::Len));
         assert_eq!(DmaRing::new(65_536), Err(RingError::Len));
-        assert_eq!(DmaRing::new(256).map(|r| r.len()), Ok(256));
+        assert_eq!(DmaRing::new(256).map(|r| r.capacity()), Ok(256));
     }
 }

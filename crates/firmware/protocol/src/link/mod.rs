@@ -25,7 +25,8 @@ mod session;
 mod telemetry;
 
 pub use budget::{
-    LINK_BAUD, MAX_TELEMETRY_HZ, MIN_TELEMETRY_HZ, TELEMETRY_WIRE_MAX, bytes_per_second, line_share,
+    LINK_BAUD, MAX_TELEMETRY_HZ, MIN_TELEMETRY_HZ, TELEMETRY_LINE_SHARE_MAX, TELEMETRY_WIRE_MAX,
+    bytes_per_second, line_share,
 };
 pub use codec::{
     BOARD_PAYLOAD_MAX, BoardFrame, HOST_PAYLOAD_MAX, HostFrame, encode_board, encode_host,
@@ -45,5 +46,6 @@ pub use telemetry::{DriveState, FaultFlags, LinkCounters, Telemetry};
 /// Version of this wire format: the first byte of every frame. Version 1 was the
 /// one-way reference link without a version byte ([`crate::Message`]); version 2 counted
 /// the encoder per motor revolution and had no speed estimator; version 3 had no fault
-/// register and armed over a latched fault.
-pub const PROTOCOL_VERSION: u8 = 4;
+/// register and armed over a latched fault; version 4's [`LinkCounters`] ended at
+/// `telemetry_dropped` (no UART error or DMA lap counters).
+pub const PROTOCOL_VERSION: u8 = 5;

@@ -98,6 +98,10 @@ impl Receiver {
                 refused: 0,
                 queue_full: 0,
                 telemetry_dropped: 0,
+                uart_overrun: 0,
+                uart_framing: 0,
+                uart_noise: 0,
+                dma_laps: 0,
             },
         }
     }
@@ -134,8 +138,8 @@ impl Receiver {
         self.reader.line_error();
     }
 
-    /// Accepted, dropped and refused so far (the queue and telemetry counters are the
-    /// board's and stay zero here).
+    /// Accepted, dropped and refused so far (the queue, telemetry, UART and DMA counters
+    /// are the board's and stay zero here).
     pub fn counters(&self) -> LinkCounters {
         self.counters
     }

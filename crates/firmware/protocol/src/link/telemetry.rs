@@ -46,9 +46,13 @@ impl FaultFlags {
     pub const CRYSTAL_FAILED: u16 = 1 << 9;
     /// The parameter store was blank, corrupt or rejected: defaults in use (start-up).
     pub const DEFAULT_PARAMS: u16 = 1 << 10;
+    /// The crystal started but its frequency, measured against the internal oscillator,
+    /// was more than 2 % (plus the oscillator's 1 %) off the build's: running from the
+    /// internal oscillator (start-up).
+    pub const CRYSTAL_OFF_FREQUENCY: u16 = 1 << 11;
 
     /// Names of the set bits, for logs and the CLI.
-    pub const NAMES: [(u16, &'static str); 11] = [
+    pub const NAMES: [(u16, &'static str); 12] = [
         (Self::OVER_SPEED_RIGHT, "over_speed_right"),
         (Self::OVER_SPEED_LEFT, "over_speed_left"),
         (Self::ENCODER_STALE_RIGHT, "encoder_stale_right"),
@@ -60,6 +64,7 @@ impl FaultFlags {
         (Self::WATCHDOG_RESET, "watchdog_reset"),
         (Self::CRYSTAL_FAILED, "crystal_failed"),
         (Self::DEFAULT_PARAMS, "default_params"),
+        (Self::CRYSTAL_OFF_FREQUENCY, "crystal_off_frequency"),
     ];
 
     /// `true` if `bit` is set.
@@ -89,6 +94,16 @@ pub struct LinkCounters {
     pub queue_full: u32,
     /// Telemetry frames not sent because the transmit queue was full.
     pub telemetry_dropped: u32,
+    /// Bytes the UART lost to an overrun (ORE: a byte arrived before the last was
+    /// taken; with DMA, the DMA did not take it in time).
+    pub uart_overrun: u32,
+    /// Bytes received with a framing error (FE: no stop bit; a wrong baud rate or a
+    /// break).
+    pub uart_framing: u32,
+    /// Bytes received with noise (NE: the samples of a bit disagreed).
+    pub uart_noise: u32,
+    /// Times the receive DMA lapped the reader (its buffer's bytes dropped).
+    pub dma_laps: u32,
 }
 
 /// One telemetry sample, `[right, left]` pairs, SI units.
