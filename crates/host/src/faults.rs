@@ -31,8 +31,15 @@ pub fn describe(bit: u16) -> &'static str {
         }
         FaultFlags::WATCHDOG_RESET => "the last reset was the watchdog's: the control loop hung",
         FaultFlags::CRYSTAL_FAILED => {
-            "the crystal did not start: running from the internal oscillator (timing within \
-             its ±1 % only; check the crystal and NDO_SMC_HSE_HZ)"
+            "the crystal did not start (or started but gave no signal to measure): running \
+             from the internal oscillator (timing within its ±1 % only; check the crystal and \
+             NDO_SMC_HSE_HZ)"
+        }
+        FaultFlags::CRYSTAL_OFF_FREQUENCY => {
+            "the crystal runs, but measured against the internal oscillator it was more than \
+             2 % (plus that oscillator's 1 %) off NDO_SMC_HSE_HZ: another crystal than the \
+             image was built for, so the board runs from the internal oscillator (rebuild with \
+             the fitted crystal's NDO_SMC_HSE_HZ; the defmt log says the measured frequency)"
         }
         FaultFlags::DEFAULT_PARAMS => {
             "the parameter store was blank, corrupt or rejected: the defaults are in use"

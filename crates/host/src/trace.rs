@@ -10,7 +10,7 @@ use crate::kinematics::{Geometry, Odometry};
 /// `s_*`, `d_hat_*` are the SIL trace's (`crates/sil/src/trace.rs`); the pose is the
 /// board's odometry integrated on the host from the measured wheel speeds; the rest
 /// are the board's own.
-pub const CSV_HEADER: [&str; 26] = [
+pub const CSV_HEADER: [&str; 30] = [
     "t_s",
     "x_m",
     "y_m",
@@ -37,6 +37,10 @@ pub const CSV_HEADER: [&str; 26] = [
     "refused",
     "queue_full",
     "telemetry_dropped",
+    "uart_overrun",
+    "uart_framing",
+    "uart_noise",
+    "dma_laps",
 ];
 
 /// Writes telemetry rows, time from the first sample (unwrapping the board's 32-bit
@@ -121,6 +125,10 @@ impl<W: Write> CsvLog<W> {
             t.link.refused.to_string(),
             t.link.queue_full.to_string(),
             t.link.telemetry_dropped.to_string(),
+            t.link.uart_overrun.to_string(),
+            t.link.uart_framing.to_string(),
+            t.link.uart_noise.to_string(),
+            t.link.dma_laps.to_string(),
         ];
         self.out.write_record(&row)?;
         self.rows += 1;

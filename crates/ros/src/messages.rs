@@ -138,12 +138,20 @@ pub fn diagnostics(stamp: Time, t: Option<&Telemetry>, r: &LinkReport) -> Diagno
             refused,
             queue_full,
             telemetry_dropped,
+            uart_overrun,
+            uart_framing,
+            uart_noise,
+            dma_laps,
         } = t.link;
         values.push(kv("board_requests_accepted", accepted));
         values.push(kv("board_frames_dropped", dropped));
         values.push(kv("board_requests_refused", refused));
         values.push(kv("board_queue_full", queue_full));
         values.push(kv("board_telemetry_dropped", telemetry_dropped));
+        values.push(kv("board_uart_overrun", uart_overrun));
+        values.push(kv("board_uart_framing", uart_framing));
+        values.push(kv("board_uart_noise", uart_noise));
+        values.push(kv("board_dma_laps", dma_laps));
     }
     DiagnosticArray {
         header: header(stamp, ""),

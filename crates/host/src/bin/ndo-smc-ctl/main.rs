@@ -10,7 +10,8 @@ use std::time::{Duration, Instant};
 use clap::{Parser, Subcommand};
 use ndo_smc_host::kinematics::Geometry;
 use ndo_smc_host::protocol::{
-    DriveState, FaultFlags, Identity, LATCHING_MASK, LINK_BAUD, ParamGroup, Params, ParamsSource,
+    DriveState, FaultFlags, Identity, LATCHING_MASK, LINK_BAUD, LinkCounters, ParamGroup, Params,
+    ParamsSource,
 };
 use ndo_smc_host::trace::{CsvLog, fault_names, state_name};
 use ndo_smc_host::{
@@ -319,12 +320,8 @@ fn run(cli: &Cli) -> Result<(), Failure> {
             println!("{rows} samples in {secs:.2} s ({rate:.1} /s) to {name}");
             if let Some(t) = last {
                 println!(
-                    "board counters: accepted {}, dropped {}, refused {}, queue full {}, telemetry dropped {}; host dropped {}",
-                    t.link.accepted,
-                    t.link.dropped,
-                    t.link.refused,
-                    t.link.queue_full,
-                    t.link.telemetry_dropped,
+                    "board counters: {}; host dropped {}",
+                    link_counters(&t.link),
                     client.counters().dropped
                 );
             }
@@ -472,10 +469,29 @@ fn report_state<T: Transport>(
     );
     if always {
         println!("state      {state}");
+        println!("link       {}", link_counters(&t.link));
     } else if t.state != DriveState::Disarmed || latched != 0 {
         eprintln!("ndo-smc-ctl: the board is {state} (from before this connection)");
     }
     Ok(())
+}
+
+/// The board's link counters in one line: frames and requests, then the UART's errors
+/// and the receive DMA's laps.
+fn link_counters(c: &LinkCounters) -> String {
+    format!(
+        "accepted {}, dropped {}, refused {}, queue full {}, telemetry dropped {}; \
+         UART overrun {}, framing {}, noise {}, DMA laps {}",
+        c.accepted,
+        c.dropped,
+        c.refused,
+        c.queue_full,
+        c.telemetry_dropped,
+        c.uart_overrun,
+        c.uart_framing,
+        c.uart_noise,
+        c.dma_laps
+    )
 }
 
 fn print_identity(id: &Identity) {
