@@ -63,7 +63,7 @@ const CC1OF: u32 = 1 << 9;
 /// Measures the running crystal (HSERDY set) while the core runs on the HSI; the
 /// verdict. `init`, before `freeze`.
 pub fn measure(rcc: &RCC, tim: &TIM11) -> Verdict {
-    // SAFETY: RTCPRE is 2 ..= 31, a valid divider; no RTC runs from the HSE here.
+    // RTCPRE is 2 ..= 31, a valid divider; no RTC runs from the HSE here.
     rcc.cfgr().modify(|_, w| w.rtcpre().set(RTCPRE as u8));
     rcc.apb2enr().modify(|_, w| w.tim11en().set_bit());
     // Read back: the enable takes effect before the first TIM11 access (RM0090 §6.3.14).
