@@ -149,9 +149,9 @@ impl Verdict {
 pub enum ClockCheckError {
     /// `configured_hz` is 0.
     ConfiguredHz,
-    /// `reference_hz` is 0.
+    /// `reference_hz` is 0 or above 1 GHz.
     ReferenceHz,
-    /// `cycles_per_capture` is 0.
+    /// `cycles_per_capture` is 0 or above 4096.
     CyclesPerCapture,
     /// `intervals` is 0 or above the count's limit (2²⁰).
     Intervals,
@@ -196,10 +196,11 @@ impl ClockCheck {
         if configured_hz == 0 {
             return Err(ClockCheckError::ConfiguredHz);
         }
-        if reference_hz == 0 {
+        // The bounds keep the arithmetic in u64: 2²⁰ intervals · 2¹² cycles · 2³⁰ Hz.
+        if reference_hz == 0 || reference_hz > 1_000_000_000 {
             return Err(ClockCheckError::ReferenceHz);
         }
-        if cycles_per_capture == 0 {
+        if cycles_per_capture == 0 || cycles_per_capture > 4096 {
             return Err(ClockCheckError::CyclesPerCapture);
         }
         if intervals == 0 || intervals > MAX_INTERVALS {
@@ -227,10 +228,11 @@ impl ClockCheck {
         if count.intervals == 0 || count.ticks == 0 {
             return None;
         }
-        let cycles = u128::from(count.intervals) * u128::from(self.cycles_per_capture);
-        let ticks = u128::from(count.ticks);
+        // At most 2²⁰ · 2¹² · 2³⁰ (the constructor's bounds): no overflow in u64.
+        let cycles = u64::from(count.intervals) * u64::from(self.cycles_per_capture);
+        let ticks = count.ticks;
         // Rounded to the nearest hertz.
-        let hz = (cycles * u128::from(self.reference_hz) + ticks / 2) / ticks;
+        let hz = (cycles * u64::from(self.reference_hz)).saturating_add(ticks / 2) / ticks;
         Some(u32::try_from(hz).unwrap_or(u32::MAX))
     }
 
@@ -254,10 +256,11 @@ impl ClockCheck {
         // The crystal is f · (1 ± t) and the reference counts at r_hz · (1 ± r), so the
         // count reads f_true / (1 ± r): accept f_m · (1 − r) ≤ f · (1 + t) and
         // f_m · (1 + r) ≥ f · (1 − t), in ppm.
-        let (f, m) = (u128::from(self.configured_hz), u128::from(measured));
+        // Below 2³² · 2 · 10⁶ < 2⁵⁴.
+        let (f, m) = (u64::from(self.configured_hz), u64::from(measured));
         let (t, r) = (
-            u128::from(self.tolerance_ppm),
-            u128::from(self.reference_tolerance_ppm),
+            u64::from(self.tolerance_ppm),
+            u64::from(self.reference_tolerance_ppm),
         );
         let ppm = 1_000_000;
         let within = m * (ppm - r) <= f * (ppm + t) && m * (ppm + r) >= f * (ppm - t);
@@ -274,7 +277,7 @@ impl ClockCheck {
 }
 
 #[cfg(test)]
-#[allow(clippy::unwrap_used, clippy::indexing_slicing)]
+#[allow(clippy::unwrap_used, clippy::indexing_slicing, clippy::panic)]
 mod tests {
     use super::*;
 
@@ -424,15 +427,18 @@ mod tests {
 
     #[test]
     fn each_unusable_field_is_named() {
-        let ok = (8_000_000, 16_000_000, 128, 64, 20_000, 10_000);
-        let with = |f: fn(&mut (u32, u32, u32, u32, u32, u32))| {
+        type Fields = (u32, u32, u32, u32, u32, u32);
+        let ok: Fields = (8_000_000, 16_000_000, 128, 64, 20_000, 10_000);
+        let with = |f: fn(&mut Fields)| {
             let mut a = ok;
             f(&mut a);
             ClockCheck::new(a.0, a.1, a.2, a.3, a.4, a.5).unwrap_err()
         };
         assert_eq!(with(|a| a.0 = 0), ClockCheckError::ConfiguredHz);
         assert_eq!(with(|a| a.1 = 0), ClockCheckError::ReferenceHz);
+        assert_eq!(with(|a| a.1 = 1_000_000_001), ClockCheckError::ReferenceHz);
         assert_eq!(with(|a| a.2 = 0), ClockCheckError::CyclesPerCapture);
+        assert_eq!(with(|a| a.2 = 4097), ClockCheckError::CyclesPerCapture);
         assert_eq!(with(|a| a.3 = 0), ClockCheckError::Intervals);
         assert_eq!(
             with(|a| a.3 = MAX_INTERVALS + 1),
