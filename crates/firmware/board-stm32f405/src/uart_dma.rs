@@ -29,7 +29,8 @@ const RING: DmaRing = match DmaRing::new(RX_BUFFER) {
 };
 
 /// Where in the buffer the DMA was when the UART flagged an error, plus 1 (0: none):
-/// set by the line task, taken by the drain, which marks the frame there.
+/// set by [`line_event`], taken by the drain that follows it in the same task, which
+/// marks the frame there.
 static LINE_ERROR_AT: AtomicU32 = AtomicU32::new(0);
 
 /// The stream's half and full flags (`HTIF5 | TCIF5`) `uart_marks` took from the DMA
