@@ -4,7 +4,8 @@
 //!
 //! Each file's blocks run in order, in one fresh folder (`target/doc-blocks/FILE/`,
 //! with a copy of `scenarios/` and a link to `tools/`), each under `bash -euo
-//! pipefail` with the release binaries first on `PATH`; `cargo xtask sil ARGS` there
+//! pipefail` with the project's binaries first on `PATH` (the SIL harness in release, the
+//! board's client as the tests build it); `cargo xtask sil ARGS` there
 //! runs `ndo-smc-sil ARGS`, as it does in the repository. A block fails if it exits
 //! non-zero or its output lacks a text its markers expect ([`blocks`]). Whatever a
 //! block left running in the background (`ndo-smc-ctl sim &`) is stopped with it.
@@ -26,31 +27,15 @@ cargo() {\n\
   echo \"doc-test: only \\`cargo xtask sil\\` runs here, not cargo $*\" >&2; return 127\n\
 }\n";
 
-/// The steps of `cargo xtask test`: the release binaries the blocks call, then the blocks.
+/// The step of `cargo xtask test`: the blocks, run with the binaries earlier steps built
+/// (the SIL step's release `ndo-smc-sil`, the tests step's `ndo-smc-ctl`), so that none is
+/// built again with another feature set.
 pub fn steps() -> Vec<Step> {
-    vec![
-        Step::new(
-            "doc blocks: release binaries (ndo-smc-sil, ndo-smc-ctl)",
-            "cargo",
-            &[
-                "build",
-                "--release",
-                "--package",
-                "ndo-smc-sil",
-                "--package",
-                "ndo-smc-host",
-                "--bin",
-                "ndo-smc-sil",
-                "--bin",
-                "ndo-smc-ctl",
-            ],
-        ),
-        Step::new(
-            "the README's and docs' shell blocks, run as written",
-            "cargo",
-            &["xtask", "docs"],
-        ),
-    ]
+    vec![Step::new(
+        "the README's and docs' shell blocks, run as written",
+        "cargo",
+        &["xtask", "docs"],
+    )]
 }
 
 /// The Markdown files whose blocks run: the README, then `docs/*.md` by name.
@@ -69,12 +54,40 @@ fn doc_files(root: &Path) -> Vec<PathBuf> {
         .collect()
 }
 
-/// The release binaries' folder.
-fn binaries(root: &Path) -> PathBuf {
-    std::env::var_os("CARGO_TARGET_DIR")
+/// The programs the blocks call, where they are built, and the command that builds each:
+/// the SIL harness in release (it simulates), the board's client as the tests build it.
+const PROGRAMS: [(&str, &str, &str); 2] = [
+    (
+        "ndo-smc-sil",
+        "release",
+        "cargo build --release -p ndo-smc-sil",
+    ),
+    (
+        "ndo-smc-ctl",
+        "debug",
+        "cargo build -p ndo-smc-host --bin ndo-smc-ctl",
+    ),
+];
+
+/// A folder of links to [`PROGRAMS`] (`target/doc-blocks/bin`), first on the blocks'
+/// `PATH`; `Err` names a program not built and the command that builds it.
+fn binaries(root: &Path) -> Result<PathBuf, String> {
+    let target = std::env::var_os("CARGO_TARGET_DIR")
         .map(PathBuf::from)
-        .unwrap_or_else(|| root.join("target"))
-        .join("release")
+        .unwrap_or_else(|| root.join("target"));
+    let bin = root.join("target/doc-blocks/bin");
+    std::fs::create_dir_all(&bin).map_err(|e| format!("{}: {e}", bin.display()))?;
+    for (program, profile, build) in PROGRAMS {
+        let built = target.join(profile).join(program);
+        if !built.is_file() {
+            return Err(format!("no {} ({build})", built.display()));
+        }
+        let link = bin.join(program);
+        let _ = std::fs::remove_file(&link);
+        std::os::unix::fs::symlink(&built, &link)
+            .map_err(|e| format!("{}: {e}", link.display()))?;
+    }
+    Ok(bin)
 }
 
 /// A fresh folder for `doc`'s blocks: `scenarios/` copied (a block may overwrite a
@@ -148,16 +161,13 @@ fn run_block(block: &Block, expect: &[String], dir: &Path, bin: &Path) -> Result
 /// failed or is unmarked.
 pub fn run() -> u8 {
     let root = run::repo_root();
-    let bin = binaries(&root);
-    for program in ["ndo-smc-sil", "ndo-smc-ctl"] {
-        if !bin.join(program).is_file() {
-            eprintln!(
-                "xtask docs: no {} (cargo build --release -p ndo-smc-sil -p ndo-smc-host)",
-                bin.join(program).display()
-            );
+    let bin = match binaries(&root) {
+        Ok(bin) => bin,
+        Err(e) => {
+            eprintln!("xtask docs: {e}");
             return 1;
         }
-    }
+    };
     let started = Instant::now();
     let (mut ran, mut skipped, mut failed) = (0, 0, 0);
     for doc in doc_files(&root) {

@@ -96,7 +96,7 @@ enum Command {
     /// Run the shell blocks of README.md and docs/*.md as written
     ///
     /// Each block marked `<!-- doc-test: run -->` runs in a fresh folder against the
-    /// release binaries and must exit 0 and print what its markers expect; every other
+    /// built binaries and must exit 0 and print what its markers expect; every other
     /// shell block must say why it is not run.
     Docs,
 }
