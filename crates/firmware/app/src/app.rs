@@ -24,6 +24,17 @@ pub const MAX_COMMAND_TIMEOUT_S: f32 = 1000.0;
 /// of the 16-bit range, so that a wheel trips (on the estimate, or on a count change of
 /// twice the limit) before its count difference can alias.
 pub const MAX_COUNTS_PER_PERIOD: f32 = 16_384.0;
+/// Largest open-loop torque magnitude \[N m\] (commissioning, [`Command::OpenLoop`]), also
+/// held to the robot's torque limits: a third of the default 3 N m limit, enough to
+/// turn a wheel against its gearbox, and with the default motor 1 V (4 % duty), so a
+/// wheel driven the wrong way by a swapped lead does not get far before the host or the
+/// time limit stops it.
+pub const OPEN_LOOP_TORQUE_MAX: f32 = 1.0;
+/// Longest open-loop test \[s\]: the drive returns to disarmed on its own this long
+/// after it entered open loop, whatever the host keeps sending.
+pub const OPEN_LOOP_MAX_S: f32 = 5.0;
+/// [`OPEN_LOOP_MAX_S`] \[µs\].
+const OPEN_LOOP_MAX_US: u32 = 5_000_000;
 
 /// Validated configuration of the whole drive (immutable in the loop). `S` is the
 /// scalar of the velocity law and of the speed estimator: `f32` (default) or, with
@@ -34,6 +45,10 @@ pub struct AppConfig<S = f32> {
     encoder: Encoder<S>,
     motor: MotorMap,
     motor_sign: Wheels<f32>,
+    /// Largest open-loop torque per wheel \[N m\]: [`OPEN_LOOP_TORQUE_MAX`] within the
+    /// robot's limits.
+    open_loop_limit: Wheels<f32>,
+    polarity_confirmed: bool,
     reference: ReferenceLimits,
     safety: SafetyLimits,
     safe_output: SafeOutput,
@@ -65,6 +80,17 @@ pub struct AppState<S = f32> {
     brake_override: bool,
     link_lost: bool,
     rejected_commands: u32,
+    /// The open-loop torque \[N m\], when it started and when the last `OpenLoop` came
+    /// \[µs\].
+    open_loop: OpenLoop,
+}
+
+/// The open-loop test in progress.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+struct OpenLoop {
+    torque: Wheels<f32>,
+    started_us: u32,
+    last_us: u32,
 }
 
 impl<S: Scalar> AppConfig<S> {
@@ -135,11 +161,19 @@ impl<S: Scalar> AppConfig<S> {
             viscous: p.robot.viscous_friction,
         };
         let sign = |invert: bool| if invert { -1.0 } else { 1.0 };
+        let (lo, hi) = (p.robot.torque_min, p.robot.torque_max);
+        let open_loop_limit = Wheels::new(
+            OPEN_LOOP_TORQUE_MAX.min(hi.right).min(-lo.right),
+            OPEN_LOOP_TORQUE_MAX.min(hi.left).min(-lo.left),
+        )
+        .map(|t| t.max(0.0));
         Ok(Self {
             smc,
             encoder,
             motor,
             motor_sign: p.motor.invert.map(sign),
+            open_loop_limit,
+            polarity_confirmed: p.encoder.polarity_confirmed,
             reference: ReferenceLimits {
                 limit: s.reference_limit,
                 rate_limit: s.reference_rate_limit,
@@ -217,6 +251,22 @@ impl<S: Scalar> AppConfig<S> {
                 state.mode = Mode::Faulted(fault);
                 state.link_lost = false;
             }
+        } else if state.mode == Mode::OpenLoop {
+            // The direction check is what the open-loop test is there to replace: with the
+            // polarity in question it would latch on the very wiring being looked for.
+            let stale = self
+                .safety
+                .stale(&mut state.stale_periods, state.moved, state.last_duty);
+            let timing = self.safety.timing(&mut state.off_periods, period_us);
+            let over = self.safety.over_speed(w, state.moved);
+            if let Some(fault) = over.or(stale).or(timing) {
+                state.mode = Mode::Faulted(fault);
+            } else if now.wrapping_sub(state.open_loop.started_us) >= OPEN_LOOP_MAX_US {
+                state.mode = Mode::Disarmed;
+            } else if now.wrapping_sub(state.open_loop.last_us) >= self.reference.timeout_us {
+                state.mode = Mode::Disarmed;
+                state.link_lost = true;
+            }
         }
         let (w_ref, w_ref_dot) = state.reference.update(&self.reference, now);
         // Silence for the command timeout, then the ramp to zero, then a stop that
@@ -244,6 +294,8 @@ impl<S: Scalar> AppConfig<S> {
         };
         if self.loop_runs(state) {
             self.drive(state, &mut record);
+        } else if state.mode == Mode::OpenLoop {
+            self.open_loop(state, &mut record);
         }
         state.last_duty = record.duty;
         state.applied = self.applied(&record).map(S::from_f32);
@@ -305,6 +357,20 @@ impl<S: Scalar> AppConfig<S> {
         record.output = DriveOutput::Run(duty.zip_with(self.motor_sign, |d, s| d * s));
     }
 
+    /// The open-loop output: the duty that gives the test's torque at standstill, so the
+    /// wheel's back-EMF damps it as it speeds up (whatever sign the speed estimate has
+    /// while the polarity is in question); the estimator is fed what the motor delivers
+    /// at that duty and the estimated speed.
+    fn open_loop(&self, state: &AppState<S>, record: &mut TickRecord) {
+        let act = state.open_loop.torque.map(|t| self.motor.actuate(t, 0.0));
+        let duty = act.map(|a| a.duty);
+        record.torque = act.map(|a| a.torque);
+        record.torque_applied = duty.zip_with(record.w, |d, w| self.motor.torque_at(d, w));
+        record.duty = duty;
+        record.duty_saturated = act.map(|a| a.saturated);
+        record.output = DriveOutput::Run(duty.zip_with(self.motor_sign, |d, s| d * s));
+    }
+
     /// Applies `command` now (between ticks, or from [`tick`](Self::tick)'s list),
     /// with the speeds and clock of the last tick.
     ///
@@ -312,7 +378,8 @@ impl<S: Scalar> AppConfig<S> {
     /// [`Refusal`] if the command was not carried out: a reference while not running
     /// or not finite (also counted in [`AppState::rejected_commands`]), an `Arm` while a
     /// fault is latched (`ClearFaults` first), an `Arm` while a wheel is over speed (the
-    /// drive then latches that fault).
+    /// drive then latches that fault), an `Arm` before the polarity is confirmed, an
+    /// `OpenLoop` while the loop drives, a fault is latched or a torque is not finite.
     pub fn command(&self, state: &mut AppState<S>, command: Command) -> Result<(), Refusal> {
         match command {
             Command::Reference { w_ref, w_ref_dot } => {
@@ -341,6 +408,9 @@ impl<S: Scalar> AppConfig<S> {
                 // looked at it: arming is not the way to acknowledge a runaway.
                 if let Mode::Faulted(fault) = state.mode {
                     return Err(Refusal::FaultLatched(fault));
+                }
+                if !self.polarity_confirmed {
+                    return Err(Refusal::PolarityUnconfirmed);
                 }
                 if let Some(fault) = self.safety.over_speed(state.last_w, state.moved) {
                     state.mode = Mode::Faulted(fault);
@@ -372,13 +442,51 @@ impl<S: Scalar> AppConfig<S> {
                 state.link_lost = false;
                 Ok(())
             }
+            Command::OpenLoop { torque } => self.start_open_loop(state, torque),
         }
     }
 
-    /// `true` where the velocity loop drives the bridges: running, or holding zero after
-    /// a link loss (the link service refuses saves and restarts then).
+    /// `OpenLoop`: refused while the loop drives or a fault is latched; the torque
+    /// clamped to the open-loop limit.
+    fn start_open_loop(&self, state: &mut AppState<S>, torque: Wheels<f32>) -> Result<(), Refusal> {
+        if let Mode::Faulted(fault) = state.mode {
+            return Err(Refusal::FaultLatched(fault));
+        }
+        if self.loop_runs(state) {
+            return Err(Refusal::Driving);
+        }
+        if !(torque.right.is_finite() && torque.left.is_finite()) {
+            return Err(Refusal::NonFinite);
+        }
+        let now = state.last_now_us;
+        if state.mode != Mode::OpenLoop {
+            state.open_loop.started_us = now;
+            state.stale_periods = Wheels::splat(0);
+            state.off_periods = 0;
+            state.brake_override = false;
+            state.link_lost = false;
+            state.mode = Mode::OpenLoop;
+        }
+        state.open_loop.torque = torque.zip_with(self.open_loop_limit, |t, l| t.clamp(-l, l));
+        state.open_loop.last_us = now;
+        Ok(())
+    }
+
+    /// `true` where the bridges are driven: running, holding zero after a link loss, or
+    /// open loop (the link service refuses saves and restarts then).
     pub fn drives(&self, state: &AppState<S>) -> bool {
-        self.loop_runs(state)
+        self.loop_runs(state) || state.mode == Mode::OpenLoop
+    }
+
+    /// `true` once `encoder.polarity_confirmed` says the wiring was checked: `Arm` is
+    /// accepted.
+    pub fn polarity_confirmed(&self) -> bool {
+        self.polarity_confirmed
+    }
+
+    /// The largest open-loop torque per wheel \[N m\].
+    pub fn open_loop_limit(&self) -> Wheels<f32> {
+        self.open_loop_limit
     }
 
     /// `true` where the velocity loop drives the bridges: running, or holding zero
@@ -450,6 +558,7 @@ impl<S: Scalar> AppState<S> {
             brake_override: false,
             link_lost: false,
             rejected_commands: 0,
+            open_loop: OpenLoop::default(),
         }
     }
 

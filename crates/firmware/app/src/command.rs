@@ -25,6 +25,16 @@ pub enum Command {
     Brake,
     /// Clear a latched fault or a link-loss stop, staying disarmed.
     ClearFaults,
+    /// Drive the bridges open loop at the duty that gives these wheel torques \[N m\] at
+    /// standstill (clamped to ± [`crate::OPEN_LOOP_TORQUE_MAX`] and the robot's
+    /// limits), for commissioning. Accepted while disarmed and not faulted, or while
+    /// already open loop (then it sets the new torque and restarts the command
+    /// timeout); ends after [`crate::OPEN_LOOP_MAX_S`], after `safety.command_timeout_s`
+    /// without one (a link-loss stop), on `Disarm`, `Brake`, `Arm` or a fault.
+    OpenLoop {
+        /// τ [N m], wheel coordinates.
+        torque: Wheels<f32>,
+    },
 }
 
 /// Why [`crate::AppConfig::command`] did not carry out a command.
@@ -40,6 +50,10 @@ pub enum Refusal {
     Faulted(crate::Fault),
     /// `Arm` while a fault is latched: `ClearFaults` first.
     FaultLatched(crate::Fault),
+    /// `Arm` while `encoder.polarity_confirmed` is `false`: commission the wheels first.
+    PolarityUnconfirmed,
+    /// `OpenLoop` while the velocity loop drives the bridges: `Disarm` first.
+    Driving,
 }
 
 impl core::fmt::Display for Refusal {
@@ -49,6 +63,10 @@ impl core::fmt::Display for Refusal {
             Refusal::NonFinite => f.write_str("reference not finite"),
             Refusal::Faulted(fault) => write!(f, "fault latched: {fault:?}"),
             Refusal::FaultLatched(fault) => write!(f, "fault latched: {fault:?} (clear it first)"),
+            Refusal::PolarityUnconfirmed => {
+                f.write_str("wheel polarity not confirmed (run ndo-smc-ctl commission)")
+            }
+            Refusal::Driving => f.write_str("the velocity loop drives (disarm first)"),
         }
     }
 }

@@ -17,6 +17,7 @@ mod safety;
 
 pub use app::{
     AppConfig, AppState, MAX_COMMAND_TIMEOUT_S, MAX_COUNTS_PER_PERIOD, MAX_PERIOD_S, MIN_PERIOD_S,
+    OPEN_LOOP_MAX_S, OPEN_LOOP_TORQUE_MAX,
 };
 pub use bridge::{BridgeInputs, compare_value};
 pub use command::{Command, Refusal};

@@ -100,6 +100,11 @@ pub struct EncoderParams {
     /// [`ndo_smc::MAX_BANDWIDTH_PERIODS`]; not used by [`EstimatorKind::Difference`] and
     /// [`EstimatorKind::EdgeTiming`].
     pub bandwidth: f32,
+    /// `true` once someone (commissioning, `ndo-smc-ctl commission`) saw that positive
+    /// torque gives positive counts with these `invert` settings and `motor.invert`:
+    /// closed-loop `Arm` is refused until then, since a wrong sign makes the loop push
+    /// the wheel away from its reference.
+    pub polarity_confirmed: bool,
 }
 
 /// The rate of the clock that times the encoder edges \[Hz\]: the board's microsecond
@@ -110,7 +115,7 @@ pub const EDGE_TIMER_HZ: u32 = 1_000_000;
 impl EncoderParams {
     /// The core's recommended estimator (`EstimatorParams::recommended`) on an encoder
     /// of `counts_per_rev` counts per wheel revolution at control period `period_s` \[s\],
-    /// not mirrored.
+    /// not mirrored, polarity not confirmed.
     pub fn recommended(counts_per_rev: u32, period_s: f32) -> Self {
         let e = EstimatorParams::recommended(counts_per_rev, period_s);
         Self {
@@ -118,6 +123,7 @@ impl EncoderParams {
             invert: Wheels::new(false, false),
             estimator: e.kind,
             bandwidth: e.bandwidth,
+            polarity_confirmed: false,
         }
     }
 
@@ -135,10 +141,14 @@ impl EncoderParams {
 impl Default for EncoderParams {
     /// 2048 lines on the motor shaft of the default 20 : 1 gearbox: 4 · 2048 · 20 =
     /// 163 840 counts per wheel revolution (one count per 1 ms period is 0.038 rad/s),
-    /// left encoder mirrored, the recommended estimator at the default 1 kHz (500 rad/s).
+    /// left encoder mirrored, the recommended estimator at the default 1 kHz (500 rad/s),
+    /// polarity confirmed: the simulated robots (the host's simulated board, the emulated
+    /// board image) are built as these defaults say, so their wiring is known. A real
+    /// board's compiled-in defaults clear it (`board-stm32f405/src/settings.rs`).
     fn default() -> Self {
         Self {
             invert: Wheels::new(false, true),
+            polarity_confirmed: true,
             ..Self::recommended(163_840, ndo_smc::PAPER_PERIOD_S)
         }
     }

@@ -15,6 +15,10 @@ pub enum Mode {
     Running,
     /// Safe output, latched until `ClearFaults` (then `Arm` to drive again).
     Faulted(Fault),
+    /// The bridges run open loop at a fixed torque (commissioning,
+    /// [`crate::Command::OpenLoop`]): the velocity law and the direction check are off,
+    /// the over-speed, stale-encoder and timing checks on.
+    OpenLoop,
 }
 
 /// One control tick, every signal in SI units and wheel coordinates (`[right, left]`,

@@ -155,13 +155,20 @@ pub const BOARD_NAME: &str = if cfg!(feature = "emulation") {
 /// The compiled-in defaults: the paper's robot and SMC-NDO gains, the default motor,
 /// encoder and safety parameters (see `ndo-smc-app`), at [`CONTROL_HZ`], telemetry at
 /// [`TELEMETRY_HZ`]. Used when the store is blank, corrupt or rejected.
+///
+/// The polarity is unconfirmed on a real board (nobody knows how its motors and
+/// encoders were wired: `Arm` is refused until `ndo-smc-ctl commission` has run) and
+/// confirmed on the emulated one, whose simulated wheels are wired as the defaults say
+/// (`emulated.rs`).
 pub fn defaults() -> Settings {
     #[allow(clippy::cast_precision_loss)] // ≤ 10 000, exact in f32
     let period_s = 1.0 / CONTROL_HZ as f32;
-    Settings {
+    let mut s = Settings {
         telemetry_hz: TELEMETRY_HZ,
         ..Settings::defaults(period_s)
-    }
+    };
+    s.params.encoder.polarity_confirmed = cfg!(feature = "emulation");
+    s
 }
 
 /// Decimal digits → number, at compile time; anything else fails the build.

@@ -16,7 +16,7 @@ pub use faults::FaultLog;
 pub use period::{
     Outgoing, Period, SET_PARAMS_PER_PERIOD, TELEMETRY_RESERVE, control_period, serve_requests,
 };
-pub use service::{Answer, BoardInfo, Service};
+pub use service::{Answer, BoardInfo, Service, confirm_rule};
 pub use settings::Settings;
 pub use store::{
     Flash, FlashError, Loaded, ParamStore, RECORD_MAX, RamFlash, STORE_FORMAT, StoreError,

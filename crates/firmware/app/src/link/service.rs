@@ -175,9 +175,9 @@ impl Service {
                 seq,
                 ack: Ack::Identity(self.identity()),
             }),
-            Request::Arm if self.saving => refuse(Rejection::WrongState(reason(
-                &"a parameter save is running (wait for its answer)",
-            ))),
+            Request::Arm | Request::OpenLoop { .. } if self.saving => refuse(
+                Rejection::WrongState(reason(&"a parameter save is running (wait for its answer)")),
+            ),
             Request::Arm | Request::Disarm | Request::Brake | Request::ClearFaults => {
                 let command = match request {
                     Request::Arm => Command::Arm,
@@ -195,6 +195,17 @@ impl Service {
                     Err(r) => refuse(Rejection::WrongState(reason(&r))),
                 }
             }
+            Request::OpenLoop { torque } => {
+                match self.config.command(
+                    &mut self.state,
+                    Command::OpenLoop {
+                        torque: torque.into(),
+                    },
+                ) {
+                    Ok(()) => done(),
+                    Err(r) => refuse(Rejection::WrongState(reason(&r))),
+                }
+            }
             Request::ReadFaults => Answer::Reply(BoardMessage::Ack {
                 seq,
                 ack: Ack::Faults(self.fault_log.report(self.latched_now())),
@@ -204,7 +215,7 @@ impl Service {
                 ack: Ack::Params(group_of(&self.settings, group)),
             }),
             Request::SetParams(params) => {
-                let candidate = apply_group(&self.settings, &params);
+                let candidate = confirm_rule(&self.settings, apply_group(&self.settings, &params));
                 match self.adopt(candidate) {
                     Ok(()) => done(),
                     Err(reason) => refuse(Rejection::Invalid(reason)),
@@ -322,6 +333,7 @@ impl Service {
                 Mode::Faulted(_) => DriveState::Faulted,
                 Mode::Disarmed if record.link_lost => DriveState::LinkLost,
                 Mode::Disarmed => DriveState::Disarmed,
+                Mode::OpenLoop => DriveState::OpenLoop,
             },
             faults: self.faults(record),
             w: record.w.into(),
@@ -392,6 +404,21 @@ impl Service {
             self.source = ParamsSource::Stored { generation };
         }
     }
+}
+
+/// `candidate` (the running settings `old` with one group replaced) with
+/// `encoder.polarity_confirmed` cleared where a `motor.invert` or `encoder.invert` changed
+/// and the same request did not set the flag itself: a confirmation holds for the wiring
+/// it was made with. Commissioning clears the flag first, then sends the new
+/// `encoder.invert` with the flag set. (Not applied when the store's record is read: that
+/// was saved as one whole.)
+pub fn confirm_rule(old: &Settings, mut candidate: Settings) -> Settings {
+    let (o, c) = (&old.params, &mut candidate.params);
+    let rewired = o.motor.invert != c.motor.invert || o.encoder.invert != c.encoder.invert;
+    if rewired && o.encoder.polarity_confirmed == c.encoder.polarity_confirmed {
+        c.encoder.polarity_confirmed = false;
+    }
+    candidate
 }
 
 /// The telemetry bit of `fault`.

@@ -22,8 +22,10 @@ use ndo_smc_protocol::link::{ParamGroup, Params};
 use super::{Settings, apply_group, group_of};
 
 /// Version of the record layout and body; a record of another format is not read
-/// (format 1 counted the encoder per motor revolution and had no speed estimator).
-pub const STORE_FORMAT: u16 = 2;
+/// (format 1 counted the encoder per motor revolution and had no speed estimator;
+/// format 2 had no `encoder.polarity_confirmed`: a board updated from it starts on its
+/// defaults, unconfirmed, and is commissioned again).
+pub const STORE_FORMAT: u16 = 3;
 /// Largest record \[bytes\]; a slot must hold at least this.
 pub const RECORD_MAX: usize = 256;
 

@@ -36,6 +36,7 @@ pub fn group_of(settings: &Settings, group: ParamGroup) -> Params {
                 EstimatorKind::EdgeTiming => EstimatorWire::EdgeTiming,
             },
             bandwidth: p.encoder.bandwidth,
+            polarity_confirmed: p.encoder.polarity_confirmed,
         }),
         ParamGroup::Gains => Params::Gains(GainsWire {
             lambda: p.gains.lambda,
@@ -105,6 +106,7 @@ pub fn apply_group(settings: &Settings, params: &Params) -> Settings {
                     EstimatorWire::EdgeTiming => EstimatorKind::EdgeTiming,
                 },
                 bandwidth: e.bandwidth,
+                polarity_confirmed: e.polarity_confirmed,
             }
         }
         Params::Gains(g) => {

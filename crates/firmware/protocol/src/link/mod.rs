@@ -45,5 +45,7 @@ pub use telemetry::{DriveState, FaultFlags, LinkCounters, Telemetry};
 /// Version of this wire format: the first byte of every frame. Version 1 was the
 /// one-way reference link without a version byte ([`crate::Message`]); version 2 counted
 /// the encoder per motor revolution and had no speed estimator; version 3 had no fault
-/// register and armed over a latched fault.
-pub const PROTOCOL_VERSION: u8 = 4;
+/// register and armed over a latched fault; version 4 had no open-loop test
+/// (`Request::OpenLoop`, `DriveState::OpenLoop`) and no confirmed polarity
+/// (`EncoderWire::polarity_confirmed`), and armed a board whose polarity nobody checked.
+pub const PROTOCOL_VERSION: u8 = 5;

@@ -174,6 +174,10 @@ pub struct EncoderWire {
     pub estimator: EstimatorWire,
     /// The estimator's bandwidth ω₀ [rad/s] (unused by `difference`).
     pub bandwidth: f32,
+    /// `true` once commissioning found that positive torque gives positive counts
+    /// with these `invert` settings and `motor.invert` (`Arm` is refused until then).
+    /// Appended in version 5.
+    pub polarity_confirmed: bool,
 }
 
 /// The wheel-speed estimator.

@@ -59,6 +59,16 @@ pub enum Request {
     /// Erase the stored parameters and restart on the defaults (answered first; refused
     /// while the drive runs or a save is running).
     FactoryReset,
+    /// Drive the bridges open loop (the velocity law off) at the duty that gives these
+    /// wheel torques at standstill, for commissioning: finding which way each wheel
+    /// counts. Accepted only while disarmed and not faulted (or already open loop, which
+    /// it refreshes); the board clamps the torque, stops on its own after its time
+    /// limit and when no `OpenLoop` came for `safety.command_timeout_s`, and keeps its
+    /// over-speed and stale-encoder checks. Appended in version 5.
+    OpenLoop {
+        /// Wheel torques `[right, left]` [N m]; finite.
+        torque: [f32; 2],
+    },
 }
 
 impl Request {
@@ -69,6 +79,7 @@ impl Request {
                 w_ref.iter().chain(w_ref_dot.iter()).all(|x| x.is_finite())
             }
             Request::SetParams(p) => p.is_finite(),
+            Request::OpenLoop { torque } => torque.iter().all(|x| x.is_finite()),
             _ => true,
         }
     }

@@ -16,6 +16,9 @@ pub enum DriveState {
     /// The command timeout passed, the reference ramped to zero and the drive stopped
     /// (coast, brake or holding zero): `Arm` again to drive.
     LinkLost,
+    /// The bridges are driven open loop for commissioning (`Request::OpenLoop`).
+    /// Appended in version 5.
+    OpenLoop,
 }
 
 /// Fault and start-up flags, one bit each (a `u16` on the wire).
