@@ -195,6 +195,25 @@ impl<T: Transport> Client<T> {
         self.done("factory reset", Request::FactoryReset)
     }
 
+    /// Drives the bridges open loop at the duty of `torque` `[right, left]` \[N m\] at
+    /// standstill (commissioning): accepted while disarmed and not faulted, clamped and
+    /// time-limited by the board; repeat it faster than the board's command timeout.
+    ///
+    /// # Errors
+    /// [`HostError::Rejected`] (armed, a fault latched, a save running), timeouts, I/O.
+    pub fn open_loop(&mut self, torque: [f32; 2]) -> Result<(), HostError> {
+        self.done("open loop", Request::OpenLoop { torque })
+    }
+
+    /// Keeps every telemetry sample for [`take_telemetry`](Self::take_telemetry) from now
+    /// on (`true`), or only the latest (`false`, which also drops what was kept).
+    pub fn record(&mut self, on: bool) {
+        self.options.record = on;
+        if !on {
+            self.recorded.clear();
+        }
+    }
+
     /// Reads one parameter group.
     ///
     /// # Errors

@@ -8,10 +8,12 @@
 //! methods are the acknowledged requests. [`sim`] is a simulated board running the
 //! firmware's own service on the plant crate's robot, for trying the tool without
 //! hardware. [`angles`] accumulates the wheel angles from the telemetry's 16-bit counters;
-//! [`faults`] turns the board's fault register into text.
+//! [`faults`] turns the board's fault register into text; [`commission`] finds each
+//! wheel's polarity with a bounded open-loop test before the first `Arm`.
 
 pub mod angles;
 mod client;
+pub mod commission;
 pub mod emulator;
 mod error;
 pub mod faults;

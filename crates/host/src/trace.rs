@@ -143,6 +143,7 @@ pub fn state_name(s: DriveState) -> &'static str {
         DriveState::Running => "running",
         DriveState::Faulted => "faulted",
         DriveState::LinkLost => "link_lost",
+        DriveState::OpenLoop => "open_loop",
     }
 }
 

@@ -118,6 +118,10 @@ pub fn diagnostics(stamp: Time, t: Option<&Telemetry>, r: &LinkReport) -> Diagno
             (DiagnosticStatus::WARN, "stopped after link loss".to_owned())
         }
         Some(DriveState::Faulted) => (DiagnosticStatus::ERROR, "faulted".to_owned()),
+        Some(DriveState::OpenLoop) => (
+            DiagnosticStatus::WARN,
+            "open-loop commissioning test".to_owned(),
+        ),
     };
     let mut values = vec![
         kv("telemetry_rate_hz", format!("{:.1}", r.telemetry_rate_hz)),

@@ -26,6 +26,13 @@ pub fn catch_interrupt() {
     }
 }
 
+/// The Ctrl-C flag, for loops of other commands (`commission`) that stop on it
+/// themselves; installs the handler.
+pub fn interrupt_flag() -> &'static AtomicBool {
+    catch_interrupt();
+    &INTERRUPTED
+}
+
 /// Plays `steps` for `seconds` at `rate` references per second (see [`watch`]), then
 /// disarms and says so.
 ///
@@ -96,7 +103,8 @@ fn watch<T: Transport>(
                 // Only the latest sample is read: a stop may come without a running
                 // sample seen before it.
                 DriveState::Faulted | DriveState::LinkLost => tel.state != first || drove,
-                DriveState::Disarmed => drove,
+                // Someone else's open-loop test: not this run's drive.
+                DriveState::Disarmed | DriveState::OpenLoop => drove,
             };
             if stopped {
                 return Err(Failure::BoardStopped(format!(

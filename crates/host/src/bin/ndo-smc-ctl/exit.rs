@@ -6,11 +6,13 @@ use ndo_smc_host::HostError;
 /// Done as asked.
 pub const OK: u8 = 0;
 /// The board stopped driving on its own during `drive` or `play` (a latched fault, a
-/// link-loss stop, disarmed by someone else).
+/// link-loss stop, disarmed by someone else); `commission`: a test stopped (a fault,
+/// the speed limit) or a wheel did not move.
 pub const BOARD_STOPPED: u8 = 1;
 /// The command line is wrong (clap's own code for a usage error).
 pub const USAGE: u8 = 2;
-/// The board refused the request, or a file or assignment is wrong: nothing was changed.
+/// The board refused the request, or a file, assignment or option value is wrong:
+/// nothing was changed.
 pub const REFUSED: u8 = 65;
 /// No such port, nothing listening, the link broke.
 pub const UNAVAILABLE: u8 = 69;
@@ -32,6 +34,8 @@ pub enum Failure {
     BoardStopped(String),
     /// Ctrl-C.
     Interrupted,
+    /// `commission` found no polarity.
+    Commission(ndo_smc_host::commission::CommissionError),
 }
 
 impl From<HostError> for Failure {
@@ -47,6 +51,7 @@ impl std::fmt::Display for Failure {
             Self::Usage(why) => write!(f, "{why}"),
             Self::BoardStopped(what) => write!(f, "the board stopped on its own: {what}"),
             Self::Interrupted => write!(f, "interrupted"),
+            Self::Commission(e) => write!(f, "commission: {e}"),
         }
     }
 }
@@ -55,18 +60,32 @@ impl Failure {
     /// The process exit code.
     pub fn code(&self) -> u8 {
         match self {
-            Self::Host(e) => match e {
-                HostError::Rejected { .. } | HostError::File { .. } | HostError::Encode { .. } => {
-                    REFUSED
-                }
-                HostError::Port { .. } | HostError::Io(_) => UNAVAILABLE,
-                HostError::Timeout { .. } => TIMEOUT,
-                HostError::Incompatible { .. } | HostError::Unexpected { .. } => PROTOCOL,
-            },
+            Self::Host(e) => host_code(e),
             Self::Usage(_) => USAGE,
             Self::BoardStopped(_) => BOARD_STOPPED,
             Self::Interrupted => INTERRUPTED,
+            Self::Commission(e) => {
+                use ndo_smc_host::commission::CommissionError as E;
+                match e {
+                    E::Host(h) => host_code(h),
+                    E::Option { .. } => REFUSED,
+                    E::DidNotMove { .. } | E::OverSpeed { .. } | E::BoardStopped { .. } => {
+                        BOARD_STOPPED
+                    }
+                    E::Interrupted => INTERRUPTED,
+                }
+            }
         }
+    }
+}
+
+/// The code of a host library error.
+fn host_code(e: &HostError) -> u8 {
+    match e {
+        HostError::Rejected { .. } | HostError::File { .. } | HostError::Encode { .. } => REFUSED,
+        HostError::Port { .. } | HostError::Io(_) => UNAVAILABLE,
+        HostError::Timeout { .. } => TIMEOUT,
+        HostError::Incompatible { .. } | HostError::Unexpected { .. } => PROTOCOL,
     }
 }
 
@@ -113,5 +132,29 @@ mod tests {
             ]
         );
         assert!(codes.iter().all(|&c| c != OK));
+    }
+
+    #[test]
+    fn commission_outcomes_reuse_the_table() {
+        use ndo_smc_host::commission::CommissionError as E;
+        let code = |e| Failure::Commission(e).code();
+        let moved = E::DidNotMove {
+            side: "right",
+            counts: 0,
+            time_s: 1.0,
+            torque: 0.3,
+        };
+        assert_eq!(code(moved), BOARD_STOPPED);
+        let option = E::Option {
+            field: "--torque",
+            reason: String::new(),
+        };
+        assert_eq!(code(option), REFUSED);
+        assert_eq!(code(E::Interrupted), INTERRUPTED);
+        let timeout = E::Host(HostError::Timeout {
+            what: "open loop".into(),
+            ms: 500,
+        });
+        assert_eq!(code(timeout), TIMEOUT);
     }
 }

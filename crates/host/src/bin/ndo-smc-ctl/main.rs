@@ -1,5 +1,6 @@
 //! `ndo-smc-ctl`: talk to an ndo-smc wheel-driver board over a serial port or TCP.
 
+mod commission;
 mod drive;
 mod exit;
 
@@ -53,8 +54,32 @@ enum Cmd {
     Ports,
     /// Identify the board: firmware, protocol, control rate, where its parameters came from.
     Info,
-    /// Enable the drive (from a zero reference).
+    /// Enable the drive (from a zero reference). Refused until the wheels' polarity is
+    /// confirmed (`commission`).
     Arm,
+    /// First power-on: find which way each wheel counts under a small open-loop torque
+    /// (one wheel at a time, bounded in torque, time and speed; stops with the bridges
+    /// safe on a fault, a lost link, the speed limit or Ctrl-C), set `encoder.invert`
+    /// (and, where the two motors disagree, the left wheel's `motor.invert` with it) so
+    /// that positive torque gives positive counts, estimate each wheel's inertia and
+    /// friction, mark the polarity confirmed and save.
+    Commission {
+        /// Open-loop torque [N m] (the board allows at most 1).
+        #[arg(long, default_value_t = 0.3)]
+        torque: f32,
+        /// Each wheel's test [s] (the board allows at most 5).
+        #[arg(long, default_value_t = 1.5)]
+        time: f64,
+        /// Stop a test when its wheel passes this speed [rad/s].
+        #[arg(long, default_value_t = 5.0)]
+        max_speed: f64,
+        /// Which wheels: right, left or both (the polarity is confirmed once both are).
+        #[arg(long, value_enum, default_value_t = commission::WheelArg::Both)]
+        wheel: commission::WheelArg,
+        /// Do not save the parameters on the board (they are lost at its next restart).
+        #[arg(long)]
+        no_save: bool,
+    },
     /// Stop driving (the configured safe output).
     Disarm,
     /// Stop driving and brake.
@@ -188,20 +213,36 @@ fn run(cli: &Cli) -> Result<(), Failure> {
         timeout: Duration::from_millis(cli.timeout_ms),
         record: matches!(
             cli.command,
-            Cmd::Log { .. } | Cmd::Play { log: Some(_), .. }
+            Cmd::Log { .. } | Cmd::Play { log: Some(_), .. } | Cmd::Commission { .. }
         ),
         ..ClientOptions::default()
     };
     let (mut client, identity) = Client::connect(transport, options)?;
     if matches!(
         cli.command,
-        Cmd::Info | Cmd::Arm | Cmd::Drive { .. } | Cmd::Play { .. }
+        Cmd::Info | Cmd::Arm | Cmd::Drive { .. } | Cmd::Play { .. } | Cmd::Commission { .. }
     ) {
         report_state(&mut client, &identity, matches!(cli.command, Cmd::Info))?;
     }
     match &cli.command {
         Cmd::Info => print_identity(&identity),
         Cmd::Arm => client.arm()?,
+        Cmd::Commission {
+            torque,
+            time,
+            max_speed,
+            wheel,
+            no_save,
+        } => {
+            let options = ndo_smc_host::commission::Options {
+                torque: *torque,
+                time_s: *time,
+                max_speed: *max_speed,
+                wheels: (*wheel).into(),
+                save: !no_save,
+            };
+            commission::run(&mut client, &options)?;
+        }
         Cmd::Disarm => client.disarm()?,
         Cmd::Brake => client.brake()?,
         Cmd::Clear => client.clear_faults()?,
