@@ -7,6 +7,7 @@ use std::process::ExitCode;
 use std::thread;
 use std::time::{Duration, Instant};
 
+use ndo_smc_host::commission;
 use ndo_smc_host::emulator::{self, Emulator};
 use ndo_smc_host::protocol::{
     DriveState, EncoderWire, FaultFlags, GainsWire, LawWire, ParamGroup, Params, ParamsSource,
@@ -410,8 +411,89 @@ fn run(transport: TcpTransport, o: &mut Outcome) -> Result<TcpTransport, HostErr
         ),
     );
     c.disarm()?;
+    commissioning(&mut c, default_encoder, o)?;
     wrong_polarity(&mut c, default_encoder, o)?;
     Ok(c.into_transport())
+}
+
+/// First power-on with a wheel's encoder polarity set wrong: the board (told so without
+/// a confirmation) refuses `Arm` with the reason; `commission` finds the reversed wheel,
+/// flips its `encoder.invert` back and confirms; then `Arm` is accepted and the wheels
+/// track.
+fn commissioning(
+    c: &mut Client<TcpTransport>,
+    mut encoder: EncoderWire,
+    o: &mut Outcome,
+) -> Result<(), HostError> {
+    let rest = Instant::now();
+    while rest.elapsed() < Duration::from_millis(300) {
+        c.pump(Duration::from_millis(20))?;
+    }
+    c.clear_faults()?;
+    let good = encoder.invert;
+    encoder.invert[0] = !encoder.invert[0];
+    c.set(Params::Encoder(encoder))?;
+    let refused = c.arm();
+    o.check(
+        matches!(&refused, Err(HostError::Rejected { reason: Rejection::WrongState(r), .. })
+            if r.contains("polarity not confirmed")),
+        "an encoder.invert changed without confirmation: Arm refused with the reason",
+        format!("{refused:?}"),
+    );
+    let options = commission::Options {
+        time_s: 1.0,
+        ..commission::Options::default()
+    };
+    let stop = std::sync::atomic::AtomicBool::new(false);
+    let found = commission::commission(c, &options, &stop, |_| {});
+    let Params::Encoder(after) = c.get(ParamGroup::Encoder)? else {
+        return Err(HostError::Unexpected {
+            what: "get encoder".to_owned(),
+            answer: String::new(),
+        });
+    };
+    o.check(
+        matches!(&found, Ok(f) if f.wheels.len() == 2
+            && f.wheels[0].flipped && !f.wheels[1].flipped
+            && f.relative == commission::Relative::Agree)
+            && after.invert == good
+            && after.polarity_confirmed,
+        "commission finds the reversed right wheel, flips its encoder.invert back, confirms",
+        format!(
+            "{:?}; encoder.invert {:?}, confirmed {}",
+            found.as_ref().map(|f| f
+                .wheels
+                .iter()
+                .map(|w| (w.forward_counts, w.flipped, w.fit.inertia, w.fit.damping))
+                .collect::<Vec<_>>()),
+            after.invert,
+            after.polarity_confirmed
+        ),
+    );
+    c.arm()?;
+    let t = drive(c, [2.0, 2.0], 1.0)?;
+    o.check(
+        t.state == DriveState::Running && (t.w[0] - 2.0).abs() < 0.5 && (t.w[1] - 2.0).abs() < 0.5,
+        "after commissioning, Arm is accepted and the wheels track 2 rad/s",
+        format!("{:?}, w {:?}, flags {}", t.state, t.w, fault_names(t.faults)),
+    );
+    c.disarm()?;
+    Ok(())
+}
+
+/// Sends `encoder` with `invert` and the polarity explicitly confirmed (the flag cleared
+/// with the new invert, then set, as the board's rule asks): someone who confirmed a
+/// wiring without testing it.
+fn confirm(
+    c: &mut Client<TcpTransport>,
+    encoder: &mut EncoderWire,
+    invert: [bool; 2],
+) -> Result<(), HostError> {
+    encoder.invert = invert;
+    encoder.polarity_confirmed = false;
+    c.set(Params::Encoder(*encoder))?;
+    encoder.polarity_confirmed = true;
+    c.set(Params::Encoder(*encoder))
 }
 
 /// `Reboot` and `FactoryReset`: refused while the drive runs; otherwise answered, and the
@@ -452,10 +534,10 @@ fn restarts(transport: TcpTransport, o: &mut Outcome) -> Result<(), HostError> {
     Ok(())
 }
 
-/// The first-day mistake, a wheel's encoder polarity set wrong (on the default encoder,
-/// set back at rest): the board latches the direction fault early, its register says
-/// which and when, `Arm` is refused until a clear, and with the polarity fixed the drive
-/// runs again.
+/// The first-day mistake past the confirmation, a wheel's encoder polarity set wrong and
+/// confirmed by hand (on the default encoder, set back at rest): the board latches the
+/// direction fault early, its register says which and when, `Arm` is refused until a
+/// clear, and with the polarity fixed (and confirmed) the drive runs again.
 fn wrong_polarity(
     c: &mut Client<TcpTransport>,
     mut encoder: EncoderWire,
@@ -468,8 +550,9 @@ fn wrong_polarity(
     // The link-loss stop of an earlier check is the register's first fault until a clear.
     c.clear_faults()?;
     let before = c.faults()?;
-    encoder.invert[0] = !encoder.invert[0];
-    c.set(Params::Encoder(encoder))?;
+    let mut wrong = encoder.invert;
+    wrong[0] = !wrong[0];
+    confirm(c, &mut encoder, wrong)?;
     c.arm()?;
     let armed_us = telemetry(c)?.t_us;
     let armed = Instant::now();
@@ -505,8 +588,9 @@ fn wrong_polarity(
         format!("{refused:?}"),
     );
     c.clear_faults()?;
-    encoder.invert[0] = !encoder.invert[0];
-    c.set(Params::Encoder(encoder))?;
+    let mut fixed = encoder.invert;
+    fixed[0] = !fixed[0];
+    confirm(c, &mut encoder, fixed)?;
     c.arm()?;
     let t = drive(c, [2.0, 2.0], 0.5)?;
     let after = c.faults()?;
