@@ -80,17 +80,19 @@ pub struct AppState<S = f32> {
     brake_override: bool,
     link_lost: bool,
     rejected_commands: u32,
-    /// The open-loop torque \[N m\], when it started and when the last `OpenLoop` came
-    /// \[µs\].
-    open_loop: OpenLoop,
+    /// The open-loop test in progress, or the last one.
+    open_loop: OpenLoopTest,
 }
 
-/// The open-loop test in progress.
+/// An open-loop test: its torque \[N m\], when it started and when the last `OpenLoop`
+/// came \[µs\], and whether the link-loss stop now in force ended one (then the loop
+/// does not hold zero whatever `safety.link_loss` says: its polarity was in question).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-struct OpenLoop {
+struct OpenLoopTest {
     torque: Wheels<f32>,
     started_us: u32,
     last_us: u32,
+    lost: bool,
 }
 
 impl<S: Scalar> AppConfig<S> {
@@ -266,6 +268,7 @@ impl<S: Scalar> AppConfig<S> {
             } else if now.wrapping_sub(state.open_loop.last_us) >= self.reference.timeout_us {
                 state.mode = Mode::Disarmed;
                 state.link_lost = true;
+                state.open_loop.lost = true;
             }
         }
         let (w_ref, w_ref_dot) = state.reference.update(&self.reference, now);
@@ -274,6 +277,7 @@ impl<S: Scalar> AppConfig<S> {
         if state.mode == Mode::Running && state.reference.stopped() {
             state.mode = Mode::Disarmed;
             state.link_lost = true;
+            state.open_loop.lost = false;
         }
 
         let mut record = TickRecord {
@@ -495,6 +499,7 @@ impl<S: Scalar> AppConfig<S> {
         state.mode == Mode::Running
             || (state.mode == Mode::Disarmed
                 && state.link_lost
+                && !state.open_loop.lost
                 && self.link_loss == LinkLoss::HoldZero)
     }
 
@@ -558,7 +563,7 @@ impl<S: Scalar> AppState<S> {
             brake_override: false,
             link_lost: false,
             rejected_commands: 0,
-            open_loop: OpenLoop::default(),
+            open_loop: OpenLoopTest::default(),
         }
     }
 

@@ -14,7 +14,7 @@ use ndo_smc_app::link::{
     confirm_rule, group_of,
 };
 use ndo_smc_app::{
-    AppConfig, AppParams, AppState, Command, DriveOutput, Fault, Mode, MotorParams,
+    AppConfig, AppParams, AppState, Command, DriveOutput, Fault, LinkLoss, Mode, MotorParams,
     OPEN_LOOP_MAX_S, OPEN_LOOP_TORQUE_MAX, Refusal, Side, TickRecord, Wheels,
 };
 use ndo_smc_protocol::link::{
@@ -225,6 +225,27 @@ fn open_loop_stops_when_the_host_goes_quiet() {
     let r = tick(&config, &mut state, &mut hw, STILL, None);
     assert_eq!((r.mode, r.link_lost), (Mode::Disarmed, true), "{r:?}");
     assert_eq!(r.output, DriveOutput::Brake);
+}
+
+#[test]
+fn a_link_loss_in_open_loop_never_starts_the_loop_holding_zero() {
+    let mut p = AppParams::default();
+    p.safety.link_loss = LinkLoss::HoldZero;
+    let (config, mut state, mut hw) = setup(&p);
+    tick(
+        &config,
+        &mut state,
+        &mut hw,
+        STILL,
+        Some(open_loop(0.3, 0.0)),
+    );
+    for _ in 0..150 {
+        tick(&config, &mut state, &mut hw, STILL, None);
+    }
+    let r = tick(&config, &mut state, &mut hw, STILL, None);
+    assert_eq!((r.mode, r.link_lost), (Mode::Disarmed, true), "{r:?}");
+    assert_eq!(r.output, DriveOutput::Brake);
+    assert!(!config.drives(&state));
 }
 
 #[test]

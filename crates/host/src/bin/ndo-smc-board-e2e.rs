@@ -475,7 +475,12 @@ fn commissioning(
     o.check(
         t.state == DriveState::Running && (t.w[0] - 2.0).abs() < 0.5 && (t.w[1] - 2.0).abs() < 0.5,
         "after commissioning, Arm is accepted and the wheels track 2 rad/s",
-        format!("{:?}, w {:?}, flags {}", t.state, t.w, fault_names(t.faults)),
+        format!(
+            "{:?}, w {:?}, flags {}",
+            t.state,
+            t.w,
+            fault_names(t.faults)
+        ),
     );
     c.disarm()?;
     Ok(())
