@@ -214,6 +214,11 @@ impl<T: Transport> Client<T> {
         }
     }
 
+    /// `true` while every telemetry sample is kept ([`record`](Self::record)).
+    pub fn recording(&self) -> bool {
+        self.options.record
+    }
+
     /// Reads one parameter group.
     ///
     /// # Errors

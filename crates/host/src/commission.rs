@@ -48,8 +48,10 @@ pub const MIN_TURN_REV: f64 = 0.01;
 /// Least count change that counts as moving, for encoders so coarse that
 /// [`MIN_TURN_REV`] is fewer counts \[counts\].
 pub const MIN_TURN_COUNTS: i64 = 4;
-/// How long the host waits for a wheel to come to rest between tests \[s\].
-const SETTLE_S: f64 = 2.0;
+/// How long the host waits at most for the wheels to come to rest before a test \[s\].
+const SETTLE_S: f64 = 3.0;
+/// Wheel speed below which a wheel counts as at rest \[rad/s\].
+const REST_SPEED: f64 = 0.02;
 
 /// Which wheels to test.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -280,7 +282,19 @@ pub fn commission<T: Transport>(
     mut progress: impl FnMut(&WheelResult),
 ) -> Result<Outcome, CommissionError> {
     check(options)?;
+    let recording = client.recording();
     client.record(true);
+    let outcome = run(client, options, stop, &mut progress);
+    client.record(recording);
+    outcome
+}
+
+fn run<T: Transport>(
+    client: &mut Client<T>,
+    options: &Options,
+    stop: &AtomicBool,
+    progress: &mut impl FnMut(&WheelResult),
+) -> Result<Outcome, CommissionError> {
     let encoder = match client.get(ParamGroup::Encoder)? {
         Params::Encoder(e) => e,
         other => return Err(unexpected("get encoder", &other).into()),
@@ -290,10 +304,10 @@ pub fn commission<T: Transport>(
         other => return Err(unexpected("get motor", &other).into()),
     };
     let mut results = Vec::new();
-    for (k, &i) in options.wheels.indices().iter().enumerate() {
-        if k > 0 {
-            settle(client, stop)?;
-        }
+    for &i in options.wheels.indices() {
+        // From rest: a wheel still turning from an earlier run (or the last test) would
+        // read as dragged the wrong way.
+        settle(client, stop)?;
         let points = test_wheel(client, options, i, stop)?;
         let result = judge(&points, i, &encoder, &motor, options)?;
         progress(&result);
@@ -487,20 +501,28 @@ fn drive_wheel<T: Transport>(
     Ok(points)
 }
 
-/// Waits until the wheels have stopped (two samples with unchanged counts) or
-/// [`SETTLE_S`] passed, so the next test starts from rest.
+/// Waits until both wheels turn slower than [`REST_SPEED`] (from the counts of two
+/// samples) or [`SETTLE_S`] passed, so that the next test starts from rest.
 fn settle<T: Transport>(client: &mut Client<T>, stop: &AtomicBool) -> Result<(), CommissionError> {
+    let per_rad = counts_per_rad(client)?;
     let start = Instant::now();
-    let mut last = None;
+    let mut last: Option<Telemetry> = None;
     while start.elapsed().as_secs_f64() < SETTLE_S {
         if stop.load(Ordering::SeqCst) {
             return Err(CommissionError::Interrupted);
         }
         let t = client.next_telemetry(Duration::from_millis(500))?;
-        if last == Some(t.counts) {
-            break;
+        if let Some(l) = last {
+            let dt = f64::from(t.t_us.wrapping_sub(l.t_us)) * 1e-6;
+            let still = (0..2).all(|i| {
+                let moved = f64::from(t.counts[i].wrapping_sub(l.counts[i]).cast_signed());
+                dt > 0.0 && (moved / per_rad / dt).abs() < REST_SPEED
+            });
+            if still {
+                break;
+            }
         }
-        last = Some(t.counts);
+        last = Some(t);
     }
     client.take_telemetry();
     Ok(())

@@ -360,7 +360,7 @@ fn run(transport: TcpTransport, o: &mut Outcome) -> Result<TcpTransport, HostErr
     // The host restarts: a new session is heard at once, and the board says its
     // parameters are the stored ones now, not the defaults it started with.
     let transport = c.into_transport();
-    let (mut c, id) = Client::connect(transport, ClientOptions::default())?;
+    let (mut c, id) = Client::connect(transport, options)?;
     o.check(
         id.params == ParamsSource::Stored { generation: 1 },
         "after the save, Identify reports the stored parameters",
@@ -461,11 +461,19 @@ fn commissioning(
         "commission finds the reversed right wheel, flips its encoder.invert back, confirms",
         format!(
             "{:?}; encoder.invert {:?}, confirmed {}",
-            found.as_ref().map(|f| f
-                .wheels
-                .iter()
-                .map(|w| (w.forward_counts, w.flipped, w.fit.inertia, w.fit.damping))
-                .collect::<Vec<_>>()),
+            found.as_ref().map(|f| (
+                f.wheels
+                    .iter()
+                    .map(|w| (
+                        w.forward_counts,
+                        w.dragged_counts,
+                        w.flipped,
+                        w.fit.inertia,
+                        w.fit.damping
+                    ))
+                    .collect::<Vec<_>>(),
+                f.relative
+            )),
             after.invert,
             after.polarity_confirmed
         ),
