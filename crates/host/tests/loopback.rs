@@ -9,7 +9,8 @@ use std::time::{Duration, Instant};
 
 use ndo_smc_host::pipe::{PipeEnd, pair};
 use ndo_smc_host::protocol::{
-    DriveState, FaultFlags, GainsWire, ParamGroup, Params, ParamsSource, Rejection, TelemetryWire,
+    DriveState, EncoderWire, FaultFlags, GainsWire, ParamGroup, Params, ParamsSource, Rejection,
+    TelemetryWire,
 };
 use ndo_smc_host::sim::SimBoard;
 use ndo_smc_host::{Client, ClientOptions, HostError};
@@ -207,6 +208,15 @@ fn read_says_how_old_the_sample_is_and_whether_it_is_new() {
     assert!(later.age < Duration::from_millis(100), "{:?}", later.age);
 }
 
+/// `encoder` with its polarity confirmed: the flag cleared with the new invert, then set
+/// (`ndo-smc-ctl set encoder.polarity_confirmed=true` after the invert).
+fn confirm_by_hand(client: &mut Client<PipeEnd>, encoder: &mut EncoderWire) {
+    encoder.polarity_confirmed = false;
+    client.set(Params::Encoder(*encoder)).unwrap();
+    encoder.polarity_confirmed = true;
+    client.set(Params::Encoder(*encoder)).unwrap();
+}
+
 #[test]
 fn a_wrongly_set_encoder_polarity_latches_a_fault_that_only_clear_removes() {
     let (mut client, _board) = start();
@@ -222,6 +232,16 @@ fn a_wrongly_set_encoder_polarity_latches_a_fault_that_only_clear_removes() {
     };
     encoder.invert[0] = !encoder.invert[0];
     client.set(Params::Encoder(encoder)).unwrap();
+    // The change cleared the confirmation: closed loop is refused until commissioning ...
+    assert!(matches!(
+        client.arm(),
+        Err(HostError::Rejected {
+            reason: Rejection::WrongState(_),
+            ..
+        })
+    ));
+    // ... or a confirmation by hand, which is what this wrong wiring gets here.
+    confirm_by_hand(&mut client, &mut encoder);
     client.arm().unwrap();
     let start = Instant::now();
     let t = loop {
@@ -252,7 +272,7 @@ fn a_wrongly_set_encoder_polarity_latches_a_fault_that_only_clear_removes() {
     // Clear, fix the parameter, arm: it drives, and the register kept the count.
     client.clear_faults().unwrap();
     encoder.invert[0] = !encoder.invert[0];
-    client.set(Params::Encoder(encoder)).unwrap();
+    confirm_by_hand(&mut client, &mut encoder);
     client.arm().unwrap();
     let r = client.faults().unwrap();
     assert_eq!((r.first, r.counts[6]), (None, 1));
