@@ -471,7 +471,17 @@ impl<S: Scalar> AppConfig<S> {
             state.link_lost = false;
             state.mode = Mode::OpenLoop;
         }
-        state.open_loop.torque = torque.zip_with(self.open_loop_limit, |t, l| t.clamp(-l, l));
+        // Not f32::clamp: its check of the bounds can panic (and links float formatting).
+        let clamp = |t: f32, l: f32| {
+            if t > l {
+                l
+            } else if t < -l {
+                -l
+            } else {
+                t
+            }
+        };
+        state.open_loop.torque = torque.zip_with(self.open_loop_limit, clamp);
         state.open_loop.last_us = now;
         Ok(())
     }
