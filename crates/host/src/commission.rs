@@ -18,14 +18,20 @@
 //!   swapped motor lead from a swapped encoder channel (both reverse the count for a
 //!   positive torque), and for the loop the two fixes are the same; the encoder is the
 //!   one flipped because it leaves the bridges' sense, and so what a positive duty does
-//!   to the real wheel, as it was wired. Whether positive is *forwards* for the robot
-//!   is not something the counts can tell: if a positive reference drives a wheel
-//!   backwards, swap both its `motor.invert` and `encoder.invert` and commission again.
+//!   to the real wheel, as it was wired;
+//! - with both wheels tested, the other wheel's counts (dragged along through the
+//!   robot's body) say whether the two motors move the robot the same way
+//!   ([`Relative`]); where they do not, the left wheel's `motor.invert` and
+//!   `encoder.invert` are both flipped, which keeps its loop sign and makes a straight
+//!   reference drive straight. Whether positive is *forwards* for the robot no count can
+//!   tell: if a positive reference then drives the robot backwards, flip both inverts of
+//!   both wheels and commission again;
 //! - the wheel's inertia and damping, roughly ([`fit`]).
 //!
-//! Then `encoder.invert` is written with `encoder.polarity_confirmed` set (two
-//! `SetParams` when an invert changes: the flag cleared with the new invert, then set,
-//! as the board's rule asks) and saved, unless told not to. With one wheel tested, the
+//! Then the inverts are written with `encoder.polarity_confirmed` set (a changed
+//! `motor.invert` first, then the new `encoder.invert` with the flag cleared, then the flag
+//! set, as the board's rule asks) and saved, unless told not to. Every test starts from
+//! rest (both wheels below [`REST_SPEED`], or after [`SETTLE_S`]). With one wheel tested, the
 //! flag is set only if it was set before (the other wheel was confirmed then).
 
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -49,9 +55,9 @@ pub const MIN_TURN_REV: f64 = 0.01;
 /// [`MIN_TURN_REV`] is fewer counts \[counts\].
 pub const MIN_TURN_COUNTS: i64 = 4;
 /// How long the host waits at most for the wheels to come to rest before a test \[s\].
-const SETTLE_S: f64 = 3.0;
+pub const SETTLE_S: f64 = 3.0;
 /// Wheel speed below which a wheel counts as at rest \[rad/s\].
-const REST_SPEED: f64 = 0.02;
+pub const REST_SPEED: f64 = 0.02;
 
 /// Which wheels to test.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
