@@ -26,7 +26,8 @@ pub const TRAILER_WORDS: usize = 10;
 
 /// Word indices of an output record (`f32` as IEEE bits, pairs `[right, left]`).
 pub mod word {
-    /// Mode: 0 disarmed, 1 running, 2/3 over-speed right/left, 4/5 encoder stale right/left.
+    /// Mode: 0 disarmed, 1 running, 2/3 over-speed right/left, 4/5 encoder stale right/left,
+    /// 6 timing, 7/8 direction right/left, 9 open loop.
     pub const MODE: usize = 0;
     /// `period_us` \[µs\].
     pub const PERIOD_US: usize = 1;

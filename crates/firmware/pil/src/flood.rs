@@ -200,6 +200,7 @@ pub fn record(t: &TickRecord, words: &mut [u32; PERIOD_WORDS]) {
         DriveMode::Faulted(Fault::EncoderStale(s)) => 4 + side(s),
         DriveMode::Faulted(Fault::Timing) => 6,
         DriveMode::Faulted(Fault::Direction(s)) => 7 + side(s),
+        DriveMode::OpenLoop => 9,
     };
     let (output, duty) = match t.output {
         DriveOutput::Run(d) => (0, d),
