@@ -65,13 +65,13 @@ enum Cmd {
     /// friction, mark the polarity confirmed and save.
     Commission {
         /// Open-loop torque [N m] (the board allows at most 1).
-        #[arg(long, default_value_t = 0.3)]
+        #[arg(long, default_value_t = ndo_smc_host::commission::Options::default().torque)]
         torque: f32,
         /// Each wheel's test [s] (the board allows at most 5).
-        #[arg(long, default_value_t = 1.5)]
+        #[arg(long, default_value_t = ndo_smc_host::commission::Options::default().time_s)]
         time: f64,
         /// Stop a test when its wheel passes this speed [rad/s].
-        #[arg(long, default_value_t = 5.0)]
+        #[arg(long, default_value_t = ndo_smc_host::commission::Options::default().max_speed)]
         max_speed: f64,
         /// Which wheels: right, left or both (the polarity is confirmed once both are).
         #[arg(long, value_enum, default_value_t = commission::WheelArg::Both)]
@@ -611,6 +611,37 @@ mod tests {
         assert!(Cli::try_parse_from(["ndo-smc-ctl", "emulate", "--port", "70000"]).is_err());
         let c = Cli::try_parse_from(["ndo-smc-ctl", "--tcp", "127.0.0.1:4000", "info"]).unwrap();
         assert_eq!(c.tcp.as_deref(), Some("127.0.0.1:4000"));
+        let c = Cli::try_parse_from([
+            "ndo-smc-ctl",
+            "commission",
+            "--wheel",
+            "left",
+            "--torque",
+            "0.5",
+            "--no-save",
+        ])
+        .unwrap();
+        assert!(matches!(
+            c.command,
+            Cmd::Commission {
+                wheel: commission::WheelArg::Left,
+                no_save: true,
+                ..
+            }
+        ));
+        let Cmd::Commission {
+            torque,
+            time,
+            max_speed,
+            ..
+        } = Cli::try_parse_from(["ndo-smc-ctl", "commission"])
+            .unwrap()
+            .command
+        else {
+            panic!("not commission")
+        };
+        assert_eq!((torque, time, max_speed), (0.3, 1.5, 5.0));
+        assert!(Cli::try_parse_from(["ndo-smc-ctl", "commission", "--wheel", "middle"]).is_err());
         let c = Cli::try_parse_from(["ndo-smc-ctl", "load", "my.toml", "--preset", "bot"]).unwrap();
         assert!(matches!(c.command, Cmd::Load { preset: Some(ref p), .. } if p == "bot"));
     }
