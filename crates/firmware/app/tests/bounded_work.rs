@@ -1,6 +1,7 @@
-//! The control period's bounded-work rule (`link::control_period`): at most one
-//! `SetParams` per period, answers only into an outgoing queue with room, every request
-//! answered in order, the tick every period.
+//! The control period's bounded-work rule (`link::control_period`): a `SetParams` handed
+//! to the idle task and the requests that read the settings held until it is swapped in,
+//! answers only into an outgoing queue with room, every request answered in order, the
+//! tick every period.
 
 // Tests index, unwrap and panic freely: a panic is a test failure.
 #![allow(clippy::indexing_slicing, clippy::unwrap_used, clippy::panic)]
@@ -8,7 +9,7 @@
 mod common;
 
 use common::Bench;
-use ndo_smc_app::Wheels;
+use common::link::LinkBoard;
 use ndo_smc_app::link::{
     BoardInfo, Outgoing, SET_PARAMS_PER_PERIOD, Service, Settings, control_period, group_of,
 };
@@ -60,6 +61,7 @@ fn answers(out: &mut Consumer<'_, Outgoing, DEPTH>) -> Vec<(u32, BoardMessage)> 
             Outgoing::Message(m @ BoardMessage::Ack { seq, .. })
             | Outgoing::Message(m @ BoardMessage::Rejected { seq, .. }) => v.push((seq, m)),
             Outgoing::Save { seq, .. } => panic!("save {seq} not requested"),
+            Outgoing::Apply { seq, .. } => panic!("change {seq} not requested"),
             Outgoing::Restart { ack, .. } => panic!("restart not requested: {ack:?}"),
         }
     }
@@ -67,38 +69,47 @@ fn answers(out: &mut Consumer<'_, Outgoing, DEPTH>) -> Vec<(u32, BoardMessage)> 
 }
 
 #[test]
-fn seven_queued_set_params_take_seven_periods_each_acked_in_order_with_a_tick_each() {
-    let (mut s, mut hw) = start();
-    let mut requests: Queue<Incoming, DEPTH> = Queue::new();
-    let mut outgoing: Queue<Outgoing, DEPTH> = Queue::new();
-    let (mut req_in, mut req_out) = requests.split();
-    let (mut out_in, mut out_out) = outgoing.split();
+fn seven_queued_set_params_are_built_one_at_a_time_each_acked_in_order_with_a_tick_each() {
+    let mut b = LinkBoard::new();
+    let before = b.s.settings().params.gains.switching_gain;
     for seq in 1..=7u32 {
         #[allow(clippy::cast_precision_loss)] // seq ≤ 7
-        let request = set_gain(&s, seq as f32);
-        req_in.enqueue(Incoming::Request { seq, request }).unwrap();
+        let request = set_gain(&b.s, seq as f32);
+        b.queue(seq, request);
     }
-    assert!(!req_in.ready(), "the request queue is full");
+    assert!(b.requests.is_full(), "the request queue is full");
     let mut acked = Vec::new();
-    for period in 1..=7u32 {
-        hw.advance(Wheels::new(0, 0), 1000);
-        let writes = hw.writes;
-        let p = control_period(&mut s, &mut hw, &mut req_out, &mut out_in, || {
-            LinkCounters::default()
-        });
-        assert_eq!(hw.writes, writes + 1, "period {period}: the tick ran");
-        assert_eq!(p.set_params, SET_PARAMS_PER_PERIOD, "period {period}");
-        assert_eq!(p.requests, 1, "period {period}");
-        #[allow(clippy::cast_precision_loss)] // period ≤ 7
-        let k = period as f32;
+    // Period k swaps in change k − 1 (built by the idle task in between) and hands out
+    // change k; the eighth swaps in the last.
+    for period in 1..=8u32 {
+        let writes = b.hw.writes;
+        let (swapped, p) = b.period();
+        assert_eq!(b.hw.writes, writes + 1, "period {period}: the tick ran");
+        assert_eq!(swapped, period > 1, "period {period}");
+        let handed_out = u32::from(period <= 7);
+        assert_eq!(p.set_params, handed_out, "period {period}");
+        assert!(p.set_params <= SET_PARAMS_PER_PERIOD);
+        assert_eq!(p.requests, handed_out, "period {period}");
+        #[allow(clippy::cast_precision_loss)] // period ≤ 8
+        let expected = if period == 1 {
+            before
+        } else {
+            (period - 1) as f32
+        };
         assert_eq!(
-            s.settings().params.gains.switching_gain,
-            k,
-            "applied in order"
+            b.s.settings().params.gains.switching_gain,
+            expected,
+            "period {period}: applied in order, one period after its request"
         );
-        let a = answers(&mut out_out);
-        assert_eq!(a.len(), 1, "period {period}: {a:?}");
-        acked.extend(a);
+        assert_eq!(b.s.applying(), period <= 7, "period {period}");
+        let sent = b.idle();
+        assert_eq!(
+            sent.answers.len(),
+            usize::from(period > 1),
+            "period {period}"
+        );
+        assert_eq!(sent.built, if period <= 7 { vec![period] } else { vec![] });
+        acked.extend(sent.answers);
     }
     assert_eq!(
         acked,
@@ -113,55 +124,61 @@ fn seven_queued_set_params_take_seven_periods_each_acked_in_order_with_a_tick_ea
             .collect::<Vec<_>>()
     );
     // Nothing left: the next period handles nothing and still ticks.
-    let writes = hw.writes;
-    let p = control_period(&mut s, &mut hw, &mut req_out, &mut out_in, || {
-        LinkCounters::default()
-    });
-    assert_eq!((p.requests, p.set_params, hw.writes), (0, 0, writes + 1));
+    let writes = b.hw.writes;
+    let (swapped, p) = b.period();
+    assert_eq!(
+        (swapped, p.requests, p.set_params, b.hw.writes),
+        (false, 0, 0, writes + 1)
+    );
 }
 
 #[test]
-fn light_requests_share_a_period_with_one_set_params_and_keep_their_order() {
-    let (mut s, mut hw) = start();
-    let mut requests: Queue<Incoming, DEPTH> = Queue::new();
-    let mut outgoing: Queue<Outgoing, DEPTH> = Queue::new();
-    let (mut req_in, mut req_out) = requests.split();
-    let (mut out_in, mut out_out) = outgoing.split();
+fn requests_that_read_the_settings_wait_for_the_pending_change_and_keep_their_order() {
+    let mut b = LinkBoard::new();
     let queued = [
         Request::Identify,
-        set_gain(&s, 2.0),
+        set_gain(&b.s, 2.0),
         Request::GetParams(ParamGroup::Gains),
-        set_gain(&s, 3.0),
+        set_gain(&b.s, 3.0),
         Request::GetParams(ParamGroup::Gains),
     ];
     for (seq, request) in (1..).zip(queued) {
-        req_in.enqueue(Incoming::Request { seq, request }).unwrap();
+        b.queue(seq, request);
     }
-    let first = control_period(&mut s, &mut hw, &mut req_out, &mut out_in, || {
-        LinkCounters::default()
-    });
-    assert_eq!((first.requests, first.set_params), (3, 1));
-    let a = answers(&mut out_out);
-    assert_eq!(a.iter().map(|(q, _)| *q).collect::<Vec<_>>(), [1, 2, 3]);
-    // The GetParams behind the first SetParams reads the value it set.
-    match &a[2].1 {
-        BoardMessage::Ack {
-            ack: Ack::Params(Params::Gains(g)),
-            ..
-        } => assert_eq!(g.switching_gain, 2.0),
-        other => panic!("{other:?}"),
-    }
-    let second = control_period(&mut s, &mut hw, &mut req_out, &mut out_in, || {
-        LinkCounters::default()
-    });
+    // Identify answered, the first change handed out; the GetParams behind it waits.
+    let (swapped, first) = b.period();
+    assert!(!swapped);
+    assert_eq!((first.requests, first.set_params), (2, 1));
+    let sent = b.idle();
+    assert_eq!(seqs(&sent.answers), [1]);
+    assert_eq!(sent.built, [2]);
+    // The change adopted and answered; the GetParams reads the value it set; the second
+    // change handed out, the last GetParams waits for it.
+    let (swapped, second) = b.period();
+    assert!(swapped);
     assert_eq!((second.requests, second.set_params), (2, 1));
-    let a = answers(&mut out_out);
-    assert_eq!(a.iter().map(|(q, _)| *q).collect::<Vec<_>>(), [4, 5]);
-    match &a[1].1 {
+    let sent = b.idle();
+    assert_eq!(seqs(&sent.answers), [2, 3]);
+    assert_eq!(gain_of(&sent.answers[1].1), 2.0);
+    assert_eq!(sent.built, [4]);
+    let (swapped, third) = b.period();
+    assert!(swapped);
+    assert_eq!((third.requests, third.set_params), (1, 0));
+    let sent = b.idle();
+    assert_eq!(seqs(&sent.answers), [4, 5]);
+    assert_eq!(gain_of(&sent.answers[1].1), 3.0);
+}
+
+fn seqs(answers: &[(u32, BoardMessage)]) -> Vec<u32> {
+    answers.iter().map(|(q, _)| *q).collect()
+}
+
+fn gain_of(m: &BoardMessage) -> f32 {
+    match m {
         BoardMessage::Ack {
             ack: Ack::Params(Params::Gains(g)),
             ..
-        } => assert_eq!(g.switching_gain, 3.0),
+        } => g.switching_gain,
         other => panic!("{other:?}"),
     }
 }

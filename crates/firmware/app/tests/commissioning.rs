@@ -306,6 +306,15 @@ fn boot(flash: RamFlash<RECORD_MAX>) -> (Service, Store, Bench) {
     (s, store, hw)
 }
 
+/// `handle`, with a parameter change built and adopted at once (`Service::apply_now`, the
+/// simulated board's path): the answer the board gives once the change is swapped in.
+fn handle_now(s: &mut Service, seq: u32, request: Request) -> Answer {
+    match s.handle(seq, request) {
+        Answer::Apply { seq, candidate } => Answer::Reply(s.apply_now(seq, &candidate)),
+        other => other,
+    }
+}
+
 fn refused(answer: Answer) -> Rejection {
     match answer {
         Answer::Reply(BoardMessage::Rejected { reason, .. }) => reason,
@@ -351,14 +360,10 @@ fn the_service_refuses_arm_with_the_reason_and_reports_open_loop_in_telemetry() 
 fn a_confirmed_polarity_survives_save_and_reload_and_a_factory_reset_clears_it() {
     let (mut s, mut store, _) = boot(RamFlash::new());
     // Commissioning: unconfirm, then the new encoder.invert with the flag.
-    assert!(done(&s.handle(
-        1,
-        Request::SetParams(encoder_group(&s, [true, true], false))
-    )));
-    assert!(done(&s.handle(
-        2,
-        Request::SetParams(encoder_group(&s, [true, true], true))
-    )));
+    let unconfirm = Request::SetParams(encoder_group(&s, [true, true], false));
+    assert!(done(&handle_now(&mut s, 1, unconfirm)));
+    let confirm = Request::SetParams(encoder_group(&s, [true, true], true));
+    assert!(done(&handle_now(&mut s, 2, confirm)));
     assert!(s.settings().params.encoder.polarity_confirmed);
     let Answer::Save { settings, .. } = s.handle(3, Request::SaveParams) else {
         panic!()

@@ -35,6 +35,15 @@ fn start() -> (Service, Bench) {
     (s, hw)
 }
 
+/// `handle`, with a parameter change built and adopted at once (`Service::apply_now`, the
+/// simulated board's path): the answer the board gives once the change is swapped in.
+fn handle_now(s: &mut Service, seq: u32, request: Request) -> Answer {
+    match s.handle(seq, request) {
+        Answer::Apply { seq, candidate } => Answer::Reply(s.apply_now(seq, &candidate)),
+        other => other,
+    }
+}
+
 fn reply(answer: Answer) -> BoardMessage {
     match answer {
         Answer::Reply(m) => m,
@@ -87,14 +96,18 @@ fn an_invalid_parameter_is_rejected_by_name_and_nothing_changes() {
         panic!()
     };
     robot.mass = -1.0;
-    match rejection(s.handle(2, Request::SetParams(Params::Robot(robot)))) {
+    match rejection(handle_now(
+        &mut s,
+        2,
+        Request::SetParams(Params::Robot(robot)),
+    )) {
         Rejection::Invalid(r) => assert!(r.contains("mass"), "{r}"),
         other => panic!("{other:?}"),
     }
     assert_eq!(*s.settings(), before);
     // A telemetry rate that does not divide 1 kHz.
     let bad = Params::Telemetry(TelemetryWire { rate_hz: 300 });
-    match rejection(s.handle(3, Request::SetParams(bad))) {
+    match rejection(handle_now(&mut s, 3, Request::SetParams(bad))) {
         Rejection::Invalid(r) => assert!(r.contains("rate_hz"), "{r}"),
         other => panic!("{other:?}"),
     }
@@ -119,7 +132,11 @@ fn the_estimator_is_set_through_the_encoder_group() {
         (163_840, recommended)
     );
     encoder.bandwidth = -3.0;
-    match rejection(s.handle(2, Request::SetParams(Params::Encoder(encoder)))) {
+    match rejection(handle_now(
+        &mut s,
+        2,
+        Request::SetParams(Params::Encoder(encoder)),
+    )) {
         Rejection::Invalid(r) => assert!(r.contains("encoder.bandwidth"), "{r}"),
         other => panic!("{other:?}"),
     }
@@ -127,7 +144,11 @@ fn the_estimator_is_set_through_the_encoder_group() {
     encoder.bandwidth = 60.0;
     encoder.estimator = EstimatorWire::Pll;
     encoder.counts_per_rev = 1440;
-    let done = reply(s.handle(3, Request::SetParams(Params::Encoder(encoder))));
+    let done = reply(handle_now(
+        &mut s,
+        3,
+        Request::SetParams(Params::Encoder(encoder)),
+    ));
     assert!(
         matches!(done, BoardMessage::Ack { ack: Ack::Done, .. }),
         "{done:?}"
@@ -149,7 +170,11 @@ fn a_valid_parameter_is_applied_and_reads_back() {
         panic!()
     };
     gains.switching_gain = 7.5;
-    let done = reply(s.handle(4, Request::SetParams(Params::Gains(gains))));
+    let done = reply(handle_now(
+        &mut s,
+        4,
+        Request::SetParams(Params::Gains(gains)),
+    ));
     assert_eq!(
         done,
         BoardMessage::Ack {
@@ -172,7 +197,7 @@ fn telemetry_comes_at_the_set_rate_and_says_what_the_drive_does() {
     let (mut s, mut hw) = start();
     let rate = Params::Telemetry(TelemetryWire { rate_hz: 250 });
     assert!(matches!(
-        reply(s.handle(1, Request::SetParams(rate))),
+        reply(handle_now(&mut s, 1, Request::SetParams(rate))),
         BoardMessage::Ack { .. }
     ));
     assert!(matches!(
@@ -351,7 +376,11 @@ fn a_new_observer_gain_while_running_does_not_bump_the_estimate() {
         panic!()
     };
     observer.gain = 80.0;
-    let answer = reply(s.handle(400, Request::SetParams(Params::Observer(observer))));
+    let answer = reply(handle_now(
+        &mut s,
+        400,
+        Request::SetParams(Params::Observer(observer)),
+    ));
     assert_eq!(
         answer,
         BoardMessage::Ack {

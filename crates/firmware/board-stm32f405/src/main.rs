@@ -5,14 +5,15 @@
 //!
 //! | task | bound to | priority | does |
 //! |---|---|---|---|
-//! | `control` | TIM2 update, [`settings::CONTROL_HZ`] | 16, the device's highest (NVIC level 0) | the queued requests under the bounded-work rule (`ndo_smc_app::link::control_period`: at most one `SetParams` per period), one tick, feeds the watchdog, queues answers and telemetry |
+//! | `control` | TIM2 update, [`settings::CONTROL_HZ`] | 16, the device's highest (NVIC level 0) | a parameter change the idle task built, swapped in (`ndo_smc_app::link::swap_prepared`); the queued requests under the bounded-work rule (`ndo_smc_app::link::control_period`: a `SetParams` is handed to the idle task, the next waits until it is adopted), one tick, feeds the watchdog, queues answers and telemetry |
 //! | `uart` | USART2 idle line or receive error, or pended by `uart_marks` (in QEMU: RX not empty) | 2 | counts ORE / FE / NE; the bytes the DMA wrote (in QEMU: the byte) → receiver (frames, session rule) → request queue |
 //! | `uart_marks` | DMA1 Stream 5 half / full transfer (not in QEMU) | 2 | keeps the marks for `uart`'s drain, pends it |
-//! | `idle` | — | 0 | encodes and transmits answers and telemetry on USART2 TX; parameter saves |
+//! | `idle` | — | 0 | encodes and transmits answers and telemetry on USART2 TX; builds parameter changes (`AppConfig::new`); parameter saves |
 //!
-//! The control task shares nothing that needs a lock: requests and frames cross
-//! between priorities through lock-free single-producer/single-consumer queues and the
-//! link counters are atomics, so no other task can mask it. Wiring: `docs/board.md`.
+//! The control task shares nothing that needs a lock: requests, frames and built
+//! parameter changes cross between priorities through lock-free
+//! single-producer/single-consumer queues (each end a task's local resource, split once
+//! in `init`) and the link counters are atomics, so no other task can mask it. Wiring: `docs/board.md`.
 
 #![no_std]
 #![no_main]
@@ -40,11 +41,11 @@ mod app {
     use crate::clock;
     #[cfg(feature = "emulation")]
     use crate::emulated::{Emulated as Board, StoreFlash};
-    use crate::settings::{self, OUTGOING_QUEUE, REQUEST_QUEUE};
+    use crate::settings::{self, BUILT_SLOT, OUTGOING_QUEUE, REQUEST_QUEUE};
     #[cfg(not(feature = "emulation"))]
     use crate::store::BoardFlash as StoreFlash;
     use heapless::spsc::{Consumer, Producer, Queue};
-    use ndo_smc_app::link::{self, BoardInfo, Outgoing, ParamStore, Service};
+    use ndo_smc_app::link::{self, BoardInfo, Built, Outgoing, ParamStore, Service};
     use ndo_smc_app::{DriveOutput, Hardware};
     use ndo_smc_protocol::link::{
         BoardMessage, FaultFlags, Incoming, Receiver, ResetCause, encode_board,
@@ -77,6 +78,8 @@ mod app {
         requests_out: Producer<'static, Incoming, REQUEST_QUEUE>,
         outgoing_in: Producer<'static, Outgoing, OUTGOING_QUEUE>,
         outgoing_out: Consumer<'static, Outgoing, OUTGOING_QUEUE>,
+        built_in: Producer<'static, Built, BUILT_SLOT>,
+        built_out: Consumer<'static, Built, BUILT_SLOT>,
         rx: RxPath,
         tx: Tx<pac::USART2>,
         receiver: Receiver,
@@ -98,6 +101,7 @@ mod app {
     #[init(local = [
         requests: Queue<Incoming, REQUEST_QUEUE> = Queue::new(),
         outgoing: Queue<Outgoing, OUTGOING_QUEUE> = Queue::new(),
+        built: Queue<Built, BUILT_SLOT> = Queue::new(),
     ])]
     fn init(cx: init::Context) -> (Shared, Local) {
         let dp = cx.device;
@@ -238,6 +242,7 @@ mod app {
 
         let (requests_out, requests_in) = cx.local.requests.split();
         let (outgoing_in, outgoing_out) = cx.local.outgoing.split();
+        let (built_in, built_out) = cx.local.built.split();
 
         let tick_timer = control_timer(dp.TIM2, timer_hz, &mut rcc);
         #[cfg(feature = "emulation")]
@@ -273,6 +278,8 @@ mod app {
                 requests_out,
                 outgoing_in,
                 outgoing_out,
+                built_in,
+                built_out,
                 rx,
                 tx,
                 receiver: Receiver::new(),
@@ -287,7 +294,7 @@ mod app {
     #[task(
         binds = TIM2,
         priority = 16,
-        local = [drive, tick_timer, watchdog, requests_in, outgoing_in, telemetry_dropped: u32 = 0]
+        local = [drive, tick_timer, watchdog, requests_in, outgoing_in, built_out, telemetry_dropped: u32 = 0]
     )]
     fn control(cx: control::Context) {
         // Clear the update flag (rc_w0: the zeros written elsewhere clear nothing set).
@@ -297,6 +304,7 @@ mod app {
             cx.local.watchdog,
             cx.local.requests_in,
             cx.local.outgoing_in,
+            cx.local.built_out,
             cx.local.telemetry_dropped,
         );
     }
@@ -309,20 +317,23 @@ mod app {
         rtic::pend(pac::Interrupt::TIM2);
     }
 
-    /// One control period (`ndo_smc_app::link::control_period`): the queued requests
-    /// under the bounded-work rule (at most one `SetParams`, answers only into room), one
-    /// tick, the watchdog, the telemetry.
+    /// One control period: a parameter change the idle task built, swapped in
+    /// (`ndo_smc_app::link::swap_prepared`), then `ndo_smc_app::link::control_period`: the
+    /// queued requests under the bounded-work rule (a `SetParams` handed to the idle task,
+    /// answers only into room), one tick, the watchdog, the telemetry.
     fn control_period(
         drive: &mut Drive,
         watchdog: &mut IndependentWatchdog,
         requests_in: &mut Consumer<'static, Incoming, REQUEST_QUEUE>,
         out: &mut Producer<'static, Outgoing, OUTGOING_QUEUE>,
+        built: &mut Consumer<'static, Built, BUILT_SLOT>,
         telemetry_dropped: &mut u32,
     ) {
         let dropped = *telemetry_dropped;
         if let Some(result) = crate::link::take_saved() {
             drive.service.save_finished(result);
         }
+        link::swap_prepared(&mut drive.service, built, out);
         // A fault handler reads it: kept current with the parameters.
         crate::safe_state::configure(drive.service.settings().params.safety.safe_output);
         // The emulated wheels carry the encoder the parameters describe.
@@ -423,8 +434,8 @@ mod app {
     }
 
     /// The transmitter: answers and telemetry out on USART2 (blocking writes, at the
-    /// lowest priority), and parameter saves.
-    #[idle(local = [outgoing_out, tx, store])]
+    /// lowest priority), parameter changes built, and parameter saves.
+    #[idle(local = [outgoing_out, built_in, tx, store])]
     fn idle(cx: idle::Context) -> ! {
         loop {
             let Some(next) = cx.local.outgoing_out.dequeue() else {
@@ -432,6 +443,15 @@ mod app {
             };
             let message = match next {
                 Outgoing::Message(message) => message,
+                Outgoing::Apply { seq, candidate } => {
+                    // Preempted by the control task as any idle work is; the answer comes
+                    // from the control task once it has swapped the result in. The slot
+                    // is empty: the control task hands out no second change before it has
+                    // taken this one.
+                    let built = Built::new(seq, &candidate, settings::CONTROL_HZ);
+                    let _ = cx.local.built_in.enqueue(built);
+                    continue;
+                }
                 Outgoing::Save { seq, settings } => {
                     let stretched = stretch_watchdog();
                     let result = cx.local.store.save(&settings);

@@ -144,6 +144,10 @@ pub const WATCHDOG_MS: u32 = 20;
 pub const REQUEST_QUEUE: usize = 8;
 /// Frames that may wait for the transmitter (the control task drops and counts more).
 pub const OUTGOING_QUEUE: usize = 8;
+/// The slot that carries a built parameter change from the idle task to the control
+/// task (heapless: 2 slots, 1 usable; the control task holds a second change back until
+/// the first is adopted, so one is enough).
+pub const BUILT_SLOT: usize = 2;
 
 /// The board's name in `Identify`.
 pub const BOARD_NAME: &str = if cfg!(feature = "emulation") {

@@ -134,21 +134,21 @@ impl LinkItem {
 }
 
 /// In the order of `period::Kind::ALL`.
-const LINK_ITEMS: [LinkItem; 5] = [
+const LINK_ITEMS: [LinkItem; 6] = [
     LinkItem {
         stem: "link_period_streaming",
         probe: "link_period",
         what: "control period: one Reference handled, tick, telemetry (500 Hz)",
     },
     LinkItem {
-        stem: "link_set_params",
-        probe: "link_request",
-        what: "Service::handle(SetParams), worst group (AppConfig::new)",
+        stem: "link_build_params",
+        probe: "link_build",
+        what: "idle task: Built::new of a SetParams candidate, worst group (AppConfig::new)",
     },
     LinkItem {
         stem: "link_period_full_queue",
         probe: "link_period",
-        what: "control period: 7 SetParams queued, 1 handled (bounded work), tick, telemetry",
+        what: "control period: 7 SetParams queued, 1 swapped in, 1 handed out, tick, telemetry",
     },
     LinkItem {
         stem: "telemetry_encode",
@@ -158,7 +158,12 @@ const LINK_ITEMS: [LinkItem; 5] = [
     LinkItem {
         stem: "link_period_mixed",
         probe: "link_period",
-        what: "control period: 1 SetParams + 5 Identify/GetParams handled, tick, telemetry",
+        what: "control period: 1 SetParams swapped in + 5 Identify/GetParams, tick, telemetry",
+    },
+    LinkItem {
+        stem: "link_period_swap",
+        probe: "link_period",
+        what: "control period: a built SetParams swapped in and answered, tick, telemetry",
     },
 ];
 
@@ -393,7 +398,7 @@ pub fn run(
             None => calibrate::overhead(board, path, plugin, work)?,
         };
         let stats = crate::period::measure(board, path, plugin, overhead, work)?;
-        for (item, stats) in LINK_ITEMS.iter().zip(stats) {
+        for ((item, stats), kind) in LINK_ITEMS.iter().zip(stats).zip(crate::period::Kind::ALL) {
             let name = item.name(suffix);
             let limit = budget.items.get(&name).copied();
             let goal = limit.and_then(|l| l.goal);
@@ -414,6 +419,19 @@ pub fn run(
                     "",
                     stats.max,
                     crate::period::PERIOD_CYCLES
+                );
+            }
+            // The periods with a change pending or swapped in, against a 10 kHz period:
+            // the build (`AppConfig::new`) is the idle task's, not in these.
+            if image == Image::M4 && kind.ticks() && kind != crate::period::Kind::Streaming {
+                #[allow(clippy::cast_precision_loss)] // counts far below 2^52
+                let share = 100.0 * stats.max as f64 / crate::period::PERIOD_CYCLES_10KHZ as f64;
+                println!(
+                    "{:<30} worst {} instructions = {share:.1} % of the {} cycles of a 10 kHz \
+                     period at 168 MHz (at 1 cycle per instruction)",
+                    "",
+                    stats.max,
+                    crate::period::PERIOD_CYCLES_10KHZ
                 );
             }
             items.insert(

@@ -10,57 +10,70 @@ use std::path::Path;
 const STREAMING_PERIODS: usize = 200;
 /// Parameter groups (`ParamGroup::ALL`).
 const GROUPS: usize = 7;
-/// Requests a full board request queue holds (8 slots, 7 usable); also the periods the
-/// bounded-work rule (one `SetParams` per period) takes to work off a full queue of them.
+/// Requests a full board request queue holds (8 slots, 7 usable). Working them off takes
+/// one period more: each change is swapped in the period after the one that handed it
+/// out, and the next waits until then.
 const FULL_QUEUE: usize = 7;
-/// Answers the first period of a mixed full queue queues: the outgoing queue's 7 slots
-/// less the one kept for the telemetry. The second period answers the rest.
-const MIXED_FIRST: u32 = 6;
+/// Periods of a mixed full queue: the `SetParams` handed out (the light requests wait for
+/// it), then swapped in with as many light answers as fit, then the rest.
+const MIXED_PERIODS: usize = 3;
+/// Answers the second period of a mixed full queue queues: the outgoing queue's 7 slots
+/// less the one kept for the telemetry (the change's and five light requests'). The
+/// third period answers the last one.
+const MIXED_SECOND: u32 = 6;
 
 /// The STM32F405's core clock \[Hz\] and control rate \[Hz\]: the cycles of one period.
 pub const PERIOD_CYCLES: u64 = 168_000_000 / 1000;
+/// The cycles of one period at a 10 kHz control rate (`cargo xtask fw --control-hz 10000`).
+pub const PERIOD_CYCLES_10KHZ: u64 = 168_000_000 / 10_000;
 
 /// What a window kind holds; the index is the image's `Window` number.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Kind {
     /// A period with one reference request queued: handle, tick, telemetry.
     Streaming,
-    /// One `SetParams` alone through `Service::handle`.
-    SetParams,
-    /// A period working off a full request queue of `SetParams` (one handled), tick,
-    /// telemetry.
+    /// The idle task's build of one `SetParams` candidate (`Built::new`).
+    Build,
+    /// A period working off a full request queue of `SetParams` (the last change swapped
+    /// in, the next handed out), tick, telemetry.
     FullQueue,
     /// The largest telemetry frame's encoding (idle task).
     EncodeTelemetry,
     /// A period with a full request queue of one `SetParams` and light requests, tick,
     /// telemetry.
     Mixed,
+    /// The period after a build: the change swapped in and answered, tick, telemetry.
+    Swap,
 }
 
 impl Kind {
     /// Every kind, in the image's numbering.
-    pub const ALL: [Kind; 5] = [
+    pub const ALL: [Kind; 6] = [
         Kind::Streaming,
-        Kind::SetParams,
+        Kind::Build,
         Kind::FullQueue,
         Kind::EncodeTelemetry,
         Kind::Mixed,
+        Kind::Swap,
     ];
 
     /// Windows of this kind in one run.
     fn windows(self) -> usize {
         match self {
             Kind::Streaming => STREAMING_PERIODS,
-            Kind::SetParams => GROUPS,
-            Kind::FullQueue => FULL_QUEUE * GROUPS,
+            Kind::Build | Kind::Swap => GROUPS,
+            Kind::FullQueue => (FULL_QUEUE + 1) * GROUPS,
             Kind::EncodeTelemetry => 1,
-            Kind::Mixed => 2 * GROUPS,
+            Kind::Mixed => MIXED_PERIODS * GROUPS,
         }
     }
 
     /// Whether the window holds a control period (tick and telemetry).
-    fn ticks(self) -> bool {
-        matches!(self, Kind::Streaming | Kind::FullQueue | Kind::Mixed)
+    pub fn ticks(self) -> bool {
+        matches!(
+            self,
+            Kind::Streaming | Kind::FullQueue | Kind::Mixed | Kind::Swap
+        )
     }
 }
 
@@ -83,6 +96,7 @@ fn check(windows: &[Window]) -> Result<Vec<Kind>, String> {
     }
     let mut kinds = Vec::with_capacity(windows.len());
     let mut periods = 0usize;
+    let mut full = 0usize;
     let mut mixed = 0usize;
     for (i, w) in windows.iter().enumerate() {
         let kind = *Kind::ALL
@@ -90,15 +104,25 @@ fn check(windows: &[Window]) -> Result<Vec<Kind>, String> {
             .ok_or(format!("period: window {i} has unknown kind {}", w.kind))?;
         let answers = match kind {
             Kind::Streaming | Kind::EncodeTelemetry => 0,
-            Kind::SetParams | Kind::FullQueue => 1,
+            Kind::Build | Kind::Swap => 1,
+            Kind::FullQueue => {
+                full += 1;
+                // The first period of each queue only hands a change out.
+                u32::from(full % (FULL_QUEUE + 1) != 1)
+            }
             Kind::Mixed => {
                 mixed += 1;
-                if mixed % 2 == 1 { MIXED_FIRST } else { 1 }
+                match mixed % MIXED_PERIODS {
+                    1 => 0,
+                    2 => MIXED_SECOND,
+                    _ => 1,
+                }
             }
         };
         if w.done != answers {
             return Err(format!(
-                "period: window {i} ({kind:?}) queued {} answers (Done for SetParams, FullQueue), \
+                "period: window {i} ({kind:?}) queued {} answers (Build: built; Swap, \
+                 FullQueue: Done), \
                  expected {answers}",
                 w.done
             ));
@@ -148,7 +172,7 @@ pub fn measure(
     plugin: &Path,
     overhead: u64,
     work: &Path,
-) -> Result<[Stats; 5], String> {
+) -> Result<[Stats; 6], String> {
     let (bytes, counts) = crate::calibrate::counted_run(board, image, plugin, work, "period")?;
     let kinds = check(&parse(&bytes)?)?;
     if counts.len() != kinds.len() {
@@ -169,10 +193,11 @@ pub fn measure(
     };
     Ok([
         per_kind(Kind::Streaming)?,
-        per_kind(Kind::SetParams)?,
+        per_kind(Kind::Build)?,
         per_kind(Kind::FullQueue)?,
         per_kind(Kind::EncodeTelemetry)?,
         per_kind(Kind::Mixed)?,
+        per_kind(Kind::Swap)?,
     ])
 }
 
@@ -200,12 +225,17 @@ mod tests {
                 done: 1,
                 flag: 0,
             });
-        }
-        for _ in 0..FULL_QUEUE * GROUPS {
-            tick(&mut v, 2, 1);
+            tick(&mut v, 5, 1);
         }
         for _ in 0..GROUPS {
-            tick(&mut v, 4, MIXED_FIRST);
+            tick(&mut v, 2, 0);
+            for _ in 0..FULL_QUEUE {
+                tick(&mut v, 2, 1);
+            }
+        }
+        for _ in 0..GROUPS {
+            tick(&mut v, 4, 0);
+            tick(&mut v, 4, MIXED_SECOND);
             tick(&mut v, 4, 1);
         }
         v.push(Window {
@@ -221,7 +251,7 @@ mod tests {
         let kinds = check(&good()).unwrap();
         assert_eq!(
             kinds.len(),
-            STREAMING_PERIODS + GROUPS + FULL_QUEUE * GROUPS + 2 * GROUPS + 1
+            STREAMING_PERIODS + 2 * GROUPS + (FULL_QUEUE + 1) * GROUPS + MIXED_PERIODS * GROUPS + 1
         );
         assert_eq!(kinds.last(), Some(&Kind::EncodeTelemetry));
     }
@@ -234,14 +264,23 @@ mod tests {
         let mut w = good();
         w[1].flag = 0;
         assert!(check(&w).unwrap_err().contains("flag"));
-        // Two SetParams handled in one period of the full queue (one period fewer).
+        // A change answered in the period that took it (not built off the period).
+        let full = STREAMING_PERIODS + 2 * GROUPS;
         let mut w = good();
-        w[STREAMING_PERIODS + GROUPS].done = 2;
+        w[full].done = 1;
         assert!(check(&w).unwrap_err().contains("answers"));
-        // The mixed queue answered in one period: the bound was not kept.
+        // Two changes answered in one period of the full queue (one period fewer).
         let mut w = good();
-        let first_mixed = STREAMING_PERIODS + GROUPS + FULL_QUEUE * GROUPS;
-        w[first_mixed].done = 7;
+        w[full + 1].done = 2;
+        assert!(check(&w).unwrap_err().contains("answers"));
+        // The mixed queue's light requests answered before the change was swapped in.
+        let mut w = good();
+        let first_mixed = full + (FULL_QUEUE + 1) * GROUPS;
+        w[first_mixed].done = MIXED_SECOND;
+        assert!(check(&w).unwrap_err().contains("answers"));
+        // A build that failed.
+        let mut w = good();
+        w[STREAMING_PERIODS].done = 0;
         assert!(check(&w).unwrap_err().contains("answers"));
         let mut w = good();
         if let Some(last) = w.last_mut() {

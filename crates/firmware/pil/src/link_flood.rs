@@ -2,7 +2,8 @@
 //! two-way link (protocol version 2), as the board runs it: every received byte through
 //! `ndo_smc_protocol::link::Receiver`, requests and refusals to the request queue, frames
 //! dropped unread counted and not queued (the board's UART task); then the control
-//! period of `period.rs` (`ndo_smc_app::link::control_period`: the queue under the
+//! period of `period.rs` (`ndo_smc_app::link::swap_prepared` and
+//! `ndo_smc_app::link::control_period`: a built change swapped in, the queue under the
 //! bounded-work rule, tick, telemetry). With `tick`
 //! the control period lies between the probe markers, one window per period.
 //!
@@ -11,11 +12,11 @@
 //! dropped and refused counts, the requests the full queue lost, and the `Done` answers.
 
 use crate::flood::{record, write_words};
-use crate::period::{self, OUTGOING_QUEUE, PeriodError, REQUEST_QUEUE};
+use crate::period::{self, BUILT_SLOT, OUTGOING_QUEUE, PeriodError, REQUEST_QUEUE};
 use crate::probe::measure;
 use crate::semihost::{HostError, HostFile, Mode};
 use heapless::spsc::Queue;
-use ndo_smc_app::link::Outgoing;
+use ndo_smc_app::link::{Built, Outgoing};
 use ndo_smc_pil_kernel::flood::{MAX_PERIOD_BYTES, PERIOD_WORDS};
 use ndo_smc_protocol::link::{Incoming, Receiver};
 
@@ -54,6 +55,8 @@ pub fn run(schedule: &str, output: &str, probed: bool) -> Result<u32, LinkFloodE
     let mut outgoing: Queue<Outgoing, OUTGOING_QUEUE> = Queue::new();
     let (mut requests_out, mut requests_in) = requests.split();
     let (mut out, mut transmitted) = outgoing.split();
+    let mut built: Queue<Built, BUILT_SLOT> = Queue::new();
+    let (mut built_in, mut built_out) = built.split();
     let mut queue_full = 0u32;
     let mut done = 0u32;
     let mut bytes = [0u8; MAX_PERIOD_BYTES];
@@ -86,6 +89,7 @@ pub fn run(schedule: &str, output: &str, probed: bool) -> Result<u32, LinkFloodE
         link.queue_full = queue_full;
         // The board's control task.
         let mut control = |()| {
+            ndo_smc_app::link::swap_prepared(&mut service, &mut built_out, &mut out);
             ndo_smc_app::link::control_period(
                 &mut service,
                 &mut sim,
@@ -99,7 +103,7 @@ pub fn run(schedule: &str, output: &str, probed: bool) -> Result<u32, LinkFloodE
         } else {
             control(())
         };
-        done = done.saturating_add(period::drain(&mut transmitted).done);
+        done = done.saturating_add(period::drain(&mut transmitted, &mut built_in).done);
         let mut words = [0u32; PERIOD_WORDS];
         record(&period.record, &mut words);
         write_words(&mut dst, &words)?;

@@ -1,15 +1,19 @@
 //! `<image> period <output>`: the board's control period with the two-way link on, as
-//! the STM32F405 image's control interrupt runs it: `ndo_smc_app::link::control_period`
-//! (the queued requests under the bounded-work rule, at most one `SetParams` per period,
-//! answers queued; one `Service::tick`; `Service::telemetry`, a sample queued on the
-//! periods the telemetry rate picks). Plus the frame encoding of the largest telemetry
-//! sample, which the board does in its idle task.
+//! the STM32F405 image's control interrupt runs it: `ndo_smc_app::link::swap_prepared`
+//! (a parameter change the idle task built, adopted and answered), then
+//! `ndo_smc_app::link::control_period` (the queued requests under the bounded-work rule:
+//! a `SetParams` handed to the idle task, the requests that read the settings held until
+//! it is adopted, answers queued; one `Service::tick`; `Service::telemetry`, a sample
+//! queued on the periods the telemetry rate picks). Plus what the board does in its idle
+//! task: the build of a `SetParams` candidate (`Built::new`: `AppConfig::new`) and the
+//! frame encoding of the largest telemetry sample.
 //!
 //! Each window lies between the probe markers; for every window the output file gets
-//! three little-endian words: its [`Window`] kind, the answers it produced (for
-//! `SetParams` and `FullQueue`: the `Done` answers), and whether it built a telemetry
-//! sample (or, for the encoding, whether the frame had the largest telemetry frame's
-//! length). The host (`pil-host/src/period.rs`) groups the plugin's counts by kind and
+//! three little-endian words: its [`Window`] kind, the answers it produced (for `Build`:
+//! whether the build succeeded; for `Swap` and `FullQueue`: the `Done` answers), and
+//! whether it built a telemetry sample (or, for the encoding, whether the frame had the
+//! largest telemetry frame's length). Between windows the image does the idle task's
+//! part unmeasured ([`drain`]: answers encoded, changes built into the slot). The host (`pil-host/src/period.rs`) groups the plugin's counts by kind and
 //! checks the words.
 
 use crate::drive::SimDrive;
@@ -17,7 +21,9 @@ use crate::probe::measure;
 use crate::semihost::{HostError, HostFile, Mode};
 use heapless::spsc::{Consumer, Producer, Queue};
 use ndo_smc_app::Hardware as _;
-use ndo_smc_app::link::{Answer, BoardInfo, Outgoing, Period, Service, Settings, group_of};
+use ndo_smc_app::link::{
+    Answer, BoardInfo, Built, Outgoing, Period, Service, Settings, group_of, swap_prepared,
+};
 use ndo_smc_protocol::link::{
     Ack, BoardMessage, DriveState, FaultFlags, Incoming, LinkCounters, ParamGroup, Request,
     TELEMETRY_WIRE_MAX, Telemetry, encode_board,
@@ -27,6 +33,8 @@ use ndo_smc_protocol::link::{
 pub const REQUEST_QUEUE: usize = 8;
 /// The board's outgoing queue (`OUTGOING_QUEUE`).
 pub const OUTGOING_QUEUE: usize = 8;
+/// The board's slot for a built parameter change (`BUILT_SLOT`: 2 slots, 1 usable).
+pub const BUILT_SLOT: usize = 2;
 /// The board's control rate \[Hz\].
 const CONTROL_HZ: u32 = 1000;
 /// The highest telemetry rate \[Hz\]: a sample every second period.
@@ -40,17 +48,22 @@ const STREAMING_PERIODS: u32 = 200;
 enum Window {
     /// One period with one `Reference` request queued: handle, tick, telemetry.
     Streaming = 0,
-    /// One `SetParams` request alone through `Service::handle` (runs `AppConfig::new`).
-    SetParams = 1,
-    /// One of the 7 periods that work off a full request queue of `SetParams` of one
-    /// group (one handled each), tick, telemetry.
+    /// The idle task's build of one `SetParams` candidate (`Built::new`: the telemetry
+    /// rule and `AppConfig::new`).
+    Build = 1,
+    /// One of the 8 periods that work off a full request queue of `SetParams` of one
+    /// group: the change built since the last period swapped in and answered (not in the
+    /// first), the next handed out (not in the last), tick, telemetry.
     FullQueue = 2,
     /// `encode_board` of the largest telemetry sample (the board's idle task).
     EncodeTelemetry = 3,
     /// A full request queue of one `SetParams` and six light requests (`Identify`,
-    /// `GetParams`): the first period handles the `SetParams` and as many as the
-    /// outgoing queue has room for (five), the second the last one; tick, telemetry.
+    /// `GetParams`, which wait for the change): the first period hands the `SetParams`
+    /// out, the second swaps it in and answers it and as many light requests as the
+    /// outgoing queue has room for (five), the third the last one; tick, telemetry.
     Mixed = 4,
+    /// The period after a `Build`: the change swapped in and answered, tick, telemetry.
+    Swap = 5,
 }
 
 /// Light requests queued behind the `SetParams` of a [`Window::Mixed`] queue.
@@ -62,6 +75,8 @@ pub enum PeriodError {
     Host(HostError),
     /// `Service::start` rejected the board's defaults.
     Config,
+    /// `Service::handle(SetParams)` answered without handing out the change.
+    NotHandedOut,
 }
 
 impl From<HostError> for PeriodError {
@@ -76,6 +91,7 @@ impl PeriodError {
         match self {
             Self::Host(h) => h.as_str(),
             Self::Config => "Service::start rejected the board's default settings",
+            Self::NotHandedOut => "Service::handle(SetParams) did not hand out the change",
         }
     }
 }
@@ -88,6 +104,8 @@ pub fn run(output: &str) -> Result<u32, PeriodError> {
     let mut outgoing: Queue<Outgoing, OUTGOING_QUEUE> = Queue::new();
     let (mut requests_out, mut requests_in) = requests.split();
     let (mut out, mut transmitted) = outgoing.split();
+    let mut built: Queue<Built, BUILT_SLOT> = Queue::new();
+    let (mut built_in, mut built_out) = built.split();
     let mut seq = 0u32;
     let mut next_seq = || {
         seq = seq.wrapping_add(1);
@@ -111,24 +129,47 @@ pub fn run(output: &str) -> Result<u32, PeriodError> {
         let _ = requests_out.enqueue(incoming(next_seq(), reference));
         sim.advance();
         let sampled = measure((), |()| {
-            control_period(&mut service, &mut sim, &mut requests_in, &mut out)
+            control_period(
+                &mut service,
+                &mut sim,
+                &mut requests_in,
+                &mut out,
+                &mut built_out,
+            )
         });
-        let answered = drain(&mut transmitted).answers;
+        let answered = drain(&mut transmitted, &mut built_in).answers;
         record(&mut dst, Window::Streaming, answered, sampled)?;
     }
 
     // Each group's SetParams on its own, with the running values (accepted, so the
-    // whole adoption runs: AppConfig::new and the observer's retune).
+    // whole adoption runs): the idle task's build of the candidate, then the period that
+    // swaps it in (the observer's retune, the copy, the answer).
     for group in ParamGroup::ALL {
         let request = Request::SetParams(group_of(service.settings(), group));
         let s = next_seq();
-        let answer = measure(request, |r| service.handle(s, r));
+        let Answer::Apply { seq, candidate } = service.handle(s, request) else {
+            return Err(PeriodError::NotHandedOut);
+        };
+        let prepared = measure(&candidate, |c| Built::new(seq, c, CONTROL_HZ));
         record(
             &mut dst,
-            Window::SetParams,
-            u32::from(is_done(&answer)),
+            Window::Build,
+            u32::from(prepared.result.is_ok()),
             false,
         )?;
+        let _ = built_in.enqueue(prepared);
+        sim.advance();
+        let sampled = measure((), |()| {
+            control_period(
+                &mut service,
+                &mut sim,
+                &mut requests_in,
+                &mut out,
+                &mut built_out,
+            )
+        });
+        let done = drain(&mut transmitted, &mut built_in).done;
+        record(&mut dst, Window::Swap, done, sampled)?;
     }
 
     // A full request queue of one group's SetParams, worked off one per period.
@@ -138,12 +179,18 @@ pub fn run(output: &str) -> Result<u32, PeriodError> {
             .enqueue(incoming(next_seq(), Request::SetParams(params)))
             .is_ok()
         {}
-        while requests_in.ready() {
+        while requests_in.ready() || service.applying() {
             sim.advance();
             let sampled = measure((), |()| {
-                control_period(&mut service, &mut sim, &mut requests_in, &mut out)
+                control_period(
+                    &mut service,
+                    &mut sim,
+                    &mut requests_in,
+                    &mut out,
+                    &mut built_out,
+                )
             });
-            let done = drain(&mut transmitted).done;
+            let done = drain(&mut transmitted, &mut built_in).done;
             record(&mut dst, Window::FullQueue, done, sampled)?;
         }
     }
@@ -160,12 +207,18 @@ pub fn run(output: &str) -> Result<u32, PeriodError> {
             };
             let _ = requests_out.enqueue(incoming(next_seq(), light));
         }
-        while requests_in.ready() {
+        while requests_in.ready() || service.applying() {
             sim.advance();
             let sampled = measure((), |()| {
-                control_period(&mut service, &mut sim, &mut requests_in, &mut out)
+                control_period(
+                    &mut service,
+                    &mut sim,
+                    &mut requests_in,
+                    &mut out,
+                    &mut built_out,
+                )
             });
-            let answered = drain(&mut transmitted).answers;
+            let answered = drain(&mut transmitted, &mut built_in).answers;
             record(&mut dst, Window::Mixed, answered, sampled)?;
         }
     }
@@ -202,8 +255,9 @@ pub fn drive() -> Result<(Service, SimDrive), PeriodError> {
     Ok((service, sim))
 }
 
-/// The board's control period (`ndo_smc_app::link::control_period`, as the board's
-/// `main.rs` calls it, without the watchdog feed; the link counters are zero); returns
+/// The board's control period (`ndo_smc_app::link::swap_prepared`, then
+/// `ndo_smc_app::link::control_period`, as the board's `main.rs` calls them, without the
+/// watchdog feed; the link counters are zero); returns
 /// whether a telemetry sample was built. Out of line, so that the window holds one call;
 /// it returns only the flag, as the board uses only one (materialising the whole
 /// [`Period`] with its tick record for `black_box` would add a copy the board does not
@@ -214,7 +268,9 @@ pub fn control_period(
     hw: &mut SimDrive,
     requests_in: &mut Consumer<'_, Incoming, REQUEST_QUEUE>,
     out: &mut Producer<'_, Outgoing, OUTGOING_QUEUE>,
+    built: &mut Consumer<'_, Built, BUILT_SLOT>,
 ) -> bool {
+    swap_prepared(service, built, out);
     let period: Period =
         ndo_smc_app::link::control_period(service, hw, requests_in, out, LinkCounters::default);
     period.sampled
@@ -229,10 +285,18 @@ pub struct Drained {
     pub done: u32,
 }
 
-/// What the transmitter would send (not measured: the board's idle task).
-pub fn drain(transmitted: &mut Consumer<'_, Outgoing, OUTGOING_QUEUE>) -> Drained {
+/// What the board's idle task does with the outgoing queue (not measured): answers
+/// encoded, parameter changes built into the slot for the next period's swap.
+pub fn drain(
+    transmitted: &mut Consumer<'_, Outgoing, OUTGOING_QUEUE>,
+    built: &mut Producer<'_, Built, BUILT_SLOT>,
+) -> Drained {
     let mut d = Drained::default();
     while let Some(next) = transmitted.dequeue() {
+        if let Outgoing::Apply { seq, candidate } = &next {
+            // The slot is empty: no second change is handed out before this one is taken.
+            let _ = built.enqueue(Built::new(*seq, candidate, CONTROL_HZ));
+        }
         if let Outgoing::Message(m) = next {
             let answer = !matches!(m, BoardMessage::Telemetry(_));
             d.answers += u32::from(answer);
@@ -245,13 +309,6 @@ pub fn drain(transmitted: &mut Consumer<'_, Outgoing, OUTGOING_QUEUE>) -> Draine
 
 fn incoming(seq: u32, request: Request) -> Incoming {
     Incoming::Request { seq, request }
-}
-
-fn is_done(answer: &Answer) -> bool {
-    matches!(
-        answer,
-        Answer::Reply(BoardMessage::Ack { ack: Ack::Done, .. })
-    )
 }
 
 /// A sample with every varint at its longest (the protocol's `TELEMETRY_WIRE_MAX`).

@@ -158,6 +158,11 @@ impl SimBoard {
                 Incoming::Request { seq, request } => match self.service.handle(seq, request) {
                     Answer::Reply(m) => Some(m),
                     Answer::Silent => None,
+                    // No second context here: built and adopted at once, as the board
+                    // did before its idle task built changes.
+                    Answer::Apply { seq, candidate } => {
+                        Some(self.service.apply_now(seq, &candidate))
+                    }
                     Answer::Save { seq, settings } => {
                         let result = self.store.save(&settings);
                         self.service.save_finished(result.map_err(|_| ()));

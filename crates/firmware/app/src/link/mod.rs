@@ -7,6 +7,7 @@
 
 mod faults;
 mod period;
+mod prepared;
 mod service;
 mod settings;
 mod store;
@@ -15,7 +16,9 @@ mod wire;
 pub use faults::FaultLog;
 pub use period::{
     Outgoing, Period, SET_PARAMS_PER_PERIOD, TELEMETRY_RESERVE, control_period, serve_requests,
+    swap_prepared,
 };
+pub use prepared::{Built, Prepared};
 pub use service::{Answer, BoardInfo, Service, confirm_rule};
 pub use settings::Settings;
 pub use store::{

@@ -1,23 +1,36 @@
-//! One control period of the board with the link on: a bounded share of the queued
-//! requests, one tick, the telemetry. The board's control interrupt and the PIL image's
-//! `period` measurement both run [`control_period`].
+//! One control period of the board with the link on: a prepared parameter change swapped
+//! in, a bounded share of the queued requests, one tick, the telemetry. The board's
+//! control interrupt and the PIL image's `period` measurement both run [`swap_prepared`]
+//! and then [`control_period`].
+//!
+//! **Parameter changes are built outside the period.** A `SetParams` is answered with
+//! [`Outgoing::Apply`]: the board's idle task builds the candidate
+//! ([`super::Built::new`], `AppConfig::new`: tens of thousands of instructions of f64
+//! soft-float on the M4F, longer than a 10 kHz period) and hands the result back; the
+//! next period's [`swap_prepared`] adopts it (a retune and a copy) and queues the answer.
 //!
 //! **The bounded-work rule.** Requests are taken in the order they arrived, as long as
 //!
-//! - no more than [`SET_PARAMS_PER_PERIOD`] `SetParams` has been handled this period (each
-//!   runs `AppConfig::new`, tens of thousands of instructions of f64 soft-float on the
-//!   M4F; the next one waits at the head of the queue for the next period), and
+//! - no parameter change is pending for a request that reads or changes the settings
+//!   (`SetParams`, `GetParams`, `Identify`, `SaveParams`, `Reboot`, `FactoryReset`:
+//!   [`Service::holds`]); such a request waits at the head of the queue until the change
+//!   is adopted, so its answer sees the change, as when changes were adopted at once;
+//!   commands, references and `ReadFaults` are served meanwhile,
+//! - no more than [`SET_PARAMS_PER_PERIOD`] `SetParams` has been handled this period
+//!   (implied by the rule above, kept as the bound the budget states), and
 //! - the outgoing queue has room for the request's answer and still one slot for the
 //!   period's telemetry sample (a request that would find no room for its answer stays
-//!   queued instead of being answered into a full queue and lost).
+//!   queued instead of being answered into a full queue and lost; a built change waits
+//!   in its slot on the same condition).
 //!
-//! Every request is still answered, in order; a burst only delays the later answers by
-//! whole periods. The tick runs every period, whatever is queued.
+//! Every request is still answered, in order, and each change is adopted once; a burst
+//! only delays the later answers by whole periods. The tick runs every period, whatever
+//! is queued.
 
 use heapless::spsc::{Consumer, Producer};
 use ndo_smc_protocol::link::{BoardMessage, Incoming, LinkCounters, Request};
 
-use super::{Answer, Service, Settings};
+use super::{Answer, Built, Service, Settings};
 use crate::{Hardware, TickRecord};
 
 /// Most `SetParams` requests one control period handles.
@@ -37,6 +50,14 @@ pub enum Outgoing {
         seq: u32,
         /// What to write.
         settings: Settings,
+    },
+    /// Build `candidate` ([`Built::new`]), then hand the result back to the control task
+    /// for [`swap_prepared`] (the board's idle task does it).
+    Apply {
+        /// The `SetParams` request's sequence number.
+        seq: u32,
+        /// The settings to validate and build.
+        candidate: Settings,
     },
     /// Send `ack`, then restart the board (erasing the parameter store first if `erase`).
     Restart {
@@ -94,6 +115,11 @@ pub fn serve_requests<const R: usize, const O: usize>(
         if heavy && set_params >= SET_PARAMS_PER_PERIOD {
             break;
         }
+        if let Incoming::Request { request, .. } = next
+            && service.holds(request)
+        {
+            break;
+        }
         let Some(incoming) = requests.dequeue() else {
             break;
         };
@@ -104,6 +130,7 @@ pub fn serve_requests<const R: usize, const O: usize>(
                 Answer::Reply(message) => Some(Outgoing::Message(message)),
                 Answer::Silent => None,
                 Answer::Save { seq, settings } => Some(Outgoing::Save { seq, settings }),
+                Answer::Apply { seq, candidate } => Some(Outgoing::Apply { seq, candidate }),
                 Answer::Restart { ack, erase } => Some(Outgoing::Restart { ack, erase }),
             },
             Incoming::Refused { seq, reason } => {
@@ -118,6 +145,28 @@ pub fn serve_requests<const R: usize, const O: usize>(
         }
     }
     (taken, set_params)
+}
+
+/// Adopts the change the idle task built, if one is back in `built` and the outgoing
+/// queue has room for its answer besides the telemetry's slot (else it waits there for
+/// the next period); the answer is queued. Returns whether a change was taken. Runs at
+/// the start of the period, before [`control_period`], so that a `SetParams` waiting
+/// behind the change is served in the same period. Never fails.
+pub fn swap_prepared<const P: usize, const O: usize>(
+    service: &mut Service,
+    built: &mut Consumer<'_, Built, P>,
+    out: &mut Producer<'_, Outgoing, O>,
+) -> bool {
+    if out.capacity().saturating_sub(out.len()) <= TELEMETRY_RESERVE {
+        return false;
+    }
+    let Some(Built { seq, result }) = built.dequeue() else {
+        return false;
+    };
+    let answer = service.adopt_prepared(seq, result);
+    // Room was checked above and only this task fills the queue.
+    let _ = out.enqueue(Outgoing::Message(answer));
+    true
 }
 
 /// One control period: the requests the bounded-work rule admits (so a reference acts

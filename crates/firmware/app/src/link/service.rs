@@ -1,14 +1,12 @@
 //! Requests → drive, drive → answers and telemetry.
 
-use core::fmt::Write as _;
-
 use ndo_smc_protocol::link::{
-    Ack, BoardMessage, DriveState, FaultFlags, Identity, LinkCounters, MAX_TELEMETRY_HZ,
-    MIN_TELEMETRY_HZ, PROTOCOL_VERSION, ParamsSource, Reason, Rejection, Request, ResetCause,
-    Telemetry,
+    Ack, BoardMessage, DriveState, FaultFlags, Identity, LinkCounters, PROTOCOL_VERSION,
+    ParamsSource, Reason, Rejection, Request, ResetCause, Telemetry,
 };
 
-use super::{FaultLog, Settings, apply_group, group_of};
+use super::prepared::{reason, telemetry_every};
+use super::{FaultLog, Prepared, Settings, apply_group, group_of};
 use crate::{AppConfig, AppError, AppState, Command, Fault, Hardware, Mode, Side, TickRecord};
 
 /// Fixed facts about the board, for `Identify`.
@@ -38,6 +36,16 @@ pub enum Answer {
         /// What to write.
         settings: Settings,
     },
+    /// Build `candidate` with [`Prepared::build`] (slow; the board does it outside the
+    /// control task) and hand the result to [`Service::adopt_prepared`], which answers
+    /// `seq`. Until then the service holds the requests that read or change the settings
+    /// ([`Service::holds`]).
+    Apply {
+        /// The `SetParams` request's sequence number.
+        seq: u32,
+        /// The running settings with the request's group replaced.
+        candidate: Settings,
+    },
     /// Send this answer, then restart the board; with `erase`, erase the parameter store
     /// first (a factory reset).
     Restart {
@@ -60,6 +68,8 @@ pub struct Service {
     fault_log: FaultLog,
     /// A save was handed to the caller and its result is not in yet.
     saving: bool,
+    /// A parameter change was handed out with [`Answer::Apply`] and is not adopted yet.
+    applying: bool,
     /// A NACK went out since the last readable frame: further dropped frames get none.
     nacked: bool,
     every: u32,
@@ -120,6 +130,7 @@ impl Service {
             start_faults,
             fault_log: FaultLog::default(),
             saving: false,
+            applying: false,
             nacked: false,
             every,
             decimation: 0,
@@ -214,12 +225,15 @@ impl Service {
                 seq,
                 ack: Ack::Params(group_of(&self.settings, group)),
             }),
+            // `serve_requests` holds a second change back; a caller without that rule
+            // gets a refusal rather than a candidate built on settings about to change.
+            Request::SetParams(_) if self.applying => refuse(Rejection::WrongState(reason(
+                &"a parameter change is being applied (wait for its answer)",
+            ))),
             Request::SetParams(params) => {
                 let candidate = confirm_rule(&self.settings, apply_group(&self.settings, &params));
-                match self.adopt(candidate) {
-                    Ok(()) => done(),
-                    Err(reason) => refuse(Rejection::Invalid(reason)),
-                }
+                self.applying = true;
+                Answer::Apply { seq, candidate }
             }
             Request::SaveParams => {
                 if let Some(why) = self.not_idle() {
@@ -258,21 +272,65 @@ impl Service {
             Some("while the drive runs (disarm first)")
         } else if self.saving {
             Some("while a save is running")
+        } else if self.applying {
+            Some("while a parameter change is being applied")
         } else {
             None
         }
     }
 
-    /// Validates `candidate` like the builder at start-up and switches to it without a
-    /// bump in the law's output; on error nothing changes.
-    fn adopt(&mut self, candidate: Settings) -> Result<(), Reason> {
-        let every = telemetry_every(self.info.control_hz, candidate.telemetry_hz)?;
-        let config = AppConfig::new(&candidate.params).map_err(|e| reason(&e))?;
-        self.state.retune(&self.config, &config);
-        self.config = config;
-        self.settings = candidate;
-        self.every = every;
-        Ok(())
+    /// Whether `request` must wait for the pending parameter change (one handed out with
+    /// [`Answer::Apply`] and not adopted yet): the requests that read or change the
+    /// settings, so that they see the change as they did when it was adopted at once.
+    /// Commands, references and `ReadFaults` never wait.
+    pub fn holds(&self, request: &Request) -> bool {
+        self.applying
+            && matches!(
+                request,
+                Request::SetParams(_)
+                    | Request::GetParams(_)
+                    | Request::Identify
+                    | Request::SaveParams
+                    | Request::Reboot
+                    | Request::FactoryReset
+            )
+    }
+
+    /// A parameter change is handed out and not adopted yet.
+    pub fn applying(&self) -> bool {
+        self.applying
+    }
+
+    /// Adopts the change that [`Answer::Apply`] handed out, built by [`Prepared::build`]
+    /// (`result`), and gives the answer to request `seq`: `Done`, or `Invalid` with the
+    /// build's reason and nothing changed. Only the cheap part: the observer's retune (no
+    /// bump in the law's output) and the swap. Never fails.
+    pub fn adopt_prepared(&mut self, seq: u32, result: Result<Prepared, Reason>) -> BoardMessage {
+        self.applying = false;
+        match result {
+            Ok(prepared) => {
+                self.state.retune(&self.config, &prepared.config);
+                self.config = prepared.config;
+                self.settings = prepared.settings;
+                self.every = prepared.every;
+                BoardMessage::Ack {
+                    seq,
+                    ack: Ack::Done,
+                }
+            }
+            Err(why) => BoardMessage::Rejected {
+                seq,
+                reason: Rejection::Invalid(why),
+            },
+        }
+    }
+
+    /// [`Prepared::build`] and [`Service::adopt_prepared`] at once, for callers with no
+    /// second context (the host's simulated boards, tests): the answer to the `SetParams`
+    /// that gave [`Answer::Apply`] `{ seq, candidate }`.
+    pub fn apply_now(&mut self, seq: u32, candidate: &Settings) -> BoardMessage {
+        let result = Prepared::build(candidate, self.info.control_hz);
+        self.adopt_prepared(seq, result)
     }
 
     /// The answer to a save the caller carried out (`result`: the generation written,
@@ -432,28 +490,4 @@ fn flag_of(fault: Fault) -> u16 {
         Fault::Direction(Side::Left) => FaultFlags::DIRECTION_LEFT,
         Fault::Timing => FaultFlags::TIMING,
     }
-}
-
-/// Control ticks per telemetry sample.
-fn telemetry_every(control_hz: u32, rate_hz: u16) -> Result<u32, Reason> {
-    let rate = u32::from(rate_hz);
-    if !(MIN_TELEMETRY_HZ..=MAX_TELEMETRY_HZ).contains(&rate_hz) || rate > control_hz {
-        return Err(reason(&format_args!(
-            "telemetry.rate_hz: {rate_hz} not in {MIN_TELEMETRY_HZ}..={MAX_TELEMETRY_HZ} \
-             or above control rate"
-        )));
-    }
-    if !control_hz.is_multiple_of(rate) {
-        return Err(reason(&format_args!(
-            "telemetry.rate_hz: {rate_hz} does not divide the control rate {control_hz}"
-        )));
-    }
-    Ok(control_hz / rate)
-}
-
-/// A reason text (cut at 64 bytes).
-fn reason(text: &dyn core::fmt::Display) -> Reason {
-    let mut r = Reason::new();
-    let _ = write!(r, "{text}");
-    r
 }

@@ -14,6 +14,8 @@
     dead_code
 )]
 
+pub mod link;
+
 use ndo_smc::RobotParams;
 use ndo_smc_app::{DriveOutput, Hardware, MotorParams, Wheels};
 
