@@ -127,16 +127,13 @@ pub fn run(output: &str) -> Result<u32, PeriodError> {
             w_ref_dot: [0.5, -0.5],
         };
         let _ = requests_out.enqueue(incoming(next_seq(), reference));
-        sim.advance();
-        let sampled = measure((), |()| {
-            control_period(
-                &mut service,
-                &mut sim,
-                &mut requests_in,
-                &mut out,
-                &mut built_out,
-            )
-        });
+        let sampled = next_period(
+            &mut service,
+            &mut sim,
+            &mut requests_in,
+            &mut out,
+            &mut built_out,
+        );
         let answered = drain(&mut transmitted, &mut built_in).answers;
         record(&mut dst, Window::Streaming, answered, sampled)?;
     }
@@ -158,16 +155,13 @@ pub fn run(output: &str) -> Result<u32, PeriodError> {
             false,
         )?;
         let _ = built_in.enqueue(prepared);
-        sim.advance();
-        let sampled = measure((), |()| {
-            control_period(
-                &mut service,
-                &mut sim,
-                &mut requests_in,
-                &mut out,
-                &mut built_out,
-            )
-        });
+        let sampled = next_period(
+            &mut service,
+            &mut sim,
+            &mut requests_in,
+            &mut out,
+            &mut built_out,
+        );
         let done = drain(&mut transmitted, &mut built_in).done;
         record(&mut dst, Window::Swap, done, sampled)?;
     }
@@ -180,16 +174,13 @@ pub fn run(output: &str) -> Result<u32, PeriodError> {
             .is_ok()
         {}
         while requests_in.ready() || service.applying() {
-            sim.advance();
-            let sampled = measure((), |()| {
-                control_period(
-                    &mut service,
-                    &mut sim,
-                    &mut requests_in,
-                    &mut out,
-                    &mut built_out,
-                )
-            });
+            let sampled = next_period(
+                &mut service,
+                &mut sim,
+                &mut requests_in,
+                &mut out,
+                &mut built_out,
+            );
             let done = drain(&mut transmitted, &mut built_in).done;
             record(&mut dst, Window::FullQueue, done, sampled)?;
         }
@@ -208,16 +199,13 @@ pub fn run(output: &str) -> Result<u32, PeriodError> {
             let _ = requests_out.enqueue(incoming(next_seq(), light));
         }
         while requests_in.ready() || service.applying() {
-            sim.advance();
-            let sampled = measure((), |()| {
-                control_period(
-                    &mut service,
-                    &mut sim,
-                    &mut requests_in,
-                    &mut out,
-                    &mut built_out,
-                )
-            });
+            let sampled = next_period(
+                &mut service,
+                &mut sim,
+                &mut requests_in,
+                &mut out,
+                &mut built_out,
+            );
             let answered = drain(&mut transmitted, &mut built_in).answers;
             record(&mut dst, Window::Mixed, answered, sampled)?;
         }
@@ -274,6 +262,21 @@ pub fn control_period(
     let period: Period =
         ndo_smc_app::link::control_period(service, hw, requests_in, out, LinkCounters::default);
     period.sampled
+}
+
+/// The plant moved on by one period, then [`control_period`] inside the measured window;
+/// returns whether a telemetry sample was built.
+fn next_period(
+    service: &mut Service,
+    sim: &mut SimDrive,
+    requests_in: &mut Consumer<'_, Incoming, REQUEST_QUEUE>,
+    out: &mut Producer<'_, Outgoing, OUTGOING_QUEUE>,
+    built: &mut Consumer<'_, Built, BUILT_SLOT>,
+) -> bool {
+    sim.advance();
+    measure((), |()| {
+        control_period(service, sim, requests_in, out, built)
+    })
 }
 
 /// What the transmitter took off the outgoing queue.
