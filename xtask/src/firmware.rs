@@ -98,7 +98,7 @@ pub fn build_images() -> Vec<Step> {
                 "-fPIC",
                 "-o",
                 PLUGIN,
-                "qemu-plugin/insncount.c",
+                "emulation/qemu-plugin/insncount.c",
             ],
         )
         .in_dir(DIR),

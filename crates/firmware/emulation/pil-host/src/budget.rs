@@ -555,7 +555,7 @@ mod tests {
 
     #[test]
     fn the_committed_budget_covers_every_item_with_the_stated_goals() {
-        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../budget.toml");
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../budget.toml");
         let b = read_budget(&path).unwrap_or_else(|e| panic!("{e}"));
         for item in &ITEMS {
             assert!(b.items.contains_key(item.name), "{}", item.name);
