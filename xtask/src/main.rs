@@ -1,15 +1,14 @@
 //! `cargo xtask`: the project's one entry point for checks and jobs. It sequences
 //! `cargo`, `rustup`, QEMU and the project's own binaries, and reports what ran.
 //!
-//! Layers, lowest first; a module uses only modules of lower layers (checked by
-//! [`LAYERS`]' test):
-//! 0. `run`: starting a program, its exit status as xtask's; `layers`: the check.
-//! 1. `plan`: steps run in order, the summary.
-//! 2. `preflight`: QEMU installed; `firmware`: the firmware workspace's shared steps.
-//! 3. One module per command: `sil`, `pil`, `budget`, `fw`, `fuzz`, `docs`.
-//! 4. `test`: the CI plan, made of the commands' steps.
-//! 5. This file: the command line.
+//! Read bottom up: `run` and `plan` (steps and their summary), the firmware's shared
+//! steps, one module per command, `test` (the CI plan), this file (the command line).
+//! The layer table is in `docs/design.md` ("Layers"), which the tests below read.
 
+#[cfg(test)]
+mod code_map;
+#[cfg(test)]
+mod layer_table;
 #[cfg(test)]
 mod layers;
 
@@ -27,24 +26,6 @@ mod test;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
-
-/// The layer of each module, as the module doc lists them.
-#[cfg(test)]
-const LAYERS: &layers::Layers = &[
-    ("run", 0),
-    ("layers", 0),
-    ("plan", 1),
-    ("preflight", 2),
-    ("firmware", 2),
-    ("sil", 3),
-    ("pil", 3),
-    ("budget", 3),
-    ("docs", 3),
-    ("fw", 3),
-    ("fuzz", 3),
-    ("test", 4),
-    ("", 5),
-];
 
 /// The project's checks and jobs.
 #[derive(Parser, Debug)]
@@ -125,6 +106,20 @@ mod tests {
         Path::new(env!("CARGO_MANIFEST_DIR")).join("src")
     }
 
+    /// The layer table of `src` (a source folder from the repository root), from
+    /// `docs/design.md`.
+    fn table(src: &str) -> Vec<(String, usize)> {
+        let design = std::fs::read_to_string(run::repo_root().join("docs/design.md")).unwrap();
+        layer_table::read(&design, src).unwrap_or_else(|e| panic!("docs/design.md: {e}"))
+    }
+
+    /// The layer check of the crate whose sources are in `src`, against its table.
+    fn violations(src: &str) -> Vec<String> {
+        let owned = table(src);
+        let layers: Vec<(&str, usize)> = owned.iter().map(|(m, l)| (m.as_str(), *l)).collect();
+        layers::layer_violations(&run::repo_root().join(src), &layers)
+    }
+
     #[test]
     fn the_command_line_is_consistent() {
         Cli::command().debug_assert();
@@ -132,146 +127,38 @@ mod tests {
 
     #[test]
     fn modules_use_only_lower_layers() {
-        assert_eq!(
-            layers::layer_violations(&src(), LAYERS),
-            Vec::<String>::new()
-        );
+        assert_eq!(violations("xtask/src"), Vec::<String>::new());
     }
-
-    /// `crates/sil/src` bottom up, as its `lib.rs` and `docs/design.md` document the
-    /// layers; inside `sim`, `verdict` and `report` each module has its own rank, so a
-    /// module uses only those before it in its parent's reading order.
-    const SIL_LAYERS: &layers::Layers = &[
-        ("controller", 0),
-        ("format", 0),
-        ("output", 0),
-        ("progress", 0),
-        ("batch::shard", 5),
-        ("batch::fingerprint", 5),
-        ("batch::part", 6),
-        ("batch::merge", 7),
-        ("batch", 8),
-        ("scenario", 10),
-        ("sim::path", 19),
-        ("sim::trace", 20),
-        ("sim::law", 21),
-        ("sim::closed_loop", 22),
-        ("sim::inject", 23),
-        ("sim", 24),
-        ("plan", 30),
-        ("verdict::finding", 40),
-        ("verdict::metrics", 41),
-        ("verdict::error", 42),
-        ("verdict::score", 43),
-        ("verdict::rejected", 43),
-        ("verdict::claims", 44),
-        ("verdict::criteria", 44),
-        ("verdict::golden", 45),
-        ("verdict::agreement", 46),
-        ("verdict::faults", 47),
-        ("verdict::soak", 48),
-        ("verdict::studies", 49),
-        ("verdict::budget", 50),
-        ("verdict::firmware", 51),
-        ("verdict::known", 52),
-        ("verdict", 53),
-        ("report::status", 56),
-        ("report::table", 56),
-        ("report::anchor", 57),
-        ("report::summary", 58),
-        ("report::markdown", 60),
-        ("report::agreement", 61),
-        ("report::faults", 62),
-        ("report::firmware", 63),
-        ("report::soak", 64),
-        ("report::studies", 65),
-        ("report::budget", 66),
-        ("report::plots", 67),
-        ("report::replay", 68),
-        ("report::write", 69),
-        ("report", 70),
-        ("sweep", 71),
-        ("identify::log", 71),
-        ("identify::filter", 71),
-        ("identify::excite", 71),
-        ("identify::fit", 71),
-        ("identify::regress", 72),
-        ("identify::bounded", 72),
-        ("identify::whiten", 72),
-        ("identify::model", 73),
-        ("identify::figure", 73),
-        ("identify::pipeline", 74),
-        ("identify::record", 74),
-        ("identify::accuracy", 75),
-        ("identify::command", 76),
-        ("identify", 77),
-        ("export::board", 71),
-        ("export", 72),
-        ("tune", 77),
-        ("tune::space", 77),
-        ("tune::ensemble", 77),
-        ("tune::optimise", 77),
-        ("tune::cost", 78),
-        ("tune::figure", 78),
-        ("tune::job", 79),
-        ("evaluate", 79),
-        ("cli", 80),
-        ("run", 81),
-        ("", 90),
-    ];
 
     #[test]
     fn the_sil_harness_keeps_to_its_layers() {
-        let sil = run::repo_root().join("crates/sil/src");
-        assert_eq!(
-            layers::layer_violations(&sil, SIL_LAYERS),
-            Vec::<String>::new()
-        );
+        assert_eq!(violations("crates/sil/src"), Vec::<String>::new());
     }
-
-    /// `crates/ros/src`, as its `lib.rs` lists them.
-    const ROS_LAYERS: &layers::Layers = &[
-        ("msg", 0),
-        ("latency", 1),
-        ("limits", 1),
-        ("odometry", 1),
-        ("params", 1),
-        ("messages", 2),
-        ("dds", 2),
-        ("topics", 2),
-        ("backend", 2),
-        ("node", 3),
-        ("cli", 4),
-        ("app", 5),
-        // The crate roots, `lib.rs` and `main.rs`.
-        ("", 6),
-    ];
 
     #[test]
     fn the_ros_node_keeps_to_its_layers() {
-        let ros = run::repo_root().join("crates/ros/src");
-        assert_eq!(
-            layers::layer_violations(&ros, ROS_LAYERS),
-            Vec::<String>::new()
-        );
+        assert_eq!(violations("crates/ros/src"), Vec::<String>::new());
     }
 
     #[test]
     fn the_layer_check_sees_this_crate_s_uses() {
         // `plan` uses `run`: with the two swapped that is an upward use.
-        let swapped: Vec<_> = LAYERS
+        let owned = table("xtask/src");
+        let rank = |name: &str| owned.iter().find(|(m, _)| m == name).map(|e| e.1);
+        let (run, plan) = (rank("run").unwrap(), rank("plan").unwrap());
+        let swapped: Vec<_> = owned
             .iter()
-            .map(|&(m, l)| match m {
-                "run" => (m, 1),
-                "plan" => (m, 0),
-                _ => (m, l),
+            .map(|(m, l)| match m.as_str() {
+                "run" => (m.as_str(), plan),
+                "plan" => (m.as_str(), run),
+                _ => (m.as_str(), *l),
             })
             .collect();
         let found = layers::layer_violations(&src(), &swapped);
         assert!(
             found
                 .iter()
-                .any(|p| p.contains("`plan` (layer 0) uses `crate::run`")),
+                .any(|p| p.contains(&format!("`plan` (layer {run}) uses `crate::run`"))),
             "{found:?}"
         );
     }

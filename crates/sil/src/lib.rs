@@ -1,28 +1,10 @@
 //! Software-in-the-loop harness for the `ndo-smc` wheel-velocity controllers.
 //!
-//! Layers, bottom up; a module imports only from the layers below it (and, within a
-//! layer, from the modules before it), checked by `cargo xtask test` (the xtask test
-//! `the_sil_harness_keeps_to_its_layers`):
-//!
-//! 0. [`controller`], [`format`], [`output`], [`progress`]: names, number formatting,
-//!    atomic files, progress bars. [`batch`]: shards of a batch, their part files
-//!    and the merge (generic over the item).
-//! 1. [`scenario`]: what a run simulates, as data with range checks (gains, reference,
-//!    faults, soak, known deviations).
-//! 2. [`sim`]: controllers behind one trait, the closed loop, fault injection, traces.
-//! 3. [`plan`]: a scenario as validated jobs (every controller built once by the core's
-//!    builders, their errors mapped to scenario paths), run in parallel.
-//! 4. [`verdict`]: metrics, claims, agreement, golden traces, faults, soak, studies,
-//!    budget: each returns its data plus [`verdict::Finding`]s.
-//! 5. [`report`]: report.md and its sections, JSON files, figures, replay files;
-//!    [`export`]: a scenario's robot and gains as the board's parameter file;
-//!    [`sweep`]: the robustness sweep alone, whole or one shard, and the merge.
-//! 6. The tools on top of the harness: [`identify`] (the wheel-space model from a log by
-//!    filtered least squares, the excitation profile and its SIL recording), then
-//!    [`tune`] (gains tuned offline on an ensemble of runs, checked on held-out runs),
-//!    then [`evaluate`] (one set of gains scored on ensemble members, whole or one shard).
-//! 7. [`cli`] (the arguments) and [`run`] (the job, one step after another; the merge
-//!    of any batch's parts).
+//! Read bottom up: names and files, [`batch`], [`scenario`], [`sim`], [`plan`],
+//! [`verdict`], [`report`], then the tools on top ([`sweep`], [`export`], [`identify`],
+//! [`tune`], [`evaluate`]) and [`cli`] / [`run`]. A module imports only from the layers
+//! below it; the layer table is in `docs/design.md` ("Layers"), which the xtask test
+//! `the_sil_harness_keeps_to_its_layers` reads and checks the sources against.
 //!
 //! `docs/sil.md` describes every format; `docs/design.md` has the code map.
 
