@@ -8,40 +8,13 @@
 
 mod common;
 
-use common::Bench;
-use common::link::LinkBoard;
-use ndo_smc_app::link::{
-    BoardInfo, Outgoing, SET_PARAMS_PER_PERIOD, Service, Settings, control_period, group_of,
-};
+use common::link::{DEPTH, LinkBoard, started};
+use ndo_smc_app::link::{Outgoing, SET_PARAMS_PER_PERIOD, Service, control_period, group_of};
 use ndo_smc_protocol::link::{
-    Ack, BoardMessage, FaultFlags, Incoming, LinkCounters, ParamGroup, Params, Request,
+    Ack, BoardMessage, Incoming, LinkCounters, ParamGroup, Params, Request,
 };
 
 use heapless::spsc::{Consumer, Queue};
-
-/// The board's queue depths (`REQUEST_QUEUE`, `OUTGOING_QUEUE`: 8 slots, 7 usable).
-const DEPTH: usize = 8;
-
-const INFO: BoardInfo = BoardInfo {
-    board: "test-bench",
-    firmware: "0.1.0",
-    control_hz: 1000,
-};
-
-fn start() -> (Service, Bench) {
-    let hw = Bench::new();
-    let s = Service::start(
-        None,
-        true,
-        &Settings::defaults(0.001),
-        INFO,
-        FaultFlags::default(),
-        hw.counts,
-        hw.now,
-    )
-    .unwrap();
-    (s, hw)
-}
 
 /// A gains `SetParams` with switching gain `k` (valid for every k in 1..=7).
 fn set_gain(s: &Service, k: f32) -> Request {
@@ -185,7 +158,7 @@ fn gain_of(m: &BoardMessage) -> f32 {
 
 #[test]
 fn a_full_outgoing_queue_holds_requests_back_instead_of_losing_their_answers() {
-    let (mut s, mut hw) = start();
+    let (mut s, mut hw) = started();
     let mut requests: Queue<Incoming, DEPTH> = Queue::new();
     let mut outgoing: Queue<Outgoing, DEPTH> = Queue::new();
     let (mut req_in, mut req_out) = requests.split();
@@ -228,7 +201,7 @@ fn a_full_outgoing_queue_holds_requests_back_instead_of_losing_their_answers() {
 
 #[test]
 fn a_full_outgoing_queue_still_ticks_and_counts_the_lost_telemetry() {
-    let (mut s, mut hw) = start();
+    let (mut s, mut hw) = started();
     let mut requests: Queue<Incoming, DEPTH> = Queue::new();
     let mut outgoing: Queue<Outgoing, DEPTH> = Queue::new();
     let (mut req_in, mut req_out) = requests.split();

@@ -8,7 +8,7 @@
 
 mod common;
 
-use common::Bench;
+use common::{Bench, STILL, setup, tick};
 use ndo_smc_app::link::{
     Answer, BoardInfo, ParamStore, RECORD_MAX, RamFlash, Service, Settings, apply_group,
     confirm_rule, group_of,
@@ -21,25 +21,15 @@ use ndo_smc_protocol::link::{
     BoardMessage, DriveState, FaultFlags, LinkCounters, ParamGroup, Params, Rejection, Request,
 };
 
-const TICK_US: u32 = 1000;
-const STILL: Wheels<i32> = Wheels::new(0, 0);
-
-fn setup(params: &AppParams) -> (AppConfig<f32>, AppState<f32>, Bench) {
-    let config = AppConfig::<f32>::new(params).unwrap();
-    let hw = Bench::new();
-    let state = AppState::new(&config, hw.counts, hw.now);
-    (config, state, hw)
-}
-
-fn tick(
+/// One tick at rest with an open-loop torque of (`right`, `left`) [N m].
+fn open_loop_tick(
     config: &AppConfig<f32>,
     state: &mut AppState<f32>,
     hw: &mut Bench,
-    d: Wheels<i32>,
-    command: Option<Command>,
+    right: f32,
+    left: f32,
 ) -> TickRecord {
-    hw.advance(d, TICK_US);
-    config.tick(state, hw, command)
+    tick(config, state, hw, STILL, Some(open_loop(right, left)))
 }
 
 fn open_loop(right: f32, left: f32) -> Command {
@@ -58,13 +48,7 @@ fn duty_of(torque: f32) -> f32 {
 #[test]
 fn open_loop_drives_the_duty_of_the_torque_and_mirrors_the_left_motor() {
     let (config, mut state, mut hw) = setup(&AppParams::default());
-    let r = tick(
-        &config,
-        &mut state,
-        &mut hw,
-        STILL,
-        Some(open_loop(0.3, 0.0)),
-    );
+    let r = open_loop_tick(&config, &mut state, &mut hw, 0.3, 0.0);
     assert_eq!(r.mode, Mode::OpenLoop);
     assert!((r.torque.right - 0.3).abs() < 1e-6, "{r:?}");
     let Some(DriveOutput::Run(d)) = hw.output else {
@@ -73,13 +57,7 @@ fn open_loop_drives_the_duty_of_the_torque_and_mirrors_the_left_motor() {
     assert!((d.right - duty_of(0.3)).abs() < 1e-6, "{d:?}");
     assert_eq!(d.left, 0.0);
     // The left motor is mirrored in the defaults: a positive torque is a negative duty.
-    tick(
-        &config,
-        &mut state,
-        &mut hw,
-        STILL,
-        Some(open_loop(0.0, 0.3)),
-    );
+    open_loop_tick(&config, &mut state, &mut hw, 0.0, 0.3);
     let Some(DriveOutput::Run(d)) = hw.output else {
         panic!("{:?}", hw.output)
     };
@@ -89,13 +67,7 @@ fn open_loop_drives_the_duty_of_the_torque_and_mirrors_the_left_motor() {
 #[test]
 fn open_loop_torque_is_clamped_to_the_open_loop_limit() {
     let (config, mut state, mut hw) = setup(&AppParams::default());
-    let r = tick(
-        &config,
-        &mut state,
-        &mut hw,
-        STILL,
-        Some(open_loop(10.0, -7.0)),
-    );
+    let r = open_loop_tick(&config, &mut state, &mut hw, 10.0, -7.0);
     assert_eq!(
         r.torque,
         Wheels::new(OPEN_LOOP_TORQUE_MAX, -OPEN_LOOP_TORQUE_MAX)
@@ -112,13 +84,7 @@ fn open_loop_torque_is_clamped_to_the_open_loop_limit() {
     p.robot.torque_max = Wheels::splat(0.4);
     p.robot.torque_min = Wheels::splat(-0.4);
     let (config, mut state, mut hw) = setup(&p);
-    let r = tick(
-        &config,
-        &mut state,
-        &mut hw,
-        STILL,
-        Some(open_loop(10.0, -7.0)),
-    );
+    let r = open_loop_tick(&config, &mut state, &mut hw, 10.0, -7.0);
     assert_eq!(r.torque, Wheels::new(0.4, -0.4));
     assert_eq!(
         config.command(&mut state, open_loop(f32::NAN, 0.0)),
@@ -137,13 +103,7 @@ fn open_loop_is_refused_while_armed_or_faulted() {
     assert_eq!(state.mode(), Mode::Running);
     tick(&config, &mut state, &mut hw, STILL, Some(Command::Disarm));
     // Over speed in open loop latches as in closed loop (the check stays on) ...
-    tick(
-        &config,
-        &mut state,
-        &mut hw,
-        STILL,
-        Some(open_loop(0.3, 0.0)),
-    );
+    open_loop_tick(&config, &mut state, &mut hw, 0.3, 0.0);
     let r = tick(&config, &mut state, &mut hw, Wheels::new(5000, 0), None);
     assert_eq!(r.mode, Mode::Faulted(Fault::OverSpeed(Side::Right)));
     assert!(!matches!(r.output, DriveOutput::Run(_)), "{r:?}");
@@ -180,13 +140,7 @@ fn open_loop_stops_on_its_own_after_its_time_limit() {
     let mut stopped_at = None;
     for k in 1..=limit_ticks + 10 {
         // The host keeps asking, every tick.
-        let r = tick(
-            &config,
-            &mut state,
-            &mut hw,
-            STILL,
-            Some(open_loop(0.3, 0.3)),
-        );
+        let r = open_loop_tick(&config, &mut state, &mut hw, 0.3, 0.3);
         if r.mode != Mode::OpenLoop {
             assert_eq!((r.mode, r.link_lost), (Mode::Disarmed, false), "{r:?}");
             assert_eq!(r.output, DriveOutput::Brake);
@@ -197,26 +151,14 @@ fn open_loop_stops_on_its_own_after_its_time_limit() {
     // The first tick started the test; the limit counts from there.
     assert_eq!(stopped_at, Some(limit_ticks + 1));
     // A new request starts a new test.
-    let r = tick(
-        &config,
-        &mut state,
-        &mut hw,
-        STILL,
-        Some(open_loop(0.3, 0.3)),
-    );
+    let r = open_loop_tick(&config, &mut state, &mut hw, 0.3, 0.3);
     assert_eq!(r.mode, Mode::OpenLoop);
 }
 
 #[test]
 fn open_loop_stops_when_the_host_goes_quiet() {
     let (config, mut state, mut hw) = setup(&AppParams::default());
-    tick(
-        &config,
-        &mut state,
-        &mut hw,
-        STILL,
-        Some(open_loop(0.3, 0.0)),
-    );
+    open_loop_tick(&config, &mut state, &mut hw, 0.3, 0.0);
     // The default command timeout: 100 ms.
     for k in 1..=99 {
         let r = tick(&config, &mut state, &mut hw, STILL, None);
@@ -232,13 +174,7 @@ fn a_link_loss_in_open_loop_never_starts_the_loop_holding_zero() {
     let mut p = AppParams::default();
     p.safety.link_loss = LinkLoss::HoldZero;
     let (config, mut state, mut hw) = setup(&p);
-    tick(
-        &config,
-        &mut state,
-        &mut hw,
-        STILL,
-        Some(open_loop(0.3, 0.0)),
-    );
+    open_loop_tick(&config, &mut state, &mut hw, 0.3, 0.0);
     for _ in 0..150 {
         tick(&config, &mut state, &mut hw, STILL, None);
     }

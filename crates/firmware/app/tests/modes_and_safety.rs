@@ -11,20 +11,11 @@
 
 mod common;
 
-use common::Bench;
+use common::{Bench, STILL, TICK_US, setup, tick};
 use ndo_smc_app::{
     AppConfig, AppParams, AppState, Command, DriveOutput, Fault, Mode, Refusal, SafeOutput,
     SafetyParams, Side, Wheels,
 };
-
-const TICK_US: u32 = 1000;
-
-fn setup(params: &AppParams) -> (AppConfig<f32>, AppState<f32>, Bench) {
-    let config = AppConfig::<f32>::new(params).unwrap();
-    let hw = Bench::new();
-    let state = AppState::new(&config, hw.counts, hw.now);
-    (config, state, hw)
-}
 
 fn reference(w: f32) -> Command {
     Command::Reference {
@@ -32,20 +23,6 @@ fn reference(w: f32) -> Command {
         w_ref_dot: Wheels::splat(0.0),
     }
 }
-
-/// One tick after moving the encoders by `d` counts.
-fn tick(
-    config: &AppConfig<f32>,
-    state: &mut AppState<f32>,
-    hw: &mut Bench,
-    d: Wheels<i32>,
-    command: Option<Command>,
-) -> ndo_smc_app::TickRecord {
-    hw.advance(d, TICK_US);
-    config.tick(state, hw, command)
-}
-
-const STILL: Wheels<i32> = Wheels::new(0, 0);
 
 #[test]
 fn starts_disarmed_in_the_safe_state_and_arms_and_disarms() {
@@ -225,14 +202,7 @@ fn a_frozen_encoder_under_drive_latches_after_the_stale_time() {
     assert_eq!(r.mode, Mode::Faulted(Fault::EncoderStale(Side::Right)));
     let r = tick(&config, &mut state, &mut hw, STILL, Some(Command::Arm));
     assert_eq!(r.mode, Mode::Faulted(Fault::EncoderStale(Side::Right)));
-    tick(
-        &config,
-        &mut state,
-        &mut hw,
-        STILL,
-        Some(Command::ClearFaults),
-    );
-    let r = tick(&config, &mut state, &mut hw, STILL, Some(Command::Arm));
+    let r = clear_and_arm(&config, &mut state, &mut hw);
     assert_eq!(r.mode, Mode::Running);
 }
 
@@ -368,14 +338,7 @@ fn a_control_period_off_for_the_timing_fault_time_latches() {
     // afresh.
     let r = tick_after(&config, &mut state, &mut hw, 1000);
     assert_eq!(r.mode, Mode::Faulted(Fault::Timing));
-    tick(
-        &config,
-        &mut state,
-        &mut hw,
-        STILL,
-        Some(Command::ClearFaults),
-    );
-    tick(&config, &mut state, &mut hw, STILL, Some(Command::Arm));
+    clear_and_arm(&config, &mut state, &mut hw);
     for _ in 0..9 {
         let r = tick_after(&config, &mut state, &mut hw, 500);
         assert_eq!(r.mode, Mode::Running);
@@ -416,4 +379,14 @@ fn a_wheel_moving_against_its_torque_latches_the_direction_fault() {
     let n = latched_at.unwrap_or_else(|| panic!("no direction fault in 200 periods"));
     // The stale time (50 periods) plus the periods to gain 0.2 rad/s against the model.
     assert!((50..=80).contains(&n), "latched at period {n}");
+}
+
+/// The latch cleared, then an `Arm`: the record of the `Arm`'s tick.
+fn clear_and_arm(
+    config: &AppConfig<f32>,
+    state: &mut AppState<f32>,
+    hw: &mut Bench,
+) -> ndo_smc_app::TickRecord {
+    tick(config, state, hw, STILL, Some(Command::ClearFaults));
+    tick(config, state, hw, STILL, Some(Command::Arm))
 }

@@ -7,33 +7,13 @@
 mod common;
 
 use common::Bench;
+use common::link::{INFO, started};
 use ndo_smc_app::Wheels;
-use ndo_smc_app::link::{Answer, BoardInfo, Service, Settings, StoreError, group_of};
+use ndo_smc_app::link::{Answer, Service, Settings, StoreError, group_of};
 use ndo_smc_protocol::link::{
     Ack, BoardMessage, DriveState, FaultFlags, LinkCounters, ParamGroup, Params, ParamsSource,
     Rejection, Request, TelemetryWire,
 };
-
-const INFO: BoardInfo = BoardInfo {
-    board: "test-bench",
-    firmware: "0.1.0",
-    control_hz: 1000,
-};
-
-fn start() -> (Service, Bench) {
-    let hw = Bench::new();
-    let s = Service::start(
-        None,
-        true,
-        &Settings::defaults(0.001),
-        INFO,
-        FaultFlags::default(),
-        hw.counts,
-        hw.now,
-    )
-    .unwrap();
-    (s, hw)
-}
 
 /// `handle`, with a parameter change built and adopted at once (`Service::apply_now`, the
 /// simulated board's path): the answer the board gives once the change is swapped in.
@@ -60,7 +40,7 @@ fn rejection(answer: Answer) -> Rejection {
 
 #[test]
 fn identify_reports_the_defaults_and_why() {
-    let (mut s, _) = start();
+    let (mut s, _) = started();
     match reply(s.handle(1, Request::Identify)) {
         BoardMessage::Ack {
             seq: 1,
@@ -77,7 +57,7 @@ fn identify_reports_the_defaults_and_why() {
 
 #[test]
 fn after_a_save_identify_reports_the_stored_generation() {
-    let (mut s, _) = start();
+    let (mut s, _) = started();
     s.save_finished(Ok(4));
     match reply(s.handle(1, Request::Identify)) {
         BoardMessage::Ack {
@@ -90,7 +70,7 @@ fn after_a_save_identify_reports_the_stored_generation() {
 
 #[test]
 fn an_invalid_parameter_is_rejected_by_name_and_nothing_changes() {
-    let (mut s, _) = start();
+    let (mut s, _) = started();
     let before = *s.settings();
     let Params::Robot(mut robot) = group_of(&before, ParamGroup::Robot) else {
         panic!()
@@ -119,7 +99,7 @@ fn an_invalid_parameter_is_rejected_by_name_and_nothing_changes() {
 #[test]
 fn the_estimator_is_set_through_the_encoder_group() {
     use ndo_smc_protocol::link::EstimatorWire;
-    let (mut s, _) = start();
+    let (mut s, _) = started();
     let before = *s.settings();
     let Params::Encoder(mut encoder) = group_of(&before, ParamGroup::Encoder) else {
         panic!()
@@ -165,7 +145,7 @@ fn the_estimator_is_set_through_the_encoder_group() {
 
 #[test]
 fn a_valid_parameter_is_applied_and_reads_back() {
-    let (mut s, _) = start();
+    let (mut s, _) = started();
     let Params::Gains(mut gains) = group_of(s.settings(), ParamGroup::Gains) else {
         panic!()
     };
@@ -194,7 +174,7 @@ fn a_valid_parameter_is_applied_and_reads_back() {
 
 #[test]
 fn telemetry_comes_at_the_set_rate_and_says_what_the_drive_does() {
-    let (mut s, mut hw) = start();
+    let (mut s, mut hw) = started();
     let rate = Params::Telemetry(TelemetryWire { rate_hz: 250 });
     assert!(matches!(
         reply(handle_now(&mut s, 1, Request::SetParams(rate))),
@@ -239,7 +219,7 @@ fn telemetry_comes_at_the_set_rate_and_says_what_the_drive_does() {
 
 #[test]
 fn saving_is_refused_while_running_and_answered_after() {
-    let (mut s, _) = start();
+    let (mut s, _) = started();
     reply(s.handle(1, Request::Arm));
     assert!(matches!(
         rejection(s.handle(2, Request::SaveParams)),
@@ -272,7 +252,7 @@ fn saving_is_refused_while_running_and_answered_after() {
 /// zero after a link loss.
 #[test]
 fn nothing_arms_or_restarts_while_a_save_runs_and_nothing_stalls_a_driving_loop() {
-    let (mut s, _) = start();
+    let (mut s, _) = started();
     assert!(matches!(
         s.handle(1, Request::SaveParams),
         Answer::Save { .. }
@@ -354,7 +334,7 @@ fn stored_settings_the_builder_rejects_fall_back_to_the_defaults() {
 
 #[test]
 fn a_new_observer_gain_while_running_does_not_bump_the_estimate() {
-    let (mut s, mut hw) = start();
+    let (mut s, mut hw) = started();
     reply(s.handle(1, Request::Arm));
     let r = Request::Reference {
         w_ref: [3.0, 3.0],

@@ -253,11 +253,7 @@ fn the_stale_encoder_fault_latches_with_every_estimator() {
 #[test]
 fn a_1440_count_encoder_arms_and_runs_the_default_robot_without_over_speed() {
     fn run<S: Scalar>() {
-        let params = with_estimator(EstimatorKind::Observer, 1440);
-        let config = AppConfig::<S>::new(&params).unwrap();
-        let mut plant = Plant::new(&params.robot, 1.0, &params.motor, 1440, 1000);
-        plant.load = [0.3, 0.2];
-        let mut state = AppState::new(&config, plant.read_encoders(), plant.now_us());
+        let (config, mut plant, mut state) = loaded_1440::<S>(EstimatorKind::Observer);
         for (w_ref, from) in [(10.0, 0), (-5.0, 3000)] {
             let mut tail = Vec::new();
             for k in from..from + 3000 {
@@ -299,11 +295,7 @@ fn a_1440_count_encoder_arms_and_runs_the_default_robot_without_over_speed() {
 #[test]
 fn edge_timing_reads_the_speed_between_captured_edges() {
     fn run<S: Scalar>() {
-        let params = with_estimator(EstimatorKind::EdgeTiming, 1440);
-        let config = AppConfig::<S>::new(&params).unwrap();
-        let mut plant = Plant::new(&params.robot, 1.0, &params.motor, 1440, 1000);
-        plant.load = [0.3, 0.2];
-        let mut state = AppState::new(&config, plant.read_encoders(), plant.now_us());
+        let (config, mut plant, mut state) = loaded_1440::<S>(EstimatorKind::EdgeTiming);
         for (w_ref, from) in [(10.0, 0), (-5.0, 3000)] {
             let mut worst = 0.0f64;
             for k in from..from + 3000 {
@@ -327,4 +319,15 @@ fn edge_timing_reads_the_speed_between_captured_edges() {
     }
     run::<f32>();
     run::<I16F16>();
+}
+
+/// The default robot under a load of (0.3, 0.2) N m, a 1440-count encoder on each wheel and
+/// `kind`'s speed estimator: its app, plant and state.
+fn loaded_1440<S: Scalar>(kind: EstimatorKind) -> (AppConfig<S>, Plant, AppState<S>) {
+    let params = with_estimator(kind, 1440);
+    let config = AppConfig::<S>::new(&params).unwrap();
+    let mut plant = Plant::new(&params.robot, 1.0, &params.motor, 1440, 1000);
+    plant.load = [0.3, 0.2];
+    let state = AppState::new(&config, plant.read_encoders(), plant.now_us());
+    (config, plant, state)
 }

@@ -42,20 +42,27 @@ pub struct LinkBoard {
     pub built: Queue<Built, SLOT>,
 }
 
+/// A service started on a blank store with the default settings at 1 kHz, disarmed,
+/// and its bench.
+pub fn started() -> (Service, Bench) {
+    let hw = Bench::new();
+    let s = Service::start(
+        None,
+        true,
+        &Settings::defaults(0.001),
+        INFO,
+        FaultFlags::default(),
+        hw.counts,
+        hw.now,
+    )
+    .unwrap();
+    (s, hw)
+}
+
 impl LinkBoard {
     /// The default settings at 1 kHz, disarmed.
     pub fn new() -> Self {
-        let hw = Bench::new();
-        let s = Service::start(
-            None,
-            true,
-            &Settings::defaults(0.001),
-            INFO,
-            FaultFlags::default(),
-            hw.counts,
-            hw.now,
-        )
-        .unwrap();
+        let (s, hw) = started();
         Self {
             s,
             hw,

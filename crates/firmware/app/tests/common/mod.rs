@@ -17,7 +17,35 @@
 pub mod link;
 
 use ndo_smc::RobotParams;
-use ndo_smc_app::{DriveOutput, Hardware, MotorParams, Wheels};
+use ndo_smc_app::{
+    AppConfig, AppParams, AppState, Command, DriveOutput, Hardware, MotorParams, TickRecord, Wheels,
+};
+
+/// The control period of the app tests [µs] (1 kHz).
+pub const TICK_US: u32 = 1000;
+
+/// Encoders at rest for a period.
+pub const STILL: Wheels<i32> = Wheels::new(0, 0);
+
+/// An f32 app built from `params`, its state and a bench at rest.
+pub fn setup(params: &AppParams) -> (AppConfig<f32>, AppState<f32>, Bench) {
+    let config = AppConfig::<f32>::new(params).unwrap();
+    let hw = Bench::new();
+    let state = AppState::new(&config, hw.counts, hw.now);
+    (config, state, hw)
+}
+
+/// One tick, one period after moving the encoders by `d` counts.
+pub fn tick(
+    config: &AppConfig<f32>,
+    state: &mut AppState<f32>,
+    hw: &mut Bench,
+    d: Wheels<i32>,
+    command: Option<Command>,
+) -> TickRecord {
+    hw.advance(d, TICK_US);
+    config.tick(state, hw, command)
+}
 
 /// Encoder counts and clock set by the test; the last output is recorded.
 pub struct Bench {
