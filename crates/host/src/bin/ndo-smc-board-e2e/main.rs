@@ -3,15 +3,17 @@
 //! TCP port. Exits non-zero if any check fails. `docs/emulation.md` lists the checks
 //! and the stand-ins.
 
+mod polarity;
+mod restarts;
+
 use std::process::ExitCode;
 use std::thread;
 use std::time::{Duration, Instant};
 
-use ndo_smc_host::commission;
 use ndo_smc_host::emulator::{self, Emulator};
 use ndo_smc_host::protocol::{
-    DriveState, EncoderWire, FaultFlags, GainsWire, LawWire, ParamGroup, Params, ParamsSource,
-    Rejection, Telemetry, TelemetryWire,
+    DriveState, FaultFlags, GainsWire, LawWire, ParamGroup, Params, ParamsSource, Rejection,
+    Telemetry, TelemetryWire,
 };
 use ndo_smc_host::trace::fault_names;
 use ndo_smc_host::{Client, ClientOptions, HostError, TcpTransport, Transport};
@@ -86,7 +88,7 @@ fn main() -> ExitCode {
     }
     // Last: a restart repaints the stack.
     if let Some(t) = transport
-        && let Err(e) = restarts(t, &mut outcome)
+        && let Err(e) = restarts::restarts(t, &mut outcome)
     {
         outcome.check(false, "reboot and factory reset", e.to_string());
     }
@@ -411,207 +413,7 @@ fn run(transport: TcpTransport, o: &mut Outcome) -> Result<TcpTransport, HostErr
         ),
     );
     c.disarm()?;
-    commissioning(&mut c, default_encoder, o)?;
-    wrong_polarity(&mut c, default_encoder, o)?;
+    polarity::commissioning(&mut c, default_encoder, o)?;
+    polarity::wrong_polarity(&mut c, default_encoder, o)?;
     Ok(c.into_transport())
-}
-
-/// First power-on with a wheel's encoder polarity set wrong: the board (told so without
-/// a confirmation) refuses `Arm` with the reason; `commission` finds the reversed wheel,
-/// flips its `encoder.invert` back and confirms; then `Arm` is accepted and the wheels
-/// track.
-fn commissioning(
-    c: &mut Client<TcpTransport>,
-    mut encoder: EncoderWire,
-    o: &mut Outcome,
-) -> Result<(), HostError> {
-    let rest = Instant::now();
-    while rest.elapsed() < Duration::from_millis(300) {
-        c.pump(Duration::from_millis(20))?;
-    }
-    c.clear_faults()?;
-    let good = encoder.invert;
-    encoder.invert[0] = !encoder.invert[0];
-    c.set(Params::Encoder(encoder))?;
-    let refused = c.arm();
-    o.check(
-        matches!(&refused, Err(HostError::Rejected { reason: Rejection::WrongState(r), .. })
-            if r.contains("polarity not confirmed")),
-        "an encoder.invert changed without confirmation: Arm refused with the reason",
-        format!("{refused:?}"),
-    );
-    let options = commission::Options {
-        time_s: 1.0,
-        ..commission::Options::default()
-    };
-    let stop = std::sync::atomic::AtomicBool::new(false);
-    let found = commission::commission(c, &options, &stop, |_| {});
-    let Params::Encoder(after) = c.get(ParamGroup::Encoder)? else {
-        return Err(HostError::Unexpected {
-            what: "get encoder".to_owned(),
-            answer: String::new(),
-        });
-    };
-    o.check(
-        matches!(&found, Ok(f) if f.wheels.len() == 2
-            && f.wheels[0].flipped && !f.wheels[1].flipped
-            && f.relative == commission::Relative::Agree)
-            && after.invert == good
-            && after.polarity_confirmed,
-        "commission finds the reversed right wheel, flips its encoder.invert back, confirms",
-        format!(
-            "{:?}; encoder.invert {:?}, confirmed {}",
-            found.as_ref().map(|f| (
-                f.wheels
-                    .iter()
-                    .map(|w| (
-                        w.forward_counts,
-                        w.dragged_counts,
-                        w.flipped,
-                        w.fit.inertia,
-                        w.fit.damping
-                    ))
-                    .collect::<Vec<_>>(),
-                f.relative
-            )),
-            after.invert,
-            after.polarity_confirmed
-        ),
-    );
-    c.arm()?;
-    let t = drive(c, [2.0, 2.0], 1.0)?;
-    o.check(
-        t.state == DriveState::Running && (t.w[0] - 2.0).abs() < 0.5 && (t.w[1] - 2.0).abs() < 0.5,
-        "after commissioning, Arm is accepted and the wheels track 2 rad/s",
-        format!(
-            "{:?}, w {:?}, flags {}",
-            t.state,
-            t.w,
-            fault_names(t.faults)
-        ),
-    );
-    c.disarm()?;
-    Ok(())
-}
-
-/// Sends `encoder` with `invert` and the polarity explicitly confirmed (the flag cleared
-/// with the new invert, then set, as the board's rule asks): someone who confirmed a
-/// wiring without testing it.
-fn confirm(
-    c: &mut Client<TcpTransport>,
-    encoder: &mut EncoderWire,
-    invert: [bool; 2],
-) -> Result<(), HostError> {
-    encoder.invert = invert;
-    encoder.polarity_confirmed = false;
-    c.set(Params::Encoder(*encoder))?;
-    encoder.polarity_confirmed = true;
-    c.set(Params::Encoder(*encoder))
-}
-
-/// `Reboot` and `FactoryReset`: refused while the drive runs; otherwise answered, and the
-/// board starts again (its clock from zero, a new session needed; the emulated store is
-/// RAM, so both start on the defaults).
-fn restarts(transport: TcpTransport, o: &mut Outcome) -> Result<(), HostError> {
-    let (mut c, _) = Client::connect(transport, ClientOptions::default())?;
-    c.arm()?;
-    let refused = c.reboot();
-    o.check(
-        matches!(refused, Err(HostError::Rejected { .. })),
-        "reboot refused while the drive runs",
-        format!("{refused:?}"),
-    );
-    c.disarm()?;
-    let before = telemetry(&mut c)?.t_us;
-    for (what, factory) in [("reboot", false), ("factory reset", true)] {
-        if factory {
-            c.factory_reset()?;
-        } else {
-            c.reboot()?;
-        }
-        thread::sleep(Duration::from_millis(300));
-        let id = c.identify()?;
-        let t = telemetry(&mut c)?;
-        o.check(
-            t.t_us < before && t.t_us < 2_000_000 && id.params == ParamsSource::DefaultsBlank,
-            &format!("{what}: answered, the board starts again on the defaults"),
-            format!(
-                "board clock {:.3} s after the restart (before: {:.3} s), {:?}, {:?}",
-                f64::from(t.t_us) * 1e-6,
-                f64::from(before) * 1e-6,
-                t.state,
-                id.params
-            ),
-        );
-    }
-    Ok(())
-}
-
-/// The first-day mistake past the confirmation, a wheel's encoder polarity set wrong and
-/// confirmed by hand (on the default encoder, set back at rest): the board latches the
-/// direction fault early, its register says which and when, `Arm` is refused until a
-/// clear, and with the polarity fixed (and confirmed) the drive runs again.
-fn wrong_polarity(
-    c: &mut Client<TcpTransport>,
-    mut encoder: EncoderWire,
-    o: &mut Outcome,
-) -> Result<(), HostError> {
-    let rest = Instant::now();
-    while rest.elapsed() < Duration::from_millis(300) {
-        c.pump(Duration::from_millis(20))?;
-    }
-    // The link-loss stop of an earlier check is the register's first fault until a clear.
-    c.clear_faults()?;
-    let before = c.faults()?;
-    let mut wrong = encoder.invert;
-    wrong[0] = !wrong[0];
-    confirm(c, &mut encoder, wrong)?;
-    c.arm()?;
-    let armed_us = telemetry(c)?.t_us;
-    let armed = Instant::now();
-    let mut faulted = None;
-    while armed.elapsed() < Duration::from_secs(3) && faulted.is_none() {
-        c.write([5.0, 4.0], [0.0, 0.0])?;
-        thread::sleep(Duration::from_millis(10));
-        faulted = c
-            .read()?
-            .map(|s| s.telemetry)
-            .filter(|t| t.state == DriveState::Faulted);
-    }
-    let report = c.faults()?;
-    let first = report.first;
-    o.check(
-        faulted.is_some_and(|t| t.faults.has(FaultFlags::DIRECTION_RIGHT) && t.w[0].abs() < 5.0)
-            && first.is_some_and(|f| f.flag == FaultFlags::DIRECTION_RIGHT)
-            && report.counts[6] == before.counts[6] + 1,
-        "a wrong encoder polarity latches the direction fault (well below the over-speed limit)",
-        format!(
-            "{} ms of board time after arming; telemetry {:?}; register: first {first:?}, \
-             counts {:?}, reset cause {}",
-            first.map_or(0, |f| f.t_us.wrapping_sub(armed_us) / 1000),
-            faulted.map(|t| (t.w, fault_names(t.faults))),
-            report.counts,
-            report.reset_cause.name()
-        ),
-    );
-    let refused = c.arm();
-    o.check(
-        matches!(refused, Err(HostError::Rejected { .. })),
-        "Arm is refused while the fault is latched",
-        format!("{refused:?}"),
-    );
-    c.clear_faults()?;
-    let mut fixed = encoder.invert;
-    fixed[0] = !fixed[0];
-    confirm(c, &mut encoder, fixed)?;
-    c.arm()?;
-    let t = drive(c, [2.0, 2.0], 0.5)?;
-    let after = c.faults()?;
-    o.check(
-        t.state == DriveState::Running && after.first.is_none(),
-        "after a clear and the polarity fixed, it arms and drives; the register keeps the count",
-        format!("{:?}, w {:?}, counts {:?}", t.state, t.w, after.counts),
-    );
-    c.disarm()?;
-    Ok(())
 }
