@@ -216,6 +216,29 @@ pub fn differences(rows: &[Row], crates: &[Crate], exists: impl Fn(&str) -> bool
     out
 }
 
+/// Folder of the emulation harness, which nothing outside it may import.
+const HARNESS: &str = "crates/firmware/emulation/";
+
+/// Every crate outside [`HARNESS`] that depends (normally or in its tests) on one inside.
+pub fn harness_users(crates: &[Crate]) -> Vec<String> {
+    let harness: BTreeSet<String> = crates
+        .iter()
+        .filter(|c| c.path.starts_with(HARNESS))
+        .map(|c| short(&c.package))
+        .collect();
+    crates
+        .iter()
+        .filter(|c| !c.path.starts_with(HARNESS))
+        .flat_map(|c| {
+            c.imports
+                .iter()
+                .chain(&c.test_imports)
+                .filter(|d| harness.contains(*d))
+                .map(move |d| format!("`{}` imports `{d}` of the emulation harness", c.path))
+        })
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -232,6 +255,24 @@ mod tests {
         assert_eq!(
             differences(&rows, &crates, |p| root.join(p).is_dir()),
             Vec::<String>::new()
+        );
+        assert_eq!(harness_users(&crates), Vec::<String>::new());
+    }
+
+    #[test]
+    fn the_product_importing_the_harness_is_found() {
+        let mut crates = fixture();
+        crates.push(Crate {
+            path: "crates/firmware/emulation/pil-kernel".into(),
+            package: "ndo-smc-pil-kernel".into(),
+            imports: ["core".to_owned()].into(),
+            ..Crate::default()
+        });
+        assert_eq!(harness_users(&crates), Vec::<String>::new());
+        crates[1].test_imports.insert("pil-kernel".into());
+        assert_eq!(
+            harness_users(&crates),
+            ["`crates/b` imports `pil-kernel` of the emulation harness"]
         );
     }
 
