@@ -257,13 +257,7 @@ fn a_1440_count_encoder_arms_and_runs_the_default_robot_without_over_speed() {
         for (w_ref, from) in [(10.0, 0), (-5.0, 3000)] {
             let mut tail = Vec::new();
             for k in from..from + 3000 {
-                let command = if k == 0 {
-                    Some(Command::Arm)
-                } else {
-                    reference(w_ref)
-                };
-                let r = config.tick(&mut state, &mut plant, command);
-                assert_eq!(r.mode, Mode::Running, "period {k}: {r:?}");
+                let r = running_period(&config, &mut state, &mut plant, k, w_ref);
                 if k >= from + 2500 {
                     tail.push((plant.w, r.w));
                 }
@@ -299,13 +293,7 @@ fn edge_timing_reads_the_speed_between_captured_edges() {
         for (w_ref, from) in [(10.0, 0), (-5.0, 3000)] {
             let mut worst = 0.0f64;
             for k in from..from + 3000 {
-                let command = if k == 0 {
-                    Some(Command::Arm)
-                } else {
-                    reference(w_ref)
-                };
-                let r = config.tick(&mut state, &mut plant, command);
-                assert_eq!(r.mode, Mode::Running, "period {k}: {r:?}");
+                let r = running_period(&config, &mut state, &mut plant, k, w_ref);
                 if k >= from + 2500 {
                     let est = [r.w.right, r.w.left];
                     for i in 0..2 {
@@ -330,4 +318,23 @@ fn loaded_1440<S: Scalar>(kind: EstimatorKind) -> (AppConfig<S>, Plant, AppState
     plant.load = [0.3, 0.2];
     let state = AppState::new(&config, plant.read_encoders(), plant.now_us());
     (config, plant, state)
+}
+
+/// Period `k` of a run from rest: `Arm` at 0, then the reference `w_ref` [rad/s]; the
+/// drive must still be running after it.
+fn running_period<S: Scalar>(
+    config: &AppConfig<S>,
+    state: &mut AppState<S>,
+    plant: &mut Plant,
+    k: usize,
+    w_ref: f32,
+) -> TickRecord {
+    let command = if k == 0 {
+        Some(Command::Arm)
+    } else {
+        reference(w_ref)
+    };
+    let r = config.tick(state, plant, command);
+    assert_eq!(r.mode, Mode::Running, "period {k}: {r:?}");
+    r
 }
