@@ -130,10 +130,9 @@ const ESTIMATED: ([&str; 2], &str) = (["smc_ndo", "smc_ndo_fixed"], "4096");
 /// (trajectory bit for bit against the host SIL run; the replays also check the step's
 /// stack depth against budget.toml's `[stack]`), the lockstep closed loop with the
 /// speed estimator in the image reading the plant's encoder counts ([`ESTIMATED`]), a HardFault ending the run, and
-/// the two-way link's flood (the board's `link::Receiver` and control period: malformed
-/// frames dropped and counted, records and control-period counts unchanged), the UART
-/// flood (the version-1 decoder and tick: nothing acted on, tick timing unchanged,
-/// within budget.toml's `[flood]`); on mps2-an386 the watchdog (reset when
+/// the UART flood (the board's `link::Receiver` and control period: malformed frames
+/// dropped unread and counted by kind, nothing acted on, records and control-period
+/// counts unchanged, within budget.toml's `[flood]`); on mps2-an386 the watchdog (reset when
 /// the control interrupt hangs, none while it feeds, and a failure when QEMU's
 /// watchdog resets nothing). The flood and watchdog runs record their cases in
 /// [`FAULTS_DIR`] for the SIL report.
@@ -230,21 +229,7 @@ fn qemu_runs() -> Vec<Step> {
         ));
         v.push(host(
             &format!(
-                "PIL on {board}: link v2 flood (Receiver, Service): malformed frames dropped and counted, control period unchanged"
-            ),
-            &[
-                "link-flood",
-                "--board",
-                board,
-                "--image",
-                &image,
-                "--plugin",
-                PLUGIN,
-            ],
-        ));
-        v.push(host(
-            &format!(
-                "PIL on {board}: UART flood dropped and counted, tick timing unchanged, within budget"
+                "PIL on {board}: UART flood (link receiver, control period) dropped and counted, control period unchanged, within budget"
             ),
             &[
                 "flood",

@@ -70,20 +70,3 @@ impl core::fmt::Display for Refusal {
         }
     }
 }
-
-/// A decoded, checked link message as the drive's command (the board's UART task and
-/// the PIL flood mode both go through this).
-#[cfg(feature = "protocol")]
-impl From<&ndo_smc_protocol::Message> for Command {
-    fn from(message: &ndo_smc_protocol::Message) -> Self {
-        use ndo_smc_protocol::Command as Wire;
-        match message.command {
-            Wire::Reference { w_ref, w_ref_dot } => Command::Reference {
-                w_ref: Wheels::from(w_ref),
-                w_ref_dot: Wheels::from(w_ref_dot),
-            },
-            Wire::Arm => Command::Arm,
-            Wire::Disarm => Command::Disarm,
-        }
-    }
-}

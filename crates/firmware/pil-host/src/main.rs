@@ -11,7 +11,6 @@
 //! ndo-smc-pil-host systick   --board B --image ELF
 //! ndo-smc-pil-host watchdog  --image ELF [--budget TOML] [--record JSON]   (mps2-an386)
 //! ndo-smc-pil-host flood     --board B --image ELF --plugin SO --budget TOML [--work DIR]
-//! ndo-smc-pil-host link-flood --board B --image ELF --plugin SO [--work DIR]
 //!                            [--record JSON]
 //! ndo-smc-pil-host run       --board B --image ELF [--needle TEXT] -- MODE ARGS…
 //! ndo-smc-pil-host expect-failure --needle TEXT -- COMMAND ARGS…
@@ -29,7 +28,6 @@ mod estimator;
 mod flood;
 mod image;
 mod inputs;
-mod link_flood;
 mod lockstep;
 mod period;
 mod record;
@@ -56,7 +54,6 @@ const USAGE: &str = "usage:
   ndo-smc-pil-host systick   --board B --image ELF
   ndo-smc-pil-host watchdog  --image ELF [--budget TOML] [--record JSON]   (mps2-an386)
   ndo-smc-pil-host flood     --board B --image ELF --plugin SO --budget TOML [--work DIR]
-  ndo-smc-pil-host link-flood --board B --image ELF --plugin SO [--work DIR]
                              [--record JSON]
   ndo-smc-pil-host run       --board B --image ELF [--needle TEXT] -- MODE ARGS...
   ndo-smc-pil-host expect-failure --needle TEXT -- COMMAND ARGS...
@@ -246,7 +243,6 @@ fn run(args: &[String]) -> Result<(), String> {
                 o.record.as_deref(),
             )
         }
-        "link-flood" => link_flood::run(board()?, &image()?, &plugin()?, &work()?),
         "run" => run_image(board()?, &image()?, o.needle.as_deref(), &o.command),
         "expect-failure" => expect_failure(
             o.needle.as_deref().ok_or("--needle is required")?,

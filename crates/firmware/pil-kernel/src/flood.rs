@@ -6,10 +6,10 @@
 //!
 //! **Output** (image → host): one record of [`PERIOD_WORDS`] little-endian words per
 //! period (the tick's `TickRecord` as words, see [`word`]), then a trailer of
-//! [`TRAILER_WORDS`] words: the decoder's `LinkStats` in declaration order (accepted,
-//! oversize, line, cobs, truncated, checksum, payload, non_finite, replayed) and the
-//! commands dropped because the queue was full. A record holds nothing the rejected
-//! frames could change unless they were acted on, so a flood of invalid frames must
+//! [`TRAILER_WORDS`] words (see [`trailer`]): the board receiver's accepted, dropped and
+//! refused counts, the requests dropped because the queue was full, the `Done` answers,
+//! and the dropped frames by `link::LinkError` kind. A record holds nothing the dropped
+//! frames could change unless they were acted on, so a flood of malformed frames must
 //! leave every record bit-identical.
 
 /// Most bytes one period of a schedule may carry.
@@ -22,7 +22,26 @@ pub const PERIOD_WORDS: usize = 28;
 pub const PERIOD_BYTES: usize = 4 * PERIOD_WORDS;
 
 /// Words of the output's trailer.
-pub const TRAILER_WORDS: usize = 10;
+pub const TRAILER_WORDS: usize = trailer::DROPS + trailer::DROP_KINDS;
+
+/// Word indices of the output's trailer.
+pub mod trailer {
+    /// Requests the receiver accepted.
+    pub const ACCEPTED: usize = 0;
+    /// Frames it dropped unread.
+    pub const DROPPED: usize = 1;
+    /// Requests the session rule refused (each answered).
+    pub const REFUSED: usize = 2;
+    /// Requests lost because the request queue was full.
+    pub const QUEUE_FULL: usize = 3;
+    /// `Done` answers the control periods queued.
+    pub const DONE: usize = 4;
+    /// First of the dropped frames by kind, in `link::LinkError`'s declaration order:
+    /// oversize, line, COBS, truncated, checksum, version, payload, non-finite.
+    pub const DROPS: usize = 5;
+    /// Kinds of drop.
+    pub const DROP_KINDS: usize = 8;
+}
 
 /// Word indices of an output record (`f32` as IEEE bits, pairs `[right, left]`).
 pub mod word {
@@ -42,18 +61,18 @@ pub mod word {
     pub const OUTPUT_DUTY: usize = 20;
     /// References the application refused so far.
     pub const REJECTED: usize = 22;
-    /// Frames the decoder accepted so far.
+    /// Requests the receiver accepted so far.
     pub const ACCEPTED: usize = 23;
-    /// Accepted commands dropped so far because the command queue was full.
+    /// Accepted requests dropped so far because the request queue was full.
     pub const QUEUE_FULL: usize = 24;
     /// The simulated wheel speeds \[rad/s\] (words 25–26).
     pub const SIM_SPEED: usize = 25;
-    /// Commands waiting in the queue after the tick (always 0: the tick drains it).
+    /// Requests waiting in the queue after the control period.
     pub const QUEUED: usize = 27;
 }
 
-/// Commands the board's queue holds between two ticks: its
-/// `heapless::spsc::Queue<Command, COMMAND_QUEUE>` with `COMMAND_QUEUE = 8` keeps one
+/// Requests the board's queue holds between two control periods: its
+/// `heapless::spsc::Queue<Incoming, REQUEST_QUEUE>` with `REQUEST_QUEUE = 8` keeps one
 /// slot free.
 pub const QUEUE_CAPACITY: usize = 7;
 

@@ -1,11 +1,11 @@
 //! The board firmware's application (`ndo-smc-app`: encoders → safety → SMC-NDO →
-//! motor map → bridges) on a simulated drive, for the watchdog and flood modes.
+//! motor map → bridges) on a simulated drive, for the watchdog, flood and period modes.
 //!
 //! The simulation replaces only what the board's `Hardware` impl touches (two 16-bit
 //! encoder counters, the bridges, a microsecond clock); `AppConfig::tick` is the
 //! board's, built from the same `AppParams::default()` (paper robot and gains, 1 kHz).
 
-use ndo_smc_app::{AppConfig, AppError, AppParams, AppState, DriveOutput, Hardware, Wheels};
+use ndo_smc_app::{AppParams, DriveOutput, Hardware, Wheels};
 
 /// Wheel speed the default motor reaches at full duty with no load: V_s/(k_e·N) =
 /// 24 V/(0.05 V s/rad · 20) \[rad/s\].
@@ -95,26 +95,5 @@ impl Hardware for SimDrive {
 
     fn now_us(&mut self) -> u32 {
         self.now_us
-    }
-}
-
-/// The board's application on a simulated drive, disarmed.
-pub struct Drive {
-    /// The validated configuration (`AppParams::default()`).
-    pub config: AppConfig<f32>,
-    /// The application's state.
-    pub state: AppState<f32>,
-    /// The simulated hardware.
-    pub sim: SimDrive,
-}
-
-impl Drive {
-    /// Builds the board's configuration and a disarmed drive at rest.
-    pub fn new() -> Result<Self, AppError> {
-        let params = AppParams::default();
-        let config = AppConfig::new(&params)?;
-        let mut sim = SimDrive::new(&params);
-        let state = AppState::new(&config, sim.read_encoders(), sim.now_us());
-        Ok(Self { config, state, sim })
     }
 }

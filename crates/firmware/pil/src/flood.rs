@@ -3,22 +3,31 @@
 //! lists per control period.
 //!
 //! Each period: the simulated wheels move; the **link** part runs every received byte
-//! through the real `ndo_smc_protocol::Decoder` and queues accepted commands (what the
-//! board's UART task does, queue overflow counted); the **control** part runs the
-//! real `AppConfig::tick`, draining the queue (what the board's control task does).
-//! The probe argument picks which part lies between the instruction-count markers,
-//! one window per period. The UART task cannot preempt the control task on the board
-//! (lower priority), so the tick's own cost depends on the flood only through what it
-//! dequeues: that is what this run measures, not interrupt latency.
+//! through the board's `ndo_smc_protocol::link::Receiver` and queues the requests and
+//! session refusals (what the board's UART task does: frames dropped unread are counted,
+//! by kind, and not queued; queue overflow counted); the **control** part is the
+//! board's control period (`ndo_smc_app::link::swap_prepared`, then
+//! `ndo_smc_app::link::control_period`: a built change swapped in, the queue under the
+//! bounded-work rule, tick, telemetry). Between periods the idle task's part runs
+//! unmeasured (`period::drain`: answers encoded, changes built). The probe argument
+//! picks which part lies between the instruction-count markers, one window per period.
+//! The UART task cannot preempt the control task on the board (lower priority), so the
+//! control period's own cost depends on the flood only through what it dequeues: that
+//! is what this run measures, not interrupt latency.
+//!
+//! Output: `ndo_smc_pil_kernel::flood` (per period the tick record and the link words,
+//! then the trailer).
 
-use crate::drive::Drive;
+use crate::drive::SimDrive;
+use crate::period::{self, BUILT_SLOT, OUTGOING_QUEUE, PeriodError, REQUEST_QUEUE};
 use crate::probe::measure;
 use crate::semihost::{Console, HostError, HostFile, Mode};
 use crate::stack;
 use heapless::spsc::{Consumer, Producer, Queue};
-use ndo_smc_app::{Command, DriveOutput, Fault, Mode as DriveMode, Side, TickRecord, Wheels};
-use ndo_smc_pil_kernel::flood::{MAX_PERIOD_BYTES, PERIOD_WORDS, TRAILER_WORDS, word};
-use ndo_smc_protocol::Decoder;
+use ndo_smc_app::link::{Built, Outgoing, Service};
+use ndo_smc_app::{DriveOutput, Fault, Mode as DriveMode, Side, TickRecord, Wheels};
+use ndo_smc_pil_kernel::flood::{MAX_PERIOD_BYTES, PERIOD_WORDS, TRAILER_WORDS, trailer, word};
+use ndo_smc_protocol::link::{Incoming, LinkCounters, LinkError, Receiver};
 use ufmt::uwriteln;
 
 /// What lies between the probe markers.
@@ -31,14 +40,15 @@ enum Probe {
 
 /// Why a flood run stopped.
 enum FloodError {
-    Host(HostError),
+    /// A host file, or the service's construction.
+    Setup(PeriodError),
+    /// A truncated schedule entry or one longer than the buffer.
     Schedule,
-    Config,
 }
 
 impl From<HostError> for FloodError {
     fn from(e: HostError) -> Self {
-        Self::Host(e)
+        Self::Setup(PeriodError::Host(e))
     }
 }
 
@@ -65,9 +75,8 @@ pub fn run(schedule: &str, output: &str, probe: &str, console: &mut Console) -> 
         }
         Err(e) => {
             let why = match e {
-                FloodError::Host(h) => h.as_str(),
+                FloodError::Setup(s) => s.as_str(),
                 FloodError::Schedule => "schedule: truncated entry or more than 255 bytes",
-                FloodError::Config => "AppConfig rejected the board's parameters",
             };
             let _ = uwriteln!(console, "ndo-smc-pil: flood failed: {}", why);
             false
@@ -75,17 +84,30 @@ pub fn run(schedule: &str, output: &str, probe: &str, console: &mut Console) -> 
     }
 }
 
+/// The board's UART task's counters beyond the receiver's own.
+#[derive(Default)]
+struct UartCounts {
+    /// Requests lost to a full queue.
+    queue_full: u32,
+    /// Frames dropped unread, by kind ([`drop_kind`]).
+    drops: [u32; trailer::DROP_KINDS],
+}
+
 /// Runs the schedule; returns the periods run and the stack the period loop used below
 /// its own frame \[bytes\].
 fn flood(schedule: &str, output: &str, probe: Probe) -> Result<(u32, Option<u32>), FloodError> {
     let mut src = HostFile::open(schedule, Mode::ReadBinary)?;
     let mut dst = HostFile::open(output, Mode::WriteBinary)?;
-    let mut drive = Drive::new().map_err(|_| FloodError::Config)?;
-    let mut decoder = Decoder::new();
-    // The board's command queue (`COMMAND_QUEUE` = 8 slots, 7 usable).
-    let mut queue: Queue<Command, 8> = Queue::new();
-    let (mut commands_out, mut commands_in) = queue.split();
-    let mut queue_full = 0u32;
+    let (mut service, mut sim) = period::drive().map_err(FloodError::Setup)?;
+    let mut receiver = Receiver::new();
+    let mut requests: Queue<Incoming, REQUEST_QUEUE> = Queue::new();
+    let mut outgoing: Queue<Outgoing, OUTGOING_QUEUE> = Queue::new();
+    let (mut requests_out, mut requests_in) = requests.split();
+    let (mut out, mut transmitted) = outgoing.split();
+    let mut built: Queue<Built, BUILT_SLOT> = Queue::new();
+    let (mut built_in, mut built_out) = built.split();
+    let mut counts = UartCounts::default();
+    let mut done = 0u32;
     let mut bytes = [0u8; MAX_PERIOD_BYTES];
     let mut periods = 0u32;
     let painted = stack::paint();
@@ -102,10 +124,10 @@ fn flood(schedule: &str, output: &str, probe: Probe) -> Result<(u32, Option<u32>
             return Err(FloodError::Schedule);
         }
         let received: &[u8] = received;
-        drive.sim.advance();
+        sim.advance();
 
         let mut uart = |received: &[u8]| {
-            uart_task(&mut decoder, &mut commands_out, &mut queue_full, received);
+            uart_task(&mut receiver, &mut requests_out, &mut counts, received);
         };
         if probe == Probe::Link {
             measure(received, uart);
@@ -113,13 +135,24 @@ fn flood(schedule: &str, output: &str, probe: Probe) -> Result<(u32, Option<u32>
             uart(received);
         }
 
-        let d = &mut drive;
-        let mut control = |()| control_task(d, &mut commands_in);
+        let mut link = receiver.counters();
+        link.queue_full = counts.queue_full;
+        let mut control = |()| {
+            control_task(
+                &mut service,
+                &mut sim,
+                &mut requests_in,
+                &mut out,
+                &mut built_out,
+                link,
+            )
+        };
         let tick = if probe == Probe::Tick {
             measure((), control)
         } else {
             control(())
         };
+        done = done.saturating_add(period::drain(&mut transmitted, &mut built_in).done);
         let mut words = [0u32; PERIOD_WORDS];
         record(&tick, &mut words);
         let set = |words: &mut [u32; PERIOD_WORDS], i: usize, v: u32| {
@@ -127,68 +160,91 @@ fn flood(schedule: &str, output: &str, probe: Probe) -> Result<(u32, Option<u32>
                 *w = v;
             }
         };
-        set(&mut words, word::REJECTED, drive.state.rejected_commands());
-        set(&mut words, word::ACCEPTED, decoder.stats().accepted);
-        set(&mut words, word::QUEUE_FULL, queue_full);
-        let speed = drive.sim.speed();
+        set(
+            &mut words,
+            word::REJECTED,
+            service.state().rejected_commands(),
+        );
+        set(&mut words, word::ACCEPTED, link.accepted);
+        set(&mut words, word::QUEUE_FULL, counts.queue_full);
+        let speed = sim.speed();
         set(&mut words, word::SIM_SPEED, speed.right.to_bits());
         set(&mut words, word::SIM_SPEED + 1, speed.left.to_bits());
         #[allow(clippy::cast_possible_truncation)] // at most 7
-        set(&mut words, word::QUEUED, commands_in.len() as u32);
+        set(&mut words, word::QUEUED, requests_in.len() as u32);
         write_words(&mut dst, &words)?;
         periods += 1;
     }
-    let s = decoder.stats();
-    let trailer: [u32; TRAILER_WORDS] = [
-        s.accepted,
-        s.oversize,
-        s.line,
-        s.cobs,
-        s.truncated,
-        s.checksum,
-        s.payload,
-        s.non_finite,
-        s.replayed,
-        queue_full,
-    ];
+    let c = receiver.counters();
+    let mut words = [0u32; TRAILER_WORDS];
+    let head = [c.accepted, c.dropped, c.refused, counts.queue_full, done];
+    for (w, v) in words.iter_mut().zip(head.iter().chain(&counts.drops)) {
+        *w = *v;
+    }
     let used = stack::used(painted);
-    write_words(&mut dst, &trailer)?;
+    write_words(&mut dst, &words)?;
     Ok((periods, used))
+}
+
+/// The trailer's index of a drop (`ndo_smc_pil_kernel::flood::trailer::DROPS` order).
+fn drop_kind(e: LinkError) -> usize {
+    match e {
+        LinkError::Oversize => 0,
+        LinkError::Line => 1,
+        LinkError::Cobs => 2,
+        LinkError::Truncated => 3,
+        LinkError::Checksum => 4,
+        LinkError::Version { .. } => 5,
+        LinkError::Payload => 6,
+        LinkError::NonFinite => 7,
+    }
 }
 
 // The two tasks are out of line so that their frames lie below the stack pointer the
 // period loop painted from (inlined, they would sit in the loop's own frame).
 
-/// The board's UART task on one period's bytes: decode, queue accepted commands,
-/// count the ones the full queue drops.
+/// The board's UART task on one period's bytes: requests and refusals queued, drops
+/// counted by kind, the requests the full queue loses counted.
 #[inline(never)]
 fn uart_task(
-    decoder: &mut Decoder,
-    commands_out: &mut Producer<'_, Command, 8>,
-    queue_full: &mut u32,
+    receiver: &mut Receiver,
+    requests_out: &mut Producer<'_, Incoming, REQUEST_QUEUE>,
+    counts: &mut UartCounts,
     received: &[u8],
 ) {
     for &byte in received {
-        if let Some(Ok(message)) = decoder.push(byte)
-            && commands_out.enqueue(Command::from(&message)).is_err()
-        {
-            *queue_full = queue_full.saturating_add(1);
+        match receiver.push(byte) {
+            None => {}
+            Some(Incoming::Dropped(e)) => {
+                if let Some(n) = counts.drops.get_mut(drop_kind(e)) {
+                    *n = n.saturating_add(1);
+                }
+            }
+            Some(incoming) => {
+                if requests_out.enqueue(incoming).is_err() {
+                    counts.queue_full = counts.queue_full.saturating_add(1);
+                }
+            }
         }
     }
 }
 
-/// The board's control task: one tick, draining the queue.
+/// The board's control task: a built change swapped in, then the control period.
 #[inline(never)]
-fn control_task(drive: &mut Drive, commands_in: &mut Consumer<'_, Command, 8>) -> TickRecord {
-    drive.config.tick(
-        &mut drive.state,
-        &mut drive.sim,
-        core::iter::from_fn(|| commands_in.dequeue()),
-    )
+fn control_task(
+    service: &mut Service,
+    sim: &mut SimDrive,
+    requests_in: &mut Consumer<'_, Incoming, REQUEST_QUEUE>,
+    out: &mut Producer<'_, Outgoing, OUTGOING_QUEUE>,
+    built: &mut Consumer<'_, Built, BUILT_SLOT>,
+    link: LinkCounters,
+) -> TickRecord {
+    ndo_smc_app::link::swap_prepared(service, built, out);
+    ndo_smc_app::link::control_period(service, sim, requests_in, out, || link).record
 }
 
 /// The tick record as words (layout: `ndo_smc_pil_kernel::flood::word`).
-pub fn record(t: &TickRecord, words: &mut [u32; PERIOD_WORDS]) {
+fn record(t: &TickRecord, words: &mut [u32; PERIOD_WORDS]) {
     let side = |s: Side| match s {
         Side::Right => 0,
         Side::Left => 1,
@@ -238,7 +294,7 @@ pub fn record(t: &TickRecord, words: &mut [u32; PERIOD_WORDS]) {
     put(duty.left.to_bits());
 }
 
-pub fn write_words(dst: &mut HostFile, words: &[u32]) -> Result<(), HostError> {
+fn write_words(dst: &mut HostFile, words: &[u32]) -> Result<(), HostError> {
     let mut buf = [0u8; 4 * PERIOD_WORDS];
     let (chunks, _) = buf.as_chunks_mut::<4>();
     for (c, w) in chunks.iter_mut().zip(words) {

@@ -21,14 +21,12 @@
 //!   board's application ticks in a 1 kHz control interrupt that feeds the CMSDK
 //!   watchdog; `hang` stops feeding after N periods and must be reset by it, `fed` must
 //!   not be (see `watchdog.rs`).
-//! - `<image> flood <schedule> <output> <tick|link|none>`: the board's link decoder
-//!   and application tick, period by period, on the received bytes a host file lists
-//!   per period; the named part between the probe markers (see `flood.rs`).
+//! - `<image> flood <schedule> <output> <tick|link|none>`: the board's link receiver
+//!   (UART task) and control period, period by period, on the received bytes a host
+//!   file lists per period; the named part between the probe markers (see `flood.rs`).
 //! - `<image> period <output>`: the board's control period with the two-way link on
 //!   (requests through the link service, tick, telemetry) and the largest telemetry
 //!   frame's encoding, each between the probe markers (see `period.rs`).
-//! - `<image> link-flood <schedule> <output> <tick|none>`: the same flood on the two-way
-//!   link: `link::Receiver`, then the control period of `period` (see `link_flood.rs`).
 //! - `<image> estimator <output>`: the board's speed estimator, each kind and scalar of
 //!   the kernel's runs, one call per window on a fixed wheel motion (see `estimator.rs`).
 //! - `<image>` alone: a short self test (what `cargo run` does).
@@ -45,7 +43,6 @@ mod drive;
 mod estimator;
 mod faults;
 mod flood;
-mod link_flood;
 mod period;
 mod probe;
 mod replay;
@@ -104,9 +101,6 @@ fn run(line: &str, console: &mut Console) -> bool {
         (Some("flood"), Some(schedule), Some(output), Some(probe)) => {
             flood::run(schedule, output, probe, console)
         }
-        (Some("link-flood"), Some(schedule), Some(output), Some(probe)) => {
-            link_flood_mode(schedule, output, probe, console)
-        }
         (Some("period"), Some(output), None, None) => match period::run(output) {
             Ok(n) => {
                 let _ = uwriteln!(console, "ndo-smc-pil: period ran {} windows", n);
@@ -137,34 +131,8 @@ fn run(line: &str, console: &mut Console) -> bool {
         _ => {
             let _ = uwriteln!(
                 console,
-                "ndo-smc-pil: usage: <image> [replay <input> <output> | lockstep | calibrate | systick | fault | watchdog hang|fed <periods> | flood <schedule> <output> tick|link|none | link-flood <schedule> <output> tick|none | period <output> | estimator <output>]"
+                "ndo-smc-pil: usage: <image> [replay <input> <output> | lockstep | calibrate | systick | fault | watchdog hang|fed <periods> | flood <schedule> <output> tick|link|none | period <output> | estimator <output>]"
             );
-            false
-        }
-    }
-}
-
-/// `link-flood <schedule> <output> tick|none`.
-fn link_flood_mode(schedule: &str, output: &str, probe: &str, console: &mut Console) -> bool {
-    let probed = match probe {
-        "tick" => true,
-        "none" => false,
-        _ => {
-            let _ = uwriteln!(
-                console,
-                "ndo-smc-pil: link-flood: probe `{}` is not tick|none",
-                probe
-            );
-            return false;
-        }
-    };
-    match link_flood::run(schedule, output, probed) {
-        Ok(n) => {
-            let _ = uwriteln!(console, "ndo-smc-pil: link-flood ran {} periods", n);
-            true
-        }
-        Err(e) => {
-            let _ = uwriteln!(console, "ndo-smc-pil: link-flood failed: {}", e.as_str());
             false
         }
     }

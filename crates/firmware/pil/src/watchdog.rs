@@ -18,15 +18,36 @@
 //! system when it reaches zero a second time with the interrupt still pending; so
 //! LOAD is half the reset timeout.
 
-use crate::drive::Drive;
+use crate::drive::SimDrive;
 use crate::semihost::{self, Console};
 use crate::stack;
 use core::mem::MaybeUninit;
 use core::sync::atomic::{AtomicBool, AtomicU32, Ordering};
 use cortex_m::peripheral::syst::SystClkSource;
 use cortex_m_rt::exception;
-use ndo_smc_app::{Command, Mode, Wheels};
+use ndo_smc_app::{AppConfig, AppError, AppParams, AppState, Command, Hardware as _, Mode, Wheels};
 use ufmt::uwriteln;
+
+/// The board's application on a simulated drive, disarmed.
+pub struct Drive {
+    /// The validated configuration (`AppParams::default()`).
+    pub config: AppConfig<f32>,
+    /// The application's state.
+    pub state: AppState<f32>,
+    /// The simulated hardware.
+    pub sim: SimDrive,
+}
+
+impl Drive {
+    /// Builds the board's configuration and a disarmed drive at rest.
+    pub fn new() -> Result<Self, AppError> {
+        let params = AppParams::default();
+        let config = AppConfig::new(&params)?;
+        let mut sim = SimDrive::new(&params);
+        let state = AppState::new(&config, sim.read_encoders(), sim.now_us());
+        Ok(Self { config, state, sim })
+    }
+}
 
 /// System (and watchdog, and SysTick) clock of mps2-an386 \[Hz\].
 const SYSCLK_HZ: u32 = 25_000_000;

@@ -4,8 +4,8 @@
 #![allow(clippy::indexing_slicing, clippy::unwrap_used)]
 
 use ndo_smc_protocol::link::{
-    BoardMessage, BoardReader, DriveState, FaultFlags, HostMessage, Incoming, LinkCounters,
-    Receiver, Request, Telemetry, encode_board, encode_host,
+    BoardMessage, BoardReader, DriveState, FaultFlags, HostFrame, HostMessage, Incoming,
+    LinkCounters, Receiver, Request, Telemetry, encode_board, encode_host,
 };
 use proptest::prelude::*;
 
@@ -56,6 +56,40 @@ proptest! {
                 prop_assert_eq!(request, r.clone());
             }
         }
+    }
+
+    /// The reader decodes COBS with `cobs::decode` into a buffer of its own instead of
+    /// `decode_in_place` (which keeps a panic branch): on every delimiter-free body a host
+    /// frame can hold, both give the same bytes or both fail.
+    #[test]
+    fn streaming_cobs_decoding_agrees_with_in_place(
+        body in proptest::collection::vec(1u8..=255, 1..HostFrame::new().capacity()),
+    ) {
+        let mut in_place = body.clone();
+        let a = cobs::decode_in_place(&mut in_place).map(|n| in_place[..n].to_vec());
+        let mut out = vec![0u8; HostFrame::new().capacity()];
+        let b = cobs::decode(&body, &mut out).map(|n| out[..n].to_vec());
+        prop_assert_eq!(a.is_ok(), b.is_ok(), "{:?} vs {:?}", a, b);
+        if let (Ok(a), Ok(b)) = (a, b) {
+            prop_assert_eq!(a, b);
+        }
+    }
+
+    /// A valid frame after arbitrary noise and one delimiter is always read.
+    #[test]
+    fn the_receiver_resynchronises_after_noise(
+        noise in proptest::collection::vec(any::<u8>(), 0..300),
+        session in any::<u32>(), seq in any::<u32>(),
+    ) {
+        let mut rx = Receiver::new();
+        for &b in &noise {
+            let _ = rx.push(b);
+        }
+        let _ = rx.push(0);
+        let frame = encode_host(&HostMessage { session, seq, request: Request::Identify }).unwrap();
+        let got: Vec<_> = frame.iter().filter_map(|&b| rx.push(b)).collect();
+        // `Identify` is accepted whatever came before (it opens the session).
+        prop_assert_eq!(got, vec![Incoming::Request { seq, request: Request::Identify }]);
     }
 
     #[test]

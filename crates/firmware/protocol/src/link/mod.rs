@@ -44,7 +44,7 @@ pub use session::{Incoming, Receiver, Session};
 pub use telemetry::{DriveState, FaultFlags, LinkCounters, Telemetry};
 
 /// Version of this wire format: the first byte of every frame. Version 1 was the
-/// one-way reference link without a version byte ([`crate::Message`]); version 2 counted
+/// one-way reference link without a version byte (retired); version 2 counted
 /// the encoder per motor revolution and had no speed estimator; version 3 had no fault
 /// register and armed over a latched fault; version 4's [`LinkCounters`] ended at
 /// `telemetry_dropped` (no UART error or DMA lap counters), and it had no open-loop test

@@ -38,8 +38,10 @@ impl<const N: usize> FrameReader<N> {
         } else if self.line_error {
             Err(LinkError::Line)
         } else {
-            // Streaming `cobs::decode` into a buffer of our own (no panic path; see
-            // the crate's `frame.rs`).
+            // Streaming `cobs::decode` into a buffer of our own, not `decode_in_place`:
+            // the in-place decoder indexes its buffer with a bounds check the optimiser
+            // cannot remove (cobs 0.3.0 `src/dec.rs:287`; unreachable, but a panic path
+            // in the firmware). The two accept the same frames (`tests/link_properties.rs`).
             cobs::decode(&self.buf, out).map_err(|_| LinkError::Cobs)
         };
         self.buf.clear();
