@@ -2,13 +2,20 @@
 //! code on the emulated cores over the reference-run inputs, written to a counts
 //! file and checked against the committed budget file.
 
+mod counts;
+mod items;
+
 use crate::board::Board;
 use crate::calibrate;
 use crate::replay::{self, Source};
-pub use crate::stats::Stats;
+pub use counts::Stats;
+#[cfg(test)]
+use counts::judge;
+use counts::{Accuracy, Counts, Origin, Tally};
+use items::{ESTIMATOR_ITEMS, ITEMS, LINK_ITEMS};
 use ndo_smc_pil_kernel::Probe;
 use ndo_smc_sil::controller::Controller;
-use serde::{Deserialize, Serialize};
+use serde::Deserialize;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
@@ -43,167 +50,6 @@ impl Images {
     }
 }
 
-/// One budget item: a name (the key in the budget and counts files), the image, the
-/// controller whose reference inputs are replayed, and what the window holds.
-struct Item {
-    name: &'static str,
-    image: Image,
-    controller: Controller,
-    probe: Probe,
-    what: &'static str,
-}
-
-const ITEMS: [Item; 9] = [
-    Item {
-        name: "smc_ndo_f32_m4f",
-        image: Image::M4,
-        controller: Controller::SmcNdo,
-        probe: Probe::Velocity,
-        what: "two-wheel SMC-NDO step, f32, Cortex-M4F",
-    },
-    Item {
-        name: "smc_ndo_i16f16_m4f",
-        image: Image::M4,
-        controller: Controller::SmcNdoFixed,
-        probe: Probe::Velocity,
-        what: "two-wheel SMC-NDO step, I16F16, Cortex-M4F",
-    },
-    Item {
-        name: "smc_ndo_i16f16_m0",
-        image: Image::M0,
-        controller: Controller::SmcNdoFixed,
-        probe: Probe::Velocity,
-        what: "two-wheel SMC-NDO step, I16F16, Cortex-M0",
-    },
-    Item {
-        name: "pi_f32_m4f",
-        image: Image::M4,
-        controller: Controller::Pid,
-        probe: Probe::Velocity,
-        what: "two-wheel PI step, f32, Cortex-M4F",
-    },
-    Item {
-        name: "smc_f32_m4f",
-        image: Image::M4,
-        controller: Controller::Smc,
-        probe: Probe::Velocity,
-        what: "two-wheel SMC step (no observer), f32, Cortex-M4F",
-    },
-    Item {
-        name: "outer_m4f",
-        image: Image::M4,
-        controller: Controller::SmcNdo,
-        probe: Probe::Outer,
-        what: "Kanayama outer loop, core f32 trig, Cortex-M4F",
-    },
-    Item {
-        name: "outer_velocity_m4f",
-        image: Image::M4,
-        controller: Controller::SmcNdo,
-        probe: Probe::Step,
-        what: "outer loop (core trig) + SMC-NDO f32 step, Cortex-M4F",
-    },
-    Item {
-        name: "outer_micromath_m4f",
-        image: Image::M4Micromath,
-        controller: Controller::SmcNdo,
-        probe: Probe::Outer,
-        what: "Kanayama outer loop, micromath trig, Cortex-M4F",
-    },
-    Item {
-        name: "outer_velocity_micromath_m4f",
-        image: Image::M4Micromath,
-        controller: Controller::SmcNdo,
-        probe: Probe::Step,
-        what: "outer loop (micromath) + SMC-NDO f32 step, Cortex-M4F",
-    },
-];
-
-/// One measured piece of the board's control period with the two-way link on
-/// (`pil-host/src/period.rs`), on both images: the item name is `<stem>_m4f` / `<stem>_m0`.
-struct LinkItem {
-    stem: &'static str,
-    probe: &'static str,
-    what: &'static str,
-}
-
-impl LinkItem {
-    fn name(&self, suffix: &str) -> String {
-        format!("{}_{suffix}", self.stem)
-    }
-}
-
-/// In the order of `period::Kind::ALL`.
-const LINK_ITEMS: [LinkItem; 6] = [
-    LinkItem {
-        stem: "link_period_streaming",
-        probe: "link_period",
-        what: "control period: one Reference handled, tick, telemetry (500 Hz)",
-    },
-    LinkItem {
-        stem: "link_build_params",
-        probe: "link_build",
-        what: "idle task: Built::new of a SetParams candidate, worst group (AppConfig::new)",
-    },
-    LinkItem {
-        stem: "link_period_full_queue",
-        probe: "link_period",
-        what: "control period: 7 SetParams queued, 1 swapped in, 1 handed out, tick, telemetry",
-    },
-    LinkItem {
-        stem: "telemetry_encode",
-        probe: "link_encode",
-        what: "encode_board of the largest telemetry frame (idle task)",
-    },
-    LinkItem {
-        stem: "link_period_mixed",
-        probe: "link_period",
-        what: "control period: 1 SetParams swapped in + 5 Identify/GetParams, tick, telemetry",
-    },
-    LinkItem {
-        stem: "link_period_swap",
-        probe: "link_period",
-        what: "control period: a built SetParams swapped in and answered, tick, telemetry",
-    },
-];
-
-/// One measured speed-estimator run (`pil-host/src/estimator.rs`): the item name, the
-/// image it runs on and its index in the kernel's `estimator::RUNS`.
-struct EstimatorItem {
-    name: &'static str,
-    image: Image,
-    run: usize,
-    what: &'static str,
-}
-
-/// The board's estimator per call (both wheels): the M4F in f32, the M0 in Q16.16.
-const ESTIMATOR_ITEMS: [EstimatorItem; 4] = [
-    EstimatorItem {
-        name: "estimator_observer_f32_m4f",
-        image: Image::M4,
-        run: 0,
-        what: "speed estimator step, observer (default), f32, Cortex-M4F",
-    },
-    EstimatorItem {
-        name: "estimator_pll_f32_m4f",
-        image: Image::M4,
-        run: 1,
-        what: "speed estimator step, PLL, f32, Cortex-M4F",
-    },
-    EstimatorItem {
-        name: "estimator_observer_i16f16_m0",
-        image: Image::M0,
-        run: 2,
-        what: "speed estimator step, observer (default), I16F16, Cortex-M0",
-    },
-    EstimatorItem {
-        name: "estimator_pll_i16f16_m0",
-        image: Image::M0,
-        run: 3,
-        what: "speed estimator step, PLL, I16F16, Cortex-M0",
-    },
-];
-
 /// One item's budget.
 #[derive(Clone, Copy, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -231,58 +77,6 @@ pub struct BudgetFile {
     pub stack: BTreeMap<String, crate::stack::StackBudget>,
 }
 
-/// One measured item in the counts file.
-#[derive(Debug, Serialize)]
-struct Measured {
-    what: &'static str,
-    board: &'static str,
-    controller: &'static str,
-    probe: &'static str,
-    #[serde(flatten)]
-    stats: Stats,
-    budget_max: u64,
-    goal: Option<u64>,
-    goal_met: Option<bool>,
-}
-
-/// The accuracy of the micromath outer loop against the default (core trig) one, over
-/// the replay (`micromath_vs_libm` in the counts file, named when the default was libm).
-#[derive(Debug, Serialize)]
-struct Accuracy {
-    w_ref_max_abs_err_rad_s: f64,
-    w_ref_dot_max_abs_err_rad_s2: f64,
-    replay_steps: usize,
-}
-
-/// The counts file (format in `docs/firmware.md`).
-#[derive(Debug, Serialize)]
-struct Counts {
-    format: u32,
-    unit: &'static str,
-    command: &'static str,
-    items: BTreeMap<String, Measured>,
-    micromath_vs_libm: Accuracy,
-}
-
-/// The verdict on one item: a short text, the goal's status, and the failure (over
-/// budget, or no budget at all) if any.
-fn judge(stats: &Stats, limit: Option<ItemBudget>) -> (String, String, Option<String>) {
-    let goal_note = match limit.and_then(|l| l.goal) {
-        Some(g) if stats.max <= g => format!("goal {g} met"),
-        Some(g) => format!("goal {g} NOT MET"),
-        None => String::new(),
-    };
-    match limit {
-        Some(l) if stats.max <= l.max => (format!("ok (budget {})", l.max), goal_note, None),
-        Some(l) => (
-            format!("OVER BUDGET {}", l.max),
-            goal_note,
-            Some(format!("max {} > budget {}", stats.max, l.max)),
-        ),
-        None => ("NO BUDGET".into(), goal_note, Some("no budget".into())),
-    }
-}
-
 /// Reads and parses the budget file.
 pub fn read_budget(path: &Path) -> Result<BudgetFile, String> {
     let text = std::fs::read_to_string(path)
@@ -306,6 +100,24 @@ fn max_abs_err(
         .fold(0.0, f64::max)
 }
 
+/// The marker overhead of each image, calibrated once.
+struct Overheads<'a> {
+    plugin: &'a Path,
+    work: &'a Path,
+    known: BTreeMap<PathBuf, u64>,
+}
+
+impl Overheads<'_> {
+    fn of(&mut self, board: Board, image: &Path) -> Result<u64, String> {
+        if let Some(o) = self.known.get(image) {
+            return Ok(*o);
+        }
+        let o = calibrate::overhead(board, image, self.plugin, self.work)?;
+        self.known.insert(image.to_owned(), o);
+        Ok(o)
+    }
+}
+
 /// `budget`: measures every item, writes `out` (JSON), and fails if a count exceeds
 /// its budget or an item has none.
 pub fn run(
@@ -320,175 +132,15 @@ pub fn run(
         "{:<30} {:>6} {:>9} {:>6}  (instructions per call)",
         "item", "min", "mean", "max"
     );
-    let mut overheads = BTreeMap::new();
-    let mut items = BTreeMap::new();
-    let mut failures = Vec::new();
-    let mut accuracy = None;
-    for item in &ITEMS {
-        let (board, image) = images.get(item.image);
-        let overhead = match overheads.get(image) {
-            Some(o) => *o,
-            None => {
-                let o = calibrate::overhead(board, image, plugin, work)?;
-                overheads.insert(image.to_owned(), o);
-                o
-            }
-        };
-        let p = replay::prepare(item.controller, Source::Reference, item.probe)?;
-        let run = replay::run_image(
-            board,
-            image,
-            &p.header,
-            &p.inputs,
-            work,
-            item.name,
-            Some(plugin),
-        )?;
-        if item.image == Image::M4Micromath {
-            // A different outer loop from the host's (core trig) build: compare values.
-            let w_ref = max_abs_err(&run.outputs, &p.host, |r| r.w_ref);
-            let w_ref_dot = max_abs_err(&run.outputs, &p.host, |r| r.w_ref_dot);
-            accuracy = Some(Accuracy {
-                w_ref_max_abs_err_rad_s: w_ref,
-                w_ref_dot_max_abs_err_rad_s2: w_ref_dot,
-                replay_steps: p.inputs.len(),
-            });
-        } else {
-            replay::compare(&p.host, &run.outputs, &p.inputs, p.header.scalar)
-                .map_err(|e| format!("{}: {e}", item.name))?;
-        }
-        let stats = Stats::of(
-            run.counts.as_deref().unwrap_or_default(),
-            overhead,
-            p.inputs.len(),
-        )?;
-        let limit = budget.items.get(item.name).copied();
-        let goal = limit.and_then(|l| l.goal);
-        let goal_met = goal.map(|g| stats.max <= g);
-        let (verdict, goal_note, failure) = judge(&stats, limit);
-        if let Some(f) = failure {
-            failures.push(format!("{}: {f} ({})", item.name, budget_path.display()));
-        }
-        println!(
-            "{:<30} {:>6} {:>9.1} {:>6}  {verdict:<18} {goal_note:<18} {}",
-            item.name, stats.min, stats.mean, stats.max, item.what
-        );
-        items.insert(
-            item.name.to_owned(),
-            Measured {
-                what: item.what,
-                board: board.machine(),
-                controller: item.controller.name(),
-                probe: match item.probe {
-                    Probe::Step => "outer+velocity",
-                    Probe::Velocity => "velocity",
-                    Probe::Outer => "outer",
-                },
-                stats,
-                budget_max: limit.map(|l| l.max).unwrap_or_default(),
-                goal,
-                goal_met,
-            },
-        );
-    }
-    for (image, suffix) in [(Image::M4, "m4f"), (Image::M0, "m0")] {
-        let (board, path) = images.get(image);
-        let overhead = match overheads.get(path) {
-            Some(o) => *o,
-            None => calibrate::overhead(board, path, plugin, work)?,
-        };
-        let stats = crate::period::measure(board, path, plugin, overhead, work)?;
-        for ((item, stats), kind) in LINK_ITEMS.iter().zip(stats).zip(crate::period::Kind::ALL) {
-            let name = item.name(suffix);
-            let limit = budget.items.get(&name).copied();
-            let goal = limit.and_then(|l| l.goal);
-            let (verdict, goal_note, failure) = judge(&stats, limit);
-            if let Some(f) = failure {
-                failures.push(format!("{name}: {f} ({})", budget_path.display()));
-            }
-            println!(
-                "{name:<30} {:>6} {:>9.1} {:>6}  {verdict:<18} {goal_note:<18} {}",
-                stats.min, stats.mean, stats.max, item.what
-            );
-            if image == Image::M4 {
-                #[allow(clippy::cast_precision_loss)] // counts far below 2^52
-                let share = 100.0 * stats.max as f64 / crate::period::PERIOD_CYCLES as f64;
-                println!(
-                    "{:<30} worst {} instructions = {share:.1} % of the {} cycles of a 1 kHz period \
-                     at 168 MHz (at 1 cycle per instruction)",
-                    "",
-                    stats.max,
-                    crate::period::PERIOD_CYCLES
-                );
-            }
-            // The periods with a change pending or swapped in, against a 10 kHz period:
-            // the build (`AppConfig::new`) is the idle task's, not in these.
-            if image == Image::M4 && kind.ticks() && kind != crate::period::Kind::Streaming {
-                #[allow(clippy::cast_precision_loss)] // counts far below 2^52
-                let share = 100.0 * stats.max as f64 / crate::period::PERIOD_CYCLES_10KHZ as f64;
-                println!(
-                    "{:<30} worst {} instructions = {share:.1} % of the {} cycles of a 10 kHz \
-                     period at 168 MHz (at 1 cycle per instruction)",
-                    "",
-                    stats.max,
-                    crate::period::PERIOD_CYCLES_10KHZ
-                );
-            }
-            items.insert(
-                name,
-                Measured {
-                    what: item.what,
-                    board: board.machine(),
-                    controller: Controller::SmcNdo.name(),
-                    probe: item.probe,
-                    stats,
-                    budget_max: limit.map(|l| l.max).unwrap_or_default(),
-                    goal,
-                    goal_met: goal.map(|g| stats.max <= g),
-                },
-            );
-        }
-    }
-    let mut estimator_stats: BTreeMap<&Path, Vec<Stats>> = BTreeMap::new();
-    for item in &ESTIMATOR_ITEMS {
-        let (board, path) = images.get(item.image);
-        if !estimator_stats.contains_key(path) {
-            let overhead = match overheads.get(path) {
-                Some(o) => *o,
-                None => calibrate::overhead(board, path, plugin, work)?,
-            };
-            let stats = crate::estimator::measure(board, path, plugin, overhead, work)?;
-            estimator_stats.insert(path, stats);
-        }
-        let stats = *estimator_stats
-            .get(path)
-            .and_then(|s| s.get(item.run))
-            .ok_or("estimator: run not measured")?;
-        let limit = budget.items.get(item.name).copied();
-        let goal = limit.and_then(|l| l.goal);
-        let (verdict, goal_note, failure) = judge(&stats, limit);
-        if let Some(f) = failure {
-            failures.push(format!("{}: {f} ({})", item.name, budget_path.display()));
-        }
-        println!(
-            "{:<30} {:>6} {:>9.1} {:>6}  {verdict:<18} {goal_note:<18} {}",
-            item.name, stats.min, stats.mean, stats.max, item.what
-        );
-        items.insert(
-            item.name.to_owned(),
-            Measured {
-                what: item.what,
-                board: board.machine(),
-                controller: "speed-estimator",
-                probe: "estimator",
-                stats,
-                budget_max: limit.map(|l| l.max).unwrap_or_default(),
-                goal,
-                goal_met: goal.map(|g| stats.max <= g),
-            },
-        );
-    }
-    let accuracy = accuracy.ok_or("no micromath measurement")?;
+    let mut overheads = Overheads {
+        plugin,
+        work,
+        known: BTreeMap::new(),
+    };
+    let mut tally = Tally::new(&budget, budget_path);
+    let accuracy = replayed_items(images, plugin, work, &mut overheads, &mut tally)?;
+    link_items(images, plugin, work, &mut overheads, &mut tally)?;
+    estimator_items(images, plugin, work, &mut overheads, &mut tally)?;
     println!(
         "micromath outer loop vs the core's trig over {} reference steps: max |Δw_ref| = {:.3e} rad/s, \
          max |Δẇ_ref| = {:.3e} rad/s²",
@@ -496,6 +148,11 @@ pub fn run(
         accuracy.w_ref_max_abs_err_rad_s,
         accuracy.w_ref_dot_max_abs_err_rad_s2
     );
+    let Tally {
+        items,
+        mut failures,
+        ..
+    } = tally;
     if accuracy.w_ref_max_abs_err_rad_s > budget.micromath_w_ref_max_abs_err_rad_s
         || !accuracy.w_ref_max_abs_err_rad_s.is_finite()
     {
@@ -531,6 +188,138 @@ pub fn run(
     } else {
         Err(format!("budget exceeded:\n  {}", failures.join("\n  ")))
     }
+}
+
+/// The replayed control steps ([`ITEMS`]), each checked against the host build (the
+/// micromath image against the core's trig, by value); returns that accuracy.
+fn replayed_items(
+    images: &Images,
+    plugin: &Path,
+    work: &Path,
+    overheads: &mut Overheads<'_>,
+    tally: &mut Tally<'_>,
+) -> Result<Accuracy, String> {
+    let mut accuracy = None;
+    for item in &ITEMS {
+        let (board, image) = images.get(item.image);
+        let overhead = overheads.of(board, image)?;
+        let p = replay::prepare(item.controller, Source::Reference, item.probe)?;
+        let run = replay::run_image(
+            board,
+            image,
+            &p.header,
+            &p.inputs,
+            work,
+            item.name,
+            Some(plugin),
+        )?;
+        if item.image == Image::M4Micromath {
+            // A different outer loop from the host's (core trig) build: compare values.
+            let w_ref = max_abs_err(&run.outputs, &p.host, |r| r.w_ref);
+            let w_ref_dot = max_abs_err(&run.outputs, &p.host, |r| r.w_ref_dot);
+            accuracy = Some(Accuracy {
+                w_ref_max_abs_err_rad_s: w_ref,
+                w_ref_dot_max_abs_err_rad_s2: w_ref_dot,
+                replay_steps: p.inputs.len(),
+            });
+        } else {
+            replay::compare(&p.host, &run.outputs, &p.inputs, p.header.scalar)
+                .map_err(|e| format!("{}: {e}", item.name))?;
+        }
+        let stats = Stats::of(
+            run.counts.as_deref().unwrap_or_default(),
+            overhead,
+            p.inputs.len(),
+        )?;
+        let origin = Origin {
+            what: item.what,
+            board: board.machine(),
+            controller: item.controller.name(),
+            probe: match item.probe {
+                Probe::Step => "outer+velocity",
+                Probe::Velocity => "velocity",
+                Probe::Outer => "outer",
+            },
+        };
+        tally.add(item.name, stats, origin);
+    }
+    accuracy.ok_or_else(|| "no micromath measurement".to_owned())
+}
+
+/// The control period with the link on ([`LINK_ITEMS`]), on both images, with the
+/// worst counts as shares of a 1 kHz and a 10 kHz period on the M4F.
+fn link_items(
+    images: &Images,
+    plugin: &Path,
+    work: &Path,
+    overheads: &mut Overheads<'_>,
+    tally: &mut Tally<'_>,
+) -> Result<(), String> {
+    for (image, suffix) in [(Image::M4, "m4f"), (Image::M0, "m0")] {
+        let (board, path) = images.get(image);
+        let overhead = overheads.of(board, path)?;
+        let stats = crate::period::measure(board, path, plugin, overhead, work)?;
+        for ((item, stats), kind) in LINK_ITEMS.iter().zip(stats).zip(crate::period::Kind::ALL) {
+            let origin = Origin {
+                what: item.what,
+                board: board.machine(),
+                controller: Controller::SmcNdo.name(),
+                probe: item.probe,
+            };
+            tally.add(&item.name(suffix), stats, origin);
+            if image == Image::M4 {
+                print_share(stats.max, crate::period::PERIOD_CYCLES, "1 kHz");
+            }
+            // The periods with a change pending or swapped in, against a 10 kHz period:
+            // the build (`AppConfig::new`) is the idle task's, not in these.
+            if image == Image::M4 && kind.ticks() && kind != crate::period::Kind::Streaming {
+                print_share(stats.max, crate::period::PERIOD_CYCLES_10KHZ, "10 kHz");
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The worst count as a share of a period of `cycles` at 168 MHz.
+fn print_share(max: u64, cycles: u64, rate: &str) {
+    #[allow(clippy::cast_precision_loss)] // counts far below 2^52
+    let share = 100.0 * max as f64 / cycles as f64;
+    println!(
+        "{:<30} worst {max} instructions = {share:.1} % of the {cycles} cycles of a {rate} \
+         period at 168 MHz (at 1 cycle per instruction)",
+        ""
+    );
+}
+
+/// The speed estimator ([`ESTIMATOR_ITEMS`]), one image run per image.
+fn estimator_items(
+    images: &Images,
+    plugin: &Path,
+    work: &Path,
+    overheads: &mut Overheads<'_>,
+    tally: &mut Tally<'_>,
+) -> Result<(), String> {
+    let mut measured: BTreeMap<&Path, Vec<Stats>> = BTreeMap::new();
+    for item in &ESTIMATOR_ITEMS {
+        let (board, path) = images.get(item.image);
+        if !measured.contains_key(path) {
+            let overhead = overheads.of(board, path)?;
+            let stats = crate::estimator::measure(board, path, plugin, overhead, work)?;
+            measured.insert(path, stats);
+        }
+        let stats = *measured
+            .get(path)
+            .and_then(|s| s.get(item.run))
+            .ok_or("estimator: run not measured")?;
+        let origin = Origin {
+            what: item.what,
+            board: board.machine(),
+            controller: "speed-estimator",
+            probe: "estimator",
+        };
+        tally.add(item.name, stats, origin);
+    }
+    Ok(())
 }
 
 #[cfg(test)]
