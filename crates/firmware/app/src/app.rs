@@ -1,4 +1,8 @@
-//! The control tick: encoders → safety → velocity law → motor map → bridges.
+//! The control tick: encoders → safety → velocity law → motor map → bridges. The
+//! commands between ticks are in `commands`, the state's accessors in `state`.
+
+mod commands;
+mod state;
 
 use ndo_smc::{
     EdgeTimes, EstimatorState, NominalModel, Scalar, SmcConfig, SmcState, TorqueRange,
@@ -10,8 +14,8 @@ use crate::error::{in_unit_range, positive};
 use crate::reference::{ReferenceLimits, ReferenceState};
 use crate::safety::{DirectionModel, SafetyLimits, Streak};
 use crate::{
-    AppError, AppField, AppParams, Command, DriveOutput, Fault, Hardware, LinkLoss, Mode, MotorMap,
-    Refusal, SafeOutput, TickRecord,
+    AppError, AppField, AppParams, Command, DriveOutput, Hardware, LinkLoss, Mode, MotorMap,
+    SafeOutput, TickRecord,
 };
 
 /// Shortest control period: 100 µs (10 kHz) \[s\].
@@ -375,117 +379,6 @@ impl<S: Scalar> AppConfig<S> {
         record.output = DriveOutput::Run(duty.zip_with(self.motor_sign, |d, s| d * s));
     }
 
-    /// Applies `command` now (between ticks, or from [`tick`](Self::tick)'s list),
-    /// with the speeds and clock of the last tick.
-    ///
-    /// # Errors
-    /// [`Refusal`] if the command was not carried out: a reference while not running
-    /// or not finite (also counted in [`AppState::rejected_commands`]), an `Arm` while a
-    /// fault is latched (`ClearFaults` first), an `Arm` while a wheel is over speed (the
-    /// drive then latches that fault), an `Arm` before the polarity is confirmed, an
-    /// `OpenLoop` while the loop drives, a fault is latched or a torque is not finite.
-    pub fn command(&self, state: &mut AppState<S>, command: Command) -> Result<(), Refusal> {
-        match command {
-            Command::Reference { w_ref, w_ref_dot } => {
-                let result = if state.mode != Mode::Running {
-                    Err(Refusal::NotRunning)
-                } else if state.reference.command(
-                    &self.reference,
-                    w_ref,
-                    w_ref_dot,
-                    state.last_now_us,
-                ) {
-                    Ok(())
-                } else {
-                    Err(Refusal::NonFinite)
-                };
-                if result.is_err() {
-                    state.rejected_commands = state.rejected_commands.saturating_add(1);
-                }
-                result
-            }
-            Command::Arm => {
-                if state.mode == Mode::Running {
-                    return Ok(());
-                }
-                // A latched fault is cleared only by its own command, after someone has
-                // looked at it: arming is not the way to acknowledge a runaway.
-                if let Mode::Faulted(fault) = state.mode {
-                    return Err(Refusal::FaultLatched(fault));
-                }
-                if !self.polarity_confirmed {
-                    return Err(Refusal::PolarityUnconfirmed);
-                }
-                if let Some(fault) = self.safety.over_speed(state.last_w, state.moved) {
-                    state.mode = Mode::Faulted(fault);
-                    return Err(Refusal::Faulted(fault));
-                }
-                // Holding zero, the loop already runs: keep its observer (no bump).
-                if !self.loop_runs(state) {
-                    state.controller = SmcState::new(&self.smc, state.w);
-                }
-                state.reference = ReferenceState::armed(state.last_now_us);
-                state.stale_periods = Wheels::splat(0);
-                state.direction = Wheels::splat(Streak::default());
-                state.off_periods = 0;
-                state.brake_override = false;
-                state.link_lost = false;
-                state.mode = Mode::Running;
-                Ok(())
-            }
-            Command::Disarm | Command::Brake => {
-                state.mode = Mode::Disarmed;
-                state.brake_override = command == Command::Brake;
-                state.link_lost = false;
-                Ok(())
-            }
-            Command::ClearFaults => {
-                if matches!(state.mode, Mode::Faulted(_)) {
-                    state.mode = Mode::Disarmed;
-                }
-                state.link_lost = false;
-                Ok(())
-            }
-            Command::OpenLoop { torque } => self.start_open_loop(state, torque),
-        }
-    }
-
-    /// `OpenLoop`: refused while the loop drives or a fault is latched; the torque
-    /// clamped to the open-loop limit.
-    fn start_open_loop(&self, state: &mut AppState<S>, torque: Wheels<f32>) -> Result<(), Refusal> {
-        if let Mode::Faulted(fault) = state.mode {
-            return Err(Refusal::FaultLatched(fault));
-        }
-        if self.loop_runs(state) {
-            return Err(Refusal::Driving);
-        }
-        if !(torque.right.is_finite() && torque.left.is_finite()) {
-            return Err(Refusal::NonFinite);
-        }
-        let now = state.last_now_us;
-        if state.mode != Mode::OpenLoop {
-            state.open_loop.started_us = now;
-            state.stale_periods = Wheels::splat(0);
-            state.off_periods = 0;
-            state.brake_override = false;
-            state.link_lost = false;
-            state.mode = Mode::OpenLoop;
-        }
-        // Not f32::clamp: its check of the bounds can panic (and links float formatting).
-        let clamp = |t: f32, l: f32| {
-            if t > l {
-                l
-            } else if t < -l {
-                -l
-            } else {
-                t
-            }
-        };
-        state.open_loop.torque = torque.zip_with(self.open_loop_limit, clamp);
-        state.open_loop.last_us = now;
-        Ok(())
-    }
-
     /// `true` where the bridges are driven: running, holding zero after a link loss, or
     /// open loop (the link service refuses saves and restarts then).
     pub fn drives(&self, state: &AppState<S>) -> bool {
@@ -505,7 +398,7 @@ impl<S: Scalar> AppConfig<S> {
 
     /// `true` where the velocity loop drives the bridges: running, or holding zero
     /// after a link loss.
-    fn loop_runs(&self, state: &AppState<S>) -> bool {
+    pub(super) fn loop_runs(&self, state: &AppState<S>) -> bool {
         state.mode == Mode::Running
             || (state.mode == Mode::Disarmed
                 && state.link_lost
@@ -548,99 +441,5 @@ impl<S: Scalar> AppConfig<S> {
     /// The control period T_s \[s\].
     pub fn period_s(&self) -> f32 {
         self.period_s
-    }
-}
-
-impl<S: Scalar> AppState<S> {
-    /// A disarmed drive whose encoders currently read `counts` at clock `now_us` \[µs\]
-    /// (read both from the hardware just before the first tick).
-    pub fn new(config: &AppConfig<S>, counts: Wheels<u16>, now_us: u32) -> Self {
-        Self {
-            mode: Mode::Disarmed,
-            counts,
-            last_now_us: now_us,
-            estimator: config.encoder.reset(counts),
-            applied: Wheels::splat(S::ZERO),
-            w: Wheels::splat(S::ZERO),
-            moved: Wheels::splat(0),
-            controller: SmcState::new(&config.smc, Wheels::splat(S::ZERO)),
-            reference: ReferenceState::at_rest(),
-            stale_periods: Wheels::splat(0),
-            direction: Wheels::splat(Streak::default()),
-            off_periods: 0,
-            last_duty: Wheels::splat(0.0),
-            last_w: Wheels::splat(0.0),
-            brake_override: false,
-            link_lost: false,
-            rejected_commands: 0,
-            open_loop: OpenLoopTest::default(),
-        }
-    }
-
-    /// Moves the state from configuration `from` to `to` (new parameters set at run
-    /// time) so that the next disturbance estimate is unchanged: no bump in the torque
-    /// from the swap itself. Counters, mode and reference carry over. The speed
-    /// estimator keeps its state across a new bandwidth or model; a new kind,
-    /// resolution or mounting restarts it at rest at the last counts (its state would
-    /// mean something else), so the speed reads zero until it has caught up.
-    pub fn retune(&mut self, from: &AppConfig<S>, to: &AppConfig<S>) {
-        self.controller.retune(&from.smc, &to.smc, self.w);
-        if !to.encoder.same_state_as(&from.encoder) {
-            self.estimator = to.encoder.reset(self.counts);
-        }
-    }
-
-    /// The raw encoder counters read at the last tick \[counts\].
-    pub fn counts(&self) -> Wheels<u16> {
-        self.counts
-    }
-
-    /// The clock at the last tick \[µs\].
-    pub fn now_us(&self) -> u32 {
-        self.last_now_us
-    }
-
-    /// `true` once the drive stopped after a link loss, until the host acts.
-    pub fn link_lost(&self) -> bool {
-        self.link_lost
-    }
-
-    /// The reference state (command age, timeout).
-    pub fn reference(&self) -> &ReferenceState {
-        &self.reference
-    }
-
-    /// The current mode.
-    pub fn mode(&self) -> Mode {
-        self.mode
-    }
-
-    /// The latched fault, if any.
-    pub fn fault(&self) -> Option<Fault> {
-        match self.mode {
-            Mode::Faulted(f) => Some(f),
-            _ => None,
-        }
-    }
-
-    /// The estimated wheel speeds of the last tick [rad/s], in the law's scalar: what
-    /// the law read.
-    pub fn speed(&self) -> Wheels<S> {
-        self.w
-    }
-
-    /// The counts each wheel moved in the last period (mirrored encoders negated).
-    pub fn counts_moved(&self) -> Wheels<i32> {
-        self.moved
-    }
-
-    /// The velocity law's state (observer z).
-    pub fn controller(&self) -> &SmcState<S> {
-        &self.controller
-    }
-
-    /// References ignored: not running, or not finite (saturating count).
-    pub fn rejected_commands(&self) -> u32 {
-        self.rejected_commands
     }
 }
