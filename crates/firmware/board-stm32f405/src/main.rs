@@ -24,11 +24,13 @@ mod clock;
 mod crystal_check;
 #[cfg(feature = "emulation")]
 mod emulated;
+mod iwdg;
 mod link;
 mod safe_state;
 mod settings;
 #[cfg(not(feature = "emulation"))]
 mod store;
+mod timers;
 #[cfg(not(feature = "emulation"))]
 mod uart_dma;
 
@@ -55,7 +57,6 @@ mod app {
     use stm32f4xx_hal::{
         pac,
         prelude::*,
-        rcc,
         serial::{self, Serial, Tx},
         watchdog::IndependentWatchdog,
     };
@@ -138,7 +139,7 @@ mod app {
         let timer_hz = clock::timer_clock_hz(&rcc.clocks);
         #[cfg(feature = "emulation")]
         let mut board = Board::new(
-            microsecond_clock(dp.TIM5, timer_hz, &mut rcc),
+            crate::timers::microsecond_clock(dp.TIM5, timer_hz, &mut rcc),
             defaults.params.period_s,
         );
         #[cfg(not(feature = "emulation"))]
@@ -172,7 +173,7 @@ mod app {
             right_in2: c2.with(gpioc.pc7),
             left_in1: c3.with(gpioc.pc8),
             left_in2: c4.with(gpioc.pc9),
-            clock: microsecond_clock(dp.TIM5, timer_hz, &mut rcc),
+            clock: crate::timers::microsecond_clock(dp.TIM5, timer_hz, &mut rcc),
             edges: ndo_smc_app::Wheels::new(0, 0),
         };
         #[cfg(not(feature = "emulation"))]
@@ -244,9 +245,9 @@ mod app {
         let (outgoing_in, outgoing_out) = cx.local.outgoing.split();
         let (built_in, built_out) = cx.local.built.split();
 
-        let tick_timer = control_timer(dp.TIM2, timer_hz, &mut rcc);
+        let tick_timer = crate::timers::control_timer(dp.TIM2, timer_hz, &mut rcc);
         #[cfg(feature = "emulation")]
-        start_systick(cx.core.SYST, &board.clock);
+        crate::timers::start_systick(cx.core.SYST, &board.clock);
 
         // Last, so that a set-up error above halts without a watchdog reset loop.
         let mut watchdog = IndependentWatchdog::new(dp.IWDG);
@@ -453,17 +454,17 @@ mod app {
                     continue;
                 }
                 Outgoing::Save { seq, settings } => {
-                    let stretched = stretch_watchdog();
+                    let stretched = crate::iwdg::stretch();
                     let result = cx.local.store.save(&settings);
-                    restore_watchdog(stretched);
+                    crate::iwdg::restore(stretched);
                     crate::link::saved(result.map_err(|_| ()));
                     Service::saved(seq, result)
                 }
                 Outgoing::Restart { ack, erase } => {
                     if erase {
-                        let stretched = stretch_watchdog();
+                        let stretched = crate::iwdg::stretch();
                         let erased = cx.local.store.erase_all();
-                        restore_watchdog(stretched);
+                        crate::iwdg::restore(stretched);
                         if erased.is_err() {
                             defmt::error!("factory reset: erasing the store failed");
                         }
@@ -486,105 +487,6 @@ mod app {
                 let _ = nb::block!(tx.write(byte));
             }
         }
-    }
-
-    /// Sets the IWDG to its longest timeout, 4096 × 256 LSI periods (22–62 s for the LSI's
-    /// 17–47 kHz), for a flash erase (1–2 s per 128 KiB sector, during which the CPU
-    /// stalls on flash reads and the control task cannot feed it); returns the PR and RLR to
-    /// restore. In a critical section, so the control task's feed (which relocks the
-    /// registers) cannot fall between the unlock and the writes.
-    fn stretch_watchdog() -> (u8, u16) {
-        cortex_m::interrupt::free(|_| {
-            // SAFETY: register access in a critical section; the only other user is the
-            // control task's feed (a write of the reload key), which cannot run here.
-            let iwdg = unsafe { &*pac::IWDG::ptr() };
-            // A previous update (the last restore) may still be crossing into the LSI
-            // domain (up to 5 LSI periods, ~0.3 ms): PR and RLR read back, and take new
-            // values, only once PVU and RVU are clear. Saves run disarmed, so the control
-            // period this may delay drives nothing.
-            while iwdg.sr().read().bits() != 0 {}
-            let saved = (iwdg.pr().read().pr().bits(), iwdg.rlr().read().rl().bits());
-            iwdg.kr().write(|w| w.key().unlock());
-            iwdg.pr().write(|w| w.pr().divide_by256());
-            iwdg.rlr().write(|w| w.rl().set(0x0FFF));
-            iwdg.kr().write(|w| w.key().feed());
-            saved
-        })
-    }
-
-    /// Puts the IWDG back to the timeout `stretch_watchdog` saved.
-    fn restore_watchdog((pr, rlr): (u8, u16)) {
-        cortex_m::interrupt::free(|_| {
-            // SAFETY: as in `stretch_watchdog`.
-            let iwdg = unsafe { &*pac::IWDG::ptr() };
-            // Wait until the stretched values have been taken over (PVU/RVU clear).
-            while iwdg.sr().read().bits() != 0 {}
-            iwdg.kr().write(|w| w.key().unlock());
-            // SAFETY: `pr` was read from this register, so it is a valid divider.
-            iwdg.pr().write(|w| unsafe { w.pr().bits(pr) });
-            iwdg.rlr().write(|w| w.rl().set(rlr));
-            iwdg.kr().write(|w| w.key().feed());
-        });
-    }
-
-    /// SysTick as the control tick's trigger in QEMU, its rate measured against TIM5
-    /// first (QEMU models TIM5's count in virtual nanoseconds, but SysTick's clock is
-    /// whatever the emulator makes of the unmodelled RCC).
-    #[cfg(feature = "emulation")]
-    fn start_systick(mut syst: cortex_m::peripheral::SYST, clock: &pac::TIM5) {
-        use cortex_m::peripheral::{SYST, syst::SystClkSource};
-        const FULL: u32 = 0x00FF_FFFF;
-        const WINDOW_US: u32 = 20_000;
-        syst.set_clock_source(SystClkSource::Core);
-        syst.set_reload(FULL);
-        syst.clear_current();
-        syst.enable_counter();
-        let now = || clock.cnt().read().bits();
-        let (t0, c0) = (now(), SYST::get_current());
-        while now().wrapping_sub(t0) < WINDOW_US {}
-        let (t1, c1) = (now(), SYST::get_current());
-        // SysTick counts down; 20 ms stay within its 24 bits below 800 MHz.
-        let cycles = u64::from(c0.wrapping_sub(c1) & FULL);
-        let hz = cycles * 1_000_000 / u64::from(t1.wrapping_sub(t0).max(1));
-        let reload = hz / u64::from(settings::CONTROL_HZ);
-        syst.set_reload(u32::try_from(reload.clamp(2, u64::from(FULL))).unwrap_or(FULL) - 1);
-        syst.clear_current();
-        syst.enable_interrupt();
-    }
-
-    /// TIM2 (32-bit) as the control tick: an update interrupt every 1/CONTROL_HZ, from
-    /// the timer clock `timer_hz` \[Hz\] (84 MHz; 1 GHz in QEMU), no prescaler.
-    fn control_timer(tim: pac::TIM2, timer_hz: u32, rcc: &mut rcc::Rcc) -> pac::TIM2 {
-        use stm32f4xx_hal::rcc::{Enable, Reset};
-        pac::TIM2::enable(rcc);
-        pac::TIM2::reset(rcc);
-        tim.psc().write(|w| w.psc().set(0));
-        tim.arr()
-            .write(|w| w.arr().set(timer_hz / settings::CONTROL_HZ - 1));
-        tim.egr().write(|w| w.ug().set_bit());
-        // The UG event above set UIF: clear it, so the first tick is a full period late.
-        tim.sr().write(|w| w.uif().clear_bit());
-        // In QEMU the timer stays off (see `TickTimer`); SysTick pends its interrupt.
-        if cfg!(not(feature = "emulation")) {
-            tim.dier().write(|w| w.uie().set_bit());
-            tim.cr1().write(|w| w.cen().set_bit());
-        }
-        tim
-    }
-
-    /// TIM5 as a free-running 1 MHz counter over the full 32-bit range (the HAL's
-    /// counters stop one short of 2³², which would break wrapping differences).
-    fn microsecond_clock(tim: pac::TIM5, timer_hz: u32, rcc: &mut rcc::Rcc) -> pac::TIM5 {
-        use stm32f4xx_hal::rcc::{Enable, Reset};
-        pac::TIM5::enable(rcc);
-        pac::TIM5::reset(rcc);
-        let prescaler = timer_hz / 1_000_000 - 1;
-        tim.psc().write(|w| w.psc().set(prescaler as u16));
-        tim.arr().write(|w| w.arr().set(u32::MAX));
-        // Load the prescaler now rather than at the first overflow.
-        tim.egr().write(|w| w.ug().set_bit());
-        tim.cr1().write(|w| w.cen().set_bit());
-        tim
     }
 
     /// Configuration errors end here: logged, outputs never enabled, no control loop.
