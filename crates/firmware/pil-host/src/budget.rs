@@ -100,14 +100,16 @@ fn max_abs_err(
         .fold(0.0, f64::max)
 }
 
-/// The marker overhead of each image, calibrated once.
-struct Overheads<'a> {
+/// What every measurement runs with: the images, the plugin, the work folder, and the
+/// marker overhead of each image, calibrated once.
+struct Runs<'a> {
+    images: &'a Images,
     plugin: &'a Path,
     work: &'a Path,
     known: BTreeMap<PathBuf, u64>,
 }
 
-impl Overheads<'_> {
+impl Runs<'_> {
     fn of(&mut self, board: Board, image: &Path) -> Result<u64, String> {
         if let Some(o) = self.known.get(image) {
             return Ok(*o);
@@ -132,15 +134,16 @@ pub fn run(
         "{:<30} {:>6} {:>9} {:>6}  (instructions per call)",
         "item", "min", "mean", "max"
     );
-    let mut overheads = Overheads {
+    let mut runs = Runs {
+        images,
         plugin,
         work,
         known: BTreeMap::new(),
     };
     let mut tally = Tally::new(&budget, budget_path);
-    let accuracy = replayed_items(images, plugin, work, &mut overheads, &mut tally)?;
-    link_items(images, plugin, work, &mut overheads, &mut tally)?;
-    estimator_items(images, plugin, work, &mut overheads, &mut tally)?;
+    let accuracy = replayed_items(&mut runs, &mut tally)?;
+    link_items(&mut runs, &mut tally)?;
+    estimator_items(&mut runs, &mut tally)?;
     println!(
         "micromath outer loop vs the core's trig over {} reference steps: max |Δw_ref| = {:.3e} rad/s, \
          max |Δẇ_ref| = {:.3e} rad/s²",
@@ -192,26 +195,20 @@ pub fn run(
 
 /// The replayed control steps ([`ITEMS`]), each checked against the host build (the
 /// micromath image against the core's trig, by value); returns that accuracy.
-fn replayed_items(
-    images: &Images,
-    plugin: &Path,
-    work: &Path,
-    overheads: &mut Overheads<'_>,
-    tally: &mut Tally<'_>,
-) -> Result<Accuracy, String> {
+fn replayed_items(runs: &mut Runs<'_>, tally: &mut Tally<'_>) -> Result<Accuracy, String> {
     let mut accuracy = None;
     for item in &ITEMS {
-        let (board, image) = images.get(item.image);
-        let overhead = overheads.of(board, image)?;
+        let (board, image) = runs.images.get(item.image);
+        let overhead = runs.of(board, image)?;
         let p = replay::prepare(item.controller, Source::Reference, item.probe)?;
         let run = replay::run_image(
             board,
             image,
             &p.header,
             &p.inputs,
-            work,
+            runs.work,
             item.name,
-            Some(plugin),
+            Some(runs.plugin),
         )?;
         if item.image == Image::M4Micromath {
             // A different outer loop from the host's (core trig) build: compare values.
@@ -248,17 +245,11 @@ fn replayed_items(
 
 /// The control period with the link on ([`LINK_ITEMS`]), on both images, with the
 /// worst counts as shares of a 1 kHz and a 10 kHz period on the M4F.
-fn link_items(
-    images: &Images,
-    plugin: &Path,
-    work: &Path,
-    overheads: &mut Overheads<'_>,
-    tally: &mut Tally<'_>,
-) -> Result<(), String> {
+fn link_items(runs: &mut Runs<'_>, tally: &mut Tally<'_>) -> Result<(), String> {
     for (image, suffix) in [(Image::M4, "m4f"), (Image::M0, "m0")] {
-        let (board, path) = images.get(image);
-        let overhead = overheads.of(board, path)?;
-        let stats = crate::period::measure(board, path, plugin, overhead, work)?;
+        let (board, path) = runs.images.get(image);
+        let overhead = runs.of(board, path)?;
+        let stats = crate::period::measure(board, path, runs.plugin, overhead, runs.work)?;
         for ((item, stats), kind) in LINK_ITEMS.iter().zip(stats).zip(crate::period::Kind::ALL) {
             let origin = Origin {
                 what: item.what,
@@ -292,19 +283,13 @@ fn print_share(max: u64, cycles: u64, rate: &str) {
 }
 
 /// The speed estimator ([`ESTIMATOR_ITEMS`]), one image run per image.
-fn estimator_items(
-    images: &Images,
-    plugin: &Path,
-    work: &Path,
-    overheads: &mut Overheads<'_>,
-    tally: &mut Tally<'_>,
-) -> Result<(), String> {
+fn estimator_items(runs: &mut Runs<'_>, tally: &mut Tally<'_>) -> Result<(), String> {
     let mut measured: BTreeMap<&Path, Vec<Stats>> = BTreeMap::new();
     for item in &ESTIMATOR_ITEMS {
-        let (board, path) = images.get(item.image);
+        let (board, path) = runs.images.get(item.image);
         if !measured.contains_key(path) {
-            let overhead = overheads.of(board, path)?;
-            let stats = crate::estimator::measure(board, path, plugin, overhead, work)?;
+            let overhead = runs.of(board, path)?;
+            let stats = crate::estimator::measure(board, path, runs.plugin, overhead, runs.work)?;
             measured.insert(path, stats);
         }
         let stats = *measured

@@ -28,16 +28,9 @@ fn host_words(i: usize) -> Result<Vec<[u32; 2]>, String> {
 
 /// Checks the image's records (run number, two words each) against the host's runs.
 fn check(bytes: &[u8]) -> Result<Vec<usize>, String> {
-    if !bytes.len().is_multiple_of(12) {
-        return Err(format!(
-            "estimator output: {} bytes, not whole records",
-            bytes.len()
-        ));
-    }
-    let word = |c: &[u8]| u32::from_le_bytes([c[0], c[1], c[2], c[3]]);
-    let records: Vec<(u32, [u32; 2])> = bytes
-        .chunks_exact(12)
-        .map(|r| (word(&r[0..4]), [word(&r[4..8]), word(&r[8..12])]))
+    let records: Vec<(u32, [u32; 2])> = crate::words::triples(bytes, "estimator")?
+        .into_iter()
+        .map(|[n, a, b]| (n, [a, b]))
         .collect();
     let steps = STEPS as usize;
     if records.len() != RUNS.len() * steps {

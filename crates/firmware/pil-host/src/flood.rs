@@ -85,14 +85,9 @@ fn check(
     stack_max: Option<u32>,
     cases: &mut Cases,
 ) -> Result<(), String> {
-    let Setup {
-        board,
-        image,
-        plugin,
-        work,
-    } = *setup;
+    let (board, work) = (setup.board, setup.work);
     std::fs::create_dir_all(work).map_err(|e| format!("cannot create {}: {e}", work.display()))?;
-    let overhead = calibrate::overhead(board, image, plugin, work)?;
+    let overhead = calibrate::overhead(board, setup.image, setup.plugin, work)?;
     let quiet = schedule::build(false);
     let flood = schedule::build(true);
     let n = schedule::PERIODS;

@@ -37,6 +37,7 @@ mod stack;
 mod stats;
 mod systick;
 mod watchdog;
+mod words;
 
 use board::Board;
 use ndo_smc_sil::controller::Controller;

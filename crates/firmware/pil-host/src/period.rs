@@ -147,20 +147,9 @@ fn check(windows: &[Window]) -> Result<Vec<Kind>, String> {
 }
 
 fn parse(bytes: &[u8]) -> Result<Vec<Window>, String> {
-    if !bytes.len().is_multiple_of(12) {
-        return Err(format!(
-            "period output: {} bytes, not whole records",
-            bytes.len()
-        ));
-    }
-    let word = |c: &[u8]| u32::from_le_bytes([c[0], c[1], c[2], c[3]]);
-    Ok(bytes
-        .chunks_exact(12)
-        .map(|r| Window {
-            kind: word(&r[0..4]),
-            done: word(&r[4..8]),
-            flag: word(&r[8..12]),
-        })
+    Ok(crate::words::triples(bytes, "period")?
+        .into_iter()
+        .map(|[kind, done, flag]| Window { kind, done, flag })
         .collect())
 }
 

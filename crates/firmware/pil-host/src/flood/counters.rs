@@ -2,7 +2,7 @@
 //! schedule promises.
 
 use super::schedule::Expected;
-use ndo_smc_pil_kernel::flood::TRAILER_WORDS;
+use ndo_smc_pil_kernel::flood::{TRAILER_WORDS, trailer};
 
 /// The trailer by name, in `ndo_smc_pil_kernel::flood::trailer` order.
 pub struct Counters {
@@ -23,35 +23,22 @@ pub struct Counters {
 
 impl Counters {
     pub fn of(t: &[u32; TRAILER_WORDS]) -> Self {
-        let [
-            accepted,
-            dropped,
-            refused,
-            queue_full,
-            done,
-            oversize,
-            line,
-            cobs,
-            truncated,
-            checksum,
-            version,
-            payload,
-            non_finite,
-        ] = *t;
+        let w = |i: usize| t.get(i).copied().unwrap_or_default();
+        let drop = |k: usize| w(trailer::DROPS + k);
         Self {
-            accepted,
-            dropped,
-            refused,
-            queue_full,
-            done,
-            oversize,
-            line,
-            cobs,
-            truncated,
-            checksum,
-            version,
-            payload,
-            non_finite,
+            accepted: w(trailer::ACCEPTED),
+            dropped: w(trailer::DROPPED),
+            refused: w(trailer::REFUSED),
+            queue_full: w(trailer::QUEUE_FULL),
+            done: w(trailer::DONE),
+            oversize: drop(0),
+            line: drop(1),
+            cobs: drop(2),
+            truncated: drop(3),
+            checksum: drop(4),
+            version: drop(5),
+            payload: drop(6),
+            non_finite: drop(7),
         }
     }
 
