@@ -45,6 +45,19 @@ const COUNTS_FILE: &str = "../../target/budget/counts.json";
 /// directories).
 pub const PLUGIN: &str = "target/libinsncount.so";
 
+/// The cargo arguments that select the release PIL image for `target` in `target/`.
+pub fn pil_image(target: &str) -> [&str; 7] {
+    [
+        "--target-dir",
+        "target",
+        "--release",
+        "--package",
+        "ndo-smc-pil",
+        "--target",
+        target,
+    ]
+}
+
 /// The release PIL images for both boards (and the M4F one with micromath trig), the
 /// instruction-counting plugin, and the host harness that runs them, built here in
 /// its own step so that its first compile shows cargo's progress (the runs use
@@ -55,16 +68,7 @@ pub fn build_images() -> Vec<Step> {
         .map(|(board, target)| {
             cargo(
                 &format!("firmware: PIL image for {board} ({target}, release)"),
-                &[
-                    "build",
-                    "--target-dir",
-                    "target",
-                    "--release",
-                    "--package",
-                    "ndo-smc-pil",
-                    "--target",
-                    target,
-                ],
+                &[&["build"][..], &pil_image(target)].concat(),
             )
         })
         .collect();

@@ -80,18 +80,11 @@ fn checks() -> Vec<Step> {
         v.push(cargo(
             &format!("firmware: clippy, PIL image for {board} (warnings denied)"),
             &[
-                "clippy",
-                "--target-dir",
-                "target",
-                "--release",
-                "--package",
-                "ndo-smc-pil",
-                "--target",
-                target,
-                "--",
-                "-D",
-                "warnings",
-            ],
+                &["clippy"][..],
+                &firmware::pil_image(target),
+                &["--", "-D", "warnings"],
+            ]
+            .concat(),
         ));
     }
     v.push(cargo(
@@ -124,6 +117,13 @@ const CONTROLLERS: [(&str, &[&str]); 2] = [
 /// f32 on the M4F, Q16.16 on the M0; and the encoders' counts per wheel revolution.
 const ESTIMATED: ([&str; 2], &str) = (["smc_ndo", "smc_ndo_fixed"], "4096");
 
+/// `cmd --board <board> --image <image>`, then `rest`: a `pil-host` command on one board.
+fn on_board<'a>(cmd: &'a str, board: &'a str, image: &'a str, rest: &[&'a str]) -> Vec<&'a str> {
+    let mut v = vec![cmd, "--board", board, "--image", image];
+    v.extend_from_slice(rest);
+    v
+}
+
 /// On each board: the instruction counter's calibration, the replay of the reference
 /// run's controller inputs and of corner-case inputs (bit for bit against the host
 /// build, which is checked against the SIL's own outputs), the lockstep closed loop
@@ -149,35 +149,25 @@ fn qemu_runs() -> Vec<Step> {
         };
         with_controllers(
             &format!("PIL on {board}: reference-run replay bit-identical to the host build"),
-            &[
+            &on_board(
                 "replay",
-                "--board",
                 board,
-                "--image",
                 &image,
-                "--plugin",
-                PLUGIN,
-                "--budget",
-                BUDGET_FILE,
-            ],
+                &["--plugin", PLUGIN, "--budget", BUDGET_FILE],
+            ),
         );
         with_controllers(
             &format!("PIL on {board}: corner-case replay bit-identical to the host build"),
-            &[
+            &on_board(
                 "replay",
-                "--board",
                 board,
-                "--image",
                 &image,
-                "--inputs",
-                "corners",
-                "--budget",
-                BUDGET_FILE,
-            ],
+                &["--inputs", "corners", "--budget", BUDGET_FILE],
+            ),
         );
         with_controllers(
             &format!("PIL on {board}: lockstep closed loop bit-identical to the SIL run"),
-            &["lockstep", "--board", board, "--image", &image],
+            &on_board("lockstep", board, &image, &[]),
         );
         let (estimated, counts) = ESTIMATED;
         let estimated = if board == BOARDS[0].0 {
@@ -189,61 +179,38 @@ fn qemu_runs() -> Vec<Step> {
             &format!(
                 "PIL on {board}: lockstep with the speed estimator on {counts}-count encoders ({estimated}) bit-identical to the SIL run"
             ),
-            &[
-                "lockstep",
-                "--board",
-                board,
-                "--image",
-                &image,
+            &on_board("lockstep", board, &image, &[
                 "--controller",
                 estimated,
                 "--encoder",
                 counts,
-            ],
+            ]),
         ));
         v.push(host(
             &format!("PIL on {board}: instruction counter exact on nop blocks"),
-            &[
-                "calibrate",
-                "--board",
-                board,
-                "--image",
-                &image,
-                "--plugin",
-                PLUGIN,
-            ],
+            &on_board("calibrate", board, &image, &["--plugin", PLUGIN]),
         ));
         v.push(host(
             &format!("PIL on {board}: HardFault exits with failure"),
-            &[
+            &on_board(
                 "run",
-                "--board",
                 board,
-                "--image",
                 &image,
-                "--needle",
-                "HardFault",
-                "--",
-                "fault",
-            ],
+                &["--needle", "HardFault", "--", "fault"],
+            ),
         ));
         v.push(host(
             &format!(
                 "PIL on {board}: UART flood (link receiver, control period) dropped and counted, control period unchanged, within budget"
             ),
-            &[
-                "flood",
-                "--board",
-                board,
-                "--image",
-                &image,
+            &on_board("flood", board, &image, &[
                 "--plugin",
                 PLUGIN,
                 "--budget",
                 BUDGET_FILE,
                 "--record",
                 &faults_record("flood", board),
-            ],
+            ]),
         ));
         if board == BOARDS[0].0 {
             v.push(host(
@@ -302,15 +269,7 @@ fn panic_freedom() -> Vec<Step> {
     let image = format!("target/deliberate-panic/{target}/release/ndo-smc-pil");
     v.push(host(
         &format!("panic handler: a panic on {board} exits with failure"),
-        &[
-            "run",
-            "--board",
-            board,
-            "--image",
-            &image,
-            "--needle",
-            "panicked at",
-        ],
+        &on_board("run", board, &image, &["--needle", "panicked at"]),
     ));
     v
 }

@@ -96,47 +96,32 @@ fn host_steps() -> Vec<Step> {
             ],
         ),
         Step::new("tests", "cargo", &["test", "--workspace"]),
-        Step::new(
+        core_build(
             "core for Cortex-M4F (f32 + fixed point)",
-            "cargo",
-            &[
-                "build",
-                "--package",
-                "ndo-smc",
-                "--target",
-                "thumbv7em-none-eabihf",
-                "--no-default-features",
-                "--features",
-                "fixed-point",
-            ],
+            "thumbv7em-none-eabihf",
+            &["--no-default-features", "--features", "fixed-point"],
         ),
-        Step::new(
+        core_build(
             "core for Cortex-M4F (all features: serde, defmt, micromath)",
-            "cargo",
-            &[
-                "build",
-                "--package",
-                "ndo-smc",
-                "--target",
-                "thumbv7em-none-eabihf",
-                "--all-features",
-            ],
+            "thumbv7em-none-eabihf",
+            &["--all-features"],
         ),
-        Step::new(
+        core_build(
             "core for Cortex-M0+ (fixed point)",
-            "cargo",
-            &[
-                "build",
-                "--package",
-                "ndo-smc",
-                "--target",
-                "thumbv6m-none-eabi",
-                "--no-default-features",
-                "--features",
-                "fixed-point",
-            ],
+            "thumbv6m-none-eabi",
+            &["--no-default-features", "--features", "fixed-point"],
         ),
     ]
+}
+
+/// `cargo build` of the core for a bare-metal `target` with `features` (the cargo flags).
+fn core_build(name: &str, target: &str, features: &[&str]) -> Step {
+    let args = [
+        &["build", "--package", "ndo-smc", "--target", target][..],
+        features,
+    ]
+    .concat();
+    Step::new(name, "cargo", &args)
 }
 
 #[cfg(test)]
