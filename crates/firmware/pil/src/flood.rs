@@ -213,18 +213,18 @@ fn uart_task(
     received: &[u8],
 ) {
     for &byte in received {
-        match receiver.push(byte) {
-            None => {}
+        let incoming = match receiver.push(byte) {
+            None => continue,
             Some(Incoming::Dropped(e)) => {
                 if let Some(n) = counts.drops.get_mut(drop_kind(e)) {
                     *n = n.saturating_add(1);
                 }
+                continue;
             }
-            Some(incoming) => {
-                if requests_out.enqueue(incoming).is_err() {
-                    counts.queue_full = counts.queue_full.saturating_add(1);
-                }
-            }
+            Some(incoming) => incoming,
+        };
+        if requests_out.enqueue(incoming).is_err() {
+            counts.queue_full = counts.queue_full.saturating_add(1);
         }
     }
 }
