@@ -41,6 +41,14 @@ pub struct StepInfo {
     pub k: usize,
 }
 
+/// The terrain of a region index the map gives but the terrain does not define: none.
+static OFF_MAP: TerrainRegion = TerrainRegion {
+    name: String::new(),
+    mu_rr: 0.0,
+    c_v: 0.0,
+    sigma_f: 0.0,
+};
+
 /// A differential-drive robot on terrain, advanced one control period at a time.
 ///
 /// Per period k: `measure()` reads the sensors at the period start, then `step(τ)` picks
@@ -277,11 +285,8 @@ impl Plant {
 
     fn advance(&mut self, drive: Drive) -> StepInfo {
         let region = self.region();
-        let terrain = self
-            .regions
-            .get(region)
-            .cloned()
-            .unwrap_or_else(|| TerrainRegion::frictionless(""));
+        // Borrowed, not cloned: a clone copies the region's name, one allocation a period.
+        let terrain = self.regions.get(region).unwrap_or(&OFF_MAP);
         let n = match self.noise.samples().get(self.k) {
             Some(&n) => n,
             None => self.noise_tail.next(),
