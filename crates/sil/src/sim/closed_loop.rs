@@ -236,8 +236,19 @@ impl<'a> LoopRun<'a> {
     ///
     /// `has_observer` marks the trace's d̂ column as meaningful.
     pub fn new(setup: &'a LoopSetup, has_observer: bool) -> Result<Self, LoopError> {
+        Self::reusing(setup, has_observer, Trace::default())
+    }
+
+    /// [`LoopRun::new`] recording into `trace`'s memory (emptied first): a caller that
+    /// runs many setups of one length allocates the columns once.
+    pub fn reusing(
+        setup: &'a LoopSetup,
+        has_observer: bool,
+        mut trace: Trace,
+    ) -> Result<Self, LoopError> {
         let stepper = LoopStepper::new(setup)?;
-        let trace = Trace::with_capacity(setup.period_s, has_observer, setup.steps)?;
+        trace.reset(setup.period_s, has_observer)?;
+        trace.reserve(setup.steps);
         Ok(Self { stepper, trace })
     }
 
@@ -273,14 +284,35 @@ pub fn simulate_with(
     setup: &LoopSetup,
     law: &mut dyn ControlLaw,
     has_observer: bool,
-    mut tap: impl FnMut(&Observation, &ControlOutput),
+    tap: impl FnMut(&Observation, &ControlOutput),
 ) -> Result<Trace, LoopError> {
-    let mut run = LoopRun::new(setup, has_observer)?;
-    for _ in 0..setup.steps {
+    Ok(run_to_end(LoopRun::new(setup, has_observer)?, law, tap))
+}
+
+/// [`simulate`] recording into `trace`'s memory (see [`LoopRun::reusing`]); the same bits.
+pub fn simulate_reusing(
+    setup: &LoopSetup,
+    law: &mut dyn ControlLaw,
+    has_observer: bool,
+    trace: Trace,
+) -> Result<Trace, LoopError> {
+    Ok(run_to_end(
+        LoopRun::reusing(setup, has_observer, trace)?,
+        law,
+        |_, _| {},
+    ))
+}
+
+fn run_to_end(
+    mut run: LoopRun<'_>,
+    law: &mut dyn ControlLaw,
+    mut tap: impl FnMut(&Observation, &ControlOutput),
+) -> Trace {
+    for _ in 0..run.stepper.setup.steps {
         let (obs, out) = run.step(law);
         tap(&obs, &out);
     }
-    Ok(run.into_trace())
+    run.into_trace()
 }
 
 /// [`simulate_with`] without a tap.

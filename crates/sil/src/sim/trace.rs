@@ -174,6 +174,22 @@ pub const CSV_HEADER: [&str; 30] = [
     "observer",
 ];
 
+/// Runs `$body` with `$c` bound to each column of `$trace` in turn: the one list of the
+/// columns, for every operation that must reach all of them.
+macro_rules! each_column {
+    ($trace:expr, $c:ident => $body:expr) => {
+        each_column!(@ $trace, $c, $body; t x y theta x_r y_r theta_r w w_true w_ref torque
+            torque_unsat s d d_hat region e_x e_y e_theta deviation saturated)
+    };
+    (@ $trace:expr, $c:ident, $body:expr; $($column:ident)*) => {{
+        let trace = &mut *$trace;
+        $({
+            let $c = &mut trace.$column;
+            $body;
+        })*
+    }};
+}
+
 impl Trace {
     /// An empty trace for a run with control period `period_s` \[s\].
     ///
@@ -201,36 +217,24 @@ impl Trace {
         Ok(trace)
     }
 
-    fn reserve(&mut self, n: usize) {
-        for c in [
-            &mut self.t,
-            &mut self.x,
-            &mut self.y,
-            &mut self.theta,
-            &mut self.x_r,
-            &mut self.y_r,
-            &mut self.theta_r,
-            &mut self.e_x,
-            &mut self.e_y,
-            &mut self.e_theta,
-            &mut self.deviation,
-        ] {
-            c.reserve(n);
-        }
-        for c in [
-            &mut self.w,
-            &mut self.w_true,
-            &mut self.w_ref,
-            &mut self.torque,
-            &mut self.torque_unsat,
-            &mut self.s,
-            &mut self.d,
-            &mut self.d_hat,
-        ] {
-            c.reserve(n);
-        }
-        self.region.reserve(n);
-        self.saturated.reserve(n);
+    /// Reuses this trace's memory for a new run with period `period_s` \[s\]: every
+    /// column emptied, its capacity kept, so a run of the same length allocates nothing
+    /// (and touches no fresh pages).
+    ///
+    /// # Errors
+    /// As [`Trace::new`]; the trace is unchanged then.
+    pub fn reset(&mut self, period_s: f64, has_observer: bool) -> Result<(), TraceError> {
+        let empty = Self::new(period_s, has_observer)?;
+        each_column!(self, c => c.clear());
+        self.period_s = empty.period_s;
+        self.has_observer = empty.has_observer;
+        self.rejected = empty.rejected;
+        Ok(())
+    }
+
+    /// Room for `n` more rows in every column.
+    pub fn reserve(&mut self, n: usize) {
+        each_column!(self, c => c.reserve(n));
     }
 
     /// Control period T_s \[s\].

@@ -10,16 +10,17 @@
 use crate::controller::Controller;
 use crate::plan::{Plan, PresetPlan, core_error};
 use crate::scenario::{LawConfig, Scenario, ScenarioError, TuneSection};
-use crate::sim::closed_loop::LoopSetup;
+use crate::sim::closed_loop::{LoopSetup, simulate_reusing};
 use crate::sim::law::LawFactory;
 use crate::sim::path::Trajectory;
+use crate::sim::trace::Trace;
 use crate::verdict::error::VerdictError;
 use crate::verdict::metrics::{Metrics, MetricsConfig};
-use crate::verdict::score::score;
 use ndo_smc::{EstimatorParams, NominalModel};
 use ndo_smc_plant::{NoiseTable, SpeedNoiseConfig, SplitMix64};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
+use std::cell::Cell;
 use std::ops::Range;
 use std::sync::OnceLock;
 
@@ -90,6 +91,12 @@ pub enum Outcome {
     Ran(Metrics),
     /// A core builder rejected the gains: the candidate is infeasible.
     Rejected,
+}
+
+thread_local! {
+    /// Each thread's last evaluation trace, whose memory the next evaluation records
+    /// into: a 40 s trace is ~9 MB, and fresh pages for it cost a fifth of a run.
+    static TRACE: Cell<Trace> = Cell::new(Trace::default());
 }
 
 /// Tuning members whose terrain-noise tables an [`Ensemble`] keeps (0.64 MB each for a
@@ -279,7 +286,21 @@ impl Ensemble {
         let Ok(factory) = built else {
             return Ok(Outcome::Rejected);
         };
-        score(&m.setup, &factory, controller, &self.preset, &self.metrics).map(Outcome::Ran)
+        let trace = simulate_reusing(
+            &m.setup,
+            factory.instantiate().as_mut(),
+            controller.has_observer(),
+            TRACE.take(),
+        )?;
+        let metrics = Metrics::compute(&trace, &self.metrics);
+        TRACE.set(trace);
+        metrics
+            .map(Outcome::Ran)
+            .map_err(|source| VerdictError::Metrics {
+                preset: self.preset.clone(),
+                controller,
+                source,
+            })
     }
 
     /// Why the core rejects `law`, or `None` when it builds (for messages).
