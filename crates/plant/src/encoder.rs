@@ -25,6 +25,21 @@ pub struct EdgeCapture {
     pub now: u32,
 }
 
+/// How the wheels moved over one control period: what the sensors update from.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct PeriodMotion {
+    /// The period's index k.
+    pub(crate) k: usize,
+    /// Wheel angles at its start [rad].
+    pub(crate) start: [f64; 2],
+    /// Wheel angles at its end [rad].
+    pub(crate) end: [f64; 2],
+    /// Wheel speeds at its start and at its end [rad/s].
+    pub(crate) w: ([f64; 2], [f64; 2]),
+    /// Its length T_s [s].
+    pub(crate) period_s: f64,
+}
+
 /// One encoder pair (right, left) and its capture timer.
 #[derive(Debug, Clone)]
 pub(crate) struct Encoders {
@@ -122,16 +137,15 @@ impl Encoders {
         libm::floor(periods * self.ticks_per_period + 1e-6) as u64
     }
 
-    /// Period `k` ended: wheel angles went from `start` to `end` [rad] with speeds `w0`,
-    /// `w1` [rad/s] at its ends, over `period_s` [s]. Latches the last count change.
-    pub(crate) fn end_period(
-        &mut self,
-        k: usize,
-        start: [f64; 2],
-        end: [f64; 2],
-        w: ([f64; 2], [f64; 2]),
-        period_s: f64,
-    ) {
+    /// Period `motion.k` ended (see [`PeriodMotion`]): latches the last count change.
+    pub(crate) fn end_period(&mut self, motion: &PeriodMotion) {
+        let PeriodMotion {
+            k,
+            start,
+            end,
+            w,
+            period_s,
+        } = *motion;
         for i in 0..2 {
             let (n0, n1) = (self.count(i, start[i]), self.count(i, end[i]));
             if n0 == n1 {
@@ -226,7 +240,13 @@ mod tests {
         // 1000 counts/rev, 2.5 counts per period: edge into count 2 at 0.8 periods.
         let w = 2.5 * TAU / 1000.0 / 1e-3;
         let a = |periods: f64| periods * 2.5 * TAU / 1000.0;
-        e.end_period(0, [a(0.0); 2], [a(1.0); 2], ([w; 2], [w; 2]), 1e-3);
+        e.end_period(&PeriodMotion {
+            k: 0,
+            start: [a(0.0); 2],
+            end: [a(1.0); 2],
+            w: ([w; 2], [w; 2]),
+            period_s: 1e-3,
+        });
         let times = |last: u32, now| EdgeCapture {
             last_edge: [last; 2],
             now,
@@ -234,7 +254,13 @@ mod tests {
         assert_eq!(e.times(1), times(800, 1000));
         // Backwards: from 2.5 to 0 counts, the last edge (out of count 1) at 1.5/2.5.
         let mut e = Encoders::new(1000, 0.0, 1_000_000, 1e-3, 7);
-        e.end_period(3, [a(1.0); 2], [a(0.0); 2], ([-w; 2], [-w; 2]), 1e-3);
+        e.end_period(&PeriodMotion {
+            k: 3,
+            start: [a(1.0); 2],
+            end: [a(0.0); 2],
+            w: ([-w; 2], [-w; 2]),
+            period_s: 1e-3,
+        });
         assert_eq!(e.times(4), times(3600, 4000));
     }
 }

@@ -54,7 +54,8 @@ fn preset_and_overrides() {
 
 #[test]
 fn every_section_round_trips_through_toml() {
-    let toml = r#"
+    let toml = format!(
+        r#"
         seed = 7
         [robot]
         com_offset = 0.01
@@ -65,23 +66,15 @@ fn every_section_round_trips_through_toml() {
         seed = 3
         [motor]
         gear_ratio = 30.0
-        [[terrain.regions]]
-        name = "a"
-        mu_rr = 0.1
-        c_v = 0.0
-        sigma_f = 1.0
-        [[terrain.regions]]
-        name = "b"
-        mu_rr = 0.0
-        c_v = 0.0
-        sigma_f = 0.0
+        {TWO_REGIONS}
         [terrain.map.grid]
         origin = [0.0, 0.0]
         cell_size = [1.0, 1.0]
         cells = [[0, 1], [1, 0]]
         outside = 1
-    "#;
-    let config = PlantConfig::from_toml_str(toml).unwrap();
+    "#
+    );
+    let config = PlantConfig::from_toml_str(&toml).unwrap();
     assert_eq!(config.seed, 7);
     assert_eq!(config.motor.as_ref().unwrap().gear_ratio, 30.0);
     assert_eq!(config.motor.as_ref().unwrap().resistance, 1.0);
