@@ -9,6 +9,22 @@ use crate::scenario::{ReferencePoint, ReferenceSection, ScenarioError};
 /// Sub-steps per spline piece for the arc length and the time profile.
 const STEPS_PER_PIECE: usize = 64;
 
+/// One piece of a [`Cubic`] at a point: the values both evaluations start from.
+struct Piece {
+    /// y at the piece's first knot.
+    y0: f64,
+    /// Knot spacing.
+    h: f64,
+    /// Position within the piece, in [0, h].
+    tau: f64,
+    /// Second derivative at the piece's first knot.
+    m0: f64,
+    /// Second derivative at its second knot.
+    m1: f64,
+    /// First derivative at the piece's first knot.
+    b: f64,
+}
+
 /// A natural cubic spline y(u) through (u_i, y_i): second derivatives m_i, m_0 = m_n = 0.
 #[derive(Debug, Clone)]
 struct Cubic {
@@ -49,14 +65,29 @@ impl Cubic {
         }
     }
 
-    /// (y', y'', y''') at `u` (clamped to the knots' range).
-    fn derivatives(&self, u: f64) -> [f64; 3] {
+    /// The cubic piece `u` falls in (clamped to the knots' range), `u` within it.
+    fn piece(&self, u: f64) -> Piece {
         let n = self.u.len() - 1;
         let i = self.u.partition_point(|&k| k <= u).clamp(1, n) - 1;
         let h = self.u[i + 1] - self.u[i];
         let tau = (u - self.u[i]).clamp(0.0, h);
         let (m0, m1) = (self.m[i], self.m[i + 1]);
         let b = (self.y[i + 1] - self.y[i]) / h - h * (2.0 * m0 + m1) / 6.0;
+        Piece {
+            y0: self.y[i],
+            h,
+            tau,
+            m0,
+            m1,
+            b,
+        }
+    }
+
+    /// (y', y'', y''') at `u` (clamped to the knots' range).
+    fn derivatives(&self, u: f64) -> [f64; 3] {
+        let Piece {
+            h, tau, m0, m1, b, ..
+        } = self.piece(u);
         [
             b + m0 * tau + (m1 - m0) / (2.0 * h) * tau * tau,
             m0 + (m1 - m0) / h * tau,
@@ -66,13 +97,15 @@ impl Cubic {
 
     /// y(u).
     fn value(&self, u: f64) -> f64 {
-        let n = self.u.len() - 1;
-        let i = self.u.partition_point(|&k| k <= u).clamp(1, n) - 1;
-        let h = self.u[i + 1] - self.u[i];
-        let tau = (u - self.u[i]).clamp(0.0, h);
-        let (m0, m1) = (self.m[i], self.m[i + 1]);
-        let b = (self.y[i + 1] - self.y[i]) / h - h * (2.0 * m0 + m1) / 6.0;
-        self.y[i] + b * tau + m0 / 2.0 * tau * tau + (m1 - m0) / (6.0 * h) * tau * tau * tau
+        let Piece {
+            y0,
+            h,
+            tau,
+            m0,
+            m1,
+            b,
+        } = self.piece(u);
+        y0 + b * tau + m0 / 2.0 * tau * tau + (m1 - m0) / (6.0 * h) * tau * tau * tau
     }
 }
 
