@@ -55,11 +55,58 @@ enum Kind {
     Course(course::Course),
     Spline(spline::Spline),
     Table(table::Table),
+    Sampled(Sampled),
+}
+
+/// A path's points at t = k·T_s, k = 0, 1, …, computed once: a run reads them instead of
+/// evaluating the path (and its trigonometry) every period.
+struct Sampled {
+    path: Trajectory,
+    period_s: f64,
+    points: Vec<ReferencePoint>,
+}
+
+impl std::fmt::Debug for Sampled {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Sampled")
+            .field("path", &self.path)
+            .field("period_s", &self.period_s)
+            .field("points", &self.points.len())
+            .finish()
+    }
+}
+
+impl Sampled {
+    /// The stored point when `t` is exactly k·T_s of a stored k (the same bits the
+    /// path gives there, as it was computed at that very t), else the path's own.
+    fn at(&self, t: f64) -> ReferencePoint {
+        let k = libm::round(t / self.period_s);
+        #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)] // checked below
+        let stored = (k >= 0.0)
+            .then(|| k as usize)
+            .filter(|&i| i as f64 * self.period_s == t)
+            .and_then(|i| self.points.get(i));
+        match stored {
+            Some(p) => *p,
+            None => self.path.at(t),
+        }
+    }
 }
 
 /// A built reference path; cheap to clone (shared).
-#[derive(Debug, Clone)]
+#[derive(Clone)]
 pub struct Trajectory(Arc<Kind>);
+
+impl std::fmt::Debug for Trajectory {
+    /// The path as built; a sampled path prints as the path it samples (the samples are
+    /// a cache, not a different path: fingerprints stay the same).
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match &*self.0 {
+            Kind::Sampled(s) => s.path.fmt(f),
+            kind => f.debug_tuple("Trajectory").field(kind).finish(),
+        }
+    }
+}
 
 impl PartialEq for Trajectory {
     /// The same built path (clones of one another).
@@ -111,7 +158,24 @@ impl Trajectory {
             Kind::Course(c) => c.at(t),
             Kind::Spline(s) => s.at(t),
             Kind::Table(s) => s.at(t),
+            Kind::Sampled(s) => s.at(t),
         }
+    }
+
+    /// This path with its points at t = k·`period_s` \[s\], k < `steps`, computed now:
+    /// the same points at every t, read from memory at those (for paths run many times,
+    /// as a tuning ensemble's).
+    pub fn sampled(&self, period_s: f64, steps: usize) -> Self {
+        let path = match &*self.0 {
+            Kind::Sampled(s) => s.path.clone(),
+            _ => self.clone(),
+        };
+        let points = (0..steps).map(|k| path.at(k as f64 * period_s)).collect();
+        Self(Arc::new(Kind::Sampled(Sampled {
+            path,
+            period_s,
+            points,
+        })))
     }
 
     /// How long the path takes \[s\]; `None` for a closed path that repeats forever.
@@ -121,6 +185,7 @@ impl Trajectory {
             Kind::Course(c) => Some(c.duration_s()),
             Kind::Spline(s) => Some(s.duration_s()),
             Kind::Table(s) => Some(s.duration_s()),
+            Kind::Sampled(s) => s.path.duration_s(),
         }
     }
 }

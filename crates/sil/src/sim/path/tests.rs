@@ -249,3 +249,31 @@ fn reference_circle_matches_spec_4() {
     );
     assert_eq!((cw.theta, cw.v), (-std::f64::consts::FRAC_PI_2, 0.8));
 }
+
+#[test]
+fn a_sampled_path_gives_the_paths_bits_at_every_time() {
+    let period_s = 1e-3;
+    for s in [section(PathKind::Circle), lemniscate()] {
+        let path = Trajectory::new(&s, None).unwrap();
+        let sampled = path.sampled(period_s, 500);
+        // The stored times, times past the samples, between them and before the start.
+        let times =
+            (0..600)
+                .map(|k| k as f64 * period_s)
+                .chain([0.25e-3, 0.1 + 1e-12, -1e-3, f64::NAN]);
+        for t in times {
+            let (a, b) = (path.at(t), sampled.at(t));
+            let bits = |p: ReferencePoint| {
+                [p.x, p.y, p.theta, p.v, p.omega, p.v_dot, p.omega_dot].map(f64::to_bits)
+            };
+            assert_eq!(bits(a), bits(b), "{:?} at t = {t}", s.kind);
+        }
+        assert_eq!(format!("{sampled:?}"), format!("{path:?}"));
+        assert_eq!(sampled.duration_s(), path.duration_s());
+        // Sampling a sampled path samples the path itself again.
+        assert_eq!(
+            format!("{:?}", sampled.sampled(period_s, 10)),
+            format!("{path:?}")
+        );
+    }
+}
