@@ -11,6 +11,7 @@ mod noise;
 mod plant;
 mod robot;
 mod sensor;
+mod speed_noise;
 mod terrain;
 pub mod toml_source;
 
@@ -26,4 +27,5 @@ pub use sensor::{
     DEFAULT_EDGE_ERROR, DEFAULT_TIMER_HZ, EncoderConfig, MAX_EDGE_ERROR, SensorConfig,
     SpeedNoiseConfig,
 };
+pub use speed_noise::SpeedNoiseTable;
 pub use terrain::{COULOMB_SMOOTHING_SPEED, GRAVITY, TerrainConfig, TerrainRegion};

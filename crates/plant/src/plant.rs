@@ -2,13 +2,14 @@
 
 use crate::config::PlantConfig;
 use crate::dynamics::{Drive, Dynamics, Held, State, Symmetric2};
-use crate::encoder::EdgeCapture;
+use crate::encoder::{EdgeCapture, PeriodMotion};
 use crate::error::{ConfigError, finite, non_negative, positive};
 use crate::map::RegionMap;
 use crate::motor::Motor;
 use crate::noise::{NoiseTable, TerrainNoise};
 use crate::robot::RobotConfig;
 use crate::sensor::Sensor;
+use crate::speed_noise::SpeedNoiseTable;
 use crate::terrain::TerrainRegion;
 use serde::{Deserialize, Serialize};
 
@@ -136,6 +137,13 @@ impl Plant {
             motor: config.motor.as_ref().map(Motor::new),
             voltage_motor: Motor::new(&config.motor.clone().unwrap_or_default()),
         })
+    }
+
+    /// Reads the wheel-speed noise from `table` (the same bits as drawing it) when the
+    /// table was made for this plant's `sensor.speed_noise` and covers the periods run
+    /// so far; otherwise the noise is drawn as before. Returns whether the table is read.
+    pub fn use_speed_noise_table(&mut self, table: &SpeedNoiseTable) -> bool {
+        self.sensor.use_speed_noise_table(table)
     }
 
     /// Splits each period into `substeps` RK4 steps (≥ 1) with the same held inputs:
@@ -328,9 +336,13 @@ impl Plant {
             w: [s[3], s[4]],
         };
         self.angles = [s[5], s[6]];
-        let (k, period) = (self.k, self.period);
-        self.sensor
-            .end_period(k, start_angles, self.angles, (w, self.state.w), period);
+        self.sensor.end_period(&PeriodMotion {
+            k: self.k,
+            start: start_angles,
+            end: self.angles,
+            w: (w, self.state.w),
+            period_s: self.period,
+        });
         let k = self.k;
         self.k += 1;
         StepInfo {

@@ -1,8 +1,8 @@
 //! Wheel-speed sensors: ideal, quadrature encoders, and optional white speed noise.
 
-use crate::encoder::{EdgeCapture, Encoders};
+use crate::encoder::{EdgeCapture, Encoders, PeriodMotion};
 use crate::error::{ConfigError, join, non_negative};
-use crate::noise::SplitMix64;
+use crate::speed_noise::{SpeedNoise, SpeedNoiseTable};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::TAU;
 
@@ -107,7 +107,8 @@ pub(crate) struct Sensor {
     count_speed: f64,
     /// Encoder counts at the start of the previous period.
     previous_counts: [f64; 2],
-    noise: Option<(SplitMix64, f64)>,
+    /// The white speed noise, when configured.
+    noise: Option<SpeedNoise>,
     /// The noise of the current period, drawn once so that repeated reads agree.
     current_noise: [f64; 2],
 }
@@ -129,10 +130,7 @@ impl Sensor {
             encoders,
             count_speed,
             previous_counts: [0.0; 2],
-            noise: config
-                .speed_noise
-                .as_ref()
-                .map(|n| (SplitMix64::new(n.seed), n.std_dev)),
+            noise: config.speed_noise.as_ref().map(SpeedNoise::new),
             current_noise: [0.0; 2],
         };
         sensor.previous_counts = sensor.counts(angles);
@@ -149,26 +147,23 @@ impl Sensor {
     }
 
     fn draw_noise(&mut self) {
-        if let Some((rng, std_dev)) = &mut self.noise {
-            let std_dev = *std_dev;
-            self.current_noise = rng.normal_pair().map(|g| std_dev * g);
+        if let Some(noise) = &mut self.noise {
+            self.current_noise = noise.next();
         }
     }
 
-    /// Called when period `k` ends: remembers the counts at its start, latches the edge
-    /// times of the wheels' move from `start` to `end` [rad] at speeds `w` (start, end)
-    /// [rad/s] over `period_s` [s], draws new noise.
-    pub(crate) fn end_period(
-        &mut self,
-        k: usize,
-        start: [f64; 2],
-        end: [f64; 2],
-        w: ([f64; 2], [f64; 2]),
-        period_s: f64,
-    ) {
-        self.previous_counts = self.counts(start);
+    /// Reads the speed noise from `table` from now on, when it was made for this
+    /// sensor's noise (see [`SpeedNoise::use_table`]); whether it does.
+    pub(crate) fn use_speed_noise_table(&mut self, table: &SpeedNoiseTable) -> bool {
+        self.noise.as_mut().is_some_and(|n| n.use_table(table))
+    }
+
+    /// Called when period `motion.k` ends: remembers the counts at its start, latches
+    /// the encoders' edge times of the move, draws new noise.
+    pub(crate) fn end_period(&mut self, motion: &PeriodMotion) {
+        self.previous_counts = self.counts(motion.start);
         if let Some(e) = &mut self.encoders {
-            e.end_period(k, start, end, w, period_s);
+            e.end_period(motion);
         }
         self.draw_noise();
     }

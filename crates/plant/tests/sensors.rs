@@ -2,7 +2,7 @@
 
 use ndo_smc_plant::{
     EncoderConfig, Plant, PlantConfig, RobotConfig, RobotState, SensorConfig, SpeedNoiseConfig,
-    TerrainConfig,
+    SpeedNoiseTable, TerrainConfig,
 };
 use std::f64::consts::TAU;
 
@@ -178,4 +178,47 @@ fn edge_times_follow_the_wheel_within_a_tick() {
         }
         plant.step([0.0, 0.0]);
     }
+}
+
+/// The readings of `periods` periods of a plant with white speed noise `noise`, reading
+/// it from `table` when given one (`used`: whether the plant took the table).
+fn noisy_readings(
+    noise: &SpeedNoiseConfig,
+    table: Option<&SpeedNoiseTable>,
+    used: bool,
+    periods: usize,
+) -> Vec<[u64; 2]> {
+    let sensor = SensorConfig {
+        encoder: None,
+        speed_noise: Some(noise.clone()),
+    };
+    let mut plant = Plant::new(&config(sensor), T_S, periods, moving([4.0, -1.0])).unwrap();
+    if let Some(t) = table {
+        assert_eq!(plant.use_speed_noise_table(t), used);
+    }
+    (0..periods)
+        .map(|_| {
+            let w = plant.measure().map(f64::to_bits);
+            plant.step([0.3, -0.2]);
+            w
+        })
+        .collect()
+}
+
+#[test]
+fn a_speed_noise_table_gives_the_drawn_noise_bit_for_bit() {
+    let noise = SpeedNoiseConfig {
+        std_dev: 0.05,
+        seed: 11,
+    };
+    let drawn = noisy_readings(&noise, None, false, 300);
+    // Shorter than the run: the stream goes on after the table.
+    let table = SpeedNoiseTable::new(&noise, 120);
+    assert_eq!(table.len(), 120);
+    assert_eq!(noisy_readings(&noise, Some(&table), true, 300), drawn);
+    // A table of another stream is not read.
+    let other = SpeedNoiseConfig { seed: 12, ..noise };
+    let foreign = SpeedNoiseTable::new(&other, 300);
+    assert_eq!(noisy_readings(&noise, Some(&foreign), false, 300), drawn);
+    assert_ne!(noisy_readings(&other, None, false, 300), drawn);
 }

@@ -231,6 +231,7 @@ impl Plan {
                     steps,
                     reference: reference.clone(),
                     initial,
+                    speed_noise: None,
                 },
                 model,
                 laws,

@@ -13,7 +13,7 @@ use crate::scenario::ReferencePoint;
 use crate::sim::law::{ControlLaw, ControlOutput, Observation};
 use crate::sim::trace::{Trace, TraceError, TraceRow};
 use ndo_smc::{EdgeTimes, InputFault, Pose, ReferenceState, Wheels};
-use ndo_smc_plant::{ConfigError, NoiseTable, Plant, PlantConfig, RobotState};
+use ndo_smc_plant::{ConfigError, NoiseTable, Plant, PlantConfig, RobotState, SpeedNoiseTable};
 
 /// Everything that defines one closed-loop run apart from the controller.
 #[derive(Debug, Clone)]
@@ -30,6 +30,9 @@ pub struct LoopSetup {
     pub reference: Trajectory,
     /// X₀.
     pub initial: RobotState,
+    /// The wheel-speed noise precomputed: a cache, read only when made for
+    /// `plant.sensor.speed_noise` (the same bits as drawing it); `None` draws it.
+    pub speed_noise: Option<SpeedNoiseTable>,
 }
 
 /// Why a run could not start (the loop itself cannot fail).
@@ -137,12 +140,16 @@ pub struct LoopStepper<'a> {
 impl<'a> LoopStepper<'a> {
     /// A run at k = 0 (X₀).
     pub fn new(setup: &'a LoopSetup) -> Result<Self, LoopError> {
-        let plant = Plant::with_noise(
+        let mut plant = Plant::with_noise(
             &setup.plant,
             setup.period_s,
             setup.noise.clone(),
             setup.initial,
         )?;
+        if let Some(table) = &setup.speed_noise {
+            // A table made for other noise is not read: the plant draws its own.
+            plant.use_speed_noise_table(table);
+        }
         Ok(Self {
             setup,
             plant,

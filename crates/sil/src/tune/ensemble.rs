@@ -17,7 +17,7 @@ use crate::sim::trace::Trace;
 use crate::verdict::error::VerdictError;
 use crate::verdict::metrics::{Metrics, MetricsConfig};
 use ndo_smc::{EstimatorParams, NominalModel};
-use ndo_smc_plant::{NoiseTable, SpeedNoiseConfig, SplitMix64};
+use ndo_smc_plant::{NoiseTable, SpeedNoiseConfig, SpeedNoiseTable, SplitMix64};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::cell::Cell;
@@ -99,9 +99,17 @@ thread_local! {
     static TRACE: Cell<Trace> = Cell::new(Trace::default());
 }
 
-/// Tuning members whose terrain-noise tables an [`Ensemble`] keeps (0.64 MB each for a
-/// 40 s run at 1 kHz: at most 82 MB); the held-out members, each run once, keep none.
+/// Tuning members whose noise tables an [`Ensemble`] keeps (terrain and wheel-speed
+/// noise, 1.28 MB for a 40 s run at 1 kHz: at most 164 MB); the held-out members, each
+/// run once, keep none.
 pub const CACHED_TABLES: usize = 128;
+
+/// A member's noise, computed once: the terrain's, and the wheel-speed sensor's if any.
+#[derive(Debug, Clone)]
+struct MemberTables {
+    terrain: NoiseTable,
+    speed: Option<SpeedNoiseTable>,
+}
 
 /// A `[tune]` ensemble: what every member shares, each member built from its draw when
 /// it is run and dropped once scored, so memory does not grow with the number of members.
@@ -117,10 +125,11 @@ pub struct Ensemble {
     paths: Vec<PresetPlan>,
     /// Tuning members, then held-out members.
     len: usize,
-    /// The terrain-noise tables of the first [`CACHED_TABLES`] tuning members, made at
-    /// their first run: a search runs each of them once per candidate, and the table is
-    /// the one part of a member that costs time to build (~12 % of a 40 s evaluation).
-    tables: Vec<OnceLock<NoiseTable>>,
+    /// The noise tables of the first [`CACHED_TABLES`] tuning members, made at their
+    /// first run: a search runs each of them once per candidate, and the terrain table is
+    /// the one part of a member that costs time to build (~12 % of a 40 s evaluation);
+    /// the speed-noise table saves drawing that noise in every run.
+    tables: Vec<OnceLock<MemberTables>>,
     /// Number of tuning members (the first ones).
     pub tuning: usize,
     /// The metrics' windows; Φ = 0.1 rad/s for `t_conv` whatever the candidate's Φ.
@@ -161,9 +170,12 @@ impl Ensemble {
                 }
                 e
             })?;
-            let Some(p) = plan.presets.into_iter().next() else {
+            let Some(mut p) = plan.presets.into_iter().next() else {
                 return Err(ScenarioError::new("tune.preset", "no preset to tune on"));
             };
+            // Every member on this path reads the same reference points: computed once.
+            let setup = &mut p.setup;
+            setup.reference = setup.reference.sampled(setup.period_s, setup.steps);
             plans.push(p);
         }
         let tuning = section.tuning_members;
@@ -208,17 +220,25 @@ impl Ensemble {
         let p = self.paths.get(d.path)?;
         let mut setup = p.setup.clone();
         setup.plant.seed = d.terrain_seed;
-        let table = || NoiseTable::new(d.terrain_seed, setup.period_s, setup.steps);
-        setup.noise = match self.tables.get(index) {
-            Some(cached) => cached.get_or_init(table).clone(),
-            None => table(),
-        };
         setup.plant.robot.mass_factor = d.mass_factor;
         setup.plant.robot.inertia_factor = d.inertia_factor;
-        setup.plant.sensor.speed_noise = (d.noise_std_dev > 0.0).then_some(SpeedNoiseConfig {
+        let speed_noise = (d.noise_std_dev > 0.0).then_some(SpeedNoiseConfig {
             std_dev: d.noise_std_dev,
             seed: d.sensor_seed,
         });
+        let tables = || MemberTables {
+            terrain: NoiseTable::new(d.terrain_seed, setup.period_s, setup.steps),
+            speed: speed_noise
+                .as_ref()
+                .map(|n| SpeedNoiseTable::new(n, setup.steps)),
+        };
+        let MemberTables { terrain, speed } = match self.tables.get(index) {
+            Some(cached) => cached.get_or_init(tables).clone(),
+            None => tables(),
+        };
+        setup.noise = terrain;
+        setup.speed_noise = speed;
+        setup.plant.sensor.speed_noise = speed_noise;
         Some(Member {
             draw: d,
             setup,

@@ -33,6 +33,7 @@ fn frictionless_setup(steps: usize) -> LoopSetup {
         steps,
         reference: crate::sim::path::Trajectory::new(&s.reference, None).unwrap(),
         initial: s.initial.unwrap().robot_state(),
+        speed_noise: None,
     }
 }
 
