@@ -83,8 +83,8 @@ impl Sampled {
         let k = libm::round(t / self.period_s);
         #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)] // checked below
         let stored = (k >= 0.0)
-            .then(|| k as usize)
-            .filter(|&i| i as f64 * self.period_s == t)
+            .then_some(k as usize)
+            .filter(|&i| (i as f64 * self.period_s).to_bits() == t.to_bits())
             .and_then(|i| self.points.get(i));
         match stored {
             Some(p) => *p,

@@ -257,10 +257,13 @@ fn a_sampled_path_gives_the_paths_bits_at_every_time() {
         let path = Trajectory::new(&s, None).unwrap();
         let sampled = path.sampled(period_s, 500);
         // The stored times, times past the samples, between them and before the start.
-        let times =
-            (0..600)
-                .map(|k| k as f64 * period_s)
-                .chain([0.25e-3, 0.1 + 1e-12, -1e-3, f64::NAN]);
+        let times = (0..600).map(|k| k as f64 * period_s).chain([
+            0.25e-3,
+            0.1 + 1e-12,
+            -1e-3,
+            -0.0,
+            f64::NAN,
+        ]);
         for t in times {
             let (a, b) = (path.at(t), sampled.at(t));
             let bits = |p: ReferencePoint| {
