@@ -13,7 +13,7 @@ use crate::scenario::ReferencePoint;
 use crate::sim::law::{ControlLaw, ControlOutput, Observation};
 use crate::sim::trace::{Trace, TraceError, TraceRow};
 use ndo_smc::{EdgeTimes, InputFault, Pose, ReferenceState, Wheels};
-use ndo_smc_plant::{ConfigError, NoiseTable, Plant, PlantConfig, RobotState};
+use ndo_smc_plant::{ConfigError, NoiseTable, Plant, PlantConfig, RobotState, SpeedNoiseTable};
 
 /// Everything that defines one closed-loop run apart from the controller.
 #[derive(Debug, Clone)]
@@ -30,6 +30,9 @@ pub struct LoopSetup {
     pub reference: Trajectory,
     /// X₀.
     pub initial: RobotState,
+    /// The wheel-speed noise precomputed: a cache, read only when made for
+    /// `plant.sensor.speed_noise` (the same bits as drawing it); `None` draws it.
+    pub speed_noise: Option<SpeedNoiseTable>,
 }
 
 /// Why a run could not start (the loop itself cannot fail).
@@ -137,12 +140,16 @@ pub struct LoopStepper<'a> {
 impl<'a> LoopStepper<'a> {
     /// A run at k = 0 (X₀).
     pub fn new(setup: &'a LoopSetup) -> Result<Self, LoopError> {
-        let plant = Plant::with_noise(
+        let mut plant = Plant::with_noise(
             &setup.plant,
             setup.period_s,
             setup.noise.clone(),
             setup.initial,
         )?;
+        if let Some(table) = &setup.speed_noise {
+            // A table made for other noise is not read: the plant draws its own.
+            plant.use_speed_noise_table(table);
+        }
         Ok(Self {
             setup,
             plant,
@@ -236,8 +243,19 @@ impl<'a> LoopRun<'a> {
     ///
     /// `has_observer` marks the trace's d̂ column as meaningful.
     pub fn new(setup: &'a LoopSetup, has_observer: bool) -> Result<Self, LoopError> {
+        Self::reusing(setup, has_observer, Trace::default())
+    }
+
+    /// [`LoopRun::new`] recording into `trace`'s memory (emptied first): a caller that
+    /// runs many setups of one length allocates the columns once.
+    pub fn reusing(
+        setup: &'a LoopSetup,
+        has_observer: bool,
+        mut trace: Trace,
+    ) -> Result<Self, LoopError> {
         let stepper = LoopStepper::new(setup)?;
-        let trace = Trace::with_capacity(setup.period_s, has_observer, setup.steps)?;
+        trace.reset(setup.period_s, has_observer)?;
+        trace.reserve(setup.steps);
         Ok(Self { stepper, trace })
     }
 
@@ -273,14 +291,35 @@ pub fn simulate_with(
     setup: &LoopSetup,
     law: &mut dyn ControlLaw,
     has_observer: bool,
-    mut tap: impl FnMut(&Observation, &ControlOutput),
+    tap: impl FnMut(&Observation, &ControlOutput),
 ) -> Result<Trace, LoopError> {
-    let mut run = LoopRun::new(setup, has_observer)?;
-    for _ in 0..setup.steps {
+    Ok(run_to_end(LoopRun::new(setup, has_observer)?, law, tap))
+}
+
+/// [`simulate`] recording into `trace`'s memory (see [`LoopRun::reusing`]); the same bits.
+pub fn simulate_reusing(
+    setup: &LoopSetup,
+    law: &mut dyn ControlLaw,
+    has_observer: bool,
+    trace: Trace,
+) -> Result<Trace, LoopError> {
+    Ok(run_to_end(
+        LoopRun::reusing(setup, has_observer, trace)?,
+        law,
+        |_, _| {},
+    ))
+}
+
+fn run_to_end(
+    mut run: LoopRun<'_>,
+    law: &mut dyn ControlLaw,
+    mut tap: impl FnMut(&Observation, &ControlOutput),
+) -> Trace {
+    for _ in 0..run.stepper.setup.steps {
         let (obs, out) = run.step(law);
         tap(&obs, &out);
     }
-    Ok(run.into_trace())
+    run.into_trace()
 }
 
 /// [`simulate_with`] without a tap.
