@@ -15,10 +15,10 @@
 pub mod gains;
 pub mod markdown;
 
-use crate::batch::{self, Fingerprint, FingerprintBuilder, MergeError, Part, PartError, Shard};
+use crate::batch::{self, BatchError, Fingerprint, FingerprintBuilder, Items, Job, Shard};
 use crate::controller::Controller;
-use crate::output::{OutputError, write_atomic};
-use crate::scenario::{LawConfig, Scenario, ScenarioError, TuneSection};
+use crate::output::write_atomic;
+use crate::scenario::{LawConfig, Scenario, TuneSection};
 use crate::tune::cost::{self, Constraints, Violation};
 use crate::tune::ensemble::{Draw, Ensemble, Outcome, draw};
 use crate::tune::space::gains_table;
@@ -167,41 +167,9 @@ pub struct SetSummary {
     pub reasons: cost::Reasons,
 }
 
-/// An evaluation that cannot run, be written or be merged.
-#[derive(Debug, thiserror::Error)]
-pub enum EvaluateError {
-    /// The scenario, its `[tune]` section or the gains file is invalid.
-    #[error(transparent)]
-    Scenario(#[from] ScenarioError),
-    /// A run could not be made or scored.
-    #[error(transparent)]
-    Verdict(#[from] VerdictError),
-    /// A part file cannot be written or read.
-    #[error(transparent)]
-    Part(#[from] PartError),
-    /// The parts do not make one whole evaluation.
-    #[error(transparent)]
-    Merge(#[from] MergeError),
-    /// An output file cannot be written.
-    #[error(transparent)]
-    Output(#[from] OutputError),
-    /// Formatting evaluation.json failed.
-    #[error("evaluation.json: {0}")]
-    Json(#[from] serde_json::Error),
-}
-
-/// What an evaluate (or merge) command wrote.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Written {
-    /// The files, in the order written.
-    pub files: Vec<PathBuf>,
-    /// The members this command ran or merged (ensemble indices).
-    pub members: Range<usize>,
-    /// Members selected in the whole evaluation.
-    pub total: usize,
-    /// The per-set summary (empty for a shard).
-    pub sets: Vec<SetSummary>,
-}
+/// What an evaluate (or merge) command wrote: the members run or merged (ensemble
+/// indices), and the summary per set.
+pub type Written = batch::Written<SetSummary>;
 
 /// A request made ready: the ensemble built, the gains read and checked.
 #[derive(Debug, Clone)]
@@ -228,21 +196,6 @@ impl Prepared {
     pub fn law(&self) -> &LawConfig {
         &self.law
     }
-
-    fn header(&self) -> EvaluationHeader {
-        EvaluationHeader {
-            controller: self.controller,
-            preset: self.ensemble.preset.clone(),
-            seed: self.section.seed,
-            selection: self.selection,
-            first_member: self.members().start,
-            tuning_members: self.section.tuning_members,
-            held_out_members: self.section.held_out_members,
-            t_conv_max_s: self.section.t_conv_max_s,
-            sat_frac_max: self.section.sat_frac_max,
-            gains: gains_table(&self.law),
-        }
-    }
 }
 
 /// Reads the scenario (and the gains file) of `request`, checks `[tune]` (its defaults
@@ -251,7 +204,7 @@ impl Prepared {
 /// # Errors
 /// The first rejected field of the scenario, of `[tune]` or of the gains file, or gains
 /// a core builder rejects.
-pub fn prepare(request: &Request) -> Result<Prepared, EvaluateError> {
+pub fn prepare(request: &Request) -> Result<Prepared, BatchError> {
     let mut scenario = match &request.scenario {
         Some(f) => Scenario::from_file(f)?,
         None => Scenario::reference()?,
@@ -321,59 +274,83 @@ pub fn fingerprint(p: &Prepared) -> Fingerprint {
         .finish()
 }
 
-/// The name of shard `s`'s part file.
-pub fn part_file_name(s: Shard) -> String {
-    format!("evaluation-part-{}-of-{}.json", s.index, s.count)
-}
+/// The evaluation as a batch: item k is selected member `members().start + k`, built
+/// from its draw when scheduled and dropped once scored.
+impl Items for Prepared {
+    type Output = MemberResult;
 
-/// Scores the members of `shard` (all of them for `None`) of the selection of `p`.
-/// Whole: writes `out/evaluation.json` and `out/evaluation.md`. A shard: writes its part
-/// file in `out`.
-///
-/// # Errors
-/// A run that cannot start, or a file that cannot be written.
-pub fn run(p: &Prepared, shard: Option<Shard>, out: &Path) -> Result<Written, EvaluateError> {
-    let selected = p.members();
-    let total = selected.len();
-    let range = shard.unwrap_or(Shard::WHOLE).items(total);
-    let members = selected.start + range.start..selected.start + range.end;
-    let outcomes = p
-        .ensemble
-        .evaluate_set(members.clone(), p.controller, &p.law)?;
-    let results: Vec<MemberResult> = members
-        .clone()
-        .zip(outcomes)
-        .map(|(i, o)| MemberResult {
-            draw: draw(&p.section, i),
+    fn total(&self) -> usize {
+        self.members().len()
+    }
+
+    fn item(&self, k: usize) -> Result<MemberResult, VerdictError> {
+        let index = self.members().start + k;
+        let o = self.ensemble.evaluate(index, self.controller, &self.law)?;
+        Ok(MemberResult {
+            draw: draw(&self.section, index),
             metrics: match o {
                 Outcome::Ran(m) => Some(m),
                 Outcome::Rejected => None,
             },
         })
-        .collect();
-    let fingerprint = fingerprint(p);
-    let header = p.header();
-    let Some(shard) = shard else {
-        return write_outputs(out, &fingerprint, &header, &results);
-    };
-    let part = Part::new(PART_KIND, fingerprint, shard, total, header, results)?;
-    let path = out.join(part_file_name(shard));
-    batch::write_part(&path, &part)?;
-    Ok(Written {
-        files: vec![path],
-        members,
-        total,
-        sets: Vec::new(),
-    })
+    }
+}
+
+impl Job for Prepared {
+    type Header = EvaluationHeader;
+    type Summary = SetSummary;
+    const PART_KIND: &'static str = PART_KIND;
+    const STEM: &'static str = "evaluation";
+
+    fn fingerprint(&self) -> Fingerprint {
+        fingerprint(self)
+    }
+
+    fn header(&self) -> EvaluationHeader {
+        EvaluationHeader {
+            controller: self.controller,
+            preset: self.ensemble.preset.clone(),
+            seed: self.section.seed,
+            selection: self.selection,
+            first_member: self.members().start,
+            tuning_members: self.section.tuning_members,
+            held_out_members: self.section.held_out_members,
+            t_conv_max_s: self.section.t_conv_max_s,
+            sat_frac_max: self.section.sat_frac_max,
+            gains: gains_table(&self.law),
+        }
+    }
+
+    fn first(header: &EvaluationHeader) -> usize {
+        header.first_member
+    }
+
+    fn write(
+        out: &Path,
+        fingerprint: &Fingerprint,
+        header: &EvaluationHeader,
+        results: &[MemberResult],
+    ) -> Result<Written, BatchError> {
+        write_outputs(out, fingerprint, header, results)
+    }
+}
+
+/// Scores the members of `shard` (all of them for `None`) of the selection of `p`.
+/// Whole: writes `out/evaluation.json` and `out/evaluation.md`. A shard: writes
+/// `out/evaluation-part-I-of-N.json`.
+///
+/// # Errors
+/// A run that cannot start, or a file that cannot be written.
+pub fn run(p: &Prepared, shard: Option<Shard>, out: &Path) -> Result<Written, BatchError> {
+    batch::run(p, shard, out)
 }
 
 /// Merges the part files `parts` (any order) and writes what the whole evaluation writes.
 ///
 /// # Errors
-/// Parts that do not make one whole evaluation ([`MergeError`]), or a failed write.
-pub fn merge(parts: &[PathBuf], out: &Path) -> Result<Written, EvaluateError> {
-    let m = batch::merge_files::<EvaluationHeader, MemberResult>(parts, PART_KIND)?;
-    write_outputs(out, &m.fingerprint, &m.header, &m.items)
+/// Parts that do not make one whole evaluation, or a failed write.
+pub fn merge(parts: &[PathBuf], out: &Path) -> Result<Written, BatchError> {
+    batch::merge_job::<Prepared>(parts, out)
 }
 
 /// The outcome `result` stands for.
@@ -437,7 +414,7 @@ fn write_outputs(
     fingerprint: &Fingerprint,
     header: &EvaluationHeader,
     results: &[MemberResult],
-) -> Result<Written, EvaluateError> {
+) -> Result<Written, BatchError> {
     let sets = summaries(header, results);
     let c = header.constraints();
     let json = EvaluationJson {
@@ -460,19 +437,16 @@ fn write_outputs(
             })
             .collect(),
     };
-    let mut text = serde_json::to_string_pretty(&json)?;
-    text.push('\n');
-    let json_path = out.join("evaluation.json");
-    write_atomic(&json_path, text.as_bytes())?;
+    let json_path = batch::job::write_json(out, "evaluation.json", &json)?;
     let md = markdown::evaluation_markdown(fingerprint, header, results.len(), &sets);
     let md_path = out.join("evaluation.md");
     write_atomic(&md_path, md.as_bytes())?;
     let first = header.first_member;
     Ok(Written {
         files: vec![json_path, md_path],
-        members: first..first + results.len(),
+        items: first..first + results.len(),
         total: results.len(),
-        sets,
+        summary: sets,
     })
 }
 

@@ -5,15 +5,17 @@
 //! `the_sil_harness_keeps_to_its_layers`):
 //!
 //! 0. [`controller`], [`format`], [`output`], [`progress`]: names, number formatting,
-//!    atomic files, progress bars. [`batch`]: shards of a batch, their part files
-//!    and the merge (generic over the item).
+//!    atomic files, progress bars; `batch::{shard, fingerprint, part, merge}`: shards of
+//!    a batch, their part files and the merge (generic over the item).
 //! 1. [`scenario`]: what a run simulates, as data with range checks (gains, reference,
 //!    faults, soak, known deviations).
 //! 2. [`sim`]: controllers behind one trait, the closed loop, fault injection, traces.
 //! 3. [`plan`]: a scenario as validated jobs (every controller built once by the core's
 //!    builders, their errors mapped to scenario paths), run in parallel.
 //! 4. [`verdict`]: metrics, claims, agreement, golden traces, faults, soak, studies,
-//!    budget: each returns its data plus [`verdict::Finding`]s.
+//!    budget: each returns its data plus [`verdict::Finding`]s. Then [`batch`]'s
+//!    `error` and `job`: one batch job (the [`batch::Items`] sequence on the rayon pool,
+//!    the [`batch::Job`] trait, its whole run, shard and merge) and its one error.
 //! 5. [`report`]: report.md and its sections, JSON files, figures, replay files;
 //!    [`export`]: a scenario's robot and gains as the board's parameter file;
 //!    [`sweep`]: the robustness sweep alone, whole or one shard, and the merge.
@@ -31,8 +33,6 @@ pub mod format;
 pub mod output;
 pub mod progress;
 
-pub mod batch;
-
 pub mod scenario;
 
 pub mod sim;
@@ -40,6 +40,8 @@ pub mod sim;
 pub mod plan;
 
 pub mod verdict;
+
+pub mod batch;
 
 pub mod report;
 

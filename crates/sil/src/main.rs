@@ -31,13 +31,13 @@ fn evaluate_command(args: &ndo_smc_sil::cli::EvaluateArgs) -> ExitCode {
 
 fn report_evaluation(
     command: &str,
-    written: Result<evaluate::Written, evaluate::EvaluateError>,
+    written: Result<evaluate::Written, ndo_smc_sil::batch::BatchError>,
 ) -> ExitCode {
     match written {
         Ok(w) => {
             let mm = |v: Option<f64>| v.map_or("—".into(), |x| format!("{:.4} mm", x * 1e3));
             let nm = |v: Option<f64>| v.map_or("—".into(), |x| format!("{x:.4} N m"));
-            for s in &w.sets {
+            for s in &w.summary {
                 println!(
                     "{}: {} members, mean dev_rms {}, mean hf_u {}, {} violating",
                     s.set.name(),
@@ -51,8 +51,8 @@ fn report_evaluation(
             println!(
                 "wrote {} (members {}..{}, {} selected)",
                 files.join(", "),
-                w.members.start,
-                w.members.end,
+                w.items.start,
+                w.items.end,
                 w.total
             );
             ExitCode::SUCCESS
@@ -164,10 +164,13 @@ fn merge_command(args: &ndo_smc_sil::cli::MergeArgs) -> ExitCode {
     }
 }
 
-fn report_written(command: &str, written: Result<sweep::Written, sweep::SweepError>) -> ExitCode {
+fn report_written(
+    command: &str,
+    written: Result<sweep::Written, ndo_smc_sil::batch::BatchError>,
+) -> ExitCode {
     match written {
         Ok(w) => {
-            for s in &w.summaries {
+            for s in &w.summary {
                 println!(
                     "{}: dev_max median {:.3} mm, p95 {:.3} mm; {:.1} % of runs under the limit",
                     s.controller,
@@ -180,8 +183,8 @@ fn report_written(command: &str, written: Result<sweep::Written, sweep::SweepErr
             println!(
                 "wrote {} (runs {}..{} of {})",
                 files.join(", "),
-                w.draws.start,
-                w.draws.end,
+                w.items.start,
+                w.items.end,
                 w.total
             );
             ExitCode::SUCCESS

@@ -4,15 +4,14 @@
 //! The whole sweep and the merged shards write the same files, byte for byte:
 //! `sweep.json` (every draw with every controller's metrics, and the summary per
 //! controller) and `sweep.md` (the study-3 section of report.md, as it is there). A shard writes
-//! `sweep-part-I-of-N.json`. The draws and their scores come from
-//! [`studies::sweep_runs`] and the summary from [`studies::sweep_summaries`], the code
+//! `sweep-part-I-of-N.json`. The sweep is a batch [`Job`] ([`SweepJob`]): the shards,
+//! part files and merge are `crate::batch`'s. Each draw and its scores come from
+//! [`studies::sweep_run`] and the summary from [`studies::sweep_summaries`], the code
 //! the full run uses; draw k is the same whichever shard runs it.
 
-use crate::batch::{
-    self, Fingerprint, FingerprintBuilder, Item, MergeError, Part, PartError, Shard,
-};
+use crate::batch::{self, BatchError, Fingerprint, FingerprintBuilder, Items, Job, Shard};
 use crate::controller::Controller;
-use crate::output::{OutputError, write_atomic};
+use crate::output::write_atomic;
 use crate::plan::{Plan, PresetPlan};
 use crate::report::studies as studies_md;
 use crate::scenario::{Scenario, ScenarioError, SweepSection};
@@ -41,41 +40,8 @@ pub struct SweepHeader {
     pub sweep: SweepSection,
 }
 
-/// A sweep that cannot run, be written or be merged.
-#[derive(Debug, thiserror::Error)]
-pub enum SweepError {
-    /// The scenario (or the selection) is invalid.
-    #[error("scenario: {0}")]
-    Scenario(#[from] ScenarioError),
-    /// A run or its metrics failed.
-    #[error(transparent)]
-    Verdict(#[from] VerdictError),
-    /// A part file cannot be written or read.
-    #[error(transparent)]
-    Part(#[from] PartError),
-    /// The parts do not make one whole sweep.
-    #[error(transparent)]
-    Merge(#[from] MergeError),
-    /// An output file cannot be written.
-    #[error(transparent)]
-    Output(#[from] OutputError),
-    /// Formatting sweep.json failed.
-    #[error("sweep.json: {0}")]
-    Json(#[from] serde_json::Error),
-}
-
-/// What a sweep command wrote.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Written {
-    /// The files, in the order written.
-    pub files: Vec<PathBuf>,
-    /// The draws this command ran or merged.
-    pub draws: std::ops::Range<usize>,
-    /// Draws in the whole sweep.
-    pub total: usize,
-    /// The per-controller summary (empty for a shard).
-    pub summaries: Vec<SweepSummary>,
-}
+/// What a sweep command wrote: the draws run or merged, and the summary per controller.
+pub type Written = batch::Written<SweepSummary>;
 
 /// The scenario at `file` (or the reference one) as a plan for the presets and
 /// controllers selected, checked as for a full run.
@@ -86,7 +52,7 @@ pub fn prepare(
     file: Option<&Path>,
     presets: &[String],
     controllers: &[Controller],
-) -> Result<Plan, SweepError> {
+) -> Result<Plan, BatchError> {
     let scenario = match file {
         Some(f) => Scenario::from_file(f)?,
         None => Scenario::reference()?,
@@ -101,9 +67,9 @@ pub fn prepare(
 }
 
 /// The first preset and the sweep section of `plan`, which [`prepare`] made sure exist.
-fn parts_of(plan: &Plan) -> Result<(&PresetPlan, SweepSection), SweepError> {
+fn parts_of(plan: &Plan) -> Result<(&PresetPlan, SweepSection), BatchError> {
     let missing = |path: &str, what: &str| {
-        SweepError::Scenario(ScenarioError::new(path, format!("the sweep needs {what}")))
+        BatchError::Scenario(ScenarioError::new(path, format!("the sweep needs {what}")))
     };
     let p = plan
         .presets
@@ -121,14 +87,18 @@ fn parts_of(plan: &Plan) -> Result<(&PresetPlan, SweepSection), SweepError> {
 /// whole scenario as parsed (every value, not its file's comments or name), the
 /// reference path as built (a csv table's rows too), the preset and controllers
 /// selected, the run count and the seed.
-pub fn fingerprint(plan: &Plan, runs: usize) -> Result<Fingerprint, SweepError> {
+pub fn fingerprint(plan: &Plan, runs: usize) -> Result<Fingerprint, BatchError> {
     let (p, s) = parts_of(plan)?;
+    Ok(fingerprint_of(plan, p, &s, runs))
+}
+
+fn fingerprint_of(plan: &Plan, p: &PresetPlan, s: &SweepSection, runs: usize) -> Fingerprint {
     let scenario = Scenario {
         origin: Default::default(),
         ..plan.scenario.clone()
     };
     let controllers: Vec<String> = p.laws.iter().map(|(c, _)| c.to_string()).collect();
-    Ok(FingerprintBuilder::new()
+    FingerprintBuilder::new()
         .field("harness", env!("CARGO_PKG_VERSION"))
         .field("scenario", format!("{scenario:?}"))
         .field("reference", format!("{:?}", p.setup.reference))
@@ -136,17 +106,87 @@ pub fn fingerprint(plan: &Plan, runs: usize) -> Result<Fingerprint, SweepError> 
         .field("controllers", controllers.join(","))
         .field("runs", runs.to_string())
         .field("seed", s.seed.to_string())
-        .finish())
+        .finish()
 }
 
-/// The name of shard `s`'s part file.
-pub fn part_file_name(s: Shard) -> String {
-    format!("sweep-part-{}-of-{}.json", s.index, s.count)
+/// `runs` draws of the sweep of a plan, as a batch [`Job`]: draw k is built from the
+/// seed when scheduled (its noise table and plant with it) and dropped once every
+/// controller has run on it.
+#[derive(Debug)]
+pub struct SweepJob<'a> {
+    plan: &'a Plan,
+    preset: &'a PresetPlan,
+    section: SweepSection,
+    runs: usize,
+    metrics: MetricsConfig,
+}
+
+impl<'a> SweepJob<'a> {
+    /// The sweep of `plan` (as [`prepare`] makes it) with `runs` draws.
+    ///
+    /// # Errors
+    /// A plan without a preset or without a `[studies]` section.
+    pub fn new(plan: &'a Plan, runs: usize) -> Result<Self, BatchError> {
+        let (preset, section) = parts_of(plan)?;
+        Ok(Self {
+            plan,
+            preset,
+            section,
+            runs,
+            metrics: MetricsConfig::default(),
+        })
+    }
+}
+
+impl Items for SweepJob<'_> {
+    type Output = SweepRun;
+
+    fn total(&self) -> usize {
+        self.runs
+    }
+
+    fn item(&self, index: usize) -> Result<SweepRun, VerdictError> {
+        let d = studies::sweep_draws_in(&self.section, index..index + 1)
+            .pop()
+            .ok_or_else(|| {
+                ScenarioError::new("studies.sweep", format!("draw {index} was not made"))
+            })?;
+        studies::sweep_run(self.plan, self.preset, &d, &self.metrics)
+    }
+}
+
+impl Job for SweepJob<'_> {
+    type Header = SweepHeader;
+    type Summary = SweepSummary;
+    const PART_KIND: &'static str = PART_KIND;
+    const STEM: &'static str = "sweep";
+    const BAR: Option<&'static str> = Some("sweep");
+
+    fn fingerprint(&self) -> Fingerprint {
+        fingerprint_of(self.plan, self.preset, &self.section, self.runs)
+    }
+
+    fn header(&self) -> SweepHeader {
+        SweepHeader {
+            preset: self.preset.name.clone(),
+            controllers: self.preset.laws.iter().map(|(c, _)| *c).collect(),
+            sweep: self.section,
+        }
+    }
+
+    fn write(
+        out: &Path,
+        fingerprint: &Fingerprint,
+        header: &SweepHeader,
+        runs: &[SweepRun],
+    ) -> Result<Written, BatchError> {
+        write_outputs(out, fingerprint, header, runs)
+    }
 }
 
 /// Runs the draws of `shard` (all of them for `None`) of a `runs`-draw sweep of `plan`.
-/// Whole: writes `out/sweep.json` and `out/sweep.md`. A shard: writes its part file
-/// in `out`.
+/// Whole: writes `out/sweep.json` and `out/sweep.md`. A shard: writes
+/// `out/sweep-part-I-of-N.json`.
 ///
 /// # Errors
 /// A run that cannot start, or a file that cannot be written.
@@ -155,37 +195,16 @@ pub fn run(
     runs: usize,
     shard: Option<Shard>,
     out: &Path,
-) -> Result<Written, SweepError> {
-    let (p, section) = parts_of(plan)?;
-    let fingerprint = fingerprint(plan, runs)?;
-    let range = shard.unwrap_or(Shard::WHOLE).items(runs);
-    let results = studies::sweep_runs(plan, &section, range.clone(), &MetricsConfig::default())?;
-    let header = SweepHeader {
-        preset: p.name.clone(),
-        controllers: p.laws.iter().map(|(c, _)| *c).collect(),
-        sweep: section,
-    };
-    let Some(shard) = shard else {
-        return write_outputs(out, &fingerprint, &header, &results);
-    };
-    let part = Part::new(PART_KIND, fingerprint, shard, runs, header, results)?;
-    let path = out.join(part_file_name(shard));
-    batch::write_part(&path, &part)?;
-    Ok(Written {
-        files: vec![path],
-        draws: range,
-        total: runs,
-        summaries: Vec::new(),
-    })
+) -> Result<Written, BatchError> {
+    batch::run(&SweepJob::new(plan, runs)?, shard, out)
 }
 
 /// Merges the part files `parts` (any order) and writes what the whole sweep writes.
 ///
 /// # Errors
-/// Parts that do not make one whole sweep ([`MergeError`]), or a failed write.
-pub fn merge(parts: &[PathBuf], out: &Path) -> Result<Written, SweepError> {
-    let m = batch::merge_files::<SweepHeader, SweepRun>(parts, PART_KIND)?;
-    write_outputs(out, &m.fingerprint, &m.header, &m.items)
+/// Parts that do not make one whole sweep, or a failed write.
+pub fn merge(parts: &[PathBuf], out: &Path) -> Result<Written, BatchError> {
+    batch::merge_job::<SweepJob>(parts, out)
 }
 
 /// `sweep.json`: the sweep's fingerprint, preset, controllers and section, the summary
@@ -197,7 +216,7 @@ struct SweepJson<'a> {
     #[serde(flatten)]
     header: &'a SweepHeader,
     summary: &'a [SweepSummary],
-    runs: Vec<Item<&'a SweepRun>>,
+    runs: Vec<batch::Item<&'a SweepRun>>,
 }
 
 fn write_outputs(
@@ -205,32 +224,25 @@ fn write_outputs(
     fingerprint: &Fingerprint,
     header: &SweepHeader,
     runs: &[SweepRun],
-) -> Result<Written, SweepError> {
+) -> Result<Written, BatchError> {
     let summaries = studies::sweep_summaries(&header.controllers, &header.sweep, runs);
     let json = SweepJson {
         kind: SWEEP_KIND,
         fingerprint,
         header,
         summary: &summaries,
-        runs: runs
-            .iter()
-            .enumerate()
-            .map(|(index, result)| Item { index, result })
-            .collect(),
+        runs: batch::job::numbered(runs),
     };
-    let mut text = serde_json::to_string_pretty(&json)?;
-    text.push('\n');
-    let json_path = out.join("sweep.json");
-    write_atomic(&json_path, text.as_bytes())?;
+    let json_path = batch::job::write_json(out, "sweep.json", &json)?;
     let draws: Vec<_> = runs.iter().map(|r| r.draw).collect();
     let md = studies_md::sweep_markdown(&header.preset, &header.sweep, &draws, &summaries);
     let md_path = out.join("sweep.md");
     write_atomic(&md_path, md.as_bytes())?;
     Ok(Written {
         files: vec![json_path, md_path],
-        draws: 0..runs.len(),
+        items: 0..runs.len(),
         total: runs.len(),
-        summaries,
+        summary: summaries,
     })
 }
 

@@ -16,4 +16,6 @@ pub mod optimise;
 pub mod space;
 
 #[cfg(test)]
+pub(crate) mod fixtures;
+#[cfg(test)]
 mod tests;

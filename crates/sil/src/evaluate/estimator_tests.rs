@@ -7,7 +7,8 @@ use crate::evaluate::{self, Selection, Set};
 use crate::export::board::BoardParams;
 use crate::scenario::{Scenario, TuneBounds};
 use crate::test_util::scratch_dir;
-use crate::tune::job::{Request, tune};
+use crate::tune::fixtures::{small_ensemble, tune_request};
+use crate::tune::job::tune;
 use crate::tune::space::{ESTIMATOR_BANDWIDTH_FIELD, Space, setting_toml};
 use ndo_smc::EstimatorKind;
 
@@ -30,22 +31,10 @@ const COUNTS: [(&str, u32); 3] = [
 ];
 
 /// Two tuning and two held-out members, 6 s runs, at 4096 counts/rev.
-const SMALL: &str = r#"
-presets = ["paper-figures"]
-[tune]
-tuning_members = 2
-held_out_members = 2
-duration_s = 6.0
-evaluations = 8
-noise_std_dev = [0.0, 0.0]
-sat_frac_max = 0.01
-[[tune.paths]]
-kind = "circle"
-[[tune.paths]]
-kind = "lemniscate"
-[plant.sensor.encoder]
-counts_per_rev = 4096
-"#;
+fn small() -> String {
+    let tune = "evaluations = 8\nnoise_std_dev = [0.0, 0.0]\nsat_frac_max = 0.01\n";
+    small_ensemble(2, 2, tune) + "[plant.sensor.encoder]\ncounts_per_rev = 4096\n"
+}
 
 fn space(scenario: &Scenario, c: Controller) -> Space {
     Space::new(c, scenario.law_config(c), &TuneBounds::default()).with_estimator(
@@ -77,7 +66,7 @@ fn the_bandwidth_is_a_knob_only_with_an_encoder_and_a_bandwidth() {
     let counts = Scenario::from_toml_str(COUNTS[1].0).unwrap();
     let difference = Scenario::from_toml_str(&format!(
         "{}\n[speed_estimator]\nkind = \"difference\"\n",
-        SMALL
+        small()
     ))
     .unwrap();
     for c in [Controller::Pid, Controller::Smc, Controller::SmcNdo] {
@@ -129,17 +118,8 @@ fn estimator_bandwidth_bounds_errors_name_the_field() {
 fn a_tuned_bandwidth_round_trips_into_evaluate_and_board_params() {
     let dir = scratch_dir("tune-counts-e2e");
     let file = dir.join("small.toml");
-    std::fs::write(&file, SMALL).unwrap();
-    let t = tune(&Request {
-        scenario: Some(file.clone()),
-        controller: Controller::SmcNdo,
-        seed: None,
-        evaluations: None,
-        weights: Vec::new(),
-        noise_std_dev: None,
-        out: dir.join("tune"),
-    })
-    .unwrap();
+    std::fs::write(&file, small()).unwrap();
+    let t = tune(&tune_request(&file, &dir.join("tune"))).unwrap();
     let r = &t.record;
     assert_eq!(r.knobs.last().unwrap().0, ESTIMATOR_BANDWIDTH_FIELD);
     let w = &r.weights[0];
@@ -176,7 +156,7 @@ fn a_tuned_bandwidth_round_trips_into_evaluate_and_board_params() {
         out: dir.join("eval"),
     })
     .unwrap();
-    let held = evaluate::run(&p, None, &dir.join("eval")).unwrap().sets[0];
+    let held = evaluate::run(&p, None, &dir.join("eval")).unwrap().summary[0];
     assert_eq!(held.set, Set::HeldOut);
     assert_eq!(
         (held.dev_rms_mean, held.hf_u_mean),

@@ -2,27 +2,21 @@
 //! merge of mixed parts refused by name.
 
 use super::*;
+use crate::batch::testing::{assert_same_bytes, read};
+use crate::batch::{Part, read_part};
 use crate::run::merge::{MergeCommandError, MergedBatch, merge as merge_any};
 use crate::test_util::scratch_dir;
+use crate::tune::fixtures::{small_ensemble, tune_request};
 use crate::tune::space::gains_toml;
 
 /// Two tuning and two held-out members, 6 s runs, on a circle and a lemniscate.
-const SMALL: &str = r#"
-presets = ["paper-figures"]
-[tune]
-tuning_members = 2
-held_out_members = 2
-duration_s = 6.0
-noise_std_dev = [0.0, 0.01]
-[[tune.paths]]
-kind = "circle"
-[[tune.paths]]
-kind = "lemniscate"
-"#;
+fn small() -> String {
+    small_ensemble(2, 2, "noise_std_dev = [0.0, 0.01]\n")
+}
 
 fn request(dir: &Path, selection: Selection, gains: Option<PathBuf>) -> Request {
     let file = dir.join("small.toml");
-    std::fs::write(&file, SMALL).unwrap();
+    std::fs::write(&file, small()).unwrap();
     Request {
         scenario: Some(file),
         controller: Controller::SmcNdo,
@@ -33,22 +27,18 @@ fn request(dir: &Path, selection: Selection, gains: Option<PathBuf>) -> Request 
     }
 }
 
-fn read(dir: &Path, name: &str) -> Vec<u8> {
-    std::fs::read(dir.join(name)).unwrap()
-}
-
 #[test]
 fn three_shards_merged_in_shuffled_order_write_the_bytes_of_the_whole_evaluation() {
     let dir = scratch_dir("evaluate-shards");
     let p = prepare(&request(&dir, Selection::All, None)).unwrap();
     let whole = run(&p, None, &dir.join("whole")).unwrap();
-    assert_eq!((whole.members.clone(), whole.total), (0..4, 4));
+    assert_eq!((whole.items.clone(), whole.total), (0..4, 4));
 
     let parts_dir = dir.join("parts");
     let mut parts = Vec::new();
     for i in [1, 2, 0] {
         let w = run(&p, Some(Shard::new(i, 3).unwrap()), &parts_dir).unwrap();
-        assert!(w.sets.is_empty(), "a shard has no summary");
+        assert!(w.summary.is_empty(), "a shard has no summary");
         parts.push(w.files[0].clone());
     }
     assert!(
@@ -59,18 +49,12 @@ fn three_shards_merged_in_shuffled_order_write_the_bytes_of_the_whole_evaluation
     let MergedBatch::Evaluation(merged) = merge_any(&parts, &dir.join("merged")).unwrap() else {
         panic!("not merged as an evaluation");
     };
-    assert_eq!(merged.sets, whole.sets);
-    for name in ["evaluation.json", "evaluation.md"] {
-        let (a, b) = (
-            read(&dir.join("whole"), name),
-            read(&dir.join("merged"), name),
-        );
-        assert!(!a.is_empty());
-        assert!(
-            a == b,
-            "{name} differs between the whole evaluation and the merged shards"
-        );
-    }
+    assert_eq!(merged.summary, whole.summary);
+    assert_same_bytes(
+        &dir.join("whole"),
+        &dir.join("merged"),
+        &["evaluation.json", "evaluation.md"],
+    );
 
     // The file holds every member with its set, and each set's means are the means of
     // its members' metrics as written.
@@ -115,9 +99,8 @@ fn the_held_out_set_alone_is_the_same_members_as_in_the_whole_ensemble() {
     assert_eq!(p.members(), 2..4);
     // Shard 1/2 of the held-out set is member 3 alone.
     let w = run(&p, Some(Shard::new(1, 2).unwrap()), &dir).unwrap();
-    assert_eq!((w.members, w.total), (3..4, 2));
-    let part: Part<EvaluationHeader, MemberResult> =
-        batch::read_part(&w.files[0], PART_KIND).unwrap();
+    assert_eq!((w.items, w.total), (3..4, 2));
+    let part: Part<EvaluationHeader, MemberResult> = read_part(&w.files[0], PART_KIND).unwrap();
     let direct = p.ensemble.evaluate(3, Controller::SmcNdo, p.law()).unwrap();
     assert_eq!(part.items[0].index, 1);
     assert_eq!(outcome(&part.items[0].result), direct);
@@ -190,7 +173,7 @@ fn a_gains_file_is_read_as_the_scenario_reads_it_and_a_bad_one_is_named() {
         fingerprint(&base),
         "the gains are in the fingerprint"
     );
-    assert_eq!(p.header().gains["lambda"].as_float(), Some(31.5));
+    assert_eq!(Job::header(&p).gains["lambda"].as_float(), Some(31.5));
 
     let cases = [
         ("[smc_ndo]\nlamda = 30.0\n", "lamda"),
@@ -223,7 +206,7 @@ fn the_fingerprint_follows_the_selection_the_controller_and_the_scenario() {
     let base = fingerprint(&prepare(&request(&dir, Selection::HeldOut, None)).unwrap());
     // A comment and another file name: the same batch.
     let other = dir.join("other.toml");
-    std::fs::write(&other, format!("# a comment\n{SMALL}")).unwrap();
+    std::fs::write(&other, format!("# a comment\n{}", small())).unwrap();
     let same = Request {
         scenario: Some(other.clone()),
         ..request(&dir, Selection::HeldOut, None)
@@ -242,7 +225,7 @@ fn the_fingerprint_follows_the_selection_the_controller_and_the_scenario() {
     assert_ne!(fingerprint(&prepare(&smc).unwrap()), base);
     std::fs::write(
         &other,
-        SMALL.replace("tuning_members = 2", "tuning_members = 2\nseed = 9"),
+        small().replace("tuning_members = 2", "tuning_members = 2\nseed = 9"),
     )
     .unwrap();
     assert_ne!(fingerprint(&prepare(&same).unwrap()), base);
@@ -250,20 +233,11 @@ fn the_fingerprint_follows_the_selection_the_controller_and_the_scenario() {
 
 #[test]
 fn the_tuned_gains_score_on_the_held_out_set_what_tune_reported() {
-    use crate::tune::job::{Request as TuneRequest, tune};
+    use crate::tune::job::tune;
     let dir = scratch_dir("evaluate-after-tune");
     let file = dir.join("small.toml");
-    std::fs::write(&file, SMALL.replace("[tune]", "[tune]\nevaluations = 3")).unwrap();
-    let t = tune(&TuneRequest {
-        scenario: Some(file.clone()),
-        controller: Controller::SmcNdo,
-        seed: None,
-        evaluations: None,
-        weights: Vec::new(),
-        noise_std_dev: None,
-        out: dir.join("tune"),
-    })
-    .unwrap();
+    std::fs::write(&file, small().replace("[tune]", "[tune]\nevaluations = 3")).unwrap();
+    let t = tune(&tune_request(&file, &dir.join("tune"))).unwrap();
     let tuned = &t.record.weights[0].tuned;
     let p = prepare(&Request {
         scenario: Some(file),
@@ -275,7 +249,7 @@ fn the_tuned_gains_score_on_the_held_out_set_what_tune_reported() {
     })
     .unwrap();
     let w = run(&p, None, &dir.join("eval")).unwrap();
-    let held = w.sets[0];
+    let held = w.summary[0];
     assert_eq!(held.set, Set::HeldOut);
     assert_eq!(
         (held.dev_rms_mean, held.hf_u_mean),

@@ -1,8 +1,9 @@
-//! `ndo-smc-sil merge`: part files handed to the batch they belong to (a sweep or an
-//! evaluation), told apart by their `kind`.
+//! `ndo-smc-sil merge`: part files handed to the batch job they belong to (a sweep or an
+//! evaluation), told apart by their `kind`, and merged by the one batch merge.
 
-use crate::batch::{self, PartError};
-use crate::{evaluate, sweep};
+use crate::batch::{self, BatchError, Job, PartError};
+use crate::evaluate::{self, Prepared};
+use crate::sweep::{self, SweepJob};
 use std::path::{Path, PathBuf};
 
 /// What the merge wrote, by the kind of batch.
@@ -41,7 +42,7 @@ pub enum MergeCommandError {
     /// A part of a kind this build does not merge.
     #[error(
         "{}: a part of `{kind}`, not of `{}` or `{}`",
-        file.display(), sweep::PART_KIND, evaluate::PART_KIND
+        file.display(), SweepJob::PART_KIND, Prepared::PART_KIND
     )]
     UnknownKind {
         /// The part.
@@ -49,12 +50,9 @@ pub enum MergeCommandError {
         /// Its kind.
         kind: String,
     },
-    /// The sweep's parts do not merge.
+    /// The parts do not merge.
     #[error(transparent)]
-    Sweep(#[from] sweep::SweepError),
-    /// The evaluation's parts do not merge.
-    #[error(transparent)]
-    Evaluate(#[from] evaluate::EvaluateError),
+    Batch(#[from] BatchError),
 }
 
 /// Merges `parts` (all of one kind, any order) with their batch's merge into `out`.
@@ -77,8 +75,12 @@ pub fn merge(parts: &[PathBuf], out: &Path) -> Result<MergedBatch, MergeCommandE
         }
     }
     match first_kind.as_str() {
-        sweep::PART_KIND => Ok(MergedBatch::Sweep(sweep::merge(parts, out)?)),
-        evaluate::PART_KIND => Ok(MergedBatch::Evaluation(evaluate::merge(parts, out)?)),
+        SweepJob::PART_KIND => Ok(MergedBatch::Sweep(batch::merge_job::<SweepJob>(
+            parts, out,
+        )?)),
+        Prepared::PART_KIND => Ok(MergedBatch::Evaluation(batch::merge_job::<Prepared>(
+            parts, out,
+        )?)),
         _ => Err(MergeCommandError::UnknownKind {
             file: first_file.clone(),
             kind: first_kind,

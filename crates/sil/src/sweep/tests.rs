@@ -1,6 +1,8 @@
 //! A small sweep, whole and as shards merged: the same bytes.
 
 use super::*;
+use crate::batch::testing::{assert_same_bytes, read};
+use crate::batch::{Part, read_part};
 use crate::test_util::scratch_dir;
 
 /// Two controllers on the lighter preset, 6 s runs (the metrics window starts at 5 s).
@@ -17,41 +19,31 @@ fn small_plan(file: &Path) -> Plan {
     prepare(Some(file), &[], &[]).unwrap()
 }
 
-fn read(dir: &Path, name: &str) -> Vec<u8> {
-    std::fs::read(dir.join(name)).unwrap()
-}
-
 #[test]
 fn three_shards_merged_in_any_order_write_the_bytes_of_the_whole_sweep() {
     let dir = scratch_dir("sweep-shards");
     let plan = small_plan(&dir.join("small.toml"));
     let runs = 6;
     let whole = run(&plan, runs, None, &dir.join("whole")).unwrap();
-    assert_eq!(whole.summaries.len(), 2);
-    assert!(whole.summaries.iter().all(|s| s.runs == runs));
+    assert_eq!(whole.summary.len(), 2);
+    assert!(whole.summary.iter().all(|s| s.runs == runs));
 
     let parts_dir = dir.join("parts");
     let mut parts = Vec::new();
     for i in [2, 0, 1] {
         let w = run(&plan, runs, Some(Shard::new(i, 3).unwrap()), &parts_dir).unwrap();
-        assert_eq!(w.draws.len(), 2, "shard {i}");
+        assert_eq!(w.items.len(), 2, "shard {i}");
         parts.push(w.files[0].clone());
     }
     assert!(parts[0].ends_with("sweep-part-2-of-3.json"), "{parts:?}");
     parts.swap(0, 2); // 1, 0, 2
     let merged = merge(&parts, &dir.join("merged")).unwrap();
-    assert_eq!(merged.summaries, whole.summaries);
-    for name in ["sweep.json", "sweep.md"] {
-        let (a, b) = (
-            read(&dir.join("whole"), name),
-            read(&dir.join("merged"), name),
-        );
-        assert!(!a.is_empty());
-        assert!(
-            a == b,
-            "{name} differs between the whole sweep and the merged shards"
-        );
-    }
+    assert_eq!(merged.summary, whole.summary);
+    assert_same_bytes(
+        &dir.join("whole"),
+        &dir.join("merged"),
+        &["sweep.json", "sweep.md"],
+    );
     let json: serde_json::Value =
         serde_json::from_slice(&read(&dir.join("merged"), "sweep.json")).unwrap();
     assert_eq!(json["runs"].as_array().unwrap().len(), runs);
@@ -68,7 +60,7 @@ fn the_full_run_s_sweep_is_the_same_code_path() {
     let (draws, summaries) = studies::sweep(&plan, &section, 3, &MetricsConfig::default()).unwrap();
     let w = run(&plan, 3, None, &dir).unwrap();
     assert_eq!(draws.len(), 3);
-    assert_eq!(summaries, w.summaries);
+    assert_eq!(summaries, w.summary);
 }
 
 #[test]
@@ -86,14 +78,14 @@ fn more_shards_than_runs_gives_empty_parts_that_merge() {
     let empty = parts
         .iter()
         .filter(|p| {
-            let part: Part<SweepHeader, SweepRun> = batch::read_part(p, PART_KIND).unwrap();
+            let part: Part<SweepHeader, SweepRun> = read_part(p, PART_KIND).unwrap();
             part.items.is_empty()
         })
         .count();
     assert_eq!(empty, 2);
     let w = merge(&parts, &dir.join("merged")).unwrap();
     assert_eq!(w.total, 2);
-    assert!(w.summaries.iter().all(|s| s.runs == 2));
+    assert!(w.summary.iter().all(|s| s.runs == 2));
 }
 
 #[test]

@@ -7,6 +7,7 @@
 //! tuning set, the next n_held_out the held-out set, so any index range can be
 //! evaluated on its own (e.g. one shard of a larger run).
 
+use crate::batch::{self, Items};
 use crate::controller::Controller;
 use crate::plan::{Plan, PresetPlan, core_error};
 use crate::scenario::{LawConfig, Scenario, ScenarioError, TuneSection};
@@ -18,7 +19,6 @@ use crate::verdict::metrics::{Metrics, MetricsConfig};
 use crate::verdict::score::score;
 use ndo_smc::{EstimatorParams, NominalModel};
 use ndo_smc_plant::{NoiseTable, SpeedNoiseConfig, SplitMix64};
-use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::ops::Range;
 use std::sync::OnceLock;
@@ -314,8 +314,38 @@ impl Ensemble {
         law: &LawConfig,
         estimator: Option<&EstimatorParams>,
     ) -> Result<Vec<Outcome>, VerdictError> {
-        set.into_par_iter()
-            .map(|i| self.evaluate_with(i, controller, law, estimator))
-            .collect()
+        let scoring = Scoring {
+            ensemble: self,
+            first: set.start,
+            len: set.len(),
+            controller,
+            law,
+            estimator,
+        };
+        batch::scored(&scoring, 0..scoring.len, None)
+    }
+}
+
+/// Members `first..first + len` with one set of gains, as the batch's lazy sequence:
+/// member i is built when the pool schedules it and dropped once scored.
+struct Scoring<'a> {
+    ensemble: &'a Ensemble,
+    first: usize,
+    len: usize,
+    controller: Controller,
+    law: &'a LawConfig,
+    estimator: Option<&'a EstimatorParams>,
+}
+
+impl Items for Scoring<'_> {
+    type Output = Outcome;
+
+    fn total(&self) -> usize {
+        self.len
+    }
+
+    fn item(&self, k: usize) -> Result<Outcome, VerdictError> {
+        let e = self.ensemble;
+        e.evaluate_with(self.first + k, self.controller, self.law, self.estimator)
     }
 }

@@ -3,7 +3,7 @@
 
 use super::cost::{Constraints, INFEASIBLE, Normaliser, Violation, score};
 use super::ensemble::{Ensemble, Outcome, draw, draws};
-use super::job::{Request, tune};
+use super::job::tune;
 use super::optimise::{Settings, best, minimise};
 use super::space::{Space, gains_toml};
 use crate::controller::Controller;
@@ -119,7 +119,7 @@ fn a_members_draw_is_the_streams_whatever_the_order() {
             "member {i}"
         );
     }
-    let scenario = Scenario::from_toml_str(SMALL).unwrap();
+    let scenario = Scenario::from_toml_str(&small()).unwrap();
     let e = Ensemble::new(&scenario, scenario.tune.as_ref().unwrap()).unwrap();
     assert_eq!(e.len(), 3);
     let m = e.member(2).unwrap();
@@ -316,25 +316,15 @@ fn nelder_mead_finds_a_minimum_within_its_budget_and_repeats_bit_for_bit() {
 
 /// A small ensemble: 2 tuning members, 1 held out, 6 s runs, on the
 /// reference circle and a lemniscate.
-const SMALL: &str = r#"
-presets = ["paper-figures"]
-[tune]
-tuning_members = 2
-held_out_members = 1
-duration_s = 6.0
-noise_std_dev = [0.005, 0.005]
-evaluations = 10
-weights = [1.0]
-sat_frac_max = 1e-3
-[[tune.paths]]
-kind = "circle"
-[[tune.paths]]
-kind = "lemniscate"
-"#;
+fn small() -> String {
+    let tune =
+        "noise_std_dev = [0.005, 0.005]\nevaluations = 10\nweights = [1.0]\nsat_frac_max = 1e-3\n";
+    super::fixtures::small_ensemble(2, 1, tune)
+}
 
 #[test]
 fn the_ensemble_evaluates_members_by_index_and_rejects_bad_gains() {
-    let s = Scenario::from_toml_str(SMALL).unwrap();
+    let s = Scenario::from_toml_str(&small()).unwrap();
     let e = Ensemble::new(&s, s.tune.as_ref().unwrap()).unwrap();
     assert_eq!((e.tuning_set(), e.held_out_set()), (0..2, 2..3));
     let law = e.scenario_law(Controller::SmcNdo);
@@ -369,16 +359,8 @@ fn the_ensemble_evaluates_members_by_index_and_rejects_bad_gains() {
 fn a_small_tuning_lowers_the_cost_repeats_and_writes_readable_gains() {
     let dir = scratch_dir("tune-e2e");
     let file = dir.join("small.toml");
-    std::fs::write(&file, SMALL).unwrap();
-    let request = |out: &str| Request {
-        scenario: Some(file.clone()),
-        controller: Controller::SmcNdo,
-        seed: None,
-        evaluations: None,
-        weights: Vec::new(),
-        noise_std_dev: None,
-        out: dir.join(out),
-    };
+    std::fs::write(&file, small()).unwrap();
+    let request = |out: &str| super::fixtures::tune_request(&file, &dir.join(out));
     let a = tune(&request("a")).unwrap();
     let w = &a.record.weights[0];
     assert!(w.evaluations >= 10 && w.history.len() == w.evaluations);

@@ -193,9 +193,7 @@ pub fn sweep_draws(sweep: &SweepSection, n: usize) -> Vec<SweepDraw> {
 /// before the range.
 pub fn sweep_draws_in(sweep: &SweepSection, range: Range<usize>) -> Vec<SweepDraw> {
     let mut rng = SplitMix64::new(sweep.seed);
-    for _ in 0..range.start * OUTPUTS_PER_DRAW {
-        rng.next_u64();
-    }
+    rng.advance((range.start as u64).wrapping_mul(OUTPUTS_PER_DRAW as u64));
     let within = |[lo, hi]: [f64; 2], u: f64| lo + (hi - lo) * u;
     range
         .map(|_| {
@@ -312,7 +310,7 @@ pub fn sweep_runs(
 }
 
 /// Every controller of preset `p` on draw `d`.
-fn sweep_run(
+pub fn sweep_run(
     plan: &Plan,
     p: &PresetPlan,
     d: &SweepDraw,
