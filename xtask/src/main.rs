@@ -215,10 +215,12 @@ mod tests {
         ("tune::optimise", 77),
         ("tune::cost", 78),
         ("tune::figure", 78),
-        ("tune::job", 79),
+        ("tune::record", 79),
+        ("tune::summary", 80),
+        ("tune::job", 81),
         ("evaluate", 79),
-        ("cli", 80),
-        ("run", 81),
+        ("cli", 85),
+        ("run", 86),
         ("", 90),
     ];
 

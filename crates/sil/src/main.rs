@@ -142,12 +142,13 @@ fn full_run(cli: &Cli) -> ExitCode {
 
 /// `ndo-smc-sil sweep`: the robustness sweep alone, whole or one shard.
 fn sweep_command(args: &ndo_smc_sil::cli::SweepArgs) -> ExitCode {
-    let written = sweep::prepare(args.scenario.as_deref(), &args.presets, &args.controllers)
-        .and_then(|plan| {
+    let s = &args.selected;
+    let written =
+        sweep::prepare(s.scenario.as_deref(), &s.presets, &s.controllers).and_then(|plan| {
             for w in &plan.warnings {
                 eprintln!("ndo-smc-sil sweep: warning: {w}");
             }
-            sweep::run(&plan, args.runs as usize, args.shard, &args.out)
+            sweep::run(&plan, s.runs as usize, args.shard, &args.out)
         });
     report_written("sweep", written)
 }

@@ -88,14 +88,18 @@ pub struct Outcome {
 /// # Errors
 /// The first rejected field, named by its path (and file and line).
 pub fn prepare(cli: &Cli) -> Result<Plan, SilError> {
-    let scenario = match &cli.scenario {
+    let scenario = match &cli.selected.scenario {
         Some(file) => Scenario::from_file(file)?,
         None => Scenario::reference()?,
     };
-    if cli.bless && cli.scenario.is_some() {
+    if cli.bless && cli.selected.scenario.is_some() {
         return Err(SilError::BlessUserScenario);
     }
     validate_known_deviations(&scenario)?;
     criteria::validate(&scenario)?;
-    Ok(Plan::new(&scenario, &cli.presets, &cli.controllers)?)
+    Ok(Plan::new(
+        &scenario,
+        &cli.selected.presets,
+        &cli.selected.controllers,
+    )?)
 }

@@ -5,15 +5,18 @@
 //! ↔ a vector of logarithms within bounds), [`ensemble`]
 //! (indexed members and the evaluation of one member with one set of gains),
 //! [`optimise`] (Nelder–Mead within an evaluation budget), [`cost`] (the cost and its
-//! constraints), [`figure`] (the Pareto plot), [`job`] (the command: every weight's
-//! search, the held-out scores and the output files).
+//! constraints), [`figure`] (the Pareto plot), [`record`] (what `tune.json` holds),
+//! [`summary`] (the figure's series and the terminal summary), [`job`] (the command:
+//! every weight's search, the held-out scores and the output files).
 
 pub mod cost;
 pub mod ensemble;
 pub mod figure;
 pub mod job;
 pub mod optimise;
+pub mod record;
 pub mod space;
+pub mod summary;
 
 #[cfg(test)]
 pub(crate) mod fixtures;

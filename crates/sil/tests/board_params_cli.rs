@@ -1,14 +1,9 @@
 //! `ndo-smc-sil board-params --gains` as a user runs it after `tune` on encoder counts: the
 //! tuned estimator bandwidth reaches the board's `[encoder]` table.
 
-use std::process::{Command, Output};
+mod common;
 
-fn sil(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_ndo-smc-sil"))
-        .args(args)
-        .output()
-        .unwrap()
-}
+use common::sil;
 
 const GAINS: &str = "[smc_ndo]\nlambda = 31.5\nswitching_gain = 6.0\nboundary_layer = 0.2\n\
                      [smc_ndo.observer]\ngain = 64.0\n\

@@ -1,13 +1,8 @@
 //! The binary, as a user runs it.
 
-use std::process::Command;
+mod common;
 
-fn sil(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_ndo-smc-sil"))
-        .args(args)
-        .output()
-        .unwrap()
-}
+use common::sil;
 
 #[test]
 fn a_bad_scenario_is_rejected_with_path_and_line_before_anything_runs() {

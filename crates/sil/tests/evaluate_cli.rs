@@ -1,33 +1,8 @@
 //! `ndo-smc-sil evaluate` and `merge` of its parts as a user runs them.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod common;
 
-fn sil(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_ndo-smc-sil"))
-        .args(args)
-        .output()
-        .unwrap()
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("ndo-smc-sil-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
-}
-
-fn ok(out: &Output) {
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-}
+use common::{ok, s, scratch, sil};
 
 /// One tuning and two held-out members, 5.1 s runs.
 const SMALL: &str = "presets = [\"paper-table\"]\n[tune]\ntuning_members = 1\n\

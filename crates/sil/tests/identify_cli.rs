@@ -1,13 +1,8 @@
 //! `ndo-smc-sil excite` and `ndo-smc-sil identify`, as a user runs them.
 
-use std::process::Command;
+mod common;
 
-fn sil(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_ndo-smc-sil"))
-        .args(args)
-        .output()
-        .unwrap()
-}
+use common::sil;
 
 #[test]
 fn excite_records_a_log_that_identify_turns_into_a_robot_table() {

@@ -1,25 +1,8 @@
 //! `ndo-smc-sil sweep` and `merge` as a user runs them.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod common;
 
-fn sil(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_ndo-smc-sil"))
-        .args(args)
-        .output()
-        .unwrap()
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("ndo-smc-sil-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
-}
+use common::{s, scratch, sil};
 
 const SMALL: &str = "presets = [\"paper-table\"]\ncontrollers = [\"smc_ndo\"]\n\
                      [run]\nduration_s = 5.1\n[studies]\n";

@@ -61,7 +61,14 @@ pub fn run(cli: &Cli) -> Result<Outcome, SilError> {
     let studies = match &scenario.studies {
         _ if cli.no_studies => "_Skipped (`--no-studies`)._".to_string(),
         None => "_The scenario has no `[studies]`._".to_string(),
-        Some(s) => run_studies(&plan, s, &metrics, cli.runs as usize, &cfg, &mut clock)?,
+        Some(s) => run_studies(
+            &plan,
+            s,
+            &metrics,
+            cli.selected.runs as usize,
+            &cfg,
+            &mut clock,
+        )?,
     };
 
     let fault_outcomes = if cli.no_faults || scenario.faults.is_empty() {
@@ -183,7 +190,7 @@ fn agreement_findings(
     on_counts: bool,
 ) -> Result<Vec<Finding>, SilError> {
     let mut out = agreement::fixed_point_findings(runs, metrics, on_counts);
-    if cli.scenario.is_none() {
+    if cli.selected.scenario.is_none() {
         out.extend(agreement::golden_findings(
             runs,
             &golden::default_golden_dir(),
@@ -226,7 +233,7 @@ fn scheduling_finding(plan: &Plan, parallel: &[PresetRun]) -> Result<Finding, Si
 
 fn agreement_markdown(cli: &Cli, plan: &Plan, checks: &[Finding], runs_s: f64) -> String {
     let mut md = agreement_md::markdown(checks);
-    let golden_note = if cli.scenario.is_some() {
+    let golden_note = if cli.selected.scenario.is_some() {
         "not checked: they belong to the reference scenario, and this run used --scenario"
     } else {
         "every 10th period of the first 5 s, per-signal absolute tolerances (`docs/sil.md`); \
@@ -348,8 +355,11 @@ fn cycle_budget(plan: &Plan) -> Result<(String, String), SilError> {
     let b = &plan.scenario.budget;
     let period_s = plan.scenario.run.period_s;
     let counts = budget::read_counts(&b.counts_file);
-    Ok((
-        report::budget::markdown(b, period_s, &host, &counts),
-        report::budget::summary(b, period_s, &host, &counts),
-    ))
+    let budget = report::budget::Budget {
+        section: b,
+        period_s,
+        host: &host,
+        counts: &counts,
+    };
+    Ok((budget.markdown(), budget.summary()))
 }

@@ -2,22 +2,21 @@
 //! one Nelder–Mead search per weight on the tuning members, the winners scored on the
 //! held-out members, and the files written (`gains.toml`, `tune.json`, `pareto.svg`).
 
-use super::cost::{Constraints, Normaliser, Score, score};
+use super::cost::{Constraints, Normaliser, score};
 use super::ensemble::{Draw, Ensemble, Outcome};
-use super::figure::{self, Marker, Point, Series};
+use super::figure;
 use super::optimise::{self, Settings};
+pub use super::record::{COST_TEXT, Candidate, Step, TuneOutcome, TuneRecord, WeightRun};
 use super::space::{Setting, Space, setting_toml};
+pub use super::summary::{pareto_series, summary};
 use crate::controller::Controller;
 use crate::output::{OutputError, write_atomic};
 use crate::progress;
 use crate::scenario::{Scenario, ScenarioError, TuneSection};
 use crate::verdict::error::VerdictError;
 use crate::verdict::metrics::Metrics;
-use serde::Serialize;
 use std::cell::RefCell;
-use std::collections::BTreeMap;
-use std::fmt::Write as _;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::sync::Mutex;
 
 /// Cost added per squared ln unit that the search stepped outside the bounds (the run
@@ -70,92 +69,6 @@ pub enum TuneError {
     #[error(transparent)]
     Figure(#[from] figure::FigureError),
 }
-
-/// One set of gains with its scores and per-member metrics on both sets.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Candidate {
-    /// The varied gains by scenario field, in their units.
-    pub gains: BTreeMap<String, f64>,
-    /// Score on the tuning members (normalised by the tuning members' means).
-    pub tuning: Score,
-    /// Score on the held-out members (normalised by the held-out members' means).
-    pub held_out: Score,
-    /// Per tuning member, its metrics (`None`: the core rejected the gains).
-    pub tuning_metrics: Vec<Option<Metrics>>,
-    /// Per held-out member, its metrics.
-    pub held_out_metrics: Vec<Option<Metrics>>,
-}
-
-/// One evaluation of a search.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Step {
-    /// The gains run (moved onto the bounds), in the space's order.
-    pub gains: Vec<f64>,
-    /// The cost the search saw (with the bound penalty).
-    pub cost: f64,
-    /// Every tuning member met every constraint.
-    pub feasible: bool,
-}
-
-/// The search for one weight.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct WeightRun {
-    /// w.
-    pub weight: f64,
-    /// Evaluations taken.
-    pub evaluations: usize,
-    /// Which evaluation was best (0-based).
-    pub best_evaluation: usize,
-    /// The best gains.
-    pub tuned: Candidate,
-    /// Its gains file in the output directory.
-    pub gains_file: String,
-    /// Every evaluation in order.
-    pub history: Vec<Step>,
-}
-
-/// tune.json.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct TuneRecord {
-    /// The controller tuned.
-    pub controller: Controller,
-    /// The robot preset.
-    pub preset: String,
-    /// The `[tune]` seed of the draws.
-    pub seed: u64,
-    /// The varied gains' fields, units and ln bounds, in vector order.
-    pub knobs: Vec<(String, String, [f64; 2])>,
-    /// The tuning members' draws.
-    pub tuning_members: Vec<Draw>,
-    /// The held-out members' draws.
-    pub held_out_members: Vec<Draw>,
-    /// The cost's definition.
-    pub cost: String,
-    /// The largest t_conv allowed \[s\].
-    pub t_conv_max_s: f64,
-    /// The largest sat_frac allowed \[1\].
-    pub sat_frac_max: f64,
-    /// D and H on the tuning members.
-    pub normaliser_tuning: Normaliser,
-    /// D and H on the held-out members.
-    pub normaliser_held_out: Normaliser,
-    /// The scenario's own gains of the controller (the paper's in `scenarios/paper.toml`).
-    pub scenario_gains: Candidate,
-    /// One search per weight.
-    pub weights: Vec<WeightRun>,
-}
-
-/// What the command did, for the terminal.
-#[derive(Debug, Clone, PartialEq)]
-pub struct TuneOutcome {
-    /// Everything written to tune.json.
-    pub record: TuneRecord,
-    /// The summary table.
-    pub summary: String,
-}
-
-/// The cost's definition, as written to tune.json and `docs/tune.md`.
-pub const COST_TEXT: &str = "J = mean dev_rms / D + w * mean hf_u / H over the members, D and H the same means for the scenario's smc_ndo gains on the same members; infeasible (a core builder rejects the gains, a non-finite metric, sat_frac > sat_frac_max for t >= 5 s, or t_conv missing or > t_conv_max_s on any member): 100 * (1 + share of members violating), rejected 200; feasible J capped at 100; plus 10 per squared ln unit outside the bounds";
 
 /// The section to tune with: `[tune]` (or its defaults) with `request`'s overrides, checked.
 fn section(scenario: &Scenario, request: &Request) -> Result<TuneSection, ScenarioError> {
@@ -415,119 +328,4 @@ pub fn tune(request: &Request) -> Result<TuneOutcome, TuneError> {
 
 fn fmt_opt(v: Option<f64>) -> String {
     v.map_or("—".into(), |x| format!("{x:.4e}"))
-}
-
-/// The figure's series: the tuned gains (one point per weight) and the scenario's gains.
-pub fn pareto_series(r: &TuneRecord) -> Vec<Series> {
-    let c = crate::report::plots::color(r.controller);
-    let rgb = (c.0, c.1, c.2);
-    let point = |s: &Score, label: String| Point {
-        hf_u: s.hf_u.unwrap_or(f64::NAN),
-        dev_rms: s.dev_rms.unwrap_or(f64::NAN),
-        label,
-    };
-    vec![
-        Series {
-            label: format!("{} tuned (one point per weight w)", r.controller.label()),
-            rgb,
-            marker: Marker::Tuned,
-            points: r
-                .weights
-                .iter()
-                .map(|w| point(&w.tuned.held_out, format!("w = {}", w.weight)))
-                .collect(),
-        },
-        Series {
-            label: format!("{} with the scenario's gains", r.controller.label()),
-            rgb,
-            marker: Marker::Scenario,
-            points: vec![point(&r.scenario_gains.held_out, "scenario gains".into())],
-        },
-    ]
-}
-
-/// The terminal summary: scenario and tuned gains on both sets, held-out first.
-pub fn summary(r: &TuneRecord, constraints: &Constraints, out: &Path) -> String {
-    let mut s = String::new();
-    let _ = writeln!(
-        s,
-        "tune {} on {} ({} tuning, {} held-out members, seed {})",
-        r.controller,
-        r.preset,
-        r.tuning_members.len(),
-        r.held_out_members.len(),
-        r.seed
-    );
-    let _ = writeln!(
-        s,
-        "{:<18} {:>12} {:>12} {:>10} {:>9} | {:>12} {:>12} {:>10} {:>9}",
-        "gains",
-        "held dev mm",
-        "held hf_u",
-        "held cost",
-        "feasible",
-        "tune dev mm",
-        "tune hf_u",
-        "tune cost",
-        "feasible"
-    );
-    let row = |s: &mut String, name: &str, c: &Candidate| {
-        let mm = |v: Option<f64>| v.map_or("—".into(), |x| format!("{:.4}", x * 1e3));
-        let nm = |v: Option<f64>| v.map_or("—".into(), |x| format!("{x:.4}"));
-        let _ = writeln!(
-            s,
-            "{name:<18} {:>12} {:>12} {:>10.4} {:>9} | {:>12} {:>12} {:>10.4} {:>9}",
-            mm(c.held_out.dev_rms),
-            nm(c.held_out.hf_u),
-            c.held_out.cost,
-            c.held_out.feasible,
-            mm(c.tuning.dev_rms),
-            nm(c.tuning.hf_u),
-            c.tuning.cost,
-            c.tuning.feasible
-        );
-    };
-    row(&mut s, "scenario", &r.scenario_gains);
-    for w in &r.weights {
-        row(&mut s, &format!("tuned w = {}", w.weight), &w.tuned);
-    }
-    let mut why = |name: &str, c: &Candidate| {
-        for (set, score) in [("held-out", &c.held_out), ("tuning", &c.tuning)] {
-            if !score.feasible {
-                let _ = writeln!(
-                    s,
-                    "{name} infeasible on the {set} members: {}",
-                    score.reasons.describe(constraints)
-                );
-            }
-        }
-    };
-    why("scenario", &r.scenario_gains);
-    for w in &r.weights {
-        why(&format!("tuned w = {}", w.weight), &w.tuned);
-    }
-    for w in &r.weights {
-        let gains: Vec<String> = w
-            .tuned
-            .gains
-            .iter()
-            .map(|(k, v)| format!("{k} = {v:.5}"))
-            .collect();
-        let _ = writeln!(
-            s,
-            "w = {}: {} ({} evaluations, best #{})",
-            w.weight,
-            gains.join(", "),
-            w.evaluations,
-            w.best_evaluation
-        );
-    }
-    let _ = writeln!(
-        s,
-        "The held-out columns are the ones that count: those members took no part in the search.\n\
-         hf_u in N m; cost relative to the scenario's smc_ndo gains on the same members (1 + w there).\n\
-         wrote {} (gains.toml, gains_w*.toml, tune.json, pareto.svg)",
-        out.display()
-    );
-    s
 }
