@@ -180,3 +180,6 @@ pub fn write_json(
     crate::output::write_atomic(&path, text.as_bytes())?;
     Ok(path)
 }
+
+#[cfg(test)]
+mod tests;
