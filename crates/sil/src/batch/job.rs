@@ -9,7 +9,7 @@
 use super::error::BatchError;
 use super::fingerprint::Fingerprint;
 use super::merge::merge_files;
-use super::part::{Part, write_part};
+use super::part::{Item, Part, write_part};
 use super::shard::Shard;
 use crate::progress;
 use crate::verdict::error::VerdictError;
@@ -155,12 +155,12 @@ pub fn merge<J: Job>(parts: &[PathBuf], out: &Path) -> Result<Written<J::Summary
     J::write(out, &m.fingerprint, &m.header, &m.items)
 }
 
-/// `results` numbered from 0 as [`Item`](super::Item)s, for a whole run's JSON file.
-pub fn numbered<T>(results: &[T]) -> Vec<super::Item<&T>> {
+/// `results` numbered from 0 as [`Item`]s, for a whole run's JSON file.
+pub fn numbered<T>(results: &[T]) -> Vec<Item<&T>> {
     results
         .iter()
         .enumerate()
-        .map(|(index, result)| super::Item { index, result })
+        .map(|(index, result)| Item { index, result })
         .collect()
 }
 
