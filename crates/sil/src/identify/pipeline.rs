@@ -74,23 +74,12 @@ fn residual_of(regression: &Regression, theta: &[f64]) -> Vec<f64> {
 /// the figure and the summary show.
 fn on_filtered_torques(regression: &Regression, fit: &Fit) -> Fit {
     let residual = residual_of(regression, &fit.theta);
-    let ss_res: f64 = residual.iter().map(|e| e * e).sum();
-    let y = &regression.y;
-    let mean = y.mean();
-    let ss_tot: f64 = y.iter().map(|v| (v - mean) * (v - mean)).sum();
-    #[allow(clippy::cast_precision_loss)] // row counts
-    let residual_rms = (ss_res / residual.len().max(1) as f64).sqrt();
-    Fit {
-        theta: fit.theta.clone(),
-        covariance: fit.covariance.clone(),
+    Fit::from_residual(
+        &regression.y,
         residual,
-        residual_rms,
-        r_squared: if ss_tot > 0.0 {
-            1.0 - ss_res / ss_tot
-        } else {
-            0.0
-        },
-    }
+        fit.theta.clone(),
+        fit.covariance.clone(),
+    )
 }
 
 /// A torque within this fraction of the log's largest |torque| counts as at the limit.

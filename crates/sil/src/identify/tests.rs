@@ -158,6 +158,20 @@ fn excite_and_identify_from_files_write_a_snippet_that_runs_as_a_scenario() {
     assert!((plan.presets[0].setup.plant.robot.plant_mass() / body.mass.value - 1.0).abs() < 1e-5);
 }
 
+/// The default profile run with smc on the reference robot, written nowhere.
+fn smc_excitation() -> ExciteRequest {
+    ExciteRequest {
+        config: ExcitationConfig::default(),
+        profile: None,
+        write_profile: None,
+        scenario: None,
+        preset: None,
+        controller: Controller::Smc,
+        speed_noise: None,
+        log: None,
+    }
+}
+
 #[test]
 fn without_the_geometry_there_is_no_snippet_and_a_bad_name_is_refused() {
     let dir = temp_dir("nogeo");
@@ -167,13 +181,8 @@ fn without_the_geometry_there_is_no_snippet_and_a_bad_name_is_refused() {
             duration_s: 12.0,
             ..ExcitationConfig::default()
         },
-        profile: None,
-        write_profile: None,
-        scenario: None,
-        preset: None,
-        controller: Controller::Smc,
-        speed_noise: None,
         log: Some(log.clone()),
+        ..smc_excitation()
     })
     .unwrap();
     let req = IdentifyRequest {
@@ -201,18 +210,6 @@ fn without_the_geometry_there_is_no_snippet_and_a_bad_name_is_refused() {
             .to_string()
             .contains("--name")
     );
-    let none = run_excite(&ExciteRequest {
-        log: None,
-        ..ExciteRequest {
-            config: ExcitationConfig::default(),
-            profile: None,
-            write_profile: None,
-            scenario: None,
-            preset: None,
-            controller: Controller::Smc,
-            speed_noise: None,
-            log: None,
-        }
-    });
+    let none = run_excite(&smc_excitation());
     assert!(none.unwrap_err().to_string().contains("--write-profile"));
 }
