@@ -1,7 +1,7 @@
 //! Software-in-the-loop harness for the `ndo-smc` wheel-velocity controllers.
 //!
-//! Read bottom up: names and files, [`batch`], [`scenario`], [`sim`], [`plan`],
-//! [`verdict`], [`report`], then the tools on top ([`sweep`], [`export`], [`identify`],
+//! Read bottom up: names and files, the parts of a [`batch`], [`scenario`], [`sim`],
+//! [`plan`], [`verdict`], the batch job, [`report`], then the tools on top ([`sweep`], [`export`], [`identify`],
 //! [`tune`], [`evaluate`]) and [`cli`] / [`run`]. A module imports only from the layers
 //! below it; the layer table is in `docs/design.md` ("Layers"), which the xtask test
 //! `the_sil_harness_keeps_to_its_layers` reads and checks the sources against.

@@ -31,13 +31,13 @@ fn evaluate_command(args: &ndo_smc_sil::cli::EvaluateArgs) -> ExitCode {
 
 fn report_evaluation(
     command: &str,
-    written: Result<evaluate::Written, evaluate::EvaluateError>,
+    written: Result<evaluate::Written, ndo_smc_sil::batch::BatchError>,
 ) -> ExitCode {
     match written {
         Ok(w) => {
             let mm = |v: Option<f64>| v.map_or("—".into(), |x| format!("{:.4} mm", x * 1e3));
             let nm = |v: Option<f64>| v.map_or("—".into(), |x| format!("{x:.4} N m"));
-            for s in &w.sets {
+            for s in &w.summary {
                 println!(
                     "{}: {} members, mean dev_rms {}, mean hf_u {}, {} violating",
                     s.set.name(),
@@ -51,8 +51,8 @@ fn report_evaluation(
             println!(
                 "wrote {} (members {}..{}, {} selected)",
                 files.join(", "),
-                w.members.start,
-                w.members.end,
+                w.items.start,
+                w.items.end,
                 w.total
             );
             ExitCode::SUCCESS
@@ -142,12 +142,13 @@ fn full_run(cli: &Cli) -> ExitCode {
 
 /// `ndo-smc-sil sweep`: the robustness sweep alone, whole or one shard.
 fn sweep_command(args: &ndo_smc_sil::cli::SweepArgs) -> ExitCode {
-    let written = sweep::prepare(args.scenario.as_deref(), &args.presets, &args.controllers)
-        .and_then(|plan| {
+    let s = &args.selected;
+    let written =
+        sweep::prepare(s.scenario.as_deref(), &s.presets, &s.controllers).and_then(|plan| {
             for w in &plan.warnings {
                 eprintln!("ndo-smc-sil sweep: warning: {w}");
             }
-            sweep::run(&plan, args.runs as usize, args.shard, &args.out)
+            sweep::run(&plan, s.runs as usize, args.shard, &args.out)
         });
     report_written("sweep", written)
 }
@@ -164,10 +165,13 @@ fn merge_command(args: &ndo_smc_sil::cli::MergeArgs) -> ExitCode {
     }
 }
 
-fn report_written(command: &str, written: Result<sweep::Written, sweep::SweepError>) -> ExitCode {
+fn report_written(
+    command: &str,
+    written: Result<sweep::Written, ndo_smc_sil::batch::BatchError>,
+) -> ExitCode {
     match written {
         Ok(w) => {
-            for s in &w.summaries {
+            for s in &w.summary {
                 println!(
                     "{}: dev_max median {:.3} mm, p95 {:.3} mm; {:.1} % of runs under the limit",
                     s.controller,
@@ -180,8 +184,8 @@ fn report_written(command: &str, written: Result<sweep::Written, sweep::SweepErr
             println!(
                 "wrote {} (runs {}..{} of {})",
                 files.join(", "),
-                w.draws.start,
-                w.draws.end,
+                w.items.start,
+                w.items.end,
                 w.total
             );
             ExitCode::SUCCESS
