@@ -1,10 +1,19 @@
 //! Run-time parameters on the wire, in groups small enough for one frame each.
 //!
-//! These mirror the board's configuration (`ndo_smc_app::AppParams`) field for field
-//! but belong to the protocol, so a change in the firmware's structs cannot silently
-//! change the wire format. Units as in `AppParams`.
+//! Where a group has a layout of its own (the robot's `[right, left]` arrays, the
+//! observer's on/off flag), the wire type is the protocol's and its conversion to and
+//! from the core's type is written once, in `params/convert.rs`. The sliding-mode gains,
+//! their switching law and the speed estimator's kind *are* the core's types
+//! ([`GainsWire`] = `ndo_smc::SmcGains`): postcard encodes them field by field, so a gain
+//! added to the core is carried by the link, the store, `board.toml` and `ndo-smc-ctl
+//! load` without a second list, and the byte-exact test in `params/convert.rs` fails
+//! until [`super::PROTOCOL_VERSION`] is bumped. The motor, encoder, safety and telemetry
+//! groups are the board's alone (`ndo_smc_app`); their conversions live beside the
+//! app's types. Units as in `ndo_smc_app::AppParams`.
 
 use serde::{Deserialize, Serialize};
+
+mod convert;
 
 /// Which group `GetParams` asks for.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -180,49 +189,17 @@ pub struct EncoderWire {
     pub polarity_confirmed: bool,
 }
 
-/// The wheel-speed estimator.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-// Named as `[speed_estimator] kind` names them (`pll`); postcard encodes the index.
-#[serde(rename_all = "kebab-case")]
-#[cfg_attr(feature = "defmt", derive(defmt::Format))]
-pub enum EstimatorWire {
-    /// Count change per period / T_s.
-    Difference,
-    /// Second-order tracking loop on the counted angle.
-    Pll,
-    /// Model-based observer on the counted angle and the applied torque.
-    Observer,
-    /// Counts between the last edges of two periods over the time between them, from
-    /// the board's edge captures (M/T method). Appended: the indices above are unchanged.
-    EdgeTiming,
-}
+/// The wheel-speed estimator: the core's kind (named as `[speed_estimator] kind` names
+/// them, `pll`; postcard encodes the variant index, appended variants keep the others').
+pub type EstimatorWire = ndo_smc::EstimatorKind;
 
-/// The switching term of the sliding-mode law.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-// Named as the scenarios name their values (`boundary-layer`) in every TOML file and
-// `ndo-smc-ctl set`; postcard encodes the variant index, so the wire is unchanged.
-#[serde(rename_all = "kebab-case")]
-#[cfg_attr(feature = "defmt", derive(defmt::Format))]
-pub enum LawWire {
-    /// sat(s/Φ).
-    BoundaryLayer,
-    /// sgn(s).
-    Sign,
-}
+/// The switching term of the sliding-mode law: the core's (`boundary-layer`, `sign`;
+/// postcard encodes the variant index).
+pub type LawWire = ndo_smc::SwitchingLaw;
 
-/// Sliding-mode gains.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[cfg_attr(feature = "defmt", derive(defmt::Format))]
-pub struct GainsWire {
-    /// λ [1/s].
-    pub lambda: f32,
-    /// K [rad/s²].
-    pub switching_gain: f32,
-    /// Φ [rad/s].
-    pub boundary_layer: f32,
-    /// Switching term.
-    pub law: LawWire,
-}
+/// Sliding-mode gains: the core's type, λ [1/s], K [rad/s²], Φ [rad/s] and the law, in
+/// that order on the wire.
+pub type GainsWire = ndo_smc::SmcGains;
 
 /// Disturbance observer.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
