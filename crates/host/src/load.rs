@@ -17,6 +17,7 @@
 //! Unknown tables and keys are errors naming them.
 
 use ndo_smc_protocol::link::{ParamGroup, Params};
+use ndo_smc_sil::export::shortest::shortest_floats;
 use serde::Serialize;
 use serde::de::DeserializeOwned;
 
@@ -125,20 +126,6 @@ pub fn to_table(params: &Params) -> Result<toml::Table, String> {
         t
     })
     .map_err(|e| e.to_string())
-}
-
-/// The wire's `f32`s, widened to TOML's `f64`, printed as the `f32` they are (0.1, not
-/// 0.10000000149011612).
-fn shortest_floats(table: &mut toml::Table) {
-    for (_, value) in table.iter_mut() {
-        if let toml::Value::Float(x) = value {
-            #[allow(clippy::cast_possible_truncation)] // the value came from an f32
-            let narrow = *x as f32;
-            if let Ok(short) = narrow.to_string().parse::<f64>() {
-                *x = short;
-            }
-        }
-    }
 }
 
 #[cfg(test)]

@@ -14,10 +14,10 @@
 
 use std::path::Path;
 
-use ndo_smc::{Discretisation, EstimatorKind, SwitchingLaw};
-use ndo_smc_protocol::link::{EstimatorWire, GainsWire, LawWire, ObserverWire, RobotWire};
+use ndo_smc_protocol::link::{EstimatorWire, GainsWire, ObserverWire, RobotWire};
 use serde::Serialize;
 
+use super::shortest::shortest_floats;
 use crate::output;
 use crate::scenario::Scenario;
 use crate::sim::law::nominal_params;
@@ -94,41 +94,13 @@ impl BoardParams {
         let robot = scenario
             .robot(preset)
             .ok_or_else(|| BoardParamsError::UnknownPreset(preset.to_owned()))?;
-        let r = nominal_params(&robot);
-        let g = scenario.smc_ndo;
         Ok(Self {
-            robot: RobotWire {
-                mass: r.mass,
-                yaw_inertia: r.yaw_inertia,
-                wheel_radius: r.wheel_radius,
-                track_width: r.track_width,
-                wheel_inertia: r.wheel_inertia,
-                viscous_friction: r.viscous_friction,
-                torque_min: [r.torque_min.right, r.torque_min.left],
-                torque_max: [r.torque_max.right, r.torque_max.left],
-            },
-            gains: GainsWire {
-                lambda: g.lambda,
-                switching_gain: g.switching_gain,
-                boundary_layer: g.boundary_layer,
-                law: match g.law {
-                    SwitchingLaw::BoundaryLayer => LawWire::BoundaryLayer,
-                    SwitchingLaw::Sign => LawWire::Sign,
-                },
-            },
-            observer: ObserverWire {
-                enabled: true,
-                gain: g.observer.gain,
-                forward_euler: g.observer.discretisation == Discretisation::ForwardEuler,
-            },
+            robot: RobotWire::from(nominal_params(&robot)),
+            gains: scenario.smc_ndo.smc(),
+            observer: ObserverWire::from(Some(scenario.smc_ndo.observer)),
             encoder: scenario.estimator().map(|e| EncoderTable {
                 counts_per_rev: e.counts_per_rev,
-                estimator: match e.kind {
-                    EstimatorKind::Difference => EstimatorWire::Difference,
-                    EstimatorKind::Pll => EstimatorWire::Pll,
-                    EstimatorKind::Observer => EstimatorWire::Observer,
-                    EstimatorKind::EdgeTiming => EstimatorWire::EdgeTiming,
-                },
+                estimator: e.kind,
                 bandwidth: e.bandwidth,
             }),
             motor: scenario.plant.motor.as_ref().map(|m| {
@@ -154,35 +126,13 @@ impl BoardParams {
     /// TOML serialisation.
     pub fn to_toml(&self, source: &str) -> Result<String, BoardParamsError> {
         let mut table = toml::Table::try_from(self)?;
-        for (_, group) in table.iter_mut() {
-            if let toml::Value::Table(t) = group {
-                shortest_floats(t);
-            }
-        }
+        shortest_floats(&mut table);
         Ok(format!(
             "# Board parameters from {source} (ndo-smc-sil board-params).\n\
              # Load with `ndo-smc-ctl load FILE`; the other groups keep the board's values.\n\n{}",
             toml::to_string(&table)?
         ))
     }
-}
-
-/// Every float of `t` (and of its arrays) as the shortest decimal of the `f32` it was.
-fn shortest_floats(t: &mut toml::Table) {
-    fn shorten(v: &mut toml::Value) {
-        match v {
-            toml::Value::Float(x) => {
-                #[allow(clippy::cast_possible_truncation)] // the value came from an f32
-                let narrow = *x as f32;
-                if let Ok(short) = narrow.to_string().parse::<f64>() {
-                    *x = short;
-                }
-            }
-            toml::Value::Array(a) => a.iter_mut().for_each(shorten),
-            _ => {}
-        }
-    }
-    t.iter_mut().for_each(|(_, v)| shorten(v));
 }
 
 /// Writes the board parameter file of `scenario`'s preset `preset` to `out`
@@ -213,7 +163,7 @@ mod tests {
         let robot = nominal_params(&s.robot("paper-figures").unwrap());
         assert_eq!(p.robot.mass, robot.mass);
         assert_eq!(p.robot.torque_max, [robot.torque_max.right; 2]);
-        assert_eq!(p.gains.lambda, s.smc_ndo.lambda);
+        assert_eq!(p.gains, s.smc_ndo.smc);
         assert_eq!(p.observer.gain, s.smc_ndo.observer.gain);
         let text = p.to_toml("the reference scenario").unwrap();
         let back: toml::Table = toml::from_str(&text).unwrap();
