@@ -126,10 +126,6 @@ fn core_field_path(field: Field, section: &str, preset: &str) -> String {
         | Field::TorqueMaxLeft => robot("torque_limit"),
         Field::Inertia | Field::InertiaInverse | Field::WheelMap => format!("robots.{preset}"),
         Field::Period => "run.period_s".into(),
-        Field::Lambda => format!("{section}.lambda"),
-        Field::SwitchingGain => format!("{section}.switching_gain"),
-        Field::BoundaryLayer => format!("{section}.boundary_layer"),
-        Field::ObserverGain => format!("{section}.observer.gain"),
         Field::Kp | Field::Ki => format!("{section}.bandwidth"),
         Field::Kx => "outer_loop.kx".into(),
         Field::Ky => "outer_loop.ky".into(),
@@ -137,6 +133,11 @@ fn core_field_path(field: Field, section: &str, preset: &str) -> String {
         Field::EstimatorBandwidth => "speed_estimator.bandwidth".into(),
         Field::CountsPerRev => "plant.sensor.encoder.counts_per_rev".into(),
         Field::TimerHz => "plant.sensor.encoder.timer_hz".into(),
+        // The law's gains (λ, K, Φ, observer.gain, and any gain added to the core):
+        // the core names them as the controller's table does.
+        _ => {
+            format!("{section}.{}", field.name())
+        }
     }
 }
 

@@ -179,7 +179,7 @@ fn a_gains_file_is_read_as_the_scenario_reads_it_and_a_bad_one_is_named() {
     else {
         panic!("not smc_ndo");
     };
-    gains.lambda = 31.5;
+    gains.smc.lambda = 31.5;
     let tuned = LawConfig::Ndo { gains, fixed_point };
     let file = dir.join("gains.toml");
     std::fs::write(&file, gains_toml(Controller::SmcNdo, &tuned, "tuned")).unwrap();

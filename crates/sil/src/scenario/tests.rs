@@ -2,6 +2,7 @@
 //! are rejected with the field path and line before anything runs.
 
 use super::*;
+use std::path::Path;
 
 #[test]
 fn shipped_reference_file_is_the_spec_scenario() {
@@ -51,6 +52,38 @@ fn parse_errors_name_path_and_line() {
         err("[smc]\nlaw = \"tanh\"\n")
     );
     assert!(err("[plant.terrain.map.hexagons]\nx = 1\n").starts_with("plant.terrain.map"));
+}
+
+/// `[smc_ndo]` is the core's `SmcGains` read key by key plus `[smc_ndo.observer]`: an
+/// unknown key is still refused with its name, a wrong type and a bad variant with the
+/// key's path and line, and a good file sets every field it names.
+#[test]
+fn the_smc_ndo_table_refuses_what_the_core_types_do_not_have() {
+    let e = err("[smc_ndo]\nlambda = 30.0\nlamda = 30.0\n");
+    assert!(
+        e.starts_with("smc_ndo")
+            && e.contains("unknown field `lamda`, expected one of `boundary_layer`, `lambda`, `law`, `switching_gain`, `observer`"),
+        "{e}"
+    );
+    let e = err("[smc_ndo]\nswitching_gain = \"fast\"\n");
+    assert!(e.starts_with("smc_ndo.switching_gain (line 2): invalid type"), "{e}");
+    let e = err("[smc_ndo]\n\nlaw = \"tanh\"\n");
+    assert!(e.starts_with("smc_ndo.law (line 3): unknown variant `tanh`"), "{e}");
+    let e = err("[smc_ndo.observer]\ngian = 1.0\n");
+    assert!(e.starts_with("smc_ndo.observer.gian (line 2): unknown field"), "{e}");
+    let s = Scenario::from_toml_str(
+        "[smc_ndo]\nlambda = 30.0\nlaw = \"sign\"\n[smc_ndo.observer]\ngain = 60.0\n",
+    )
+    .unwrap();
+    assert_eq!(
+        s.smc_ndo.smc,
+        ndo_smc::SmcGains {
+            lambda: 30.0,
+            law: ndo_smc::SwitchingLaw::Sign,
+            ..ndo_smc::SmcGains::paper()
+        }
+    );
+    assert_eq!(s.smc_ndo.observer.gain, 60.0);
 }
 
 /// Found by fuzzing (`fuzz_targets/scenario.rs`): `toml` gives no message for a control

@@ -3,6 +3,7 @@
 //! `[tune.bounds]`, and back into the scenario's own gain types.
 
 use crate::controller::Controller;
+use crate::export::shortest::shortest_floats;
 use crate::scenario::{LawConfig, TuneBounds};
 use ndo_smc::{EstimatorKind, EstimatorParams};
 
@@ -183,7 +184,8 @@ impl Space {
                 (g.lambda, g.switching_gain, g.boundary_layer) = (at(0), at(1), at(2));
             }
             LawConfig::Ndo { gains, .. } => {
-                (gains.lambda, gains.switching_gain, gains.boundary_layer) = (at(0), at(1), at(2));
+                let g = &mut gains.smc;
+                (g.lambda, g.switching_gain, g.boundary_layer) = (at(0), at(1), at(2));
                 gains.observer.gain = at(3);
             }
         }
@@ -200,9 +202,9 @@ impl Space {
                 f64::from(g.boundary_layer),
             ],
             LawConfig::Ndo { gains, .. } => vec![
-                f64::from(gains.lambda),
-                f64::from(gains.switching_gain),
-                f64::from(gains.boundary_layer),
+                f64::from(gains.smc.lambda),
+                f64::from(gains.smc.switching_gain),
+                f64::from(gains.smc.boundary_layer),
                 f64::from(gains.observer.gain),
             ],
         }
@@ -219,35 +221,26 @@ fn named<T: serde::Serialize>(value: T) -> toml::Value {
     toml::Value::try_from(value).unwrap_or_else(|e| toml::Value::String(e.to_string()))
 }
 
+/// A core gain type as its TOML table (its serde field names; `NdoSection` with its
+/// `observer` sub-table), each f32 in its shortest form.
+fn core_table<T: serde::Serialize>(gains: &T) -> toml::Table {
+    let mut t = toml::Table::try_from(gains).unwrap_or_default();
+    shortest_floats(&mut t);
+    t
+}
+
 /// `law`'s gains as the table `[controller]` of a scenario holds them (field → value).
 pub fn gains_table(law: &LawConfig) -> toml::Table {
-    let mut t = toml::Table::new();
     match law {
         LawConfig::Pi(p) => {
+            let mut t = toml::Table::new();
             t.insert("bandwidth".into(), float(p.bandwidth));
             t.insert("mode".into(), named(p.mode));
+            t
         }
-        LawConfig::Smc(g) => {
-            t.insert("lambda".into(), float(g.lambda));
-            t.insert("switching_gain".into(), float(g.switching_gain));
-            t.insert("boundary_layer".into(), float(g.boundary_layer));
-            t.insert("law".into(), named(g.law));
-        }
-        LawConfig::Ndo { gains, .. } => {
-            t.insert("lambda".into(), float(gains.lambda));
-            t.insert("switching_gain".into(), float(gains.switching_gain));
-            t.insert("boundary_layer".into(), float(gains.boundary_layer));
-            t.insert("law".into(), named(gains.law));
-            let mut o = toml::Table::new();
-            o.insert("gain".into(), float(gains.observer.gain));
-            o.insert(
-                "discretisation".into(),
-                named(gains.observer.discretisation),
-            );
-            t.insert("observer".into(), toml::Value::Table(o));
-        }
+        LawConfig::Smc(g) => core_table(g),
+        LawConfig::Ndo { gains, .. } => core_table(gains),
     }
-    t
 }
 
 /// `estimator`'s tuned values as the table `[speed_estimator]` holds them.

@@ -347,7 +347,7 @@ fn the_ensemble_evaluates_members_by_index_and_rejects_bad_gains() {
             mut gains,
             fixed_point,
         } => {
-            gains.boundary_layer = 0.0;
+            gains.smc.boundary_layer = 0.0;
             LawConfig::Ndo { gains, fixed_point }
         }
         other => other,
@@ -401,7 +401,7 @@ fn a_small_tuning_lowers_the_cost_repeats_and_writes_readable_gains() {
     let LawConfig::Ndo { gains: g, .. } = s.law_config(Controller::SmcNdo) else {
         panic!("not smc_ndo");
     };
-    assert_eq!(f64::from(g.lambda), w.tuned.gains["lambda"]);
+    assert_eq!(f64::from(g.smc.lambda), w.tuned.gains["lambda"]);
     let svg = std::fs::read_to_string(dir.join("a/pareto.svg")).unwrap();
     assert!(svg.contains("hf_u") && svg.contains("dev_rms"));
     assert!(a.summary.contains("held-out"));
