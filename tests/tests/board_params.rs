@@ -10,11 +10,14 @@ use std::path::PathBuf;
 use std::thread;
 use std::time::Duration;
 
+use ndo_smc::{ObserverGains, RobotParams, SmcGains};
 use ndo_smc_host::pipe::{PipeEnd, pair};
+use ndo_smc_host::protocol::RobotWire;
 use ndo_smc_host::protocol::{LawWire, ParamGroup, Params};
 use ndo_smc_host::sim::SimBoard;
 use ndo_smc_host::{Client, ClientOptions, load};
 use ndo_smc_sil::export::board::{self, BoardParams};
+use ndo_smc_sil::export::shortest::shortest_floats;
 use ndo_smc_sil::scenario::Scenario;
 
 fn connect() -> (Client<PipeEnd>, thread::JoinHandle<()>) {
@@ -68,29 +71,7 @@ fn check(p: &BoardParams, client: &mut Client<PipeEnd>, preset: &str) {
     let Params::Robot(r) = client.get(ParamGroup::Robot).unwrap() else {
         panic!()
     };
-    assert_eq!(
-        (
-            r.mass,
-            r.yaw_inertia,
-            r.wheel_radius,
-            r.track_width,
-            r.wheel_inertia,
-            r.viscous_friction,
-            r.torque_min,
-            r.torque_max
-        ),
-        (
-            p.robot.mass,
-            p.robot.yaw_inertia,
-            p.robot.wheel_radius,
-            p.robot.track_width,
-            p.robot.wheel_inertia,
-            p.robot.viscous_friction,
-            p.robot.torque_min,
-            p.robot.torque_max
-        ),
-        "{preset}: robot"
-    );
+    assert_eq!(r, p.robot, "{preset}: robot");
     let Params::Gains(g) = client.get(ParamGroup::Gains).unwrap() else {
         panic!()
     };
@@ -98,30 +79,36 @@ fn check(p: &BoardParams, client: &mut Client<PipeEnd>, preset: &str) {
     let Params::Observer(o) = client.get(ParamGroup::Observer).unwrap() else {
         panic!()
     };
-    assert_eq!(
-        (o.enabled, o.gain, o.forward_euler),
-        (true, p.observer.gain, p.observer.forward_euler),
-        "{preset}: observer"
-    );
+    assert_eq!(o, p.observer, "{preset}: observer");
     if let Some(want) = p.encoder {
         let Params::Encoder(e) = client.get(ParamGroup::Encoder).unwrap() else {
             panic!()
         };
-        assert_eq!(
-            (e.counts_per_rev, e.estimator, e.bandwidth),
-            (want.counts_per_rev, want.estimator, want.bandwidth),
-            "{preset}: encoder"
+        assert_within(
+            toml::Table::try_from(want).unwrap(),
+            &Params::Encoder(e),
+            preset,
         );
     }
     if let Some(want) = p.motor {
         let Params::Motor(m) = client.get(ParamGroup::Motor).unwrap() else {
             panic!()
         };
-        assert_eq!(
-            (m.gear_ratio, m.resistance, m.supply_voltage),
-            (want.gear_ratio, want.resistance, want.supply_voltage),
-            "{preset}: motor"
+        assert_within(
+            toml::Table::try_from(want).unwrap(),
+            &Params::Motor(m),
+            preset,
         );
+    }
+}
+
+/// Every key the file's table sets has that value in the board's group (`group`, as
+/// `ndo-smc-ctl get` prints it): the file's tables name only what a scenario knows.
+fn assert_within(mut table: toml::Table, group: &Params, preset: &str) {
+    shortest_floats(&mut table);
+    let got = load::to_table(group).unwrap();
+    for (key, value) in &table {
+        assert_eq!(got.get(key), Some(value), "{preset}: {key}");
     }
 }
 
@@ -144,7 +131,7 @@ fn the_reference_scenario_s_board_file_loads_and_reads_back() {
     let s = Scenario::reference().unwrap();
     let p = BoardParams::of(&s, "paper-figures").unwrap();
     // The values are the scenario's own, not the board's defaults.
-    assert_eq!(p.gains.lambda, s.smc_ndo.lambda);
+    assert_eq!(p.gains, s.smc_ndo.smc);
     assert_eq!(p.observer.gain, s.smc_ndo.observer.gain);
     load_and_check(&s, "paper-figures");
 }
@@ -197,4 +184,84 @@ fn a_drawn_robot_with_its_own_gains_loads_and_reads_back() {
     let m = mass as f32;
     assert_eq!(p.robot.mass, m);
     load_and_check(&s, "drawn");
+}
+
+/// `table` with every float (nested tables included) set to a value of its own, `first`,
+/// `first + 1`, … in key order: a field that a conversion dropped, or took from another
+/// field, comes back as its default or its neighbour's value.
+fn distinct(mut table: toml::Table, first: f64) -> toml::Table {
+    fn set(v: &mut toml::Value, next: &mut f64) {
+        match v {
+            toml::Value::Float(x) => {
+                *x = *next;
+                *next += 1.0;
+            }
+            toml::Value::Table(t) => t.iter_mut().for_each(|(_, v)| set(v, next)),
+            _ => {}
+        }
+    }
+    let mut next = first;
+    table.iter_mut().for_each(|(_, v)| set(v, &mut next));
+    table
+}
+
+/// The core's gain types, every field set apart from its default (through their serde
+/// form, so a field added to the core is included with no change here), go scenario →
+/// `board.toml` → `ndo-smc-ctl load` → the wire → the board's `AppParams` → the wire →
+/// `ndo-smc-ctl get` and come back field for field; the robot goes core → wire → core.
+#[test]
+fn every_core_gain_field_is_carried_from_the_scenario_to_the_board_and_back() {
+    let mut smc = distinct(toml::Table::try_from(SmcGains::default()).unwrap(), 1.25);
+    smc.insert("law".into(), "sign".into());
+    let mut observer = distinct(
+        toml::Table::try_from(ObserverGains::default()).unwrap(),
+        60.25,
+    );
+    observer.insert("discretisation".into(), "forward-euler".into());
+    let mut section = smc.clone();
+    section.insert("observer".into(), toml::Value::Table(observer.clone()));
+    let mut doc = toml::Table::new();
+    doc.insert("smc_ndo".into(), toml::Value::Table(section));
+    let scenario = Scenario::from_toml_str(&toml::to_string(&doc).unwrap()).unwrap();
+    assert_eq!(toml::Table::try_from(scenario.smc_ndo.smc).unwrap(), smc);
+    assert_eq!(
+        toml::Table::try_from(scenario.smc_ndo.observer).unwrap(),
+        observer
+    );
+
+    let text = BoardParams::of(&scenario, "paper-figures")
+        .unwrap()
+        .to_toml("a test")
+        .unwrap();
+    let file: toml::Table = toml::from_str(&text).unwrap();
+    let (mut client, board) = connect();
+    for (group, table) in load::groups(&file).unwrap() {
+        let current = client.get(group).unwrap();
+        let merged = load::merge(&current, load::section_of(group), table).unwrap();
+        client.set(merged).unwrap();
+    }
+    let gains = client.get(ParamGroup::Gains).unwrap();
+    assert_eq!(
+        load::to_table(&gains).unwrap(),
+        smc,
+        "gains as `get` prints them"
+    );
+    let Params::Observer(o) = client.get(ParamGroup::Observer).unwrap() else {
+        panic!()
+    };
+    let back = Option::<ObserverGains>::from(o).expect("the observer is on");
+    assert_eq!(toml::Table::try_from(back).unwrap(), observer);
+    drop(client);
+    board.join().unwrap();
+
+    let robot: RobotParams = toml::Value::Table(distinct(
+        toml::Table::try_from(RobotParams::default()).unwrap(),
+        0.5,
+    ))
+    .try_into()
+    .unwrap();
+    assert_eq!(
+        toml::Table::try_from(RobotParams::from(RobotWire::from(robot))).unwrap(),
+        toml::Table::try_from(robot).unwrap()
+    );
 }
