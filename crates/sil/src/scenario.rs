@@ -6,6 +6,7 @@
 //! what it changes. Errors name the field path and the line: `smc.lambda (line 31): …`.
 //! The format is described in `docs/sil.md`.
 
+mod check;
 mod criteria;
 mod defaults;
 mod error;
@@ -24,17 +25,17 @@ mod validate;
 
 pub use criteria::{Bound, Criterion};
 pub use error::ScenarioError;
-pub use load::Origin;
-pub use sections::{
-    BudgetSection, FirmwareSection, InitialState, OutputsSection, PlantSection, RunSection,
-};
-pub use studies::{StudiesSection, SweepSection};
 pub use estimator::EstimatorSection;
 pub use faults::{FaultKind, FaultSpec, FaultTiming, FaultWheel};
 pub use gains::{LawConfig, NdoSection, PiSection};
 pub use known::KnownDeviation;
+pub use load::Origin;
 pub use reference::{PathKind, ReferencePoint, ReferenceSection, Segment};
+pub use sections::{
+    BudgetSection, FirmwareSection, InitialState, OutputsSection, PlantSection, RunSection,
+};
 pub use soak::SoakSection;
+pub use studies::{StudiesSection, SweepSection};
 pub use tune::{TuneBounds, TuneSection};
 
 use crate::controller::Controller;

@@ -40,7 +40,10 @@ mod tests {
         t.insert("group".into(), toml::Value::Table(inner));
         shortest_floats(&mut t);
         let text = toml::to_string(&t).unwrap();
-        assert!(text.contains("x = 0.05\n") && text.contains("pair = [0.1]"), "{text}");
+        assert!(
+            text.contains("x = 0.05\n") && text.contains("pair = [0.1]"),
+            "{text}"
+        );
         let back: toml::Table = toml::from_str(&text).unwrap();
         #[allow(clippy::cast_possible_truncation)]
         let x = back["group"]["x"].as_float().unwrap() as f32;

@@ -34,7 +34,6 @@ const SOAK_MAX_REASON: &str = "the last 10-min window's largest deviation is 1.6
     order and pass, and wrapping the heading before the f32 conversion leaves it unchanged: one \
     window's extreme of this noise realisation, not drift (docs/results.md)";
 
-
 impl Default for Scenario {
     /// The reference scenario of spec §2–5.
     fn default() -> Self {

@@ -66,11 +66,20 @@ fn the_smc_ndo_table_refuses_what_the_core_types_do_not_have() {
         "{e}"
     );
     let e = err("[smc_ndo]\nswitching_gain = \"fast\"\n");
-    assert!(e.starts_with("smc_ndo.switching_gain (line 2): invalid type"), "{e}");
+    assert!(
+        e.starts_with("smc_ndo.switching_gain (line 2): invalid type"),
+        "{e}"
+    );
     let e = err("[smc_ndo]\n\nlaw = \"tanh\"\n");
-    assert!(e.starts_with("smc_ndo.law (line 3): unknown variant `tanh`"), "{e}");
+    assert!(
+        e.starts_with("smc_ndo.law (line 3): unknown variant `tanh`"),
+        "{e}"
+    );
     let e = err("[smc_ndo.observer]\ngian = 1.0\n");
-    assert!(e.starts_with("smc_ndo.observer.gian (line 2): unknown field"), "{e}");
+    assert!(
+        e.starts_with("smc_ndo.observer.gian (line 2): unknown field"),
+        "{e}"
+    );
     let s = Scenario::from_toml_str(
         "[smc_ndo]\nlambda = 30.0\nlaw = \"sign\"\n[smc_ndo.observer]\ngain = 60.0\n",
     )

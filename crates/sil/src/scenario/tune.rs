@@ -2,10 +2,9 @@
 //! on, the cost's weights, the constraints and the bounds of every gain, as data with
 //! its range checks (`docs/tune.md`).
 
-use super::{METRICS_WINDOW_START_S, ReferenceSection, ScenarioError};
+use super::check::{Check, err, finite};
+use super::{METRICS_WINDOW_START_S, ReferenceSection};
 use serde::Deserialize;
-
-type Check = Result<(), ScenarioError>;
 
 /// Most members an ensemble (tuning plus held out) may have. Members are built one at a
 /// time as they run, so this bounds only the results kept for the outputs (a few hundred
@@ -120,18 +119,6 @@ impl Default for TuneSection {
             sat_frac_max: 0.0,
             bounds: TuneBounds::default(),
         }
-    }
-}
-
-fn err(path: impl Into<String>, message: impl Into<String>) -> ScenarioError {
-    ScenarioError::new(path, message)
-}
-
-fn finite(path: &str, v: f64) -> Check {
-    if v.is_finite() {
-        Ok(())
-    } else {
-        Err(err(path, "must be a finite number"))
     }
 }
 

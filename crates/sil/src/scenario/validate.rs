@@ -2,26 +2,13 @@
 //! The controllers' own builders run when the scenario becomes a plan (`plan`), and the
 //! known deviations are checked against the ids the verdicts declare (`verdict`).
 
+use super::check::{Check, err, finite};
 use super::{METRICS_WINDOW_START_S, Scenario, ScenarioError};
-
-type Check = Result<(), ScenarioError>;
 
 /// Most periods a run may have: 10⁶ (1 000 s at 1 ms). A scenario's runs keep their
 /// traces in memory, and beyond this a scenario would exhaust it (and abort) instead of
 /// being rejected here.
 const MAX_RUN_PERIODS: f64 = 1.0e6;
-
-fn err(path: impl Into<String>, message: impl Into<String>) -> ScenarioError {
-    ScenarioError::new(path, message)
-}
-
-fn finite(path: &str, v: f64) -> Check {
-    if v.is_finite() {
-        Ok(())
-    } else {
-        Err(err(path, "must be a finite number"))
-    }
-}
 
 fn positive(path: &str, v: f64) -> Check {
     finite(path, v)?;
