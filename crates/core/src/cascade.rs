@@ -13,6 +13,31 @@ use crate::{
 };
 use core::marker::PhantomData;
 
+/// Names of the values one period of a [`Cascade`] produces, in the order the replay
+/// files of the SIL and the PIL kernel store them: the outer loop's wheel references
+/// (w_d \[rad/s\], ẇ_d \[rad/s²\]), pose errors (e_x, e_y \[m\], e_θ \[rad\]) and
+/// commands (v_d \[m/s\], ω_d \[rad/s\]), then the velocity law's torque and unclamped
+/// torque \[N m\], s \[rad/s\] and d̂ \[rad/s²\], each right then left.
+pub const CASCADE_SIGNALS: [&str; 17] = [
+    "w_ref_r",
+    "w_ref_l",
+    "w_ref_dot_r",
+    "w_ref_dot_l",
+    "e_x",
+    "e_y",
+    "e_theta",
+    "v_d",
+    "omega_d",
+    "tau_r",
+    "tau_l",
+    "tau_unsat_r",
+    "tau_unsat_l",
+    "s_r",
+    "s_l",
+    "d_hat_r",
+    "d_hat_l",
+];
+
 /// What one period of a [`Cascade`] produced.
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize))]

@@ -37,7 +37,7 @@ pub mod trig;
 mod wheels;
 
 pub use actuator::TorqueRange;
-pub use cascade::{Cascade, CascadeStep};
+pub use cascade::{CASCADE_SIGNALS, Cascade, CascadeStep};
 pub use controller::VelocityController;
 pub use error::{ConfigError, Detailed, Field, Unrepresentable};
 pub use estimator::{

@@ -87,34 +87,28 @@ impl Input {
     }
 }
 
-/// Names of the output words, in order, for mismatch reports. Words 0–8 are the outer
+/// Names of the output words, in order, for mismatch reports (the first 17 are the
+/// core's [`ndo_smc::CASCADE_SIGNALS`], as the SIL's replay files name them). Words 0–8 are the outer
 /// loop's `f32` results; words 9–16 the velocity law's, as bits of its scalar
 /// (`f32` bits, or the raw `i32` of Q16.16); word 17 the flags: saturation in bit 0
 /// (right) and bit 1 (left), the velocity law's input-fault bits
 /// (`ndo_smc::InputFault::bits`) in bits 8–15; words 18–19 the speed estimator's
 /// wheel speeds ŵ \[rad/s\] in the law's scalar (zero without an estimator).
-pub const SIGNALS: [&str; OUTPUT_WORDS] = [
-    "w_ref_r",
-    "w_ref_l",
-    "w_ref_dot_r",
-    "w_ref_dot_l",
-    "e_x",
-    "e_y",
-    "e_theta",
-    "v_d",
-    "omega_d",
-    "tau_r",
-    "tau_l",
-    "tau_unsat_r",
-    "tau_unsat_l",
-    "s_r",
-    "s_l",
-    "d_hat_r",
-    "d_hat_l",
-    "flags",
-    "w_hat_r",
-    "w_hat_l",
-];
+// Built in const evaluation, where an index out of range fails the build.
+#[allow(clippy::indexing_slicing)]
+pub const SIGNALS: [&str; OUTPUT_WORDS] = {
+    let cascade = ndo_smc::CASCADE_SIGNALS;
+    let mut names = [""; OUTPUT_WORDS];
+    let mut i = 0;
+    while i < cascade.len() {
+        names[i] = cascade[i];
+        i += 1;
+    }
+    names[cascade.len()] = "flags";
+    names[cascade.len() + 1] = "w_hat_r";
+    names[cascade.len() + 2] = "w_hat_l";
+    names
+};
 
 /// Everything one step produced, as raw words (see [`SIGNALS`]), so that a comparison
 /// is bit for bit whatever the scalar.

@@ -17,26 +17,9 @@ pub const INPUT_FIELDS: [&str; 10] = [
     "x_r", "y_r", "theta_r", "v_r", "omega_r", "x", "y", "theta", "w_r", "w_l",
 ];
 
-/// Output fields of a record, in file order (units: rad/s, rad/s², m, rad, N m, 0/1).
-pub const OUTPUT_FIELDS: [&str; 17] = [
-    "w_ref_r",
-    "w_ref_l",
-    "w_ref_dot_r",
-    "w_ref_dot_l",
-    "e_x",
-    "e_y",
-    "e_theta",
-    "v_d",
-    "omega_d",
-    "tau_r",
-    "tau_l",
-    "tau_unsat_r",
-    "tau_unsat_l",
-    "s_r",
-    "s_l",
-    "d_hat_r",
-    "d_hat_l",
-];
+/// Output fields of a record, in file order (units: rad/s, rad/s², m, rad, N m, 0/1):
+/// the core's names of a cascade step's values, which the PIL kernel's replay uses too.
+pub const OUTPUT_FIELDS: [&str; 17] = ndo_smc::CASCADE_SIGNALS;
 
 /// Number of `f32` fields per record: inputs, outputs, then the saturation flags
 /// (`sat_r`, `sat_l` as 0.0 / 1.0).
