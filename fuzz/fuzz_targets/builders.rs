@@ -4,9 +4,13 @@
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
+
+#[path = "../../crates/core/tests/common/fixtures.rs"]
+mod fixtures;
+use fixtures::nominal;
 use ndo_smc::{
     I16F16, InertiaMode, NdoConfig, NominalModel, OuterLoop, PiConfig, PiGains, PiState, Pose,
-    ReferenceState, Scalar, SmcConfig, SmcState, VelocityInput, Wheels,
+    ReferenceState, Scalar, SmcConfig, SmcState, Wheels,
 };
 use ndo_smc_fuzz::{
     Bytes, input_limits, kanayama_gains, observer_gains, pi_gains, pose_limits, robot_params,
@@ -69,15 +73,6 @@ fuzz_target!(|data: &[u8]| {
         Err(e) => drop(e.to_string()),
     }
 });
-
-fn nominal<S: Scalar>() -> VelocityInput<S> {
-    let q = |r: f32, l: f32| Wheels::new(S::from_f32(r), S::from_f32(l));
-    VelocityInput {
-        w: q(16.0, 15.8),
-        w_ref: q(16.2, 15.75),
-        w_ref_dot: q(1.5, -0.7),
-    }
-}
 
 fn ok_torque<S: Scalar>(t: Wheels<S>, (lo, hi): (Wheels<S>, Wheels<S>)) -> bool {
     t.right.to_f64().is_finite()

@@ -4,10 +4,13 @@
 
 use std::hint::black_box;
 
+#[path = "../tests/common/fixtures.rs"]
+mod fixtures;
+
 use criterion::{Criterion, criterion_group, criterion_main};
 use ndo_smc::{
-    EstimatorParams, KanayamaGains, NominalModel, ObserverGains, OuterLoop, Pose, ReferenceState,
-    RobotParams, Scalar, SmcConfig, SmcGains, SmcState, SpeedEstimator, VelocityInput, Wheels,
+    EstimatorParams, KanayamaGains, NominalModel, ObserverGains, OuterLoop, RobotParams, Scalar,
+    SmcConfig, SmcGains, SmcState, SpeedEstimator, Wheels,
 };
 
 fn smc_ndo_step<S: Scalar>(c: &mut Criterion, name: &str) {
@@ -19,13 +22,8 @@ fn smc_ndo_step<S: Scalar>(c: &mut Criterion, name: &str) {
         1e-3,
     )
     .expect("paper gains are valid");
-    let q = |r: f32, l: f32| Wheels::new(S::from_f32(r), S::from_f32(l));
-    let mut state = SmcState::new(&cfg, q(16.0, 15.8));
-    let input = VelocityInput {
-        w: q(16.0, 15.8),
-        w_ref: q(16.2, 15.75),
-        w_ref_dot: q(1.5, -0.7),
-    };
+    let input = fixtures::nominal::<S>();
+    let mut state = SmcState::new(&cfg, input.w);
     c.bench_function(name, |b| {
         b.iter(|| cfg.step(black_box(&mut state), black_box(&input)))
     });
@@ -50,22 +48,7 @@ fn estimator_step<S: Scalar>(c: &mut Criterion, name: &str) {
 fn outer_loop_step(c: &mut Criterion) {
     let model = NominalModel::new(&RobotParams::paper_figures()).expect("paper preset is valid");
     let outer = OuterLoop::new(&model, &KanayamaGains::paper()).expect("paper gains are valid");
-    let reference = ReferenceState {
-        pose: Pose {
-            x: 3.9,
-            y: 2.6,
-            theta: 2.1,
-        },
-        v: 0.8,
-        omega: 0.4,
-        v_dot: 0.0,
-        omega_dot: 0.0,
-    };
-    let pose = Pose {
-        x: 3.91,
-        y: 2.59,
-        theta: 2.09,
-    };
+    let (reference, pose) = (fixtures::reference(), fixtures::pose());
     let w = Wheels::new(16.2, 15.8);
     c.bench_function("outer_loop_step", |b| {
         b.iter(|| outer.step(black_box(&reference), black_box(&pose), black_box(w)))

@@ -3,6 +3,7 @@
 
 mod common;
 
+use common::fixtures::{nominal, pose, reference};
 use common::*;
 use ndo_smc::{
     InertiaMode, InputFault, InputLimits, KanayamaGains, LimitError, LimitField, NominalModel,
@@ -17,15 +18,6 @@ fn pid<S: Scalar>() -> PiConfig<S> {
         TS,
     )
     .unwrap()
-}
-
-fn nominal<S: Scalar>() -> VelocityInput<S> {
-    let q = |r: f32, l: f32| Wheels::new(S::from_f32(r), S::from_f32(l));
-    VelocityInput {
-        w: q(16.0, 15.8),
-        w_ref: q(16.2, 15.75),
-        w_ref_dot: q(1.5, -0.7),
-    }
 }
 
 /// Bad values for a slot, as f32 (quantised with `from_f32` for fixed point): non-finite,
@@ -441,28 +433,6 @@ fn retune_during_a_fault_keeps_the_held_estimate() {
     let rec = b.step(&mut st, &input);
     assert_eq!(rec.d_hat, good.d_hat);
     assert!(st.fault().is_empty());
-}
-
-fn reference() -> ReferenceState {
-    ReferenceState {
-        pose: Pose {
-            x: 3.9,
-            y: 2.6,
-            theta: 2.1,
-        },
-        v: 0.8,
-        omega: 0.4,
-        v_dot: 0.0,
-        omega_dot: 0.0,
-    }
-}
-
-fn pose() -> Pose {
-    Pose {
-        x: 3.91,
-        y: 2.59,
-        theta: 2.09,
-    }
 }
 
 #[test]

@@ -1,6 +1,8 @@
 //! Shared test helpers: the paper's configurations and an independent f64 plant.
 #![allow(dead_code, missing_docs)]
 
+pub mod fixtures;
+
 use ndo_smc::{
     NominalModel, ObserverGains, RobotParams, Scalar, SmcConfig, SmcGains, StepRecord, Wheels,
 };
