@@ -71,6 +71,7 @@ impl From<ObserverWire> for Option<ObserverGains> {
 }
 
 #[cfg(test)]
+#[allow(clippy::unwrap_used)] // a failed unwrap is a failed test
 mod tests {
     use ndo_smc::{SmcGains, SwitchingLaw};
 
