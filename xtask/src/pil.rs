@@ -36,6 +36,20 @@ fn faults_record(check: &str, board: &str) -> String {
     format!("{FAULTS_DIR}/{check}-{board}.json")
 }
 
+/// `cargo SUBCOMMAND` on the PIL host crates (kernel and harness), in their own target
+/// folder.
+fn pil_host_crates(subcommand: &str) -> [&str; 7] {
+    [
+        subcommand,
+        "--target-dir",
+        HOST_TARGET_DIR,
+        "--package",
+        "ndo-smc-pil-kernel",
+        "--package",
+        "ndo-smc-pil-host",
+    ]
+}
+
 /// Text the `panic-never` handler's undefined symbol carries into the link error.
 const PANIC_NEVER_NEEDLE: &str = "panicking branch";
 
@@ -62,18 +76,10 @@ fn checks() -> Vec<Step> {
         cargo(
             "firmware: clippy, PIL host crates (warnings denied)",
             &[
-                "clippy",
-                "--target-dir",
-                HOST_TARGET_DIR,
-                "--package",
-                "ndo-smc-pil-kernel",
-                "--package",
-                "ndo-smc-pil-host",
-                "--all-targets",
-                "--",
-                "-D",
-                "warnings",
-            ],
+                &pil_host_crates("clippy")[..],
+                &["--all-targets", "--", "-D", "warnings"],
+            ]
+            .concat(),
         ),
     ];
     for (board, target) in BOARDS {
@@ -89,15 +95,7 @@ fn checks() -> Vec<Step> {
     }
     v.push(cargo(
         "firmware: PIL host tests (replay format, law, comparisons, calibration, budget)",
-        &[
-            "test",
-            "--target-dir",
-            HOST_TARGET_DIR,
-            "--package",
-            "ndo-smc-pil-kernel",
-            "--package",
-            "ndo-smc-pil-host",
-        ],
+        &pil_host_crates("test"),
     ));
     v
 }

@@ -1,6 +1,7 @@
 //! `ndo-smc-sil`: the SIL harness binary; all logic lives in the library.
 
 use clap::Parser;
+use ndo_smc_sil::batch::{BatchError, Written};
 use ndo_smc_sil::cli::{Cli, Command};
 use ndo_smc_sil::run::merge::MergedBatch;
 use ndo_smc_sil::{evaluate, report, run, sweep};
@@ -29,32 +30,46 @@ fn evaluate_command(args: &ndo_smc_sil::cli::EvaluateArgs) -> ExitCode {
     report_evaluation("evaluate", written)
 }
 
-fn report_evaluation(
+fn report_evaluation(command: &str, written: Result<evaluate::Written, BatchError>) -> ExitCode {
+    let mm = |v: Option<f64>| v.map_or("—".into(), |x| format!("{:.4} mm", x * 1e3));
+    let nm = |v: Option<f64>| v.map_or("—".into(), |x| format!("{x:.4} N m"));
+    report_batch(
+        command,
+        written,
+        |s| {
+            format!(
+                "{}: {} members, mean dev_rms {}, mean hf_u {}, {} violating",
+                s.set.name(),
+                s.members,
+                mm(s.dev_rms_mean),
+                nm(s.hf_u_mean),
+                s.violations
+            )
+        },
+        |w| {
+            format!(
+                "members {}..{}, {} selected",
+                w.items.start, w.items.end, w.total
+            )
+        },
+    )
+}
+
+/// Prints what a batch command wrote (a line per summary row, then the files and the
+/// items), or its error.
+fn report_batch<S>(
     command: &str,
-    written: Result<evaluate::Written, ndo_smc_sil::batch::BatchError>,
+    written: Result<Written<S>, BatchError>,
+    row: impl Fn(&S) -> String,
+    items: impl Fn(&Written<S>) -> String,
 ) -> ExitCode {
     match written {
         Ok(w) => {
-            let mm = |v: Option<f64>| v.map_or("—".into(), |x| format!("{:.4} mm", x * 1e3));
-            let nm = |v: Option<f64>| v.map_or("—".into(), |x| format!("{x:.4} N m"));
             for s in &w.summary {
-                println!(
-                    "{}: {} members, mean dev_rms {}, mean hf_u {}, {} violating",
-                    s.set.name(),
-                    s.members,
-                    mm(s.dev_rms_mean),
-                    nm(s.hf_u_mean),
-                    s.violations
-                );
+                println!("{}", row(s));
             }
             let files: Vec<String> = w.files.iter().map(|f| f.display().to_string()).collect();
-            println!(
-                "wrote {} (members {}..{}, {} selected)",
-                files.join(", "),
-                w.items.start,
-                w.items.end,
-                w.total
-            );
+            println!("wrote {} ({})", files.join(", "), items(&w));
             ExitCode::SUCCESS
         }
         Err(e) => {
@@ -165,36 +180,21 @@ fn merge_command(args: &ndo_smc_sil::cli::MergeArgs) -> ExitCode {
     }
 }
 
-fn report_written(
-    command: &str,
-    written: Result<sweep::Written, ndo_smc_sil::batch::BatchError>,
-) -> ExitCode {
-    match written {
-        Ok(w) => {
-            for s in &w.summary {
-                println!(
-                    "{}: dev_max median {:.3} mm, p95 {:.3} mm; {:.1} % of runs under the limit",
-                    s.controller,
-                    s.dev_max_median * 1e3,
-                    s.dev_max_p95 * 1e3,
-                    s.under_limit * 100.0
-                );
-            }
-            let files: Vec<String> = w.files.iter().map(|f| f.display().to_string()).collect();
-            println!(
-                "wrote {} (runs {}..{} of {})",
-                files.join(", "),
-                w.items.start,
-                w.items.end,
-                w.total
-            );
-            ExitCode::SUCCESS
-        }
-        Err(e) => {
-            eprintln!("ndo-smc-sil {command}: error: {e}");
-            ExitCode::FAILURE
-        }
-    }
+fn report_written(command: &str, written: Result<sweep::Written, BatchError>) -> ExitCode {
+    report_batch(
+        command,
+        written,
+        |s| {
+            format!(
+                "{}: dev_max median {:.3} mm, p95 {:.3} mm; {:.1} % of runs under the limit",
+                s.controller,
+                s.dev_max_median * 1e3,
+                s.dev_max_p95 * 1e3,
+                s.under_limit * 100.0
+            )
+        },
+        |w| format!("runs {}..{} of {}", w.items.start, w.items.end, w.total),
+    )
 }
 
 /// `ndo-smc-sil board-params`: the board parameter file of a scenario's preset.
