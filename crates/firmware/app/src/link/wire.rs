@@ -3,7 +3,6 @@
 //! `params/convert.rs`); the groups only the board has (motor, encoder, safety) convert
 //! here, beside nothing else that maps them.
 
-use ndo_smc::Wheels;
 use ndo_smc_protocol::link::{
     EncoderWire, LinkLossWire, MotorWire, ParamGroup, Params, SafeOutputWire, SafetyWire,
     TelemetryWire,
@@ -44,106 +43,76 @@ pub fn apply_group(settings: &Settings, params: &Params) -> Settings {
     s
 }
 
-impl From<MotorParams> for MotorWire {
-    fn from(m: MotorParams) -> Self {
-        Self {
-            torque_constant: m.torque_constant,
-            back_emf_constant: m.back_emf_constant,
-            resistance: m.resistance,
-            gear_ratio: m.gear_ratio,
-            gear_efficiency: m.gear_efficiency,
-            supply_voltage: m.supply_voltage,
-            max_duty: m.max_duty,
-            invert: m.invert.into(),
+ndo_smc_protocol::from_both_ways!(MotorParams, MotorWire {
+    torque_constant,
+    back_emf_constant,
+    resistance,
+    gear_ratio,
+    gear_efficiency,
+    supply_voltage,
+    max_duty,
+} converted {
+    invert,
+});
+
+ndo_smc_protocol::from_both_ways!(EncoderParams, EncoderWire {
+    counts_per_rev,
+    estimator,
+    bandwidth,
+    polarity_confirmed,
+} converted {
+    invert,
+});
+
+ndo_smc_protocol::from_both_ways!(SafetyParams, SafetyWire {
+    command_timeout_s,
+    timeout_decel,
+    reference_limit,
+    reference_rate_limit,
+    over_speed,
+    stale_duty,
+    stale_time_s,
+    period_tolerance,
+    timing_fault_time_s,
+} converted {
+    safe_output,
+    link_loss,
+});
+
+impl From<SafeOutput> for SafeOutputWire {
+    fn from(s: SafeOutput) -> Self {
+        match s {
+            SafeOutput::Brake => Self::Brake,
+            SafeOutput::Coast => Self::Coast,
         }
     }
 }
 
-impl From<MotorWire> for MotorParams {
-    fn from(m: MotorWire) -> Self {
-        Self {
-            torque_constant: m.torque_constant,
-            back_emf_constant: m.back_emf_constant,
-            resistance: m.resistance,
-            gear_ratio: m.gear_ratio,
-            gear_efficiency: m.gear_efficiency,
-            supply_voltage: m.supply_voltage,
-            max_duty: m.max_duty,
-            invert: Wheels::from(m.invert),
+impl From<SafeOutputWire> for SafeOutput {
+    fn from(s: SafeOutputWire) -> Self {
+        match s {
+            SafeOutputWire::Brake => Self::Brake,
+            SafeOutputWire::Coast => Self::Coast,
         }
     }
 }
 
-impl From<EncoderParams> for EncoderWire {
-    fn from(e: EncoderParams) -> Self {
-        Self {
-            counts_per_rev: e.counts_per_rev,
-            invert: e.invert.into(),
-            estimator: e.estimator,
-            bandwidth: e.bandwidth,
-            polarity_confirmed: e.polarity_confirmed,
+impl From<LinkLoss> for LinkLossWire {
+    fn from(l: LinkLoss) -> Self {
+        match l {
+            LinkLoss::Coast => Self::Coast,
+            LinkLoss::Brake => Self::Brake,
+            LinkLoss::HoldZero => Self::HoldZero,
         }
     }
 }
 
-impl From<EncoderWire> for EncoderParams {
-    fn from(e: EncoderWire) -> Self {
-        Self {
-            counts_per_rev: e.counts_per_rev,
-            invert: Wheels::from(e.invert),
-            estimator: e.estimator,
-            bandwidth: e.bandwidth,
-            polarity_confirmed: e.polarity_confirmed,
-        }
-    }
-}
-
-impl From<SafetyParams> for SafetyWire {
-    fn from(s: SafetyParams) -> Self {
-        Self {
-            command_timeout_s: s.command_timeout_s,
-            timeout_decel: s.timeout_decel,
-            reference_limit: s.reference_limit,
-            reference_rate_limit: s.reference_rate_limit,
-            over_speed: s.over_speed,
-            stale_duty: s.stale_duty,
-            stale_time_s: s.stale_time_s,
-            period_tolerance: s.period_tolerance,
-            timing_fault_time_s: s.timing_fault_time_s,
-            safe_output: match s.safe_output {
-                SafeOutput::Brake => SafeOutputWire::Brake,
-                SafeOutput::Coast => SafeOutputWire::Coast,
-            },
-            link_loss: match s.link_loss {
-                LinkLoss::Coast => LinkLossWire::Coast,
-                LinkLoss::Brake => LinkLossWire::Brake,
-                LinkLoss::HoldZero => LinkLossWire::HoldZero,
-            },
-        }
-    }
-}
-
-impl From<SafetyWire> for SafetyParams {
-    fn from(w: SafetyWire) -> Self {
-        Self {
-            command_timeout_s: w.command_timeout_s,
-            timeout_decel: w.timeout_decel,
-            reference_limit: w.reference_limit,
-            reference_rate_limit: w.reference_rate_limit,
-            over_speed: w.over_speed,
-            stale_duty: w.stale_duty,
-            stale_time_s: w.stale_time_s,
-            period_tolerance: w.period_tolerance,
-            timing_fault_time_s: w.timing_fault_time_s,
-            safe_output: match w.safe_output {
-                SafeOutputWire::Brake => SafeOutput::Brake,
-                SafeOutputWire::Coast => SafeOutput::Coast,
-            },
-            link_loss: match w.link_loss {
-                LinkLossWire::Coast => LinkLoss::Coast,
-                LinkLossWire::Brake => LinkLoss::Brake,
-                LinkLossWire::HoldZero => LinkLoss::HoldZero,
-            },
+impl From<LinkLossWire> for LinkLoss {
+    fn from(l: LinkLossWire) -> Self {
+        match l {
+            LinkLossWire::Coast => Self::Coast,
+            LinkLossWire::Brake => Self::Brake,
+            LinkLossWire::HoldZero => Self::HoldZero,
         }
     }
 }

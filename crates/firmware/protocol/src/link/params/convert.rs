@@ -4,39 +4,41 @@
 //! is checked): the board validates a received group with the core's builders
 //! (`AppConfig::new`), whose errors name the field.
 
-use ndo_smc::{Discretisation, ObserverGains, RobotParams, Wheels};
+use ndo_smc::{Discretisation, ObserverGains, RobotParams};
 
 use super::{ObserverWire, RobotWire};
 
-impl From<RobotParams> for RobotWire {
-    fn from(r: RobotParams) -> Self {
-        Self {
-            mass: r.mass,
-            yaw_inertia: r.yaw_inertia,
-            wheel_radius: r.wheel_radius,
-            track_width: r.track_width,
-            wheel_inertia: r.wheel_inertia,
-            viscous_friction: r.viscous_friction,
-            torque_min: r.torque_min.into(),
-            torque_max: r.torque_max.into(),
+/// `From` both ways between a parameter type and its wire group: the fields listed first
+/// are copied, those after `converted` go through their own `From` (`Wheels` ↔
+/// `[right, left]`, an enum ↔ its wire enum). Each field is named once, so a pair of
+/// conversions cannot drift apart; a field missing from the list fails to compile.
+#[macro_export]
+macro_rules! from_both_ways {
+    ($a:ty, $b:ty { $($same:ident),* $(,)? } $(converted { $($conv:ident),* $(,)? })?) => {
+        impl ::core::convert::From<$a> for $b {
+            fn from(v: $a) -> Self {
+                Self { $($same: v.$same,)* $($($conv: v.$conv.into(),)*)? }
+            }
         }
-    }
+        impl ::core::convert::From<$b> for $a {
+            fn from(v: $b) -> Self {
+                Self { $($same: v.$same,)* $($($conv: v.$conv.into(),)*)? }
+            }
+        }
+    };
 }
 
-impl From<RobotWire> for RobotParams {
-    fn from(r: RobotWire) -> Self {
-        Self {
-            mass: r.mass,
-            yaw_inertia: r.yaw_inertia,
-            wheel_radius: r.wheel_radius,
-            track_width: r.track_width,
-            wheel_inertia: r.wheel_inertia,
-            viscous_friction: r.viscous_friction,
-            torque_min: Wheels::from(r.torque_min),
-            torque_max: Wheels::from(r.torque_max),
-        }
-    }
-}
+from_both_ways!(RobotParams, RobotWire {
+    mass,
+    yaw_inertia,
+    wheel_radius,
+    track_width,
+    wheel_inertia,
+    viscous_friction,
+} converted {
+    torque_min,
+    torque_max,
+});
 
 /// `None` (plain SMC, d̂ ≡ 0) goes out as `enabled: false` with the paper's gain, so a
 /// later `enabled = true` alone switches a sensible observer on.
@@ -73,7 +75,7 @@ impl From<ObserverWire> for Option<ObserverGains> {
 #[cfg(test)]
 #[allow(clippy::unwrap_used)] // a failed unwrap is a failed test
 mod tests {
-    use ndo_smc::{SmcGains, SwitchingLaw};
+    use ndo_smc::{SmcGains, SwitchingLaw, Wheels};
 
     use super::*;
     use crate::link::{GainsWire, Params};
