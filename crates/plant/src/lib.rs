@@ -25,7 +25,6 @@ pub use plant::{Plant, RobotState, StepInfo};
 pub use robot::{Preset, RobotConfig};
 pub use sensor::{
     DEFAULT_EDGE_ERROR, DEFAULT_TIMER_HZ, EncoderConfig, MAX_EDGE_ERROR, SensorConfig,
-    SpeedNoiseConfig,
 };
-pub use speed_noise::SpeedNoiseTable;
+pub use speed_noise::{SpeedNoiseConfig, SpeedNoiseTable};
 pub use terrain::{COULOMB_SMOOTHING_SPEED, GRAVITY, TerrainConfig, TerrainRegion};

@@ -2,7 +2,7 @@
 
 use crate::encoder::{EdgeCapture, Encoders, PeriodMotion};
 use crate::error::{ConfigError, join, non_negative};
-use crate::speed_noise::{SpeedNoise, SpeedNoiseTable};
+use crate::speed_noise::{SpeedNoise, SpeedNoiseConfig, SpeedNoiseTable};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::TAU;
 
@@ -60,16 +60,6 @@ impl EncoderConfig {
             timer_hz: DEFAULT_TIMER_HZ,
         }
     }
-}
-
-/// White speed noise, independent per wheel and per control period.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct SpeedNoiseConfig {
-    /// Standard deviation [rad/s].
-    pub std_dev: f64,
-    /// Seed of its own SplitMix64 stream (independent of the terrain noise).
-    pub seed: u64,
 }
 
 impl SensorConfig {

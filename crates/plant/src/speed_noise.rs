@@ -2,8 +2,18 @@
 //! the same stream computed once (for setups run many times, as a tuning ensemble's).
 
 use crate::noise::SplitMix64;
-use crate::sensor::SpeedNoiseConfig;
+use serde::{Deserialize, Serialize};
 use std::sync::Arc;
+
+/// White speed noise, independent per wheel and per control period.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SpeedNoiseConfig {
+    /// Standard deviation [rad/s].
+    pub std_dev: f64,
+    /// Seed of its own SplitMix64 stream (independent of the terrain noise).
+    pub seed: u64,
+}
 
 /// The noise [rad/s] of periods 0, 1, … of one [`SpeedNoiseConfig`], precomputed.
 ///
