@@ -83,18 +83,10 @@ pub struct ReferenceState {
     pub omega_dot: f32,
 }
 
-/// Tracking error in the robot frame.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-#[cfg_attr(feature = "defmt", derive(defmt::Format))]
-pub struct PoseError {
-    /// e_x, along the robot's heading \[m\].
-    pub x: f32,
-    /// e_y, to the robot's left \[m\].
-    pub y: f32,
-    /// e_θ = wrap(θ_r − θ) ∈ [−π, π) \[rad\].
-    pub theta: f32,
-}
+/// Tracking error in the robot frame: the reference pose seen from the robot, so a
+/// relative [`Pose`]. `x` = e_x, along the robot's heading \[m\]; `y` = e_y, to the
+/// robot's left \[m\]; `theta` = e_θ = wrap(θ_r − θ) ∈ [−π, π) \[rad\].
+pub type PoseError = Pose;
 
 /// What the outer loop hands to the velocity controller, plus values for logging.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]

@@ -17,6 +17,7 @@
 )]
 
 mod actuator;
+mod bounds;
 mod cascade;
 mod controller;
 mod error;
@@ -37,6 +38,7 @@ pub mod trig;
 mod wheels;
 
 pub use actuator::TorqueRange;
+pub use bounds::LawBounds;
 pub use cascade::{CASCADE_SIGNALS, Cascade, CascadeStep};
 pub use controller::VelocityController;
 pub use error::{ConfigError, Detailed, Field, Unrepresentable};

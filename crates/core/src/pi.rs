@@ -15,14 +15,12 @@
 //! zero torque (clamped into the limits) and leaves the integral alone
 //! (`docs/hardening.md`). ẇ_d is not read.
 
-use crate::actuator::{configured_limits, safe_torque};
 use crate::error::{non_negative, positive};
-use crate::limits::VelocityLimits;
 use crate::matrix::sub;
 use crate::scalar::quantise;
 use crate::{
-    ConfigError, Field, InputFault, InputLimits, LimitError, NominalModel, Scalar, StepRecord,
-    VelocityController, VelocityInput, Wheels,
+    ConfigError, Field, InputFault, InputLimits, LawBounds, LimitError, NominalModel, Scalar,
+    StepRecord, VelocityController, VelocityInput, Wheels,
 };
 
 /// The inertia a PI tuning is matched to.
@@ -77,10 +75,7 @@ impl PiGains {
 pub struct PiConfig<S> {
     kp: S,
     ki_ts: S,
-    torque_min: Wheels<S>,
-    torque_max: Wheels<S>,
-    safe_torque: Wheels<S>,
-    limits: VelocityLimits<S>,
+    bounds: LawBounds<S>,
 }
 
 impl<S: Scalar> PiConfig<S> {
@@ -94,15 +89,10 @@ impl<S: Scalar> PiConfig<S> {
         let ts = positive(period_s, Field::Period)?;
         let kp = non_negative(gains.kp, Field::Kp)?;
         let ki = non_negative(gains.ki, Field::Ki)?;
-        let p = model.params();
-        let (torque_min, torque_max) = configured_limits(p)?;
         Ok(Self {
             kp: quantise(kp, Field::Kp)?,
             ki_ts: quantise(ki * ts, Field::Ki)?,
-            torque_min,
-            torque_max,
-            safe_torque: safe_torque(torque_min, torque_max),
-            limits: VelocityLimits::default_limits(),
+            bounds: LawBounds::new(model.params())?,
         })
     }
 
@@ -113,7 +103,7 @@ impl<S: Scalar> PiConfig<S> {
     /// A limit that is non-finite, not positive, below `S`'s resolution or not below
     /// its largest value ([`LimitError`] names it).
     pub fn with_input_limits(mut self, limits: &InputLimits) -> Result<Self, LimitError> {
-        self.limits = VelocityLimits::new(limits)?;
+        self.bounds.set_input_limits(limits)?;
         Ok(self)
     }
 
@@ -124,24 +114,25 @@ impl<S: Scalar> PiConfig<S> {
     /// in `torque` and `torque_unsat`, s = 0, no saturation flag, the integral unchanged,
     /// and [`PiState::fault`] names the rejected inputs.
     pub fn step(&self, state: &mut PiState<S>, input: &VelocityInput<S>) -> StepRecord<S> {
-        let fault = self.limits.check(input, false);
+        let fault = self.bounds.check(input, false);
         state.fault = fault;
         if !fault.is_empty() {
-            return StepRecord::rejected(self.safe_torque, Wheels::splat(S::ZERO));
+            return StepRecord::rejected(self.bounds.safe_torque(), Wheels::splat(S::ZERO));
         }
+        let (torque_min, torque_max) = self.bounds.torque_limits();
         let (w, w_ref) = (input.w, input.w_ref);
         let e = sub(w_ref, w);
         let r = self.wheel(
             &mut state.integral.right,
             e.right,
-            self.torque_min.right,
-            self.torque_max.right,
+            torque_min.right,
+            torque_max.right,
         );
         let l = self.wheel(
             &mut state.integral.left,
             e.left,
-            self.torque_min.left,
-            self.torque_max.left,
+            torque_min.left,
+            torque_max.left,
         );
         StepRecord {
             torque: Wheels::new(r.0, l.0),
@@ -165,19 +156,9 @@ impl<S: Scalar> PiConfig<S> {
         (unsat.clamp_to(lo, hi), unsat, unsat < lo || unsat > hi)
     }
 
-    /// Torque limits (min, max) per wheel [N m], quantised.
-    pub fn torque_limits(&self) -> (Wheels<S>, Wheels<S>) {
-        (self.torque_min, self.torque_max)
-    }
-
-    /// The torque a step outputs on a rejected input: 0 clamped into the limits [N m].
-    pub fn safe_torque(&self) -> Wheels<S> {
-        self.safe_torque
-    }
-
-    /// The plausible input ranges, as quantised in `S`.
-    pub fn input_limits(&self) -> InputLimits {
-        self.limits.to_input_limits()
+    /// The input ranges, torque limits and safe torque.
+    pub fn bounds(&self) -> &LawBounds<S> {
+        &self.bounds
     }
 }
 

@@ -9,13 +9,12 @@
 //! alone; the first good step after such faults continues from the last good estimate d̂
 //! (`docs/hardening.md`).
 
-use crate::actuator::{configured_limits, safe_torque};
+use crate::actuator::safe_torque;
 use crate::error::{non_negative, positive};
-use crate::limits::VelocityLimits;
 use crate::matrix::{add, mat_vec, scale, sub};
 use crate::scalar::{quantise, quantise_matrix};
 use crate::{
-    ConfigError, Field, InputFault, InputLimits, LimitError, NdoConfig, NominalModel,
+    ConfigError, Field, InputFault, InputLimits, LawBounds, LimitError, NdoConfig, NominalModel,
     ObserverGains, Scalar, StepRecord, TorqueRange, VelocityController, VelocityInput, Wheels,
 };
 
@@ -78,11 +77,7 @@ pub struct SmcConfig<S> {
     switching_gain: S,
     inv_boundary: S,
     law: SwitchingLaw,
-    torque_min: Wheels<S>,
-    torque_max: Wheels<S>,
-    /// Zero torque clamped into the limits: the output on a rejected input [N m].
-    safe_torque: Wheels<S>,
-    limits: VelocityLimits<S>,
+    bounds: LawBounds<S>,
     observer: Option<NdoConfig<S>>,
 }
 
@@ -109,7 +104,6 @@ impl<S: Scalar> SmcConfig<S> {
             Some(o) => Some(NdoConfig::new(model, o, period_s)?),
             None => None,
         };
-        let (torque_min, torque_max) = configured_limits(p)?;
         Ok(Self {
             inertia: quantise_matrix(model.inertia, Field::Inertia)?,
             viscous: quantise(f64::from(p.viscous_friction), Field::ViscousFriction)?,
@@ -117,10 +111,7 @@ impl<S: Scalar> SmcConfig<S> {
             switching_gain: quantise(k, Field::SwitchingGain)?,
             inv_boundary: quantise(1.0 / phi, Field::BoundaryLayer)?,
             law: gains.law,
-            torque_min,
-            torque_max,
-            safe_torque: safe_torque(torque_min, torque_max),
-            limits: VelocityLimits::default_limits(),
+            bounds: LawBounds::new(p)?,
             observer,
         })
     }
@@ -132,7 +123,7 @@ impl<S: Scalar> SmcConfig<S> {
     /// A limit that is non-finite, not positive, below `S`'s resolution or not below
     /// its largest value ([`LimitError`] names it).
     pub fn with_input_limits(mut self, limits: &InputLimits) -> Result<Self, LimitError> {
-        self.limits = VelocityLimits::new(limits)?;
+        self.bounds.set_input_limits(limits)?;
         Ok(self)
     }
 
@@ -146,12 +137,8 @@ impl<S: Scalar> SmcConfig<S> {
     /// first good step after a fault re-seeds the observer from the held d̂, so it
     /// neither resets nor absorbs the time it could not see.
     pub fn step(&self, state: &mut SmcState<S>, input: &VelocityInput<S>) -> StepRecord<S> {
-        self.step_clamped(
-            state,
-            input,
-            (self.torque_min, self.torque_max),
-            self.safe_torque,
-        )
+        let b = &self.bounds;
+        self.step_clamped(state, input, b.torque_limits(), b.safe_torque())
     }
 
     /// [`step`](Self::step) with the torque clamped to what the drive can deliver this
@@ -166,7 +153,8 @@ impl<S: Scalar> SmcConfig<S> {
         input: &VelocityInput<S>,
         available: &TorqueRange<S>,
     ) -> StepRecord<S> {
-        let (lo, hi) = available.narrow(self.torque_min, self.torque_max);
+        let (min, max) = self.bounds.torque_limits();
+        let (lo, hi) = available.narrow(min, max);
         self.step_clamped(state, input, (lo, hi), safe_torque(lo, hi))
     }
 
@@ -179,7 +167,7 @@ impl<S: Scalar> SmcConfig<S> {
         (lo, hi): (Wheels<S>, Wheels<S>),
         safe: Wheels<S>,
     ) -> StepRecord<S> {
-        let fault = self.limits.check(input, true);
+        let fault = self.bounds.check(input, true);
         state.fault = fault;
         if !fault.is_empty() {
             state.resume = true;
@@ -241,19 +229,9 @@ impl<S: Scalar> SmcConfig<S> {
         self.observer.as_ref()
     }
 
-    /// Torque limits (min, max) per wheel [N m], quantised.
-    pub fn torque_limits(&self) -> (Wheels<S>, Wheels<S>) {
-        (self.torque_min, self.torque_max)
-    }
-
-    /// The torque a step outputs on a rejected input: 0 clamped into the limits [N m].
-    pub fn safe_torque(&self) -> Wheels<S> {
-        self.safe_torque
-    }
-
-    /// The plausible input ranges, as quantised in `S`.
-    pub fn input_limits(&self) -> InputLimits {
-        self.limits.to_input_limits()
+    /// The input ranges, torque limits and safe torque.
+    pub fn bounds(&self) -> &LawBounds<S> {
+        &self.bounds
     }
 }
 

@@ -152,7 +152,7 @@ fn values_at_the_limit_are_accepted_and_just_beyond_are_not() {
         wheel_accel_ref: 1000.0,
     };
     let cfg = smc_ndo::<f32>().with_input_limits(&limits).unwrap();
-    assert_eq!(cfg.input_limits(), limits);
+    assert_eq!(cfg.bounds().input_limits(), limits);
     let next_up = |x: f32| f32::from_bits(x.to_bits() + 1);
     for (slot, lim) in [(0, 40.0f32), (1, 30.0), (2, 1000.0)] {
         for sign in [1.0f32, -1.0] {
@@ -205,8 +205,8 @@ fn the_safe_torque_respects_limits_that_exclude_zero() {
     let pi = PiConfig::<f32>::new(&m, &PiGains { kp: 1.0, ki: 1.0 }, TS).unwrap();
     let bad = corrupt(nominal::<f32>(), 0, false, f32::NAN);
     let expect = Wheels::new(0.5, -0.25);
-    assert_eq!(smc.safe_torque(), expect);
-    assert_eq!(pi.safe_torque(), expect);
+    assert_eq!(smc.bounds().safe_torque(), expect);
+    assert_eq!(pi.bounds().safe_torque(), expect);
     let r = smc.step(&mut SmcState::new(&smc, nominal::<f32>().w), &bad);
     assert_eq!((r.torque, r.torque_unsat), (expect, expect));
     let r = pi.step(&mut PiState::new(), &bad);

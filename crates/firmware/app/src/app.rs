@@ -346,7 +346,7 @@ impl<S: Scalar> AppConfig<S> {
         let torque = step.torque.map(S::to_f32);
         // Saturation here is only f32 rounding at the range's edge (≪ 10⁻⁵ N m).
         let act = torque.zip_with(record.w, |t, w| self.motor.actuate(t, w));
-        let (lo, hi) = self.smc.torque_limits();
+        let (lo, hi) = self.smc.bounds().torque_limits();
         let requested = Wheels::new(
             step.torque_unsat.right.clamp_to(lo.right, hi.right),
             step.torque_unsat.left.clamp_to(lo.left, hi.left),
