@@ -3,45 +3,39 @@
 use std::io::Write;
 
 use ndo_smc_protocol::link::{DriveState, FaultFlags, Telemetry};
+use ndo_smc_sil::sim::trace::{
+    ESTIMATE_COLUMNS, POSE_COLUMNS, SLIDING_COLUMNS, WHEEL_COLUMNS, join_columns,
+};
 
 use crate::kinematics::{Geometry, Odometry};
 
-/// Column names, in order. `t_s`, `x_m`, `y_m`, `theta_rad`, `w_*`, `w_ref_*`, `tau_*`,
-/// `s_*`, `d_hat_*` are the SIL trace's (`crates/sil/src/trace.rs`); the pose is the
-/// board's odometry integrated on the host from the measured wheel speeds; the rest
-/// are the board's own.
-pub const CSV_HEADER: [&str; 30] = [
-    "t_s",
-    "x_m",
-    "y_m",
-    "theta_rad",
-    "w_r_rad_s",
-    "w_l_rad_s",
-    "w_ref_r_rad_s",
-    "w_ref_l_rad_s",
-    "tau_r_nm",
-    "tau_l_nm",
-    "duty_r",
-    "duty_l",
-    "s_r_rad_s",
-    "s_l_rad_s",
-    "d_hat_r_rad_s2",
-    "d_hat_l_rad_s2",
-    "count_r",
-    "count_l",
-    "state",
-    "faults",
-    "command_age_ms",
-    "accepted",
-    "dropped",
-    "refused",
-    "queue_full",
-    "telemetry_dropped",
-    "uart_overrun",
-    "uart_framing",
-    "uart_noise",
-    "dma_laps",
-];
+/// Column names, in order. Time, pose, wheel speeds, torques, s and d̂ carry the SIL
+/// trace's names (its column groups, so the two cannot drift apart) and `identify` reads
+/// such a log as it reads a SIL trace; the pose is the board's odometry integrated on the
+/// host from the measured wheel speeds; the rest are the board's own.
+pub const CSV_HEADER: [&str; 30] = join_columns(&[
+    &POSE_COLUMNS,
+    &WHEEL_COLUMNS,
+    &["duty_r", "duty_l"],
+    &SLIDING_COLUMNS,
+    &ESTIMATE_COLUMNS,
+    &[
+        "count_r",
+        "count_l",
+        "state",
+        "faults",
+        "command_age_ms",
+        "accepted",
+        "dropped",
+        "refused",
+        "queue_full",
+        "telemetry_dropped",
+        "uart_overrun",
+        "uart_framing",
+        "uart_noise",
+        "dma_laps",
+    ],
+]);
 
 /// Writes telemetry rows, time from the first sample (unwrapping the board's 32-bit
 /// µs clock) and odometry integrated along.
@@ -163,4 +157,37 @@ pub fn fault_names(f: FaultFlags) -> String {
         .map(|(_, name)| *name)
         .collect::<Vec<_>>()
         .join("|")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use ndo_smc_sil::identify::log::Log;
+
+    /// A log written by [`CsvLog`] is one `identify` reads: the shared columns by name,
+    /// the board's own ignored.
+    #[test]
+    fn a_telemetry_log_is_read_by_identify() {
+        let dir = tempfile::tempdir().unwrap();
+        let file = dir.path().join("board.csv");
+        let file_out = std::fs::File::create(&file).unwrap();
+        let mut log = CsvLog::new(file_out, crate::kinematics::TEST_GEOMETRY).unwrap();
+        for k in 0..120u16 {
+            let x = f32::from(k);
+            log.push(&Telemetry {
+                t_us: u32::from(k) * 1000,
+                // Multiples of powers of two: exact in f32, in the CSV text and in f64.
+                torque: [0.125 * x, -0.125 * x],
+                w: [0.25 * x, -0.5 * x],
+                ..Telemetry::default()
+            })
+            .unwrap();
+        }
+        log.finish().unwrap();
+        let read = Log::read(&file).unwrap();
+        assert_eq!(read.len(), 120);
+        assert_eq!(read.t[1], 0.001);
+        assert_eq!(read.torque[10], [1.25, -1.25]);
+        assert_eq!(read.w[100], [25.0, -50.0]);
+    }
 }

@@ -140,39 +140,65 @@ impl Rejected {
     }
 }
 
-/// CSV header of [`Trace::write_csv`], in column order (units in the names).
-pub const CSV_HEADER: [&str; 30] = [
-    "t_s",
-    "x_m",
-    "y_m",
-    "theta_rad",
-    "x_r_m",
-    "y_r_m",
-    "theta_r_rad",
+/// Time and pose: t \[s\], x, y \[m\], θ \[rad\]. A board's telemetry log (the host's
+/// `CsvLog`) uses these names, and the ones below, for the same quantities.
+pub const POSE_COLUMNS: [&str; 4] = ["t_s", "x_m", "y_m", "theta_rad"];
+/// Measured and commanded wheel speeds [rad/s], the applied torque [N m].
+pub const WHEEL_COLUMNS: [&str; 6] = [
     "w_r_rad_s",
     "w_l_rad_s",
     "w_ref_r_rad_s",
     "w_ref_l_rad_s",
     "tau_r_nm",
     "tau_l_nm",
-    "tau_unsat_r_nm",
-    "tau_unsat_l_nm",
-    "s_r_rad_s",
-    "s_l_rad_s",
-    "d_r_rad_s2",
-    "d_l_rad_s2",
-    "d_hat_r_rad_s2",
-    "d_hat_l_rad_s2",
-    "region",
-    "e_x_m",
-    "e_y_m",
-    "e_theta_rad",
-    "deviation_m",
-    "sat_r",
-    "sat_l",
-    "k",
-    "observer",
 ];
+/// The sliding variable s = w − w_d [rad/s].
+pub const SLIDING_COLUMNS: [&str; 2] = ["s_r_rad_s", "s_l_rad_s"];
+/// The observer's estimate d̂ [rad/s²].
+pub const ESTIMATE_COLUMNS: [&str; 2] = ["d_hat_r_rad_s2", "d_hat_l_rad_s2"];
+
+/// CSV header of [`Trace::write_csv`], in column order (units in the names).
+pub const CSV_HEADER: [&str; 30] = join_columns(&[
+    &POSE_COLUMNS,
+    &["x_r_m", "y_r_m", "theta_r_rad"],
+    &WHEEL_COLUMNS,
+    &["tau_unsat_r_nm", "tau_unsat_l_nm"],
+    &SLIDING_COLUMNS,
+    &["d_r_rad_s2", "d_l_rad_s2"],
+    &ESTIMATE_COLUMNS,
+    &[
+        "region",
+        "e_x_m",
+        "e_y_m",
+        "e_theta_rad",
+        "deviation_m",
+        "sat_r",
+        "sat_l",
+        "k",
+        "observer",
+    ],
+]);
+
+/// The groups `parts` one after the other, as one header of `N` columns; a total other
+/// than `N` does not compile (the constant's evaluation fails).
+pub const fn join_columns<const N: usize>(parts: &[&[&'static str]]) -> [&'static str; N] {
+    let mut out = [""; N];
+    let (mut k, mut i) = (0, 0);
+    while i < parts.len() {
+        let mut j = 0;
+        while j < parts[i].len() {
+            out[k] = parts[i][j];
+            k += 1;
+            j += 1;
+        }
+        i += 1;
+    }
+    assert!(
+        k == N,
+        "the column groups do not add up to the header's length"
+    );
+    out
+}
 
 /// Runs `$body` with `$c` bound to each column of `$trace` in turn: the one list of the
 /// columns, for every operation that must reach all of them.

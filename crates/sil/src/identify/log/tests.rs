@@ -45,31 +45,6 @@ fn the_sil_trace_header_is_read_by_name_with_extra_columns_ignored() {
     assert_eq!(log.t[1], 0.001);
 }
 
-/// The board's telemetry header, read from crates/host's source (this crate does not
-/// depend on the host crate).
-fn host_header() -> Vec<String> {
-    let src = include_str!("../../../../host/src/trace.rs");
-    let start = src.find("pub const CSV_HEADER").unwrap();
-    let body = &src[start..];
-    let body = &body[body.find('[').unwrap() + 1..];
-    let body = &body[body.find('[').unwrap() + 1..body.find("];").unwrap()];
-    body.split(',')
-        .map(|s| s.trim().trim_matches('"').to_string())
-        .filter(|s| !s.is_empty())
-        .collect()
-}
-
-#[test]
-fn a_host_telemetry_log_is_read_too() {
-    let header = host_header();
-    assert!(header.len() > 20, "{header:?}");
-    let names: Vec<&str> = header.iter().map(String::as_str).collect();
-    let f = write("host.csv", &csv(&names, 120, plain));
-    let log = Log::read(&f).unwrap();
-    assert_eq!(log.len(), 120);
-    assert_eq!(log.torque[10], [1.0, -1.0]);
-}
-
 #[test]
 fn a_missing_column_is_named() {
     for missing in LOG_COLUMNS {
