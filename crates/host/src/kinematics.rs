@@ -65,14 +65,17 @@ impl Odometry {
     }
 }
 
+/// The geometry the host's tests use: r = 0.05 m, b = 0.4 m.
+#[cfg(test)]
+pub(crate) const TEST_GEOMETRY: Geometry = Geometry {
+    wheel_radius: 0.05,
+    track_width: 0.4,
+};
+
 #[cfg(test)]
 mod tests {
+    use super::TEST_GEOMETRY as G;
     use super::*;
-
-    const G: Geometry = Geometry {
-        wheel_radius: 0.05,
-        track_width: 0.4,
-    };
 
     #[test]
     fn straight_and_turning_twists_map_to_the_expected_wheels() {

@@ -78,11 +78,7 @@ pub fn at(steps: &[Step], t_s: f64) -> [f64; 2] {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    const G: Geometry = Geometry {
-        wheel_radius: 0.05,
-        track_width: 0.4,
-    };
+    use crate::kinematics::TEST_GEOMETRY as G;
 
     #[test]
     fn twist_rows_become_wheel_speeds_and_hold_until_the_next() {

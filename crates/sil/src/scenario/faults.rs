@@ -289,16 +289,37 @@ impl FaultSpec {
     }
 }
 
-fn case(
-    name: &str,
-    kind: FaultKind,
-    start_s: f64,
-    duration_s: Option<f64>,
-    wheel: Option<FaultWheel>,
-    magnitude: Option<f64>,
-    recovery_s: f64,
-) -> FaultSpec {
-    FaultSpec {
+/// The reference scenario's fault cases, also written in `scenarios/paper.toml`:
+/// injected at t = 15 s (the payload at 20 s), each with the recovery time it must meet,
+/// chosen before the runs from the fault's physics (docs/sil.md, *Faults*).
+pub fn reference_cases() -> Vec<FaultSpec> {
+    use FaultKind as K;
+    use FaultWheel as W;
+    // One row per case, as a table reads: name, kind, start [s], duration [s], wheel,
+    // magnitude, recovery [s].
+    type Row = (
+        &'static str,
+        K,
+        f64,
+        Option<f64>,
+        Option<W>,
+        Option<f64>,
+        f64,
+    );
+    #[rustfmt::skip]
+    const ROWS: [Row; 10] = [
+        ("dropout_frozen", K::EncoderFreeze, 15.0, Some(0.05), Some(W::Both), None, 1.0),
+        ("dropout_zero", K::EncoderZero, 15.0, Some(0.05), Some(W::Both), None, 1.0),
+        ("glitch_absurd", K::EncoderGlitch, 15.0, None, Some(W::Right), Some(1000.0), 1.0),
+        ("glitch_plausible", K::EncoderGlitch, 15.0, None, Some(W::Right), Some(300.0), 1.0),
+        ("traction_loss", K::TractionLoss, 15.0, Some(1.0), Some(W::Right), Some(0.1), 2.0),
+        ("brownout", K::TorqueLimit, 15.0, None, None, Some(0.5), 2.0),
+        ("brownout_2s", K::TorqueLimit, 15.0, Some(2.0), None, Some(0.5), 2.0),
+        ("payload", K::Payload, 20.0, None, None, Some(1.5), 2.0),
+        ("noise_ramp", K::NoiseRamp, 15.0, Some(10.0), Some(W::Both), Some(0.02), 2.0),
+        ("overrun", K::Overrun, 15.0, None, None, None, 0.5),
+    ];
+    let spec = |&(name, kind, start_s, duration_s, wheel, magnitude, recovery_s): &Row| FaultSpec {
         name: name.into(),
         kind,
         start_s,
@@ -307,83 +328,8 @@ fn case(
         magnitude,
         recovery_s,
         seed: None,
-    }
-}
-
-/// The reference scenario's fault cases, also written in `scenarios/paper.toml`:
-/// injected at t = 15 s (the payload at 20 s), each with the recovery time it must meet,
-/// chosen before the runs from the fault's physics (docs/sil.md, *Faults*).
-pub fn reference_cases() -> Vec<FaultSpec> {
-    use FaultKind as K;
-    use FaultWheel as W;
-    vec![
-        case(
-            "dropout_frozen",
-            K::EncoderFreeze,
-            15.0,
-            Some(0.05),
-            Some(W::Both),
-            None,
-            1.0,
-        ),
-        case(
-            "dropout_zero",
-            K::EncoderZero,
-            15.0,
-            Some(0.05),
-            Some(W::Both),
-            None,
-            1.0,
-        ),
-        case(
-            "glitch_absurd",
-            K::EncoderGlitch,
-            15.0,
-            None,
-            Some(W::Right),
-            Some(1000.0),
-            1.0,
-        ),
-        case(
-            "glitch_plausible",
-            K::EncoderGlitch,
-            15.0,
-            None,
-            Some(W::Right),
-            Some(300.0),
-            1.0,
-        ),
-        case(
-            "traction_loss",
-            K::TractionLoss,
-            15.0,
-            Some(1.0),
-            Some(W::Right),
-            Some(0.1),
-            2.0,
-        ),
-        case("brownout", K::TorqueLimit, 15.0, None, None, Some(0.5), 2.0),
-        case(
-            "brownout_2s",
-            K::TorqueLimit,
-            15.0,
-            Some(2.0),
-            None,
-            Some(0.5),
-            2.0,
-        ),
-        case("payload", K::Payload, 20.0, None, None, Some(1.5), 2.0),
-        case(
-            "noise_ramp",
-            K::NoiseRamp,
-            15.0,
-            Some(10.0),
-            Some(W::Both),
-            Some(0.02),
-            2.0,
-        ),
-        case("overrun", K::Overrun, 15.0, None, None, None, 0.5),
-    ]
+    };
+    ROWS.iter().map(spec).collect()
 }
 
 /// Checks every entry and that the names are unique.

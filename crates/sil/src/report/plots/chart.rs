@@ -5,6 +5,7 @@ use super::area::{Area, DrawResult};
 use super::legend::{Entry, legend_beside};
 use super::line::{Line, range_of, t_range};
 use super::panels::{Axis, FLOOR_MM, Panel};
+use plotters::coord::ranged1d::ValueFormatter;
 use plotters::prelude::*;
 
 /// Width of the y-label area of time-series panels \[px\]; equal so stacked panels align.
@@ -36,36 +37,13 @@ pub(super) fn panel(area: &Area<'_>, p: &Panel) -> DrawResult<()> {
             let mut chart = builder
                 .build_cartesian_2d(t, (FLOOR_MM..hi * 2.0).log_scale())
                 .map_err(e)?;
-            chart
-                .configure_mesh()
-                .x_desc("t [s]")
-                .y_desc(p.y_desc.as_str())
-                .y_label_formatter(&decimal_label)
-                .label_style(("sans-serif", 15))
-                .axis_desc_style(("sans-serif", 17))
-                .light_line_style(RGBColor(235, 235, 235))
-                .draw()
-                .map_err(e)?;
-            for l in wide_first(&p.lines) {
-                draw_line(&mut chart, l).map_err(e)?;
-            }
+            series_with_grid(&mut chart, p, Some(&decimal_label))?;
         }
         Axis::Linear => {
             let mut chart = builder
                 .build_cartesian_2d(t, range_of(values()))
                 .map_err(e)?;
-            chart
-                .configure_mesh()
-                .x_desc("t [s]")
-                .y_desc(p.y_desc.as_str())
-                .label_style(("sans-serif", 15))
-                .axis_desc_style(("sans-serif", 17))
-                .light_line_style(RGBColor(235, 235, 235))
-                .draw()
-                .map_err(e)?;
-            for l in wide_first(&p.lines) {
-                draw_line(&mut chart, l).map_err(e)?;
-            }
+            series_with_grid(&mut chart, p, None)?;
         }
         Axis::Regions(names) => {
             let n = names.len().max(1) as f64;
@@ -92,6 +70,35 @@ pub(super) fn panel(area: &Area<'_>, p: &Panel) -> DrawResult<()> {
                 draw_line(&mut chart, l).map_err(e)?;
             }
         }
+    }
+    Ok(())
+}
+
+/// A panel's mesh (light grid, y labels by `y_label`, the default ones if `None`) and
+/// its lines, into a chart with numeric axes.
+fn series_with_grid<'a, DB, X, Y>(
+    chart: &mut ChartContext<'a, DB, Cartesian2d<X, Y>>,
+    p: &Panel,
+    y_label: Option<&dyn Fn(&f64) -> String>,
+) -> DrawResult<()>
+where
+    DB: DrawingBackend + 'a,
+    X: Ranged<ValueType = f64> + ValueFormatter<f64>,
+    Y: Ranged<ValueType = f64> + ValueFormatter<f64>,
+{
+    let e = |e: DrawingAreaErrorKind<_>| e.to_string();
+    let mut mesh = chart.configure_mesh();
+    mesh.x_desc("t [s]")
+        .y_desc(p.y_desc.as_str())
+        .label_style(("sans-serif", 15))
+        .axis_desc_style(("sans-serif", 17))
+        .light_line_style(RGBColor(235, 235, 235));
+    if let Some(f) = y_label {
+        mesh.y_label_formatter(f);
+    }
+    mesh.draw().map_err(e)?;
+    for l in wide_first(&p.lines) {
+        draw_line(chart, l).map_err(e)?;
     }
     Ok(())
 }

@@ -111,6 +111,21 @@ fn case(
     }
 }
 
+/// The right wheel's reading frozen for the 3 periods from t = 5 ms.
+fn frozen_right() -> FaultSpec {
+    case(
+        FaultKind::EncoderFreeze,
+        Some(0.003),
+        Some(FaultWheel::Right),
+        None,
+    )
+}
+
+/// Both wheels read zero for the 2 periods from t = 5 ms.
+fn zeroed_both() -> FaultSpec {
+    case(FaultKind::EncoderZero, Some(0.002), None, None)
+}
+
 #[test]
 fn sensor_faults_rewrite_the_reading_in_their_periods_only() {
     use crate::sim::closed_loop::LoopHook;
@@ -120,16 +135,11 @@ fn sensor_faults_rewrite_the_reading_in_their_periods_only() {
             .map(|k| h.measurement(k, [k as f64, -(k as f64)]))
             .collect()
     };
-    let frozen = read(case(
-        FaultKind::EncoderFreeze,
-        Some(0.003),
-        Some(FaultWheel::Right),
-        None,
-    ));
+    let frozen = read(frozen_right());
     assert_eq!(frozen[4], [4.0, -4.0]);
     assert_eq!(&frozen[5..8], &[[4.0, -5.0], [4.0, -6.0], [4.0, -7.0]]);
     assert_eq!(frozen[8], [8.0, -8.0]);
-    let zero = read(case(FaultKind::EncoderZero, Some(0.002), None, None));
+    let zero = read(zeroed_both());
     assert_eq!(
         &zero[4..8],
         &[[4.0, -4.0], [0.0, 0.0], [0.0, 0.0], [7.0, -7.0]]
@@ -155,15 +165,10 @@ fn on_an_encoder_the_sensor_faults_act_on_the_counter() {
             .map(|k| h.counts(k as usize, [3 * k, 2u32.wrapping_sub(2 * k)]))
             .collect()
     };
-    let frozen = read(case(
-        FaultKind::EncoderFreeze,
-        Some(0.003),
-        Some(FaultWheel::Right),
-        None,
-    ));
+    let frozen = read(frozen_right());
     // The reading froze at its rate: the counter goes on at 3 per period.
     assert_eq!(frozen[6], [18, 2u32.wrapping_sub(12)]);
-    let zero = read(case(FaultKind::EncoderZero, Some(0.002), None, None));
+    let zero = read(zeroed_both());
     assert_eq!(
         &zero[4..7],
         &[[12, 2u32.wrapping_sub(8)]; 3],
@@ -183,7 +188,7 @@ fn on_an_encoder_the_sensor_faults_act_on_the_counter() {
     assert_eq!(glitch[5], [15, 2u32.wrapping_sub(10).wrapping_add(100)]);
     assert_eq!(glitch[6], [18, 2u32.wrapping_sub(12)]);
     // Without an encoder the counter is left alone.
-    let mut h = FaultInjector::new(&case(FaultKind::EncoderZero, Some(0.002), None, None), 1e-3);
+    let mut h = FaultInjector::new(&zeroed_both(), 1e-3);
     assert_eq!(h.counts(5, [7, 9]), [7, 9]);
 }
 
