@@ -1,6 +1,8 @@
 //! Physical parameters of the drive, in SI units: the builder input of [`crate::AppConfig`].
 
 use ndo_smc::{EstimatorKind, EstimatorParams, ObserverGains, RobotParams, SmcGains, Wheels};
+// The safety group is one type for the drive and the link: the protocol's.
+pub use ndo_smc_protocol::link::{LinkLoss, SafeOutput, SafetyParams};
 
 /// Everything [`crate::AppConfig::new`] validates.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -150,95 +152,6 @@ impl Default for EncoderParams {
             invert: Wheels::new(false, true),
             polarity_confirmed: true,
             ..Self::recommended(163_840, ndo_smc::PAPER_PERIOD_S)
-        }
-    }
-}
-
-/// What the bridges do while the drive is not running.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-#[cfg_attr(feature = "defmt", derive(defmt::Format))]
-pub enum SafeOutput {
-    /// Both low sides on: the motor is shorted and brakes dynamically.
-    #[default]
-    Brake,
-    /// All switches off: the motor coasts.
-    Coast,
-}
-
-/// What the drive does once the reference has ramped to zero after a command timeout.
-/// Whichever it is, the drive has stopped ([`crate::TickRecord::link_lost`]) and drives again
-/// only after an `Arm`.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-#[cfg_attr(feature = "defmt", derive(defmt::Format))]
-pub enum LinkLoss {
-    /// Bridges off: the robot rolls to a stop.
-    Coast,
-    /// Both low sides on: dynamic braking.
-    #[default]
-    Brake,
-    /// The velocity loop keeps running at zero reference (holds the wheels against a
-    /// slope; needs working encoders, and stops on any fault like a running drive).
-    HoldZero,
-}
-
-/// Command timeout and fault detection.
-#[derive(Clone, Copy, Debug, PartialEq)]
-#[cfg_attr(feature = "defmt", derive(defmt::Format))]
-pub struct SafetyParams {
-    /// No valid reference for this long starts the ramp to zero \[s\], > 0.
-    pub command_timeout_s: f32,
-    /// Deceleration of the reference ramp to zero after a timeout [rad/s²], > 0.
-    pub timeout_decel: f32,
-    /// Commanded wheel speeds are clamped to ± this [rad/s], > 0.
-    pub reference_limit: f32,
-    /// Commanded ẇ_d is clamped to ± this [rad/s²], > 0.
-    pub reference_rate_limit: f32,
-    /// An estimated wheel speed above this, or a count change in one period of twice
-    /// its counts, latches an over-speed fault [rad/s]; above `reference_limit`, and low
-    /// enough that one period's counts fit half the 16-bit counter range (so a fast
-    /// wheel cannot alias to a slow one before it trips).
-    pub over_speed: f32,
-    /// Duty magnitude at or above which an unchanged encoder count is suspicious [–],
-    /// in (0, `motor.max_duty`].
-    pub stale_duty: f32,
-    /// The encoder count unchanged for this long at `stale_duty` or more latches an
-    /// encoder-stale fault \[s\]; at least two periods.
-    pub stale_time_s: f32,
-    /// Largest deviation of a measured control period from `period_s`, as a fraction
-    /// of it [–], in (0, 1). The speed estimator assumes the nominal period, so a tick
-    /// at the wrong rate misreads every speed, and the over-speed check with them.
-    pub period_tolerance: f32,
-    /// Consecutive periods off by more than `period_tolerance` for this long latch a
-    /// timing fault \[s\]; at least two periods, so one late tick (a skipped interrupt)
-    /// does not.
-    pub timing_fault_time_s: f32,
-    /// What the bridges do while not running (disarmed or faulted).
-    pub safe_output: SafeOutput,
-    /// What the drive does after a command timeout, once the reference is at zero.
-    pub link_loss: LinkLoss,
-}
-
-impl Default for SafetyParams {
-    /// 100 ms timeout, 20 rad/s² ramp (16 rad/s stops in 0.8 s), 25 rad/s reference
-    /// limit, 200 rad/s² rate limit, 40 rad/s over-speed, stale after 50 ms at ≥ 10 %
-    /// duty, timing fault after 10 ms of periods more than 25 % off, brake when safe
-    /// and after a link loss.
-    /// (With the default motor the 3 N m torque limit at
-    /// standstill needs 3 V = 12.5 % duty, so a blocked wheel or a dead encoder under
-    /// full torque trips; a wheel starting from rest moves a count within ~2 ms.)
-    fn default() -> Self {
-        Self {
-            command_timeout_s: 0.1,
-            timeout_decel: 20.0,
-            reference_limit: 25.0,
-            reference_rate_limit: 200.0,
-            over_speed: 40.0,
-            stale_duty: 0.1,
-            stale_time_s: 0.05,
-            period_tolerance: 0.25,
-            timing_fault_time_s: 0.01,
-            safe_output: SafeOutput::Brake,
-            link_loss: LinkLoss::Brake,
         }
     }
 }

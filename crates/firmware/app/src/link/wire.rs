@@ -1,15 +1,13 @@
-//! `AppParams` ↔ the protocol's parameter groups. The robot, gains and observer convert
-//! through the protocol's conversions of the core's types (`ndo_smc_protocol::link`,
-//! `params/convert.rs`); the groups only the board has (motor, encoder, safety) convert
-//! here, beside nothing else that maps them.
+//! `AppParams` ↔ the protocol's parameter groups. The gains and the safety group are the
+//! same types on both sides; the robot and observer convert through the protocol's
+//! conversions of the core's types (`ndo_smc_protocol::link`, `params/convert.rs`); the
+//! groups only the board has (motor, encoder) convert here, beside nothing else that
+//! maps them.
 
-use ndo_smc_protocol::link::{
-    EncoderWire, LinkLossWire, MotorWire, ParamGroup, Params, SafeOutputWire, SafetyWire,
-    TelemetryWire,
-};
+use ndo_smc_protocol::link::{EncoderWire, MotorWire, ParamGroup, Params, TelemetryWire};
 
 use super::Settings;
-use crate::{EncoderParams, LinkLoss, MotorParams, SafeOutput, SafetyParams};
+use crate::{EncoderParams, MotorParams};
 
 /// Group `group` of `settings` as sent on the wire.
 pub fn group_of(settings: &Settings, group: ParamGroup) -> Params {
@@ -20,7 +18,7 @@ pub fn group_of(settings: &Settings, group: ParamGroup) -> Params {
         ParamGroup::Encoder => Params::Encoder(p.encoder.into()),
         ParamGroup::Gains => Params::Gains(p.gains),
         ParamGroup::Observer => Params::Observer(p.observer.into()),
-        ParamGroup::Safety => Params::Safety(p.safety.into()),
+        ParamGroup::Safety => Params::Safety(p.safety),
         ParamGroup::Telemetry => Params::Telemetry(TelemetryWire {
             rate_hz: settings.telemetry_hz,
         }),
@@ -37,7 +35,7 @@ pub fn apply_group(settings: &Settings, params: &Params) -> Settings {
         Params::Encoder(e) => p.encoder = e.into(),
         Params::Gains(g) => p.gains = g,
         Params::Observer(o) => p.observer = o.into(),
-        Params::Safety(w) => p.safety = w.into(),
+        Params::Safety(w) => p.safety = w,
         Params::Telemetry(t) => s.telemetry_hz = t.rate_hz,
     }
     s
@@ -63,56 +61,3 @@ ndo_smc_protocol::from_both_ways!(EncoderParams, EncoderWire {
 } converted {
     invert,
 });
-
-ndo_smc_protocol::from_both_ways!(SafetyParams, SafetyWire {
-    command_timeout_s,
-    timeout_decel,
-    reference_limit,
-    reference_rate_limit,
-    over_speed,
-    stale_duty,
-    stale_time_s,
-    period_tolerance,
-    timing_fault_time_s,
-} converted {
-    safe_output,
-    link_loss,
-});
-
-impl From<SafeOutput> for SafeOutputWire {
-    fn from(s: SafeOutput) -> Self {
-        match s {
-            SafeOutput::Brake => Self::Brake,
-            SafeOutput::Coast => Self::Coast,
-        }
-    }
-}
-
-impl From<SafeOutputWire> for SafeOutput {
-    fn from(s: SafeOutputWire) -> Self {
-        match s {
-            SafeOutputWire::Brake => Self::Brake,
-            SafeOutputWire::Coast => Self::Coast,
-        }
-    }
-}
-
-impl From<LinkLoss> for LinkLossWire {
-    fn from(l: LinkLoss) -> Self {
-        match l {
-            LinkLoss::Coast => Self::Coast,
-            LinkLoss::Brake => Self::Brake,
-            LinkLoss::HoldZero => Self::HoldZero,
-        }
-    }
-}
-
-impl From<LinkLossWire> for LinkLoss {
-    fn from(l: LinkLossWire) -> Self {
-        match l {
-            LinkLossWire::Coast => Self::Coast,
-            LinkLossWire::Brake => Self::Brake,
-            LinkLossWire::HoldZero => Self::HoldZero,
-        }
-    }
-}

@@ -34,8 +34,9 @@ pub use codec::{
 pub use error::{LinkError, Rejection};
 pub use faults::{FaultReport, FirstFault, LATCHING, LATCHING_MASK, ResetCause};
 pub use params::{
-    EncoderWire, EstimatorWire, GainsWire, LawWire, LinkLossWire, MotorWire, ObserverWire,
-    ParamGroup, Params, RobotWire, SafeOutputWire, SafetyWire, TelemetryWire,
+    EncoderWire, EstimatorWire, GainsWire, LawWire, LinkLoss, LinkLossWire, MotorWire,
+    ObserverWire, ParamGroup, Params, RobotWire, SafeOutput, SafeOutputWire, SafetyParams,
+    SafetyWire, TelemetryWire,
 };
 pub use reader::{BoardReader, HostReader};
 pub use reply::{Ack, BoardMessage, Identity, ParamsSource, Reason};

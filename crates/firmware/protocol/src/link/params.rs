@@ -7,13 +7,18 @@
 //! ([`GainsWire`] = `ndo_smc::SmcGains`): postcard encodes them field by field, so a gain
 //! added to the core is carried by the link, the store, `board.toml` and `ndo-smc-ctl
 //! load` without a second list, and the byte-exact test in `params/convert.rs` fails
-//! until [`super::PROTOCOL_VERSION`] is bumped. The motor, encoder, safety and telemetry
-//! groups are the board's alone (`ndo_smc_app`); their conversions live beside the
-//! app's types. Units as in `ndo_smc_app::AppParams`.
+//! until [`super::PROTOCOL_VERSION`] is bumped. The safety group is one type for the
+//! board and the wire ([`SafetyParams`], in `params/safety.rs`, which the app
+//! re-exports). The motor, encoder and telemetry groups are the board's alone
+//! (`ndo_smc_app`); their conversions live beside the app's types. Units as in
+//! `ndo_smc_app::AppParams`.
 
 use serde::{Deserialize, Serialize};
 
 mod convert;
+mod safety;
+
+pub use safety::{LinkLoss, LinkLossWire, SafeOutput, SafeOutputWire, SafetyParams, SafetyWire};
 
 /// Which group `GetParams` asks for.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -211,62 +216,6 @@ pub struct ObserverWire {
     pub gain: f32,
     /// `true`: β = 1 − l·T_s (forward Euler); `false`: exact.
     pub forward_euler: bool,
-}
-
-/// What the bridges do while disarmed or faulted.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-// Named as the scenarios name their values (`boundary-layer`) in every TOML file and
-// `ndo-smc-ctl set`; postcard encodes the variant index, so the wire is unchanged.
-#[serde(rename_all = "kebab-case")]
-#[cfg_attr(feature = "defmt", derive(defmt::Format))]
-pub enum SafeOutputWire {
-    /// Both low sides on.
-    Brake,
-    /// All switches off.
-    Coast,
-}
-
-/// What the drive does once the reference has ramped to zero after a command timeout.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-// Named as the scenarios name their values (`boundary-layer`) in every TOML file and
-// `ndo-smc-ctl set`; postcard encodes the variant index, so the wire is unchanged.
-#[serde(rename_all = "kebab-case")]
-#[cfg_attr(feature = "defmt", derive(defmt::Format))]
-pub enum LinkLossWire {
-    /// Bridges off.
-    Coast,
-    /// Both low sides on.
-    Brake,
-    /// The velocity loop keeps holding zero speed.
-    HoldZero,
-}
-
-/// Limits, command timeout and safe outputs.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[cfg_attr(feature = "defmt", derive(defmt::Format))]
-pub struct SafetyWire {
-    /// \[s\].
-    pub command_timeout_s: f32,
-    /// [rad/s²].
-    pub timeout_decel: f32,
-    /// [rad/s].
-    pub reference_limit: f32,
-    /// [rad/s²].
-    pub reference_rate_limit: f32,
-    /// [rad/s].
-    pub over_speed: f32,
-    /// [–].
-    pub stale_duty: f32,
-    /// \[s\].
-    pub stale_time_s: f32,
-    /// [–].
-    pub period_tolerance: f32,
-    /// \[s\].
-    pub timing_fault_time_s: f32,
-    /// Disarmed and faulted.
-    pub safe_output: SafeOutputWire,
-    /// After a link loss.
-    pub link_loss: LinkLossWire,
 }
 
 /// Telemetry settings.
