@@ -285,20 +285,12 @@ impl<S: Scalar> AppConfig<S> {
         }
 
         let mut record = TickRecord {
-            mode: state.mode,
-            period_us,
             w,
             w_ref,
             w_ref_dot,
-            s: Wheels::splat(0.0),
-            d_hat: Wheels::splat(0.0),
-            torque: Wheels::splat(0.0),
-            torque_applied: Wheels::splat(0.0),
-            duty: Wheels::splat(0.0),
-            duty_saturated: Wheels::splat(false),
             command_timed_out: state.reference.timed_out(),
             link_lost: state.link_lost,
-            output: self.safe(state),
+            ..TickRecord::at_rest(state.mode, period_us, self.safe(state))
         };
         if self.loop_runs(state) {
             self.drive(state, &mut record);

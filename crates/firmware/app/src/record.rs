@@ -58,3 +58,28 @@ pub struct TickRecord {
     /// What was written to the bridges.
     pub output: DriveOutput,
 }
+
+impl TickRecord {
+    /// A tick in `mode` that read nothing and computed nothing: speeds, references and
+    /// the law's signals zero, no flag set, `output` on the bridges. The tick fills in
+    /// what it read and what its law computed from here.
+    pub fn at_rest(mode: Mode, period_us: u32, output: DriveOutput) -> Self {
+        let zero = Wheels::splat(0.0);
+        Self {
+            mode,
+            period_us,
+            w: zero,
+            w_ref: zero,
+            w_ref_dot: zero,
+            s: zero,
+            d_hat: zero,
+            torque: zero,
+            torque_applied: zero,
+            duty: zero,
+            duty_saturated: Wheels::splat(false),
+            command_timed_out: false,
+            link_lost: false,
+            output,
+        }
+    }
+}

@@ -9,7 +9,9 @@
 mod common;
 
 use common::link::{DEPTH, LinkBoard, started};
-use ndo_smc_app::link::{Outgoing, SET_PARAMS_PER_PERIOD, Service, control_period, group_of};
+use ndo_smc_app::link::{
+    Deferred, Outgoing, SET_PARAMS_PER_PERIOD, Service, control_period, group_of,
+};
 use ndo_smc_protocol::link::{
     Ack, BoardMessage, Incoming, LinkCounters, ParamGroup, Params, Request,
 };
@@ -33,9 +35,11 @@ fn answers(out: &mut Consumer<'_, Outgoing, DEPTH>) -> Vec<(u32, BoardMessage)> 
             Outgoing::Message(BoardMessage::Telemetry(_) | BoardMessage::Nack(_)) => {}
             Outgoing::Message(m @ BoardMessage::Ack { seq, .. })
             | Outgoing::Message(m @ BoardMessage::Rejected { seq, .. }) => v.push((seq, m)),
-            Outgoing::Save { seq, .. } => panic!("save {seq} not requested"),
-            Outgoing::Apply { seq, .. } => panic!("change {seq} not requested"),
-            Outgoing::Restart { ack, .. } => panic!("restart not requested: {ack:?}"),
+            Outgoing::Defer(Deferred::Save { seq, .. }) => panic!("save {seq} not requested"),
+            Outgoing::Defer(Deferred::Apply { seq, .. }) => panic!("change {seq} not requested"),
+            Outgoing::Defer(Deferred::Restart { ack, .. }) => {
+                panic!("restart not requested: {ack:?}")
+            }
         }
     }
     v

@@ -10,7 +10,7 @@ mod common;
 
 use common::{Bench, STILL, setup, tick};
 use ndo_smc_app::link::{
-    Answer, BoardInfo, ParamStore, RECORD_MAX, RamFlash, Service, Settings, apply_group,
+    Answer, BoardInfo, Deferred, ParamStore, RECORD_MAX, RamFlash, Service, Settings, apply_group,
     confirm_rule, group_of,
 };
 use ndo_smc_app::{
@@ -246,7 +246,9 @@ fn boot(flash: RamFlash<RECORD_MAX>) -> (Service, Store, Bench) {
 /// simulated board's path): the answer the board gives once the change is swapped in.
 fn handle_now(s: &mut Service, seq: u32, request: Request) -> Answer {
     match s.handle(seq, request) {
-        Answer::Apply { seq, candidate } => Answer::Reply(s.apply_now(seq, &candidate)),
+        Answer::Defer(Deferred::Apply { seq, candidate }) => {
+            Answer::Reply(s.apply_now(seq, &candidate))
+        }
         other => other,
     }
 }
@@ -301,7 +303,7 @@ fn a_confirmed_polarity_survives_save_and_reload_and_a_factory_reset_clears_it()
     let confirm = Request::SetParams(encoder_group(&s, [true, true], true));
     assert!(done(&handle_now(&mut s, 2, confirm)));
     assert!(s.settings().params.encoder.polarity_confirmed);
-    let Answer::Save { settings, .. } = s.handle(3, Request::SaveParams) else {
+    let Answer::Defer(Deferred::Save { settings, .. }) = s.handle(3, Request::SaveParams) else {
         panic!()
     };
     store.save(&settings).unwrap();
@@ -313,7 +315,8 @@ fn a_confirmed_polarity_survives_save_and_reload_and_a_factory_reset_clears_it()
     assert!(done(&s.handle(1, Request::Arm)));
     assert!(done(&s.handle(2, Request::Disarm)));
 
-    let Answer::Restart { erase: true, .. } = s.handle(3, Request::FactoryReset) else {
+    let Answer::Defer(Deferred::Restart { erase: true, .. }) = s.handle(3, Request::FactoryReset)
+    else {
         panic!()
     };
     store.erase_all().unwrap();

@@ -1,4 +1,4 @@
-//! A `SetParams` built off the control task (`Answer::Apply` → the idle task's
+//! A `SetParams` built off the control task (`Deferred::Apply` → the idle task's
 //! `Built::new` → `swap_prepared` → `Service::adopt_prepared`): answered only once the
 //! build is back and swapped in, one change pending at a time, an invalid candidate
 //! refused with nothing changed, saves and restarts held behind a pending change, and
@@ -10,7 +10,7 @@
 mod common;
 
 use common::link::{INFO, LinkBoard};
-use ndo_smc_app::link::{Answer, Prepared, group_of};
+use ndo_smc_app::link::{Answer, Deferred, Prepared, group_of};
 use ndo_smc_protocol::link::{
     Ack, BoardMessage, ParamGroup, Params, Rejection, Request, TelemetryWire,
 };
@@ -202,7 +202,7 @@ fn a_save_or_restart_behind_a_pending_change_waits_for_it_and_sees_it() {
 fn a_service_called_without_the_rule_refuses_a_second_change_and_a_save_while_one_is_pending() {
     let mut b = LinkBoard::new();
     let first = set_gain(&b, 2.0);
-    let Answer::Apply { seq, candidate } = b.s.handle(1, first) else {
+    let Answer::Defer(Deferred::Apply { seq, candidate }) = b.s.handle(1, first) else {
         panic!()
     };
     assert!(b.s.holds(&Request::SaveParams));
@@ -238,8 +238,10 @@ fn apply_now_answers_as_the_build_and_the_swap_do() {
     let mut split = LinkBoard::new();
     for (i, (a, b)) in requests(&now).into_iter().zip(requests(&split)).enumerate() {
         let seq = u32::try_from(i).unwrap() + 1;
-        let (Answer::Apply { candidate: ca, .. }, Answer::Apply { candidate: cb, .. }) =
-            (now.s.handle(seq, a), split.s.handle(seq, b))
+        let (
+            Answer::Defer(Deferred::Apply { candidate: ca, .. }),
+            Answer::Defer(Deferred::Apply { candidate: cb, .. }),
+        ) = (now.s.handle(seq, a), split.s.handle(seq, b))
         else {
             panic!()
         };

@@ -9,7 +9,7 @@ mod common;
 use common::Bench;
 use common::link::{INFO, started};
 use ndo_smc_app::Wheels;
-use ndo_smc_app::link::{Answer, Service, Settings, StoreError, group_of};
+use ndo_smc_app::link::{Answer, Deferred, Service, Settings, StoreError, group_of};
 use ndo_smc_protocol::link::{
     Ack, BoardMessage, DriveState, FaultFlags, LinkCounters, ParamGroup, Params, ParamsSource,
     Rejection, Request, TelemetryWire,
@@ -19,7 +19,9 @@ use ndo_smc_protocol::link::{
 /// simulated board's path): the answer the board gives once the change is swapped in.
 fn handle_now(s: &mut Service, seq: u32, request: Request) -> Answer {
     match s.handle(seq, request) {
-        Answer::Apply { seq, candidate } => Answer::Reply(s.apply_now(seq, &candidate)),
+        Answer::Defer(Deferred::Apply { seq, candidate }) => {
+            Answer::Reply(s.apply_now(seq, &candidate))
+        }
         other => other,
     }
 }
@@ -227,7 +229,7 @@ fn saving_is_refused_while_running_and_answered_after() {
     ));
     reply(s.handle(3, Request::Disarm));
     match s.handle(4, Request::SaveParams) {
-        Answer::Save { seq: 4, settings } => assert_eq!(settings, *s.settings()),
+        Answer::Defer(Deferred::Save { seq: 4, settings }) => assert_eq!(settings, *s.settings()),
         other => panic!("{other:?}"),
     }
     assert_eq!(
@@ -255,7 +257,7 @@ fn nothing_arms_or_restarts_while_a_save_runs_and_nothing_stalls_a_driving_loop(
     let (mut s, _) = started();
     assert!(matches!(
         s.handle(1, Request::SaveParams),
-        Answer::Save { .. }
+        Answer::Defer(Deferred::Save { .. })
     ));
     for (seq, r) in [
         (2, Request::Arm),
@@ -281,15 +283,15 @@ fn nothing_arms_or_restarts_while_a_save_runs_and_nothing_stalls_a_driving_loop(
     }
     reply(s.handle(9, Request::Disarm));
     match s.handle(10, Request::FactoryReset) {
-        Answer::Restart {
+        Answer::Defer(Deferred::Restart {
             ack: BoardMessage::Ack { seq: 10, .. },
             erase: true,
-        } => {}
+        }) => {}
         other => panic!("{other:?}"),
     }
     assert!(matches!(
         s.handle(11, Request::Reboot),
-        Answer::Restart { erase: false, .. }
+        Answer::Defer(Deferred::Restart { erase: false, .. })
     ));
 }
 
@@ -312,20 +314,12 @@ fn stored_settings_the_builder_rejects_fall_back_to_the_defaults() {
     assert_eq!(*s.settings(), Settings::defaults(0.001));
     let t = s.sample(
         &ndo_smc_app::TickRecord {
-            mode: ndo_smc_app::Mode::Disarmed,
-            period_us: 1000,
-            w: Wheels::splat(0.0),
-            w_ref: Wheels::splat(0.0),
-            w_ref_dot: Wheels::splat(0.0),
-            s: Wheels::splat(0.0),
-            d_hat: Wheels::splat(0.0),
-            torque: Wheels::splat(0.0),
-            torque_applied: Wheels::splat(0.0),
-            duty: Wheels::splat(0.0),
-            duty_saturated: Wheels::splat(false),
             command_timed_out: true,
-            link_lost: false,
-            output: ndo_smc_app::DriveOutput::Brake,
+            ..ndo_smc_app::TickRecord::at_rest(
+                ndo_smc_app::Mode::Disarmed,
+                1000,
+                ndo_smc_app::DriveOutput::Brake,
+            )
         },
         LinkCounters::default(),
     );

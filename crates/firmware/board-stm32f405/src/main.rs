@@ -47,7 +47,7 @@ mod app {
     #[cfg(not(feature = "emulation"))]
     use crate::store::BoardFlash as StoreFlash;
     use heapless::spsc::{Consumer, Producer, Queue};
-    use ndo_smc_app::link::{self, BoardInfo, Built, Outgoing, ParamStore, Service};
+    use ndo_smc_app::link::{self, BoardInfo, Built, Deferred, Outgoing, ParamStore, Service};
     use ndo_smc_app::{DriveOutput, Hardware};
     use ndo_smc_protocol::link::{
         BoardMessage, FaultFlags, Incoming, Receiver, ResetCause, encode_board,
@@ -444,7 +444,7 @@ mod app {
             };
             let message = match next {
                 Outgoing::Message(message) => message,
-                Outgoing::Apply { seq, candidate } => {
+                Outgoing::Defer(Deferred::Apply { seq, candidate }) => {
                     // Preempted by the control task as any idle work is; the answer comes
                     // from the control task once it has swapped the result in. The slot
                     // is empty: the control task hands out no second change before it has
@@ -453,14 +453,14 @@ mod app {
                     let _ = cx.local.built_in.enqueue(built);
                     continue;
                 }
-                Outgoing::Save { seq, settings } => {
+                Outgoing::Defer(Deferred::Save { seq, settings }) => {
                     let stretched = crate::iwdg::stretch();
                     let result = cx.local.store.save(&settings);
                     crate::iwdg::restore(stretched);
                     crate::link::saved(result.map_err(|_| ()));
                     Service::saved(seq, result)
                 }
-                Outgoing::Restart { ack, erase } => {
+                Outgoing::Defer(Deferred::Restart { ack, erase }) => {
                     if erase {
                         let stretched = crate::iwdg::stretch();
                         let erased = cx.local.store.erase_all();

@@ -16,7 +16,7 @@ use std::time::{Duration, Instant};
 
 use ndo_smc_app::Hardware;
 use ndo_smc_app::link::{
-    Answer, BoardInfo, Loaded, ParamStore, RECORD_MAX, RamFlash, Service, Settings,
+    Answer, BoardInfo, Deferred, Loaded, ParamStore, RECORD_MAX, RamFlash, Service, Settings,
 };
 use ndo_smc_protocol::link::{
     BoardMessage, FaultFlags, Incoming, LinkCounters, Receiver, ResetCause, encode_board,
@@ -160,15 +160,15 @@ impl SimBoard {
                     Answer::Silent => None,
                     // No second context here: built and adopted at once, as the board
                     // did before its idle task built changes.
-                    Answer::Apply { seq, candidate } => {
+                    Answer::Defer(Deferred::Apply { seq, candidate }) => {
                         Some(self.service.apply_now(seq, &candidate))
                     }
-                    Answer::Save { seq, settings } => {
+                    Answer::Defer(Deferred::Save { seq, settings }) => {
                         let result = self.store.save(&settings);
                         self.service.save_finished(result.map_err(|_| ()));
                         Some(Service::saved(seq, result))
                     }
-                    Answer::Restart { ack, erase } => {
+                    Answer::Defer(Deferred::Restart { ack, erase }) => {
                         if erase {
                             let _ = self.store.erase_all();
                         }

@@ -5,6 +5,7 @@
 //! [`Service`]'s tick and telemetry) in its control task; the host crate's tests run the same
 //! code over a loopback transport.
 
+mod answer;
 mod faults;
 mod period;
 mod prepared;
@@ -13,13 +14,14 @@ mod settings;
 mod store;
 mod wire;
 
+pub use answer::{Answer, Deferred};
 pub use faults::FaultLog;
 pub use period::{
     Outgoing, Period, SET_PARAMS_PER_PERIOD, TELEMETRY_RESERVE, control_period, serve_requests,
     swap_prepared,
 };
 pub use prepared::{Built, Prepared};
-pub use service::{Answer, BoardInfo, Service, confirm_rule};
+pub use service::{BoardInfo, Service, confirm_rule};
 pub use settings::Settings;
 pub use store::{
     Flash, FlashError, Loaded, ParamStore, RECORD_MAX, RamFlash, STORE_FORMAT, StoreError,

@@ -4,7 +4,7 @@
 //! and then [`control_period`].
 //!
 //! **Parameter changes are built outside the period.** A `SetParams` is answered with
-//! [`Outgoing::Apply`]: the board's idle task builds the candidate
+//! [`Deferred::Apply`]: the board's idle task builds the candidate
 //! ([`super::Built::new`], `AppConfig::new`: tens of thousands of instructions of f64
 //! soft-float on the M4F, longer than a 10 kHz period) and hands the result back; the
 //! next period's [`swap_prepared`] adopts it (a retune and a copy) and queues the answer.
@@ -30,7 +30,7 @@
 use heapless::spsc::{Consumer, Producer};
 use ndo_smc_protocol::link::{BoardMessage, Incoming, LinkCounters, Request};
 
-use super::{Answer, Built, Service, Settings};
+use super::{Answer, Built, Deferred, Service};
 use crate::{Hardware, TickRecord};
 
 /// Most `SetParams` requests one control period handles.
@@ -44,28 +44,8 @@ pub const TELEMETRY_RESERVE: usize = 1;
 pub enum Outgoing {
     /// A frame to send.
     Message(BoardMessage),
-    /// Save these settings, then answer request `seq` with [`Service::saved`].
-    Save {
-        /// The request's sequence number.
-        seq: u32,
-        /// What to write.
-        settings: Settings,
-    },
-    /// Build `candidate` ([`Built::new`]), then hand the result back to the control task
-    /// for [`swap_prepared`] (the board's idle task does it).
-    Apply {
-        /// The `SetParams` request's sequence number.
-        seq: u32,
-        /// The settings to validate and build.
-        candidate: Settings,
-    },
-    /// Send `ack`, then restart the board (erasing the parameter store first if `erase`).
-    Restart {
-        /// The answer to send first.
-        ack: BoardMessage,
-        /// A factory reset.
-        erase: bool,
-    },
+    /// Work a request handed out ([`Answer::Defer`]).
+    Defer(Deferred),
 }
 
 /// What one control period did.
@@ -129,9 +109,7 @@ pub fn serve_requests<const R: usize, const O: usize>(
             Incoming::Request { seq, request } => match service.handle(seq, request) {
                 Answer::Reply(message) => Some(Outgoing::Message(message)),
                 Answer::Silent => None,
-                Answer::Save { seq, settings } => Some(Outgoing::Save { seq, settings }),
-                Answer::Apply { seq, candidate } => Some(Outgoing::Apply { seq, candidate }),
-                Answer::Restart { ack, erase } => Some(Outgoing::Restart { ack, erase }),
+                Answer::Defer(work) => Some(Outgoing::Defer(work)),
             },
             Incoming::Refused { seq, reason } => {
                 service.readable();

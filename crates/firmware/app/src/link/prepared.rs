@@ -54,7 +54,7 @@ pub struct Built {
 
 impl Built {
     /// Builds `candidate` for request `seq` (what the board's idle task does with an
-    /// `Outgoing::Apply`).
+    /// `Deferred::Apply`).
     pub fn new(seq: u32, candidate: &Settings, control_hz: u32) -> Self {
         Self {
             seq,

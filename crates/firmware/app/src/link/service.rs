@@ -6,7 +6,7 @@ use ndo_smc_protocol::link::{
 };
 
 use super::prepared::{reason, telemetry_every};
-use super::{FaultLog, Prepared, Settings, apply_group, group_of};
+use super::{Answer, Deferred, FaultLog, Prepared, Settings, apply_group, group_of};
 use crate::{AppConfig, AppError, AppState, Command, Fault, Hardware, Mode, Side, TickRecord};
 
 /// Fixed facts about the board, for `Identify`.
@@ -18,42 +18,6 @@ pub struct BoardInfo {
     pub firmware: &'static str,
     /// Control rate \[Hz\].
     pub control_hz: u32,
-}
-
-/// What a request asks the caller to do.
-#[derive(Clone, Debug, PartialEq)]
-pub enum Answer {
-    /// Send this.
-    Reply(BoardMessage),
-    /// Nothing to send (a reference taken).
-    Silent,
-    /// Save these settings to the store (slow; the caller does it outside the control
-    /// task), then answer `seq` with [`Service::saved`] and report the result with
-    /// [`Service::save_finished`].
-    Save {
-        /// The request's sequence number.
-        seq: u32,
-        /// What to write.
-        settings: Settings,
-    },
-    /// Build `candidate` with [`Prepared::build`] (slow; the board does it outside the
-    /// control task) and hand the result to [`Service::adopt_prepared`], which answers
-    /// `seq`. Until then the service holds the requests that read or change the settings
-    /// ([`Service::holds`]).
-    Apply {
-        /// The `SetParams` request's sequence number.
-        seq: u32,
-        /// The running settings with the request's group replaced.
-        candidate: Settings,
-    },
-    /// Send this answer, then restart the board; with `erase`, erase the parameter store
-    /// first (a factory reset).
-    Restart {
-        /// The acknowledgement to send before restarting.
-        ack: BoardMessage,
-        /// Erase the stored parameters before the restart.
-        erase: bool,
-    },
 }
 
 /// The drive and everything the link needs around it.
@@ -68,7 +32,7 @@ pub struct Service {
     fault_log: FaultLog,
     /// A save was handed to the caller and its result is not in yet.
     saving: bool,
-    /// A parameter change was handed out with [`Answer::Apply`] and is not adopted yet.
+    /// A parameter change was handed out with [`Deferred::Apply`] and is not adopted yet.
     applying: bool,
     /// A NACK went out since the last readable frame: further dropped frames get none.
     nacked: bool,
@@ -233,17 +197,17 @@ impl Service {
             Request::SetParams(params) => {
                 let candidate = confirm_rule(&self.settings, apply_group(&self.settings, &params));
                 self.applying = true;
-                Answer::Apply { seq, candidate }
+                Answer::Defer(Deferred::Apply { seq, candidate })
             }
             Request::SaveParams => {
                 if let Some(why) = self.not_idle() {
                     refuse(Rejection::WrongState(reason(&format_args!("saving {why}"))))
                 } else {
                     self.saving = true;
-                    Answer::Save {
+                    Answer::Defer(Deferred::Save {
                         seq,
                         settings: self.settings,
-                    }
+                    })
                 }
             }
             Request::Reboot | Request::FactoryReset => {
@@ -253,13 +217,13 @@ impl Service {
                     Some(why) => {
                         refuse(Rejection::WrongState(reason(&format_args!("{what} {why}"))))
                     }
-                    None => Answer::Restart {
+                    None => Answer::Defer(Deferred::Restart {
                         ack: BoardMessage::Ack {
                             seq,
                             ack: Ack::Done,
                         },
                         erase,
-                    },
+                    }),
                 }
             }
         }
@@ -280,7 +244,7 @@ impl Service {
     }
 
     /// Whether `request` must wait for the pending parameter change (one handed out with
-    /// [`Answer::Apply`] and not adopted yet): the requests that read or change the
+    /// [`Deferred::Apply`] and not adopted yet): the requests that read or change the
     /// settings, so that they see the change as they did when it was adopted at once.
     /// Commands, references and `ReadFaults` never wait.
     pub fn holds(&self, request: &Request) -> bool {
@@ -301,7 +265,7 @@ impl Service {
         self.applying
     }
 
-    /// Adopts the change that [`Answer::Apply`] handed out, built by [`Prepared::build`]
+    /// Adopts the change that [`Deferred::Apply`] handed out, built by [`Prepared::build`]
     /// (`result`), and gives the answer to request `seq`: `Done`, or `Invalid` with the
     /// build's reason and nothing changed. Only the cheap part: the observer's retune (no
     /// bump in the law's output) and the swap. Never fails.
@@ -327,7 +291,7 @@ impl Service {
 
     /// [`Prepared::build`] and [`Service::adopt_prepared`] at once, for callers with no
     /// second context (the host's simulated boards, tests): the answer to the `SetParams`
-    /// that gave [`Answer::Apply`] `{ seq, candidate }`.
+    /// that gave [`Deferred::Apply`] `{ seq, candidate }`.
     pub fn apply_now(&mut self, seq: u32, candidate: &Settings) -> BoardMessage {
         let result = Prepared::build(candidate, self.info.control_hz);
         self.adopt_prepared(seq, result)
@@ -453,7 +417,7 @@ impl Service {
         self.source
     }
 
-    /// The save handed out with [`Answer::Save`] is done: `Ok(generation)` if the store
+    /// The save handed out with [`Deferred::Save`] is done: `Ok(generation)` if the store
     /// now holds the running settings (and `Identify` says so, not the defaults the board
     /// started with), `Err(())` if it failed. `Arm` is accepted again.
     pub fn save_finished(&mut self, result: Result<u32, ()>) {

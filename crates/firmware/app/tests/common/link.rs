@@ -1,12 +1,12 @@
 //! The board's three tasks around a `Service`, in one thread: the UART task's request
 //! queue, the control task's period (`swap_prepared`, then `control_period`) and the idle
-//! task's transmitter, which builds each `Outgoing::Apply` into the one-change slot.
+//! task's transmitter, which builds each `Deferred::Apply` into the one-change slot.
 
 use super::Bench;
 use heapless::spsc::Queue;
 use ndo_smc_app::Wheels;
 use ndo_smc_app::link::{
-    BoardInfo, Built, Outgoing, Period, Service, Settings, control_period, swap_prepared,
+    BoardInfo, Built, Deferred, Outgoing, Period, Service, Settings, control_period, swap_prepared,
 };
 use ndo_smc_protocol::link::{BoardMessage, FaultFlags, Incoming, LinkCounters, Request};
 
@@ -26,7 +26,7 @@ pub const INFO: BoardInfo = BoardInfo {
 pub struct Sent {
     /// Answers (not telemetry), in order.
     pub answers: Vec<(u32, BoardMessage)>,
-    /// Builds run (`Outgoing::Apply`), by sequence number.
+    /// Builds run (`Deferred::Apply`), by sequence number.
     pub built: Vec<u32>,
     /// Saves asked for, by sequence number.
     pub saves: Vec<(u32, ndo_smc_app::link::Settings)>,
@@ -106,13 +106,15 @@ impl LinkBoard {
                 | Outgoing::Message(m @ BoardMessage::Rejected { seq, .. }) => {
                     sent.answers.push((seq, m));
                 }
-                Outgoing::Apply { seq, candidate } => {
+                Outgoing::Defer(Deferred::Apply { seq, candidate }) => {
                     let built = Built::new(seq, &candidate, INFO.control_hz);
                     assert!(slot.enqueue(built).is_ok(), "change {seq}: slot taken");
                     sent.built.push(seq);
                 }
-                Outgoing::Save { seq, settings } => sent.saves.push((seq, settings)),
-                Outgoing::Restart { ack, .. } => match ack {
+                Outgoing::Defer(Deferred::Save { seq, settings }) => {
+                    sent.saves.push((seq, settings))
+                }
+                Outgoing::Defer(Deferred::Restart { ack, .. }) => match ack {
                     BoardMessage::Ack { seq, .. } => sent.restarts.push(seq),
                     other => panic!("{other:?}"),
                 },
