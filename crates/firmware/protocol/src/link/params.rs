@@ -16,6 +16,7 @@
 use serde::{Deserialize, Serialize};
 
 mod convert;
+mod finite;
 mod safety;
 
 pub use safety::{LinkLoss, LinkLossWire, SafeOutput, SafeOutputWire, SafetyParams, SafetyWire};
@@ -87,46 +88,10 @@ impl Params {
         }
     }
 
-    /// `true` if every float is finite (the receiver drops the frame otherwise).
+    /// `true` if every float is finite (the receiver drops the frame otherwise). Read
+    /// through the groups' serde form (`params/finite.rs`), so no field is listed here.
     pub fn is_finite(&self) -> bool {
-        let all = |xs: &[f32]| xs.iter().all(|x| x.is_finite());
-        match self {
-            Params::Robot(r) => {
-                all(&[
-                    r.mass,
-                    r.yaw_inertia,
-                    r.wheel_radius,
-                    r.track_width,
-                    r.wheel_inertia,
-                    r.viscous_friction,
-                ]) && all(&r.torque_min)
-                    && all(&r.torque_max)
-            }
-            Params::Motor(m) => all(&[
-                m.torque_constant,
-                m.back_emf_constant,
-                m.resistance,
-                m.gear_ratio,
-                m.gear_efficiency,
-                m.supply_voltage,
-                m.max_duty,
-            ]),
-            Params::Encoder(e) => e.bandwidth.is_finite(),
-            Params::Telemetry(_) => true,
-            Params::Gains(g) => all(&[g.lambda, g.switching_gain, g.boundary_layer]),
-            Params::Observer(o) => o.gain.is_finite(),
-            Params::Safety(s) => all(&[
-                s.command_timeout_s,
-                s.timeout_decel,
-                s.reference_limit,
-                s.reference_rate_limit,
-                s.over_speed,
-                s.stale_duty,
-                s.stale_time_s,
-                s.period_tolerance,
-                s.timing_fault_time_s,
-            ]),
-        }
+        finite::all_finite(self)
     }
 }
 
