@@ -14,7 +14,7 @@
 
 use std::path::Path;
 
-use ndo_smc_protocol::link::{EstimatorWire, GainsWire, ObserverWire, RobotWire};
+use ndo_smc_protocol::link::{EncoderWire, GainsWire, MotorWire, ObserverWire, RobotWire};
 use serde::Serialize;
 
 use super::shortest::shortest_floats;
@@ -47,42 +47,48 @@ pub struct BoardParams {
     pub gains: GainsWire,
     /// The observer.
     pub observer: ObserverWire,
-    /// The encoder and its speed estimator, when the scenario fits one.
+    /// The encoder (resolution, the speed estimator's kind and bandwidth), when the
+    /// scenario fits one.
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub encoder: Option<EncoderTable>,
-    /// The motor, when the scenario has one.
+    pub encoder: Option<KnownFields<EncoderWire>>,
+    /// The motor (its electrical constants and gear ratio), when the scenario has one.
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub motor: Option<MotorTable>,
+    pub motor: Option<KnownFields<MotorWire>>,
 }
 
-/// The fields of the board's encoder group (`EncoderWire`) a scenario knows; the
-/// mounting stays the board's.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct EncoderTable {
-    /// Counts per wheel revolution after quadrature decoding.
-    pub counts_per_rev: u32,
-    /// The speed estimator.
-    pub estimator: EstimatorWire,
-    /// Its bandwidth ω₀ \[rad/s\].
-    pub bandwidth: f32,
+/// A board parameter group of which the file sets only the fields a scenario knows: it
+/// serialises as `wire` without the keys in `board_owned` (the mounting, the duty limit,
+/// the confirmed polarity), which `load` leaves at the board's values. The fields live
+/// in one struct, the protocol's; `wire`'s board-owned fields hold placeholders that are
+/// never written.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct KnownFields<W> {
+    /// The group, its board-owned fields at placeholder values.
+    pub wire: W,
+    /// The keys the file leaves out.
+    pub board_owned: &'static [&'static str],
 }
 
-/// The fields of the board's motor group (`MotorWire`) a scenario knows; the mounting
-/// and the duty limit stay the board's.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct MotorTable {
-    /// k_t \[N m/A\].
-    pub torque_constant: f32,
-    /// k_e \[V s/rad\].
-    pub back_emf_constant: f32,
-    /// R \[Ω\].
-    pub resistance: f32,
-    /// N = motor speed / wheel speed \[–\].
-    pub gear_ratio: f32,
-    /// η \[–\].
-    pub gear_efficiency: f32,
-    /// V_s \[V\].
-    pub supply_voltage: f32,
+/// The encoder group's keys that stay the board's: its wiring.
+pub const ENCODER_BOARD_OWNED: &[&str] = &["invert", "polarity_confirmed"];
+/// The motor group's keys that stay the board's: its wiring and the bridge's duty limit.
+pub const MOTOR_BOARD_OWNED: &[&str] = &["max_duty", "invert"];
+
+impl<W> core::ops::Deref for KnownFields<W> {
+    type Target = W;
+    fn deref(&self) -> &W {
+        &self.wire
+    }
+}
+
+impl<W: Serialize> Serialize for KnownFields<W> {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        let mut table = toml::Table::try_from(&self.wire).map_err(serde::ser::Error::custom)?;
+        for key in self.board_owned {
+            table.remove(*key);
+        }
+        table.serialize(serializer)
+    }
 }
 
 impl BoardParams {
@@ -98,21 +104,31 @@ impl BoardParams {
             robot: RobotWire::from(nominal_params(&robot)),
             gains: scenario.smc_ndo.smc(),
             observer: ObserverWire::from(Some(scenario.smc_ndo.observer)),
-            encoder: scenario.estimator().map(|e| EncoderTable {
-                counts_per_rev: e.counts_per_rev,
-                estimator: e.kind,
-                bandwidth: e.bandwidth,
+            encoder: scenario.estimator().map(|e| KnownFields {
+                wire: EncoderWire {
+                    counts_per_rev: e.counts_per_rev,
+                    estimator: e.kind,
+                    bandwidth: e.bandwidth,
+                    invert: [false; 2],
+                    polarity_confirmed: false,
+                },
+                board_owned: ENCODER_BOARD_OWNED,
             }),
             motor: scenario.plant.motor.as_ref().map(|m| {
                 #[allow(clippy::cast_possible_truncation)] // the board's parameters are f32
                 let f = |x: f64| x as f32;
-                MotorTable {
-                    torque_constant: f(m.torque_constant),
-                    back_emf_constant: f(m.back_emf_constant),
-                    resistance: f(m.resistance),
-                    gear_ratio: f(m.gear_ratio),
-                    gear_efficiency: f(m.gear_efficiency),
-                    supply_voltage: f(m.supply_voltage),
+                KnownFields {
+                    wire: MotorWire {
+                        torque_constant: f(m.torque_constant),
+                        back_emf_constant: f(m.back_emf_constant),
+                        resistance: f(m.resistance),
+                        gear_ratio: f(m.gear_ratio),
+                        gear_efficiency: f(m.gear_efficiency),
+                        supply_voltage: f(m.supply_voltage),
+                        max_duty: 1.0,
+                        invert: [false; 2],
+                    },
+                    board_owned: MOTOR_BOARD_OWNED,
                 }
             }),
         })
@@ -183,13 +199,35 @@ mod tests {
         let e = p.encoder.expect("an encoder is fitted");
         assert_eq!(
             (e.counts_per_rev, e.estimator, e.bandwidth),
-            (1440, EstimatorWire::Pll, 40.0)
+            (1440, ndo_smc::EstimatorKind::Pll, 40.0)
         );
         assert_eq!(p.motor.expect("a motor").gear_ratio, 30.0);
         let text = p.to_toml("a scenario").unwrap();
         let back: toml::Table = toml::from_str(&text).unwrap();
         assert_eq!(back["encoder"]["estimator"].as_str(), Some("pll"), "{text}");
-        assert!(back["encoder"].get("invert").is_none() && back["motor"].get("invert").is_none());
+        let written = |t: &str| {
+            back[t]
+                .as_table()
+                .unwrap()
+                .keys()
+                .cloned()
+                .collect::<Vec<_>>()
+        };
+        assert_eq!(
+            written("encoder"),
+            ["bandwidth", "counts_per_rev", "estimator"]
+        );
+        assert_eq!(
+            written("motor"),
+            [
+                "back_emf_constant",
+                "gear_efficiency",
+                "gear_ratio",
+                "resistance",
+                "supply_voltage",
+                "torque_constant"
+            ]
+        );
         // Without an encoder the controllers read the ideal speed: no table.
         assert!(
             BoardParams::of(&Scenario::default(), "paper-figures")
