@@ -4,11 +4,11 @@
 #![allow(clippy::indexing_slicing, clippy::unwrap_used, clippy::panic)]
 
 use ndo_smc_protocol::link::{
-    Ack, BOARD_PAYLOAD_MAX, BoardMessage, BoardReader, DriveState, FaultFlags, HOST_PAYLOAD_MAX,
-    HostMessage, HostReader, Identity, Incoming, LINK_BAUD, LawWire, LinkCounters, LinkError,
-    LinkLossWire, MAX_TELEMETRY_HZ, PROTOCOL_VERSION, Params, ParamsSource, Reason, Receiver,
-    Rejection, Request, RobotWire, SafeOutputWire, SafetyWire, TELEMETRY_LINE_SHARE_MAX,
-    TELEMETRY_WIRE_MAX, Telemetry, encode_board, encode_host, line_share,
+    Ack, BOARD_PAYLOAD_MAX, BoardMessage, BoardReader, FaultFlags, HOST_PAYLOAD_MAX, HostMessage,
+    HostReader, Identity, Incoming, LINK_BAUD, LawWire, LinkError, LinkLossWire, MAX_TELEMETRY_HZ,
+    PROTOCOL_VERSION, Params, ParamsSource, Reason, Receiver, Rejection, Request, RobotWire,
+    SafeOutputWire, SafetyWire, TELEMETRY_LINE_SHARE_MAX, TELEMETRY_WIRE_MAX, Telemetry,
+    encode_board, encode_host, line_share,
 };
 use ndo_smc_protocol::{CRC, EncodeError};
 
@@ -24,34 +24,6 @@ fn feed_host(receiver: &mut Receiver, bytes: &[u8]) -> Vec<Incoming> {
     bytes.iter().filter_map(|&b| receiver.push(b)).collect()
 }
 
-/// A sample with every varint at its longest and every float set.
-fn worst_telemetry() -> Telemetry {
-    Telemetry {
-        t_us: u32::MAX,
-        state: DriveState::LinkLost,
-        faults: FaultFlags(u16::MAX),
-        w: [f32::MAX; 2],
-        counts: [u16::MAX; 2],
-        w_ref: [-1.0; 2],
-        torque: [1.0; 2],
-        duty: [1.0; 2],
-        d_hat: [1.0; 2],
-        s: [1.0; 2],
-        command_age_ms: u16::MAX,
-        link: LinkCounters {
-            accepted: u32::MAX,
-            dropped: u32::MAX,
-            refused: u32::MAX,
-            queue_full: u32::MAX,
-            telemetry_dropped: u32::MAX,
-            uart_overrun: u32::MAX,
-            uart_framing: u32::MAX,
-            uart_noise: u32::MAX,
-            dma_laps: u32::MAX,
-        },
-    }
-}
-
 fn reason(text: &str) -> Reason {
     let mut r = Reason::new();
     r.push_str(text).unwrap();
@@ -60,7 +32,7 @@ fn reason(text: &str) -> Reason {
 
 #[test]
 fn telemetry_at_its_highest_rate_stays_within_its_line_share() {
-    let frame = encode_board(&BoardMessage::Telemetry(worst_telemetry())).unwrap();
+    let frame = encode_board(&BoardMessage::Telemetry(Telemetry::longest())).unwrap();
     assert_eq!(frame.len(), TELEMETRY_WIRE_MAX);
     let share = line_share(MAX_TELEMETRY_HZ, frame.len(), LINK_BAUD);
     assert!(
@@ -136,7 +108,7 @@ fn every_board_answer_fits_the_board_frame_at_its_worst() {
             seq: u32::MAX,
             reason: Rejection::Invalid(reason(&long)),
         },
-        BoardMessage::Telemetry(worst_telemetry()),
+        BoardMessage::Telemetry(Telemetry::longest()),
     ] {
         let body = postcard::to_allocvec(&message).unwrap();
         assert!(body.len() <= BOARD_PAYLOAD_MAX, "{} bytes", body.len());

@@ -6,7 +6,7 @@ mod counts;
 mod items;
 
 use crate::board::Board;
-use crate::calibrate;
+use crate::calibrate::{self, Counted};
 use crate::replay::{self, Source};
 pub use counts::Stats;
 #[cfg(test)]
@@ -117,6 +117,20 @@ impl Runs<'_> {
         let o = calibrate::overhead(board, image, self.plugin, self.work)?;
         self.known.insert(image.to_owned(), o);
         Ok(o)
+    }
+
+    /// `image` on `board` under the counter, its overhead calibrated once.
+    fn counted<'i>(&mut self, board: Board, image: &'i Path) -> Result<Counted<'i>, String>
+    where
+        Self: 'i,
+    {
+        Ok(Counted {
+            board,
+            image,
+            plugin: self.plugin,
+            work: self.work,
+            overhead: self.of(board, image)?,
+        })
     }
 }
 
@@ -248,8 +262,7 @@ fn replayed_items(runs: &mut Runs<'_>, tally: &mut Tally<'_>) -> Result<Accuracy
 fn link_items(runs: &mut Runs<'_>, tally: &mut Tally<'_>) -> Result<(), String> {
     for (image, suffix) in [(Image::M4, "m4f"), (Image::M0, "m0")] {
         let (board, path) = runs.images.get(image);
-        let overhead = runs.of(board, path)?;
-        let stats = crate::period::measure(board, path, runs.plugin, overhead, runs.work)?;
+        let stats = crate::period::measure(&runs.counted(board, path)?)?;
         for ((item, stats), kind) in LINK_ITEMS.iter().zip(stats).zip(crate::period::Kind::ALL) {
             let origin = Origin {
                 what: item.what,
@@ -288,8 +301,7 @@ fn estimator_items(runs: &mut Runs<'_>, tally: &mut Tally<'_>) -> Result<(), Str
     for item in &ESTIMATOR_ITEMS {
         let (board, path) = runs.images.get(item.image);
         if !measured.contains_key(path) {
-            let overhead = runs.of(board, path)?;
-            let stats = crate::estimator::measure(board, path, runs.plugin, overhead, runs.work)?;
+            let stats = crate::estimator::measure(&runs.counted(board, path)?)?;
             measured.insert(path, stats);
         }
         let stats = *measured

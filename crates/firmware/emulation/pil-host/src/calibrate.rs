@@ -81,40 +81,54 @@ pub fn read_counts(path: &Path) -> Result<Vec<u64>, String> {
         .collect()
 }
 
-/// Runs `image`'s `mode` with the instruction counter between its probe markers: the mode
-/// writes its records to `work/MODE-BOARD.out`, the plugin one count per probe window to
-/// `work/MODE-BOARD.counts`. Returns the records' bytes and the counts, after checking that
-/// the run succeeded and every begin had its end.
-///
-/// # Errors
-/// The run failing or leaving a probe unmatched, or a file that cannot be read.
-pub fn counted_run(
-    board: Board,
-    image: &Path,
-    plugin: &Path,
-    work: &Path,
-    mode: &str,
-) -> Result<(Vec<u8>, Vec<u64>), String> {
-    let output = work.join(format!("{mode}-{board}.out"));
-    let m = image::markers(image)?;
-    let counter = Counter {
-        plugin: plugin.to_owned(),
-        begin: m.begin,
-        end: m.end,
-        out: work.join(format!("{mode}-{board}.counts")),
-    };
-    let _ = std::fs::remove_file(&counter.out);
-    let o = output.display().to_string();
-    let run = board::run(board, image, &[mode, &o], Some(&counter)).map_err(|e| e.to_string())?;
-    if !run.success || !run.stderr.contains("unmatched=0") {
-        return Err(format!(
-            "{mode} run failed on {board}:\n{}{}",
-            run.stdout, run.stderr
-        ));
+/// An image under the instruction counter: the board it runs on, the plugin, the work
+/// folder, and the image's marker overhead (from [`overhead`]).
+#[derive(Clone, Copy)]
+pub struct Counted<'a> {
+    /// The emulated board.
+    pub board: Board,
+    /// The image.
+    pub image: &'a Path,
+    /// The counting plugin.
+    pub plugin: &'a Path,
+    /// Where the runs' files go.
+    pub work: &'a Path,
+    /// The marker overhead \[instructions\], subtracted from every count.
+    pub overhead: u64,
+}
+
+impl Counted<'_> {
+    /// Runs the image's `mode` with the instruction counter between its probe markers:
+    /// the mode writes its records to `work/MODE-BOARD.out`, the plugin one count per
+    /// probe window to `work/MODE-BOARD.counts`. Returns the records' bytes and the raw
+    /// counts, after checking that the run succeeded and every begin had its end.
+    ///
+    /// # Errors
+    /// The run failing or leaving a probe unmatched, or a file that cannot be read.
+    pub fn run(&self, mode: &str) -> Result<(Vec<u8>, Vec<u64>), String> {
+        let (board, work) = (self.board, self.work);
+        let output = work.join(format!("{mode}-{board}.out"));
+        let m = image::markers(self.image)?;
+        let counter = Counter {
+            plugin: self.plugin.to_owned(),
+            begin: m.begin,
+            end: m.end,
+            out: work.join(format!("{mode}-{board}.counts")),
+        };
+        let _ = std::fs::remove_file(&counter.out);
+        let o = output.display().to_string();
+        let run = board::run(board, self.image, &[mode, &o], Some(&counter))
+            .map_err(|e| e.to_string())?;
+        if !run.success || !run.stderr.contains("unmatched=0") {
+            return Err(format!(
+                "{mode} run failed on {board}:\n{}{}",
+                run.stdout, run.stderr
+            ));
+        }
+        let bytes =
+            std::fs::read(&output).map_err(|e| format!("cannot read {}: {e}", output.display()))?;
+        Ok((bytes, read_counts(&counter.out)?))
     }
-    let bytes =
-        std::fs::read(&output).map_err(|e| format!("cannot read {}: {e}", output.display()))?;
-    Ok((bytes, read_counts(&counter.out)?))
 }
 
 #[cfg(test)]

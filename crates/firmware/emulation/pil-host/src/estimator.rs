@@ -3,12 +3,11 @@
 //! the host's own run of the same code bit for bit, and gives the instruction counts per
 //! run (one call, both wheels) for the budget.
 
-use crate::board::Board;
+use crate::calibrate::Counted;
 use crate::stats::Stats;
 use ndo_smc::I16F16;
 use ndo_smc_pil_kernel::estimator::{RUNS, STEPS, run};
 use ndo_smc_pil_kernel::{ScalarKind, Unmeasured};
-use std::path::Path;
 
 /// The host's estimates of run `i` of [`RUNS`], as the image writes them.
 fn host_words(i: usize) -> Result<Vec<[u32; 2]>, String> {
@@ -61,14 +60,9 @@ fn check(bytes: &[u8]) -> Result<Vec<usize>, String> {
 
 /// Runs the image's `estimator` mode; returns the statistics of each run of [`RUNS`],
 /// marker `overhead` removed.
-pub fn measure(
-    board: Board,
-    image: &Path,
-    plugin: &Path,
-    overhead: u64,
-    work: &Path,
-) -> Result<Vec<Stats>, String> {
-    let (bytes, counts) = crate::calibrate::counted_run(board, image, plugin, work, "estimator")?;
+pub fn measure(image: &Counted<'_>) -> Result<Vec<Stats>, String> {
+    let overhead = image.overhead;
+    let (bytes, counts) = image.run("estimator")?;
     let runs = check(&bytes)?;
     if counts.len() != runs.len() {
         return Err(format!(

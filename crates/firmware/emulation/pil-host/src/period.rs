@@ -2,9 +2,8 @@
 //! runs the image once under the instruction-count plugin, checks what each window
 //! did, and gives the instruction counts per window kind for the budget.
 
-use crate::board::Board;
+use crate::calibrate::Counted;
 use crate::stats::Stats;
-use std::path::Path;
 
 /// Streaming periods the image measures (`STREAMING_PERIODS` there).
 const STREAMING_PERIODS: usize = 200;
@@ -155,14 +154,9 @@ fn parse(bytes: &[u8]) -> Result<Vec<Window>, String> {
 
 /// Runs the image's `period` mode; returns the statistics of each kind, in
 /// [`Kind::ALL`]'s order, marker `overhead` removed.
-pub fn measure(
-    board: Board,
-    image: &Path,
-    plugin: &Path,
-    overhead: u64,
-    work: &Path,
-) -> Result<[Stats; 6], String> {
-    let (bytes, counts) = crate::calibrate::counted_run(board, image, plugin, work, "period")?;
+pub fn measure(image: &Counted<'_>) -> Result<[Stats; 6], String> {
+    let overhead = image.overhead;
+    let (bytes, counts) = image.run("period")?;
     let kinds = check(&parse(&bytes)?)?;
     if counts.len() != kinds.len() {
         return Err(format!(

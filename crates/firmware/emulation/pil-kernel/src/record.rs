@@ -36,6 +36,31 @@ pub struct Input {
 }
 
 impl Input {
+    /// The robot exactly on the paper's circle, wheels at the reference speeds: the
+    /// self test's and the law tests' known point.
+    ///
+    /// paper-figures: r = 0.05 m, b = 0.05 m; v_r = 0.8 m/s, ω_r = 0.4 rad/s, so
+    /// w_R = (v + ω·b/2)/r = (0.8 + 0.01)/0.05 = 16.2 rad/s, w_L = (0.8 − 0.01)/0.05 = 15.8.
+    pub fn on_reference() -> Self {
+        let pose = Pose {
+            x: 4.0,
+            y: 2.0,
+            theta: core::f32::consts::FRAC_PI_2,
+        };
+        Self {
+            reference: ReferenceState {
+                pose,
+                v: 0.8,
+                omega: 0.4,
+                v_dot: 0.0,
+                omega_dot: 0.0,
+            },
+            pose,
+            w: Wheels::new(16.2, 15.8),
+            counts: Wheels::splat(0),
+        }
+    }
+
     /// Decodes a record.
     pub fn from_bytes(bytes: &[u8; INPUT_BYTES]) -> Self {
         let words = wire::words::<INPUT_WORDS>(bytes);

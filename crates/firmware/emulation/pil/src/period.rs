@@ -22,11 +22,12 @@ use crate::semihost::{HostError, HostFile, Mode};
 use heapless::spsc::{Consumer, Producer, Queue};
 use ndo_smc_app::Hardware as _;
 use ndo_smc_app::link::{
-    Answer, BoardInfo, Built, Outgoing, Period, Service, Settings, group_of, swap_prepared,
+    Answer, BoardInfo, Built, Deferred, Outgoing, Period, Service, Settings, group_of,
+    swap_prepared,
 };
 use ndo_smc_protocol::link::{
-    Ack, BoardMessage, DriveState, FaultFlags, Incoming, LinkCounters, ParamGroup, Request,
-    TELEMETRY_WIRE_MAX, Telemetry, encode_board,
+    Ack, BoardMessage, FaultFlags, Incoming, LinkCounters, ParamGroup, Request, TELEMETRY_WIRE_MAX,
+    Telemetry, encode_board,
 };
 
 /// The board's request queue (`REQUEST_QUEUE` = 8 slots, 7 usable).
@@ -35,6 +36,55 @@ pub const REQUEST_QUEUE: usize = 8;
 pub const OUTGOING_QUEUE: usize = 8;
 /// The board's slot for a built parameter change (`BUILT_SLOT`: 2 slots, 1 usable).
 pub const BUILT_SLOT: usize = 2;
+/// The board's three queues, sized as its `main.rs` sizes them.
+pub struct Queues {
+    requests: Queue<Incoming, REQUEST_QUEUE>,
+    outgoing: Queue<Outgoing, OUTGOING_QUEUE>,
+    built: Queue<Built, BUILT_SLOT>,
+}
+
+/// Both ends of each of the board's queues.
+pub struct Ends<'q> {
+    /// Where the UART task queues requests.
+    pub requests_out: Producer<'q, Incoming, REQUEST_QUEUE>,
+    /// Where the control task takes them.
+    pub requests_in: Consumer<'q, Incoming, REQUEST_QUEUE>,
+    /// Where the control task queues answers and work for the idle task.
+    pub out: Producer<'q, Outgoing, OUTGOING_QUEUE>,
+    /// Where the idle task (the transmitter) takes them.
+    pub transmitted: Consumer<'q, Outgoing, OUTGOING_QUEUE>,
+    /// Where the idle task puts a built change.
+    pub built_in: Producer<'q, Built, BUILT_SLOT>,
+    /// Where the control task takes it.
+    pub built_out: Consumer<'q, Built, BUILT_SLOT>,
+}
+
+impl Queues {
+    /// Three empty queues.
+    pub const fn new() -> Self {
+        Self {
+            requests: Queue::new(),
+            outgoing: Queue::new(),
+            built: Queue::new(),
+        }
+    }
+
+    /// Their ends.
+    pub fn split(&mut self) -> Ends<'_> {
+        let (requests_out, requests_in) = self.requests.split();
+        let (out, transmitted) = self.outgoing.split();
+        let (built_in, built_out) = self.built.split();
+        Ends {
+            requests_out,
+            requests_in,
+            out,
+            transmitted,
+            built_in,
+            built_out,
+        }
+    }
+}
+
 /// The board's control rate \[Hz\].
 const CONTROL_HZ: u32 = 1000;
 /// The highest telemetry rate \[Hz\]: a sample every second period.
@@ -100,12 +150,8 @@ impl PeriodError {
 pub fn run(output: &str) -> Result<u32, PeriodError> {
     let mut dst = HostFile::open(output, Mode::WriteBinary)?;
     let (mut service, mut sim) = drive()?;
-    let mut requests: Queue<Incoming, REQUEST_QUEUE> = Queue::new();
-    let mut outgoing: Queue<Outgoing, OUTGOING_QUEUE> = Queue::new();
-    let (mut requests_out, mut requests_in) = requests.split();
-    let (mut out, mut transmitted) = outgoing.split();
-    let mut built: Queue<Built, BUILT_SLOT> = Queue::new();
-    let (mut built_in, mut built_out) = built.split();
+    let mut queues = Queues::new();
+    let mut q = queues.split();
     let mut seq = 0u32;
     let mut next_seq = || {
         seq = seq.wrapping_add(1);
@@ -126,15 +172,9 @@ pub fn run(output: &str) -> Result<u32, PeriodError> {
             w_ref: [w, -w],
             w_ref_dot: [0.5, -0.5],
         };
-        let _ = requests_out.enqueue(incoming(next_seq(), reference));
-        let sampled = next_period(
-            &mut service,
-            &mut sim,
-            &mut requests_in,
-            &mut out,
-            &mut built_out,
-        );
-        let answered = drain(&mut transmitted, &mut built_in).answers;
+        let _ = q.requests_out.enqueue(incoming(next_seq(), reference));
+        let (sampled, drained) = period(&mut service, &mut sim, &mut q);
+        let answered = drained.answers;
         record(&mut dst, Window::Streaming, answered, sampled)?;
     }
 
@@ -144,7 +184,7 @@ pub fn run(output: &str) -> Result<u32, PeriodError> {
     for group in ParamGroup::ALL {
         let request = Request::SetParams(group_of(service.settings(), group));
         let s = next_seq();
-        let Answer::Apply { seq, candidate } = service.handle(s, request) else {
+        let Answer::Defer(Deferred::Apply { seq, candidate }) = service.handle(s, request) else {
             return Err(PeriodError::NotHandedOut);
         };
         let prepared = measure(&candidate, |c| Built::new(seq, c, CONTROL_HZ));
@@ -154,34 +194,23 @@ pub fn run(output: &str) -> Result<u32, PeriodError> {
             u32::from(prepared.result.is_ok()),
             false,
         )?;
-        let _ = built_in.enqueue(prepared);
-        let sampled = next_period(
-            &mut service,
-            &mut sim,
-            &mut requests_in,
-            &mut out,
-            &mut built_out,
-        );
-        let done = drain(&mut transmitted, &mut built_in).done;
+        let _ = q.built_in.enqueue(prepared);
+        let (sampled, drained) = period(&mut service, &mut sim, &mut q);
+        let done = drained.done;
         record(&mut dst, Window::Swap, done, sampled)?;
     }
 
     // A full request queue of one group's SetParams, worked off one per period.
     for group in ParamGroup::ALL {
         let params = group_of(service.settings(), group);
-        while requests_out
+        while q
+            .requests_out
             .enqueue(incoming(next_seq(), Request::SetParams(params)))
             .is_ok()
         {}
-        while requests_in.ready() || service.applying() {
-            let sampled = next_period(
-                &mut service,
-                &mut sim,
-                &mut requests_in,
-                &mut out,
-                &mut built_out,
-            );
-            let done = drain(&mut transmitted, &mut built_in).done;
+        while q.requests_in.ready() || service.applying() {
+            let (sampled, drained) = period(&mut service, &mut sim, &mut q);
+            let done = drained.done;
             record(&mut dst, Window::FullQueue, done, sampled)?;
         }
     }
@@ -189,30 +218,26 @@ pub fn run(output: &str) -> Result<u32, PeriodError> {
     // A full request queue of one SetParams and light requests behind it.
     for group in ParamGroup::ALL {
         let params = group_of(service.settings(), group);
-        let _ = requests_out.enqueue(incoming(next_seq(), Request::SetParams(params)));
+        let _ = q
+            .requests_out
+            .enqueue(incoming(next_seq(), Request::SetParams(params)));
         for i in 0..LIGHT {
             let light = if i % 2 == 0 {
                 Request::Identify
             } else {
                 Request::GetParams(group)
             };
-            let _ = requests_out.enqueue(incoming(next_seq(), light));
+            let _ = q.requests_out.enqueue(incoming(next_seq(), light));
         }
-        while requests_in.ready() || service.applying() {
-            let sampled = next_period(
-                &mut service,
-                &mut sim,
-                &mut requests_in,
-                &mut out,
-                &mut built_out,
-            );
-            let answered = drain(&mut transmitted, &mut built_in).answers;
+        while q.requests_in.ready() || service.applying() {
+            let (sampled, drained) = period(&mut service, &mut sim, &mut q);
+            let answered = drained.answers;
             record(&mut dst, Window::Mixed, answered, sampled)?;
         }
     }
 
     // The largest telemetry frame (every varint at its longest).
-    let message = BoardMessage::Telemetry(largest_telemetry());
+    let message = BoardMessage::Telemetry(Telemetry::longest());
     let frame = measure(&message, encode_board);
     let full = frame.is_ok_and(|f| f.len() == TELEMETRY_WIRE_MAX);
     record(&mut dst, Window::EncodeTelemetry, 0, full)?;
@@ -266,17 +291,24 @@ pub fn control_period(
 
 /// The plant moved on by one period, then [`control_period`] inside the measured window;
 /// returns whether a telemetry sample was built.
-fn next_period(
-    service: &mut Service,
-    sim: &mut SimDrive,
-    requests_in: &mut Consumer<'_, Incoming, REQUEST_QUEUE>,
-    out: &mut Producer<'_, Outgoing, OUTGOING_QUEUE>,
-    built: &mut Consumer<'_, Built, BUILT_SLOT>,
-) -> bool {
+pub fn next_period(service: &mut Service, sim: &mut SimDrive, q: &mut Ends<'_>) -> bool {
     sim.advance();
+    let Ends {
+        requests_in,
+        out,
+        built_out,
+        ..
+    } = q;
     measure((), |()| {
-        control_period(service, sim, requests_in, out, built)
+        control_period(service, sim, requests_in, out, built_out)
     })
+}
+
+/// [`next_period`], then the idle task's part ([`drain`]): whether a telemetry sample
+/// was built, and what the transmitter took.
+fn period(service: &mut Service, sim: &mut SimDrive, q: &mut Ends<'_>) -> (bool, Drained) {
+    let sampled = next_period(service, sim, q);
+    (sampled, drain(q))
 }
 
 /// What the transmitter took off the outgoing queue.
@@ -290,15 +322,12 @@ pub struct Drained {
 
 /// What the board's idle task does with the outgoing queue (not measured): answers
 /// encoded, parameter changes built into the slot for the next period's swap.
-pub fn drain(
-    transmitted: &mut Consumer<'_, Outgoing, OUTGOING_QUEUE>,
-    built: &mut Producer<'_, Built, BUILT_SLOT>,
-) -> Drained {
+pub fn drain(q: &mut Ends<'_>) -> Drained {
     let mut d = Drained::default();
-    while let Some(next) = transmitted.dequeue() {
-        if let Outgoing::Apply { seq, candidate } = &next {
+    while let Some(next) = q.transmitted.dequeue() {
+        if let Outgoing::Defer(Deferred::Apply { seq, candidate }) = &next {
             // The slot is empty: no second change is handed out before this one is taken.
-            let _ = built.enqueue(Built::new(*seq, candidate, CONTROL_HZ));
+            let _ = q.built_in.enqueue(Built::new(*seq, candidate, CONTROL_HZ));
         }
         if let Outgoing::Message(m) = next {
             let answer = !matches!(m, BoardMessage::Telemetry(_));
@@ -312,34 +341,6 @@ pub fn drain(
 
 fn incoming(seq: u32, request: Request) -> Incoming {
     Incoming::Request { seq, request }
-}
-
-/// A sample with every varint at its longest (the protocol's `TELEMETRY_WIRE_MAX`).
-fn largest_telemetry() -> Telemetry {
-    Telemetry {
-        t_us: u32::MAX,
-        state: DriveState::LinkLost,
-        faults: FaultFlags(u16::MAX),
-        w: [f32::MAX; 2],
-        counts: [u16::MAX; 2],
-        w_ref: [-1.0; 2],
-        torque: [1.0; 2],
-        duty: [1.0; 2],
-        d_hat: [1.0; 2],
-        s: [1.0; 2],
-        command_age_ms: u16::MAX,
-        link: LinkCounters {
-            accepted: u32::MAX,
-            dropped: u32::MAX,
-            refused: u32::MAX,
-            queue_full: u32::MAX,
-            telemetry_dropped: u32::MAX,
-            uart_overrun: u32::MAX,
-            uart_framing: u32::MAX,
-            uart_noise: u32::MAX,
-            dma_laps: u32::MAX,
-        },
-    }
 }
 
 fn write_words(dst: &mut HostFile, words: &[u32; 3]) -> Result<(), HostError> {

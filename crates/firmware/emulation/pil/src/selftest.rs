@@ -1,7 +1,7 @@
 //! A self test of the real step on the target against values derived by hand; catches
 //! a broken FPU set-up or soft-float path before any replay.
 
-use ndo_smc::{KanayamaGains, ObserverGains, PiGains, Pose, ReferenceState, RobotParams};
+use ndo_smc::{KanayamaGains, ObserverGains, PiGains, RobotParams};
 use ndo_smc::{SmcGains, VelocityController, Wheels};
 use ndo_smc_pil_kernel::{
     Header, Input, Law, Probe, ScalarKind, Unmeasured, VelocityKind, Visit, WireScalar, build,
@@ -14,23 +14,7 @@ struct OnReference;
 impl Visit for OnReference {
     type Out = Wheels<f32>;
     fn visit<S: WireScalar, C: VelocityController<S>>(self, mut law: Law<S, C>) -> Wheels<f32> {
-        let pose = Pose {
-            x: 4.0,
-            y: 2.0,
-            theta: core::f32::consts::FRAC_PI_2,
-        };
-        let x = Input {
-            reference: ReferenceState {
-                pose,
-                v: 0.8,
-                omega: 0.4,
-                v_dot: 0.0,
-                omega_dot: 0.0,
-            },
-            pose,
-            w: Wheels::new(16.2, 15.8),
-            counts: Wheels::splat(0),
-        };
+        let x = Input::on_reference();
         law.step(&x, &mut Unmeasured)
             .record::<S>()
             .torque

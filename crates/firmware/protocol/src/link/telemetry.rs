@@ -139,3 +139,35 @@ pub struct Telemetry {
     /// Frame and command counters.
     pub link: LinkCounters,
 }
+
+impl Telemetry {
+    /// A sample whose frame is as long as any can be, [`super::TELEMETRY_WIRE_MAX`]
+    /// bytes: every varint at its longest and every float set. What the line budget's
+    /// test and the PIL image's encoding window measure.
+    pub const fn longest() -> Self {
+        Self {
+            t_us: u32::MAX,
+            state: DriveState::LinkLost,
+            faults: FaultFlags(u16::MAX),
+            w: [f32::MAX; 2],
+            counts: [u16::MAX; 2],
+            w_ref: [-1.0; 2],
+            torque: [1.0; 2],
+            duty: [1.0; 2],
+            d_hat: [1.0; 2],
+            s: [1.0; 2],
+            command_age_ms: u16::MAX,
+            link: LinkCounters {
+                accepted: u32::MAX,
+                dropped: u32::MAX,
+                refused: u32::MAX,
+                queue_full: u32::MAX,
+                telemetry_dropped: u32::MAX,
+                uart_overrun: u32::MAX,
+                uart_framing: u32::MAX,
+                uart_noise: u32::MAX,
+                dma_laps: u32::MAX,
+            },
+        }
+    }
+}

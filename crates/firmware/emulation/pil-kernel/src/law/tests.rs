@@ -1,8 +1,6 @@
 use super::*;
 use ndo_smc::Wheels;
-use ndo_smc::{
-    Field, KanayamaGains, ObserverGains, PiGains, Pose, ReferenceState, RobotParams, SmcGains,
-};
+use ndo_smc::{Field, KanayamaGains, ObserverGains, PiGains, RobotParams, SmcGains};
 
 /// The scalars this build has laws for.
 const SCALARS: &[ScalarKind] = if cfg!(feature = "fixed-point") {
@@ -47,30 +45,6 @@ fn run(h: &Header, inputs: &[Input]) -> std::vec::Vec<Output> {
     build(h, Collect(inputs)).map(|r| r.1).unwrap_or_default()
 }
 
-/// The robot exactly on the reference, wheels at the reference speeds.
-///
-/// paper-figures: r = 0.05 m, b = 0.05 m; v_r = 0.8 m/s, ω_r = 0.4 rad/s, so
-/// w_R = (v + ω·b/2)/r = (0.8 + 0.01)/0.05 = 16.2 rad/s, w_L = (0.8 − 0.01)/0.05 = 15.8.
-fn on_reference() -> Input {
-    let pose = Pose {
-        x: 4.0,
-        y: 2.0,
-        theta: core::f32::consts::FRAC_PI_2,
-    };
-    Input {
-        reference: ReferenceState {
-            pose,
-            v: 0.8,
-            omega: 0.4,
-            v_dot: 0.0,
-            omega_dot: 0.0,
-        },
-        pose,
-        w: Wheels::new(16.2, 15.8),
-        counts: Wheels::splat(0),
-    }
-}
-
 fn close(a: f32, b: f32, tol: f32) -> bool {
     (a - b).abs() <= tol
 }
@@ -78,7 +52,7 @@ fn close(a: f32, b: f32, tol: f32) -> bool {
 #[test]
 fn smc_on_the_reference_needs_only_the_friction_torque() {
     let h = header(VelocityKind::Smc, ScalarKind::F32, Probe::Step);
-    let out = run(&h, &[on_reference()]);
+    let out = run(&h, &[Input::on_reference()]);
     let o = out.first().copied().unwrap_or_default();
     let r = o.wheel_ref();
     // Zero pose error: w_d = T⁻¹·[v_r, ω_r] = (16.2, 15.8), ẇ_d ≈ 0.
@@ -99,7 +73,7 @@ fn smc_on_the_reference_needs_only_the_friction_torque() {
 fn the_observer_starts_with_a_zero_estimate() {
     for &scalar in SCALARS {
         let h = header(VelocityKind::SmcNdo, scalar, Probe::Step);
-        let o = run(&h, &[on_reference()]);
+        let o = run(&h, &[Input::on_reference()]);
         let words = o.first().map(|o| o.0).unwrap_or_default();
         // d̂ words 15, 16: z₀ + c·w₀ = −c·w₀ + c·w₀ = 0 exactly, in both scalars.
         assert_eq!(words.get(15..17), Some(&[0, 0][..]), "{scalar:?}");
@@ -108,7 +82,7 @@ fn the_observer_starts_with_a_zero_estimate() {
 
 #[test]
 fn a_reference_one_metre_ahead_saturates_both_wheels_and_sets_both_flags() {
-    let mut x = on_reference();
+    let mut x = Input::on_reference();
     // 1 m straight ahead (the robot heads along +y): e_x = 1 m, e_y ≈ 0, so
     // v_d ≈ 0.8 + k_x·1 = 3.8 m/s, w_d ≈ 76 rad/s on both wheels, s ≈ −60 rad/s:
     // SMC asks M_n·(λ·60 + K) ≫ 3 N m, PI k_p·60 = 30 N m; both clamp at +3 N m.
@@ -124,7 +98,7 @@ fn a_reference_one_metre_ahead_saturates_both_wheels_and_sets_both_flags() {
 
 #[test]
 fn an_implausible_reference_gives_the_safe_torque_and_its_fault_bit() {
-    let mut x = on_reference();
+    let mut x = Input::on_reference();
     // 100 m ahead: w_d ≈ (0.8 + 300)/0.05 ≈ 6016 rad/s, beyond the core's default
     // 500 rad/s plausible reference: zero torque and the speed-reference fault.
     x.reference.pose.y += 100.0;
@@ -147,7 +121,7 @@ fn the_probe_placement_does_not_change_any_bit() {
     // A short, varied input sequence: the wheels spin up towards the reference.
     let inputs: std::vec::Vec<Input> = (0..50u8)
         .map(|k| {
-            let mut x = on_reference();
+            let mut x = Input::on_reference();
             let f = f32::from(k) / 50.0;
             x.w = Wheels::new(16.2 * f, 15.8 * f * f);
             x.pose.theta += 0.01 * f;
@@ -169,7 +143,7 @@ fn the_probe_placement_does_not_change_any_bit() {
 #[cfg(feature = "fixed-point")]
 #[test]
 fn fixed_point_differs_from_f32_only_by_quantisation() {
-    let inputs = [on_reference(); 3];
+    let inputs = [Input::on_reference(); 3];
     let f = run(
         &header(VelocityKind::SmcNdo, ScalarKind::F32, Probe::Step),
         &inputs,
@@ -242,7 +216,7 @@ fn a_law_with_an_estimator_reads_the_counts_and_reports_its_estimate() {
     let inputs: std::vec::Vec<Input> = (0..3u32)
         .map(|k| Input {
             counts: Wheels::new((u32::MAX - 40).wrapping_add(43 * k), 43 * k),
-            ..on_reference()
+            ..Input::on_reference()
         })
         .collect();
     let plain = run(&h, &inputs);
