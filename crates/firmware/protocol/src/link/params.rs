@@ -95,25 +95,31 @@ impl Params {
     }
 }
 
-/// The robot as the controller's nominal model sees it.
+/// The robot as the controller's nominal model sees it: `ndo_smc::RobotParams` field for
+/// field (units and ranges there), with the torque limits as `[right, left]` arrays.
+///
+/// Not the core's type itself, as the gains group is: `Wheels` serialises as a
+/// `{ right, left }` table, while this group's TOML (`board.toml`, `ndo-smc-ctl get` /
+/// `set`) and the host's and the ROS node's readers use the arrays. The conversions both
+/// ways come from one field list (`params/convert.rs`).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub struct RobotWire {
-    /// m \[kg\].
+    /// `RobotParams::mass` \[kg\].
     pub mass: f32,
-    /// I [kg m²].
+    /// `RobotParams::yaw_inertia` [kg m²].
     pub yaw_inertia: f32,
-    /// r \[m\].
+    /// `RobotParams::wheel_radius` \[m\].
     pub wheel_radius: f32,
-    /// b \[m\].
+    /// `RobotParams::track_width` \[m\].
     pub track_width: f32,
-    /// I_w [kg m²].
+    /// `RobotParams::wheel_inertia` [kg m²].
     pub wheel_inertia: f32,
-    /// b_w [N m s/rad].
+    /// `RobotParams::viscous_friction` [N m s/rad].
     pub viscous_friction: f32,
-    /// `[right, left]` [N m].
+    /// `RobotParams::torque_min`, `[right, left]` [N m].
     pub torque_min: [f32; 2],
-    /// `[right, left]` [N m].
+    /// `RobotParams::torque_max`, `[right, left]` [N m].
     pub torque_max: [f32; 2],
 }
 
