@@ -68,27 +68,27 @@ each!(
     SerializeTupleVariant::serialize_field,
 );
 
-impl ser::SerializeStruct for Finite {
-    type Ok = ();
-    type Error = NotFinite;
-    fn serialize_field<T: Serialize + ?Sized>(&mut self, _: &'static str, value: &T) -> Done {
-        value.serialize(Finite)
-    }
-    fn end(self) -> Done {
-        Ok(())
-    }
+/// A struct (or struct variant) whose fields are checked one by one.
+macro_rules! each_field {
+    ($($tr:ident),* $(,)?) => {
+        $(impl ser::$tr for Finite {
+            type Ok = ();
+            type Error = NotFinite;
+            fn serialize_field<T: Serialize + ?Sized>(
+                &mut self,
+                _: &'static str,
+                value: &T,
+            ) -> Done {
+                value.serialize(Finite)
+            }
+            fn end(self) -> Done {
+                Ok(())
+            }
+        })*
+    };
 }
 
-impl ser::SerializeStructVariant for Finite {
-    type Ok = ();
-    type Error = NotFinite;
-    fn serialize_field<T: Serialize + ?Sized>(&mut self, _: &'static str, value: &T) -> Done {
-        value.serialize(Finite)
-    }
-    fn end(self) -> Done {
-        Ok(())
-    }
-}
+each_field!(SerializeStruct, SerializeStructVariant);
 
 impl ser::Serializer for Finite {
     type Ok = ();
