@@ -177,7 +177,7 @@ impl<S: Scalar> AppConfig<S> {
             smc,
             encoder,
             motor,
-            motor_sign: p.motor.invert.map(sign),
+            motor_sign: Wheels::from(p.motor.invert).map(sign),
             open_loop_limit,
             polarity_confirmed: p.encoder.polarity_confirmed,
             reference: ReferenceLimits {

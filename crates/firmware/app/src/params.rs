@@ -1,8 +1,9 @@
 //! Physical parameters of the drive, in SI units: the builder input of [`crate::AppConfig`].
 
 use ndo_smc::{EstimatorKind, EstimatorParams, ObserverGains, RobotParams, SmcGains, Wheels};
-// The safety group is one type for the drive and the link: the protocol's.
-pub use ndo_smc_protocol::link::{LinkLoss, SafeOutput, SafetyParams};
+// The motor and safety groups are one type each for the drive and the link: the
+// protocol's.
+pub use ndo_smc_protocol::link::{LinkLoss, MotorParams, SafeOutput, SafetyParams};
 
 /// Everything [`crate::AppConfig::new`] validates.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -37,50 +38,6 @@ impl Default for AppParams {
             motor: MotorParams::default(),
             encoder: EncoderParams::default(),
             safety: SafetyParams::default(),
-        }
-    }
-}
-
-/// One brushed DC motor with gearbox per wheel, driven by an H-bridge from the supply.
-///
-/// Quasi-static armature (inductance neglected): i = (V − k_e·N·w)/R, wheel torque
-/// τ = η·N·k_t·i, with w the wheel speed [rad/s] and V = duty·V_s the bridge voltage.
-#[derive(Clone, Copy, Debug, PartialEq)]
-#[cfg_attr(feature = "defmt", derive(defmt::Format))]
-pub struct MotorParams {
-    /// Torque constant k_t [N m/A] (motor shaft), > 0.
-    pub torque_constant: f32,
-    /// Back-EMF constant k_e [V s/rad] (motor shaft), > 0.
-    pub back_emf_constant: f32,
-    /// Armature resistance R \[Ω\], > 0.
-    pub resistance: f32,
-    /// Gear ratio N = motor speed / wheel speed [–], > 0: the motor's torque and back-EMF
-    /// at the wheel only (the encoder's resolution is stated per wheel revolution).
-    pub gear_ratio: f32,
-    /// Gearbox efficiency η [–], in (0, 1].
-    pub gear_efficiency: f32,
-    /// Bridge supply voltage V_s \[V\], > 0.
-    pub supply_voltage: f32,
-    /// Largest duty magnitude the bridge is driven with [–], in (0, 1].
-    pub max_duty: f32,
-    /// Per wheel: `true` if a positive duty turns the wheel backwards (mirrored mounting).
-    pub invert: Wheels<bool>,
-}
-
-impl Default for MotorParams {
-    /// The plant's default motor (`docs/plant.md`): R = 1 Ω, k_t = k_e = 0.05, N = 20,
-    /// η = 1, V_s = 24 V, so 1 N m per volt and 1 N m s/rad of back-EMF damping at the
-    /// wheel; full duty range; left motor mirrored.
-    fn default() -> Self {
-        Self {
-            torque_constant: 0.05,
-            back_emf_constant: 0.05,
-            resistance: 1.0,
-            gear_ratio: 20.0,
-            gear_efficiency: 1.0,
-            supply_voltage: 24.0,
-            max_duty: 1.0,
-            invert: Wheels::new(false, true),
         }
     }
 }

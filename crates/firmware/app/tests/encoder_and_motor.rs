@@ -81,7 +81,7 @@ fn motor_map_matches_the_dc_motor_equations() {
         gear_efficiency: 0.8,
         supply_voltage: 12.0,
         max_duty: 0.9,
-        invert: Wheels::new(false, false),
+        invert: [false, false],
     };
     let m = MotorMap::new(&p).unwrap();
     // τ = 0.5, w = 3: V = (0.5 + 0.072)/0.08 = 7.15 V → duty 0.595833.

@@ -91,7 +91,7 @@ impl Wiring {
     /// The wiring `params` describe (a robot built as its parameters say).
     pub fn of(params: &AppParams) -> Self {
         Self {
-            motor_invert: params.motor.invert,
+            motor_invert: params.motor.invert.into(),
             encoder_invert: params.encoder.invert,
         }
     }
@@ -284,7 +284,7 @@ mod tests {
         let mut robot = SimRobot::new(SimWorld::default(), &params, 1e-3).unwrap();
         let mut told_otherwise = params;
         told_otherwise.encoder.invert = Wheels::new(true, true);
-        told_otherwise.motor.invert = Wheels::new(true, true);
+        told_otherwise.motor.invert = [true, true];
         robot.follow(&told_otherwise);
         assert_eq!(robot.wiring(), Wiring::of(&params));
         let before = robot.read_encoders();

@@ -1,20 +1,19 @@
-//! `AppParams` ↔ the protocol's parameter groups. The gains and the safety group are the
-//! same types on both sides; the robot and observer convert through the protocol's
+//! `AppParams` ↔ the protocol's parameter groups. The gains, motor and safety groups are
+//! the same types on both sides; the robot and observer convert through the protocol's
 //! conversions of the core's types (`ndo_smc_protocol::link`, `params/convert.rs`); the
-//! groups only the board has (motor, encoder) convert here, beside nothing else that
-//! maps them.
+//! encoder group, the board's alone, converts here, beside nothing else that maps it.
 
-use ndo_smc_protocol::link::{EncoderWire, MotorWire, ParamGroup, Params, TelemetryWire};
+use ndo_smc_protocol::link::{EncoderWire, ParamGroup, Params, TelemetryWire};
 
 use super::Settings;
-use crate::{EncoderParams, MotorParams};
+use crate::EncoderParams;
 
 /// Group `group` of `settings` as sent on the wire.
 pub fn group_of(settings: &Settings, group: ParamGroup) -> Params {
     let p = &settings.params;
     match group {
         ParamGroup::Robot => Params::Robot(p.robot.into()),
-        ParamGroup::Motor => Params::Motor(p.motor.into()),
+        ParamGroup::Motor => Params::Motor(p.motor),
         ParamGroup::Encoder => Params::Encoder(p.encoder.into()),
         ParamGroup::Gains => Params::Gains(p.gains),
         ParamGroup::Observer => Params::Observer(p.observer.into()),
@@ -31,7 +30,7 @@ pub fn apply_group(settings: &Settings, params: &Params) -> Settings {
     let p = &mut s.params;
     match *params {
         Params::Robot(r) => p.robot = r.into(),
-        Params::Motor(m) => p.motor = m.into(),
+        Params::Motor(m) => p.motor = m,
         Params::Encoder(e) => p.encoder = e.into(),
         Params::Gains(g) => p.gains = g,
         Params::Observer(o) => p.observer = o.into(),
@@ -40,18 +39,6 @@ pub fn apply_group(settings: &Settings, params: &Params) -> Settings {
     }
     s
 }
-
-ndo_smc_protocol::from_both_ways!(MotorParams, MotorWire {
-    torque_constant,
-    back_emf_constant,
-    resistance,
-    gear_ratio,
-    gear_efficiency,
-    supply_voltage,
-    max_duty,
-} converted {
-    invert,
-});
 
 ndo_smc_protocol::from_both_ways!(EncoderParams, EncoderWire {
     counts_per_rev,

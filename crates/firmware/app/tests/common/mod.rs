@@ -161,9 +161,9 @@ impl Plant {
             b_emf: g_v * n * f64::from(motor.back_emf_constant),
             supply: f64::from(motor.supply_voltage),
             counts_per_rad: f64::from(counts_per_rev) / core::f64::consts::TAU,
-            motor_sign: [sign(motor.invert.right), sign(motor.invert.left)],
+            motor_sign: motor.invert.map(sign),
             // The bench mounts the encoders like the motors.
-            encoder_sign: [sign(motor.invert.right), sign(motor.invert.left)],
+            encoder_sign: motor.invert.map(sign),
         }
     }
 

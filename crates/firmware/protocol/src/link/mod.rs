@@ -34,7 +34,7 @@ pub use codec::{
 pub use error::{LinkError, Rejection};
 pub use faults::{FaultReport, FirstFault, LATCHING, LATCHING_MASK, ResetCause};
 pub use params::{
-    EncoderWire, EstimatorWire, GainsWire, LawWire, LinkLoss, LinkLossWire, MotorWire,
+    EncoderWire, EstimatorWire, GainsWire, LawWire, LinkLoss, LinkLossWire, MotorParams, MotorWire,
     ObserverWire, ParamGroup, Params, RobotWire, SafeOutput, SafeOutputWire, SafetyParams,
     SafetyWire, TelemetryWire,
 };

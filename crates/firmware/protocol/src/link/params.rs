@@ -7,18 +7,21 @@
 //! ([`GainsWire`] = `ndo_smc::SmcGains`): postcard encodes them field by field, so a gain
 //! added to the core is carried by the link, the store, `board.toml` and `ndo-smc-ctl
 //! load` without a second list, and the byte-exact test in `params/convert.rs` fails
-//! until [`super::PROTOCOL_VERSION`] is bumped. The safety group is one type for the
-//! board and the wire ([`SafetyParams`], in `params/safety.rs`, which the app
-//! re-exports). The motor, encoder and telemetry groups are the board's alone
-//! (`ndo_smc_app`); their conversions live beside the app's types. Units as in
+//! until [`super::PROTOCOL_VERSION`] is bumped. The motor and safety groups are one
+//! type each for the board and the wire ([`MotorParams`], [`SafetyParams`], in
+//! `params/motor.rs` and `params/safety.rs`, which the app re-exports). The encoder and
+//! telemetry groups are the board's alone (`ndo_smc_app`); their conversions live
+//! beside the app's types. Units as in
 //! `ndo_smc_app::AppParams`.
 
 use serde::{Deserialize, Serialize};
 
 mod convert;
 mod finite;
+mod motor;
 mod safety;
 
+pub use motor::{MotorParams, MotorWire};
 pub use safety::{LinkLoss, LinkLossWire, SafeOutput, SafeOutputWire, SafetyParams, SafetyWire};
 
 /// Which group `GetParams` asks for.
@@ -121,29 +124,6 @@ pub struct RobotWire {
     pub torque_min: [f32; 2],
     /// `RobotParams::torque_max`, `[right, left]` [N m].
     pub torque_max: [f32; 2],
-}
-
-/// DC motors, gearboxes and H-bridges.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[cfg_attr(feature = "defmt", derive(defmt::Format))]
-pub struct MotorWire {
-    /// k_t [N m/A].
-    pub torque_constant: f32,
-    /// k_e [V s/rad].
-    pub back_emf_constant: f32,
-    /// R \[Ω\].
-    pub resistance: f32,
-    /// N = motor speed / wheel speed [–]: the motor's only (the encoder's resolution is
-    /// per wheel revolution).
-    pub gear_ratio: f32,
-    /// η [–].
-    pub gear_efficiency: f32,
-    /// V_s \[V\].
-    pub supply_voltage: f32,
-    /// Duty limit [–].
-    pub max_duty: f32,
-    /// Mirrored motors `[right, left]`.
-    pub invert: [bool; 2],
 }
 
 /// Quadrature encoders and the speed estimator that reads them.
