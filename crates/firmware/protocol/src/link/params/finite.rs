@@ -45,6 +45,15 @@ macro_rules! no_float {
     };
 }
 
+/// A compound opened: its elements are checked by the `Serialize*` impls below.
+macro_rules! open {
+    ($($method:ident($($arg:ty),*)),* $(,)?) => {
+        $(fn $method(self, $(_: $arg),*) -> Result<Self, NotFinite> {
+            Ok(self)
+        })*
+    };
+}
+
 /// A compound whose elements are checked one by one.
 macro_rules! each {
     ($($tr:ident::$method:ident),* $(,)?) => {
@@ -155,38 +164,16 @@ impl ser::Serializer for Finite {
     ) -> Done {
         value.serialize(self)
     }
-    fn serialize_seq(self, _: Option<usize>) -> Result<Self, NotFinite> {
-        Ok(self)
-    }
-    fn serialize_tuple(self, _: usize) -> Result<Self, NotFinite> {
-        Ok(self)
-    }
-    fn serialize_tuple_struct(self, _: &'static str, _: usize) -> Result<Self, NotFinite> {
-        Ok(self)
-    }
-    fn serialize_tuple_variant(
-        self,
-        _: &'static str,
-        _: u32,
-        _: &'static str,
-        _: usize,
-    ) -> Result<Self, NotFinite> {
-        Ok(self)
-    }
+    open!(
+        serialize_seq(Option<usize>),
+        serialize_tuple(usize),
+        serialize_tuple_struct(&'static str, usize),
+        serialize_tuple_variant(&'static str, u32, &'static str, usize),
+        serialize_struct(&'static str, usize),
+        serialize_struct_variant(&'static str, u32, &'static str, usize),
+    );
     fn serialize_map(self, _: Option<usize>) -> Result<Self::SerializeMap, NotFinite> {
         Err(NotFinite)
-    }
-    fn serialize_struct(self, _: &'static str, _: usize) -> Result<Self, NotFinite> {
-        Ok(self)
-    }
-    fn serialize_struct_variant(
-        self,
-        _: &'static str,
-        _: u32,
-        _: &'static str,
-        _: usize,
-    ) -> Result<Self, NotFinite> {
-        Ok(self)
     }
     fn collect_str<T: fmt::Display + ?Sized>(self, _: &T) -> Done {
         Ok(())
