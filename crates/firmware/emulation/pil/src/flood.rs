@@ -19,11 +19,11 @@
 //! then the trailer).
 
 use crate::drive::SimDrive;
-use crate::period::{self, BUILT_SLOT, Ends, OUTGOING_QUEUE, PeriodError, Queues, REQUEST_QUEUE};
+use crate::period::{self, BUILT_SLOT, OUTGOING_QUEUE, PeriodError, REQUEST_QUEUE};
 use crate::probe::measure;
 use crate::semihost::{Console, HostError, HostFile, Mode};
 use crate::stack;
-use heapless::spsc::{Consumer, Producer};
+use heapless::spsc::{Consumer, Producer, Queue};
 use ndo_smc_app::link::{Built, Outgoing, Service};
 use ndo_smc_app::{DriveOutput, Fault, Mode as DriveMode, Side, TickRecord, Wheels};
 use ndo_smc_pil_kernel::flood::{MAX_PERIOD_BYTES, PERIOD_WORDS, TRAILER_WORDS, trailer, word};
@@ -100,8 +100,12 @@ fn flood(schedule: &str, output: &str, probe: Probe) -> Result<(u32, Option<u32>
     let mut dst = HostFile::open(output, Mode::WriteBinary)?;
     let (mut service, mut sim) = period::drive().map_err(FloodError::Setup)?;
     let mut receiver = Receiver::new();
-    let mut queues = Queues::new();
-    let mut q = queues.split();
+    let mut requests: Queue<Incoming, REQUEST_QUEUE> = Queue::new();
+    let mut outgoing: Queue<Outgoing, OUTGOING_QUEUE> = Queue::new();
+    let (mut requests_out, mut requests_in) = requests.split();
+    let (mut out, mut transmitted) = outgoing.split();
+    let mut built: Queue<Built, BUILT_SLOT> = Queue::new();
+    let (mut built_in, mut built_out) = built.split();
     let mut counts = UartCounts::default();
     let mut done = 0u32;
     let mut bytes = [0u8; MAX_PERIOD_BYTES];
@@ -123,7 +127,7 @@ fn flood(schedule: &str, output: &str, probe: Probe) -> Result<(u32, Option<u32>
         sim.advance();
 
         let mut uart = |received: &[u8]| {
-            uart_task(&mut receiver, &mut q.requests_out, &mut counts, received);
+            uart_task(&mut receiver, &mut requests_out, &mut counts, received);
         };
         if probe == Probe::Link {
             measure(received, uart);
@@ -133,20 +137,22 @@ fn flood(schedule: &str, output: &str, probe: Probe) -> Result<(u32, Option<u32>
 
         let mut link = receiver.counters();
         link.queue_full = counts.queue_full;
-        let Ends {
-            requests_in,
-            out,
-            built_out,
-            ..
-        } = &mut q;
-        let mut control =
-            |()| control_task(&mut service, &mut sim, requests_in, out, built_out, link);
+        let mut control = |()| {
+            control_task(
+                &mut service,
+                &mut sim,
+                &mut requests_in,
+                &mut out,
+                &mut built_out,
+                link,
+            )
+        };
         let tick = if probe == Probe::Tick {
             measure((), control)
         } else {
             control(())
         };
-        done = done.saturating_add(period::drain(&mut q).done);
+        done = done.saturating_add(period::drain(&mut transmitted, &mut built_in).done);
         let mut words = [0u32; PERIOD_WORDS];
         record(&tick, &mut words);
         let set = |words: &mut [u32; PERIOD_WORDS], i: usize, v: u32| {
@@ -165,7 +171,7 @@ fn flood(schedule: &str, output: &str, probe: Probe) -> Result<(u32, Option<u32>
         set(&mut words, word::SIM_SPEED, speed.right.to_bits());
         set(&mut words, word::SIM_SPEED + 1, speed.left.to_bits());
         #[allow(clippy::cast_possible_truncation)] // at most 7
-        set(&mut words, word::QUEUED, q.requests_in.len() as u32);
+        set(&mut words, word::QUEUED, requests_in.len() as u32);
         write_words(&mut dst, &words)?;
         periods += 1;
     }

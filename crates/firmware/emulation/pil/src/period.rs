@@ -308,7 +308,7 @@ pub fn next_period(service: &mut Service, sim: &mut SimDrive, q: &mut Ends<'_>) 
 /// was built, and what the transmitter took.
 fn period(service: &mut Service, sim: &mut SimDrive, q: &mut Ends<'_>) -> (bool, Drained) {
     let sampled = next_period(service, sim, q);
-    (sampled, drain(q))
+    (sampled, drain(&mut q.transmitted, &mut q.built_in))
 }
 
 /// What the transmitter took off the outgoing queue.
@@ -322,12 +322,15 @@ pub struct Drained {
 
 /// What the board's idle task does with the outgoing queue (not measured): answers
 /// encoded, parameter changes built into the slot for the next period's swap.
-pub fn drain(q: &mut Ends<'_>) -> Drained {
+pub fn drain(
+    transmitted: &mut Consumer<'_, Outgoing, OUTGOING_QUEUE>,
+    built: &mut Producer<'_, Built, BUILT_SLOT>,
+) -> Drained {
     let mut d = Drained::default();
-    while let Some(next) = q.transmitted.dequeue() {
+    while let Some(next) = transmitted.dequeue() {
         if let Outgoing::Defer(Deferred::Apply { seq, candidate }) = &next {
             // The slot is empty: no second change is handed out before this one is taken.
-            let _ = q.built_in.enqueue(Built::new(*seq, candidate, CONTROL_HZ));
+            let _ = built.enqueue(Built::new(*seq, candidate, CONTROL_HZ));
         }
         if let Outgoing::Message(m) = next {
             let answer = !matches!(m, BoardMessage::Telemetry(_));
