@@ -7,13 +7,22 @@
 //! ([`GainsWire`] = `ndo_smc::SmcGains`): postcard encodes them field by field, so a gain
 //! added to the core is carried by the link, the store, `board.toml` and `ndo-smc-ctl
 //! load` without a second list, and the byte-exact test in `params/convert.rs` fails
-//! until [`super::PROTOCOL_VERSION`] is bumped. The motor, encoder, safety and telemetry
-//! groups are the board's alone (`ndo_smc_app`); their conversions live beside the
-//! app's types. Units as in `ndo_smc_app::AppParams`.
+//! until [`super::PROTOCOL_VERSION`] is bumped. The motor and safety groups are one
+//! type each for the board and the wire ([`MotorParams`], [`SafetyParams`], in
+//! `params/motor.rs` and `params/safety.rs`, which the app re-exports). The encoder and
+//! telemetry groups are the board's alone (`ndo_smc_app`); their conversions live
+//! beside the app's types. Units as in
+//! `ndo_smc_app::AppParams`.
 
 use serde::{Deserialize, Serialize};
 
 mod convert;
+mod finite;
+mod motor;
+mod safety;
+
+pub use motor::{MotorParams, MotorWire};
+pub use safety::{LinkLoss, LinkLossWire, SafeOutput, SafeOutputWire, SafetyParams, SafetyWire};
 
 /// Which group `GetParams` asks for.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -82,92 +91,39 @@ impl Params {
         }
     }
 
-    /// `true` if every float is finite (the receiver drops the frame otherwise).
+    /// `true` if every float is finite (the receiver drops the frame otherwise). Read
+    /// through the groups' serde form (`params/finite.rs`), so no field is listed here.
     pub fn is_finite(&self) -> bool {
-        let all = |xs: &[f32]| xs.iter().all(|x| x.is_finite());
-        match self {
-            Params::Robot(r) => {
-                all(&[
-                    r.mass,
-                    r.yaw_inertia,
-                    r.wheel_radius,
-                    r.track_width,
-                    r.wheel_inertia,
-                    r.viscous_friction,
-                ]) && all(&r.torque_min)
-                    && all(&r.torque_max)
-            }
-            Params::Motor(m) => all(&[
-                m.torque_constant,
-                m.back_emf_constant,
-                m.resistance,
-                m.gear_ratio,
-                m.gear_efficiency,
-                m.supply_voltage,
-                m.max_duty,
-            ]),
-            Params::Encoder(e) => e.bandwidth.is_finite(),
-            Params::Telemetry(_) => true,
-            Params::Gains(g) => all(&[g.lambda, g.switching_gain, g.boundary_layer]),
-            Params::Observer(o) => o.gain.is_finite(),
-            Params::Safety(s) => all(&[
-                s.command_timeout_s,
-                s.timeout_decel,
-                s.reference_limit,
-                s.reference_rate_limit,
-                s.over_speed,
-                s.stale_duty,
-                s.stale_time_s,
-                s.period_tolerance,
-                s.timing_fault_time_s,
-            ]),
-        }
+        finite::all_finite(self)
     }
 }
 
-/// The robot as the controller's nominal model sees it.
+/// The robot as the controller's nominal model sees it: `ndo_smc::RobotParams` field for
+/// field (units and ranges there), with the torque limits as `[right, left]` arrays.
+///
+/// Not the core's type itself, as the gains group is: `Wheels` serialises as a
+/// `{ right, left }` table, while this group's TOML (`board.toml`, `ndo-smc-ctl get` /
+/// `set`) and the host's and the ROS node's readers use the arrays. The conversions both
+/// ways come from one field list (`params/convert.rs`).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub struct RobotWire {
-    /// m \[kg\].
+    /// `RobotParams::mass` \[kg\].
     pub mass: f32,
-    /// I [kg m²].
+    /// `RobotParams::yaw_inertia` [kg m²].
     pub yaw_inertia: f32,
-    /// r \[m\].
+    /// `RobotParams::wheel_radius` \[m\].
     pub wheel_radius: f32,
-    /// b \[m\].
+    /// `RobotParams::track_width` \[m\].
     pub track_width: f32,
-    /// I_w [kg m²].
+    /// `RobotParams::wheel_inertia` [kg m²].
     pub wheel_inertia: f32,
-    /// b_w [N m s/rad].
+    /// `RobotParams::viscous_friction` [N m s/rad].
     pub viscous_friction: f32,
-    /// `[right, left]` [N m].
+    /// `RobotParams::torque_min`, `[right, left]` [N m].
     pub torque_min: [f32; 2],
-    /// `[right, left]` [N m].
+    /// `RobotParams::torque_max`, `[right, left]` [N m].
     pub torque_max: [f32; 2],
-}
-
-/// DC motors, gearboxes and H-bridges.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[cfg_attr(feature = "defmt", derive(defmt::Format))]
-pub struct MotorWire {
-    /// k_t [N m/A].
-    pub torque_constant: f32,
-    /// k_e [V s/rad].
-    pub back_emf_constant: f32,
-    /// R \[Ω\].
-    pub resistance: f32,
-    /// N = motor speed / wheel speed [–]: the motor's only (the encoder's resolution is
-    /// per wheel revolution).
-    pub gear_ratio: f32,
-    /// η [–].
-    pub gear_efficiency: f32,
-    /// V_s \[V\].
-    pub supply_voltage: f32,
-    /// Duty limit [–].
-    pub max_duty: f32,
-    /// Mirrored motors `[right, left]`.
-    pub invert: [bool; 2],
 }
 
 /// Quadrature encoders and the speed estimator that reads them.
@@ -211,62 +167,6 @@ pub struct ObserverWire {
     pub gain: f32,
     /// `true`: β = 1 − l·T_s (forward Euler); `false`: exact.
     pub forward_euler: bool,
-}
-
-/// What the bridges do while disarmed or faulted.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-// Named as the scenarios name their values (`boundary-layer`) in every TOML file and
-// `ndo-smc-ctl set`; postcard encodes the variant index, so the wire is unchanged.
-#[serde(rename_all = "kebab-case")]
-#[cfg_attr(feature = "defmt", derive(defmt::Format))]
-pub enum SafeOutputWire {
-    /// Both low sides on.
-    Brake,
-    /// All switches off.
-    Coast,
-}
-
-/// What the drive does once the reference has ramped to zero after a command timeout.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-// Named as the scenarios name their values (`boundary-layer`) in every TOML file and
-// `ndo-smc-ctl set`; postcard encodes the variant index, so the wire is unchanged.
-#[serde(rename_all = "kebab-case")]
-#[cfg_attr(feature = "defmt", derive(defmt::Format))]
-pub enum LinkLossWire {
-    /// Bridges off.
-    Coast,
-    /// Both low sides on.
-    Brake,
-    /// The velocity loop keeps holding zero speed.
-    HoldZero,
-}
-
-/// Limits, command timeout and safe outputs.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[cfg_attr(feature = "defmt", derive(defmt::Format))]
-pub struct SafetyWire {
-    /// \[s\].
-    pub command_timeout_s: f32,
-    /// [rad/s²].
-    pub timeout_decel: f32,
-    /// [rad/s].
-    pub reference_limit: f32,
-    /// [rad/s²].
-    pub reference_rate_limit: f32,
-    /// [rad/s].
-    pub over_speed: f32,
-    /// [–].
-    pub stale_duty: f32,
-    /// \[s\].
-    pub stale_time_s: f32,
-    /// [–].
-    pub period_tolerance: f32,
-    /// \[s\].
-    pub timing_fault_time_s: f32,
-    /// Disarmed and faulted.
-    pub safe_output: SafeOutputWire,
-    /// After a link loss.
-    pub link_loss: LinkLossWire,
 }
 
 /// Telemetry settings.
