@@ -8,11 +8,12 @@
 //! 5. the trace row records the period-start values, with d and the region from the
 //!    plant's [`StepInfo`](ndo_smc_plant::StepInfo) (also at the period start).
 
-use super::path::Trajectory;
-use crate::scenario::ReferencePoint;
+pub use super::path::{heading_f32, reference_state};
+
+use super::path::{Trajectory, f32_of};
 use crate::sim::law::{ControlLaw, ControlOutput, Observation};
 use crate::sim::trace::{Trace, TraceError, TraceRow};
-use ndo_smc::{EdgeTimes, InputFault, Pose, ReferenceState, Wheels};
+use ndo_smc::{EdgeTimes, InputFault, Pose, Wheels};
 use ndo_smc_plant::{ConfigError, NoiseTable, Plant, PlantConfig, RobotState, SpeedNoiseTable};
 
 /// Everything that defines one closed-loop run apart from the controller.
@@ -44,34 +45,6 @@ pub enum LoopError {
     /// The trace rejected the period.
     #[error(transparent)]
     Trace(#[from] TraceError),
-}
-
-#[allow(clippy::cast_possible_truncation)] // f64 → f32 round-to-nearest is the intent
-fn f32_of(x: f64) -> f32 {
-    x as f32
-}
-
-/// A heading reduced to [−π, π] in `f64`, before it becomes `f32`: the f32 rounding of an
-/// unreduced heading grows with |θ| (2·10⁻⁶ rad at 16 rad, 3·10⁻⁵ rad at 400 rad), and
-/// the high-gain velocity law turns it into torque jitter over a long run. Both headings
-/// are reduced alike, so e_θ = wrap(θ_r − θ) is the same angle.
-pub fn heading_f32(theta: f64) -> f32 {
-    f32_of(theta - std::f64::consts::TAU * libm::round(theta / std::f64::consts::TAU))
-}
-
-/// The reference point as the controller sees it.
-pub fn reference_state(r: &ReferencePoint) -> ReferenceState {
-    ReferenceState {
-        pose: Pose {
-            x: f32_of(r.x),
-            y: f32_of(r.y),
-            theta: heading_f32(r.theta),
-        },
-        v: f32_of(r.v),
-        omega: f32_of(r.omega),
-        v_dot: f32_of(r.v_dot),
-        omega_dot: f32_of(r.omega_dot),
-    }
 }
 
 fn f64_pair(w: Wheels<f32>) -> [f64; 2] {
@@ -166,8 +139,7 @@ impl<'a> LoopStepper<'a> {
     pub fn step(&mut self, law: &mut dyn ControlLaw, hook: &mut dyn LoopHook) -> Period {
         let k = self.plant.period_index();
         hook.before_period(k, &mut self.plant);
-        let t = k as f64 * self.setup.period_s;
-        let r = self.setup.reference.at(t);
+        let (r, reference) = self.setup.reference.at_period(k, self.setup.period_s);
         let w = hook.measurement(k, self.plant.measure());
         let counts = self
             .plant
@@ -180,7 +152,7 @@ impl<'a> LoopStepper<'a> {
         let x = *self.plant.state();
         let obs = Observation {
             k,
-            reference: reference_state(&r),
+            reference,
             pose: Pose {
                 x: f32_of(x.x),
                 y: f32_of(x.y),

@@ -5,6 +5,7 @@
 //! fails. Before the start (t < 0) and after the end of a finite path the reference rests
 //! at the end pose.
 
+mod as_f32;
 mod course;
 mod lemniscate;
 mod profile;
@@ -12,7 +13,10 @@ mod spline;
 mod table;
 mod unwrap;
 
+pub use as_f32::{f32_of, heading_f32, reference_state};
+
 use crate::scenario::{PathKind, ReferencePoint, ReferenceSection, ScenarioError};
+use ndo_smc::ReferenceState;
 use std::f64::consts::FRAC_PI_2;
 use std::path::Path;
 use std::sync::Arc;
@@ -63,7 +67,8 @@ enum Kind {
 struct Sampled {
     path: Trajectory,
     period_s: f64,
-    points: Vec<ReferencePoint>,
+    /// Point k and the same point as the controller sees it ([`reference_state`]).
+    points: Vec<(ReferencePoint, ReferenceState)>,
 }
 
 impl std::fmt::Debug for Sampled {
@@ -87,7 +92,7 @@ impl Sampled {
             .filter(|&i| (i as f64 * self.period_s).to_bits() == t.to_bits())
             .and_then(|i| self.points.get(i));
         match stored {
-            Some(p) => *p,
+            Some(&(p, _)) => p,
             None => self.path.at(t),
         }
     }
@@ -162,6 +167,20 @@ impl Trajectory {
         }
     }
 
+    /// The reference at t = k·`period_s` \[s\] and the same point as the controller sees
+    /// it ([`reference_state`]): the bits of `at(k·period_s)`, read from memory without a
+    /// search when the path was sampled at this very period and holds sample k.
+    pub fn at_period(&self, k: usize, period_s: f64) -> (ReferencePoint, ReferenceState) {
+        if let Kind::Sampled(s) = &*self.0
+            && s.period_s.to_bits() == period_s.to_bits()
+            && let Some(stored) = s.points.get(k)
+        {
+            return *stored;
+        }
+        let p = self.at(k as f64 * period_s);
+        (p, reference_state(&p))
+    }
+
     /// This path with its points at t = k·`period_s` \[s\], k < `steps`, computed now:
     /// the same points at every t, read from memory at those (for paths run many times,
     /// as a tuning ensemble's).
@@ -170,7 +189,12 @@ impl Trajectory {
             Kind::Sampled(s) => s.path.clone(),
             _ => self.clone(),
         };
-        let points = (0..steps).map(|k| path.at(k as f64 * period_s)).collect();
+        let points = (0..steps)
+            .map(|k| {
+                let p = path.at(k as f64 * period_s);
+                (p, reference_state(&p))
+            })
+            .collect();
         Self(Arc::new(Kind::Sampled(Sampled {
             path,
             period_s,

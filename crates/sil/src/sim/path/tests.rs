@@ -280,3 +280,25 @@ fn a_sampled_path_gives_the_paths_bits_at_every_time() {
         );
     }
 }
+
+#[test]
+fn at_period_gives_the_points_of_at_and_their_f32_view() {
+    let period_s = 1e-3;
+    let path = Trajectory::new(&lemniscate(), None).unwrap();
+    let sampled = path.sampled(period_s, 500);
+    let bits = |p: ReferencePoint| {
+        [p.x, p.y, p.theta, p.v, p.omega, p.v_dot, p.omega_dot].map(f64::to_bits)
+    };
+    // Stored samples, samples past the table, and another period (never the table's).
+    for (k, period) in (0..600).map(|k| (k, period_s)).chain([(7, 2e-3), (3, 0.5e-3)]) {
+        let want = path.at(k as f64 * period);
+        for p in [&path, &sampled] {
+            let (point, state) = p.at_period(k, period);
+            assert_eq!(bits(point), bits(want), "k = {k}, T_s = {period}");
+            assert_eq!(state, reference_state(&want), "k = {k}, T_s = {period}");
+        }
+    }
+    // The reduced heading: 400 rad is 400 − 64·2π ≈ −2.12 rad.
+    let theta = 400.0 - 64.0 * std::f64::consts::TAU;
+    assert_eq!(heading_f32(400.0).to_bits(), f32_of(theta).to_bits());
+}
