@@ -166,28 +166,27 @@ impl Metrics {
 
         let hf_u = {
             let power: f64 = (0..WHEELS)
-                .map(|i| {
-                    let x: Vec<f64> = tau.iter().map(|t| t[i]).collect();
-                    power_above(&x, ts, cfg.hf_cutoff_hz)
-                })
+                .map(|i| power_above(tau.iter().map(|t| t[i]), ts, cfg.hf_cutoff_hz))
                 .sum();
             (power / WHEELS as f64).sqrt()
         };
 
-        let sum_sq_pairs =
-            |v: &[[f64; WHEELS]]| v.iter().flat_map(|p| p.iter()).map(|x| x * x).sum::<f64>();
+        // Summed in row order, wheel 0 then wheel 1, straight from the columns: the sums
+        // of the pairs collected first, without the allocation.
+        let sum_sq = |pairs: &mut dyn Iterator<Item = [f64; WHEELS]>| {
+            pairs.flat_map(|p| p.into_iter()).map(|x| x * x).sum::<f64>()
+        };
+        let sum_sq_pairs = |v: &[[f64; WHEELS]]| sum_sq(&mut v.iter().copied());
+        let difference = |(a, b): (&[f64; WHEELS], &[f64; WHEELS])| [a[0] - b[0], a[1] - b[1]];
         let s_rms = rms(sum_sq_pairs(&trace.s[win.clone()]), WHEELS * nw);
 
         let t_conv = convergence_time(trace, cfg);
 
         let ndo_rms = trace.has_observer().then(|| {
             let k1 = first_index_at(cfg.ndo_start_s, ts).min(n);
-            let err: Vec<[f64; WHEELS]> = trace.d[k1..]
-                .iter()
-                .zip(&trace.d_hat[k1..])
-                .map(|(d, h)| [d[0] - h[0], d[1] - h[1]])
-                .collect();
-            rms(sum_sq_pairs(&err), WHEELS * err.len())
+            let mut err = trace.d[k1..].iter().zip(&trace.d_hat[k1..]).map(difference);
+            let len = err.len();
+            rms(sum_sq(&mut err), WHEELS * len)
         });
 
         let d_win = &trace.d[win.clone()];
@@ -205,12 +204,8 @@ impl Metrics {
             .filter(|&&b| b)
             .count();
         let sat_frac = sat_count as f64 / (WHEELS * nw) as f64;
-        let speed_err: Vec<[f64; WHEELS]> = trace.w[k0..]
-            .iter()
-            .zip(&trace.w_true[k0..])
-            .map(|(w, t)| [w[0] - t[0], w[1] - t[1]])
-            .collect();
-        let speed_err_rms = rms(sum_sq_pairs(&speed_err), WHEELS * nw);
+        let mut speed_err = trace.w[k0..].iter().zip(&trace.w_true[k0..]).map(difference);
+        let speed_err_rms = rms(sum_sq(&mut speed_err), WHEELS * nw);
 
         Ok(Self {
             dev_rms,
@@ -261,25 +256,50 @@ fn validate(cfg: &MetricsConfig) -> Result<(), MetricsError> {
 ///
 /// Parseval for the unnormalised DFT X of N samples: (1/N)·Σ x² = (1/N²)·Σ |X_j|²;
 /// bin j has frequency min(j, N − j)/(N·T_s), so both halves of the spectrum count.
-fn power_above(x: &[f64], period_s: f64, cutoff_hz: f64) -> f64 {
-    let n = x.len();
-    let mean = x.iter().sum::<f64>() / n as f64;
-    let mut buf: Vec<Complex<f64>> = x.iter().map(|&v| Complex::new(v - mean, 0.0)).collect();
-    // One planner per thread: it caches plans by length, and every run of a scenario has
-    // the same window length, so sweeps plan the FFT once per thread instead of per run.
-    thread_local! {
-        static PLANNER: std::cell::RefCell<FftPlanner<f64>> =
-            std::cell::RefCell::new(FftPlanner::new());
+fn power_above(
+    x: impl ExactSizeIterator<Item = f64> + Clone,
+    period_s: f64,
+    cutoff_hz: f64,
+) -> f64 {
+    /// One per thread: the planner caches plans by length (every run of a scenario has
+    /// the same window length, so sweeps plan the FFT once per thread), and the signal
+    /// and scratch buffers keep their memory from run to run.
+    struct Fft {
+        planner: FftPlanner<f64>,
+        buffer: Vec<Complex<f64>>,
+        scratch: Vec<Complex<f64>>,
     }
-    let fft = PLANNER.with(|p| p.borrow_mut().plan_fft_forward(n));
-    fft.process(&mut buf);
-    let df = 1.0 / (n as f64 * period_s);
-    let power: f64 = buf
-        .iter()
-        .enumerate()
-        .filter(|(j, _)| (*j).min(n - j) as f64 * df > cutoff_hz)
-        .map(|(_, c)| c.norm_sqr())
-        .sum();
+    thread_local! {
+        static FFT: std::cell::RefCell<Fft> = std::cell::RefCell::new(Fft {
+            planner: FftPlanner::new(),
+            buffer: Vec::new(),
+            scratch: Vec::new(),
+        });
+    }
+    let n = x.len();
+    let mean = x.clone().sum::<f64>() / n as f64;
+    let spectrum_power = |fft: &mut Fft| {
+        let Fft {
+            planner,
+            buffer,
+            scratch,
+        } = fft;
+        buffer.clear();
+        buffer.extend(x.map(|v| Complex::new(v - mean, 0.0)));
+        let plan = planner.plan_fft_forward(n);
+        // Zeroed, as `process` allocates it every call: the very same computation.
+        scratch.clear();
+        scratch.resize(plan.get_inplace_scratch_len(), Complex::default());
+        plan.process_with_scratch(buffer, scratch);
+        let df = 1.0 / (n as f64 * period_s);
+        buffer
+            .iter()
+            .enumerate()
+            .filter(|(j, _)| (*j).min(n - j) as f64 * df > cutoff_hz)
+            .map(|(_, c)| c.norm_sqr())
+            .sum::<f64>()
+    };
+    let power = FFT.with(|fft| spectrum_power(&mut fft.borrow_mut()));
     power / (n as f64 * n as f64)
 }
 
