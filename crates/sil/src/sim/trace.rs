@@ -70,6 +70,8 @@ pub struct TraceRow {
 pub struct Trace {
     period_s: f64,
     has_observer: bool,
+    /// Which columns [`Trace::push`] fills.
+    columns: Columns,
     /// Time of the period start \[s\].
     pub t: Vec<f64>,
     /// Robot position x \[m\].
@@ -114,6 +116,19 @@ pub struct Trace {
     pub saturated: Vec<[bool; WHEELS]>,
     /// The periods in which the controller rejected its inputs (and gave its safe output).
     pub rejected: Rejected,
+}
+
+/// Which columns a trace records.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+enum Columns {
+    /// Every column.
+    #[default]
+    All,
+    /// Only those [`Metrics::compute`](crate::verdict::metrics::Metrics::compute) reads:
+    /// `t`, `w`, `w_true`, `torque`, `s`, `d`, `d_hat`, `e_x`, `e_y`, `e_theta`,
+    /// `deviation`, `saturated`; the pose and reference columns, `w_ref`, `torque_unsat`
+    /// and `region` stay empty.
+    Metrics,
 }
 
 /// The periods of a run whose inputs the controller rejected: a loop that is blind, not
@@ -206,6 +221,23 @@ impl Trace {
         })
     }
 
+    /// A trace for runs that are only scored (a tuning's evaluations): [`Trace::push`]
+    /// fills only the columns [`Metrics::compute`](crate::verdict::metrics::Metrics::compute)
+    /// reads, the same metrics with less memory written per period; the others (`x`,
+    /// `y`, `theta`, `x_r`, `y_r`, `theta_r`, `w_ref`, `torque_unsat`, `region`) stay
+    /// empty. [`Trace::reset`] keeps the choice.
+    pub fn metrics_only() -> Self {
+        Self {
+            columns: Columns::Metrics,
+            ..Self::default()
+        }
+    }
+
+    /// Whether the trace holds every column (not one of [`Trace::metrics_only`]).
+    pub fn has_all_columns(&self) -> bool {
+        self.columns == Columns::All
+    }
+
     /// Like [`Trace::new`], with room for `periods` rows reserved up front.
     pub fn with_capacity(
         period_s: f64,
@@ -225,6 +257,7 @@ impl Trace {
     /// As [`Trace::new`]; the trace is unchanged then.
     pub fn reset(&mut self, period_s: f64, has_observer: bool) -> Result<(), TraceError> {
         let empty = Self::new(period_s, has_observer)?;
+        // Every column, whichever this trace fills: one that fills fewer keeps none stale.
         each_column!(self, c => c.clear());
         self.period_s = empty.period_s;
         self.has_observer = empty.has_observer;
@@ -232,9 +265,13 @@ impl Trace {
         Ok(())
     }
 
-    /// Room for `n` more rows in every column.
+    /// Room for `n` more rows in every column it fills.
     pub fn reserve(&mut self, n: usize) {
-        each_column!(self, c => c.reserve(n));
+        match self.columns {
+            Columns::All => each_column!(self, c => c.reserve(n)),
+            Columns::Metrics => each_column!(@ self, c, c.reserve(n); t w w_true torque s d
+                d_hat e_x e_y e_theta deviation saturated),
+        }
     }
 
     /// Control period T_s \[s\].
@@ -261,21 +298,23 @@ impl Trace {
     pub fn push(&mut self, row: &TraceRow) {
         let k = self.len();
         self.t.push(k as f64 * self.period_s);
-        self.x.push(row.x);
-        self.y.push(row.y);
-        self.theta.push(row.theta);
-        self.x_r.push(row.x_r);
-        self.y_r.push(row.y_r);
-        self.theta_r.push(row.theta_r);
+        if self.columns == Columns::All {
+            self.x.push(row.x);
+            self.y.push(row.y);
+            self.theta.push(row.theta);
+            self.x_r.push(row.x_r);
+            self.y_r.push(row.y_r);
+            self.theta_r.push(row.theta_r);
+            self.w_ref.push(row.w_ref);
+            self.torque_unsat.push(row.torque_unsat);
+            self.region.push(row.region);
+        }
         self.w.push(row.w);
         self.w_true.push(row.w_true);
-        self.w_ref.push(row.w_ref);
         self.torque.push(row.torque);
-        self.torque_unsat.push(row.torque_unsat);
         self.s.push(row.s);
         self.d.push(row.d);
         self.d_hat.push(row.d_hat);
-        self.region.push(row.region);
         self.e_x.push(row.e_x);
         self.e_y.push(row.e_y);
         self.e_theta.push(row.e_theta);
@@ -289,7 +328,13 @@ impl Trace {
     /// Floats use Rust's shortest round-trip formatting, so reading the file back
     /// gives the same bits. `d_hat_*` fields are empty when the controller has no
     /// observer; `sat_*` and `observer` are `0`/`1`.
+    ///
+    /// # Errors
+    /// Writing fails, or the trace is one of [`Trace::metrics_only`] (not every column).
     pub fn write_csv<W: Write>(&self, out: W) -> Result<(), csv::Error> {
+        if !self.has_all_columns() {
+            return Err(std::io::Error::other("a metrics-only trace has no pose columns").into());
+        }
         let mut wtr = csv::Writer::from_writer(out);
         wtr.write_record(CSV_HEADER)?;
         let mut rec: Vec<String> = Vec::with_capacity(CSV_HEADER.len());
@@ -384,6 +429,26 @@ mod tests {
         // (3, 2) to (0, 6) is a 3-4-5 triangle.
         assert_eq!(tr.deviation, vec![5.0, 5.0, 5.0]);
         assert_eq!(tr.region, vec![0, 1, 2]);
+    }
+
+    #[test]
+    fn a_metrics_only_trace_fills_the_metrics_columns_and_keeps_its_kind() {
+        let mut full = Trace::new(0.5, true).unwrap();
+        let mut lean = Trace::metrics_only();
+        lean.reset(0.5, true).unwrap();
+        lean.reserve(3);
+        for k in 0..3 {
+            full.push(&row(k));
+            lean.push(&row(k));
+        }
+        assert!(full.has_all_columns() && !lean.has_all_columns());
+        assert_eq!((lean.t.clone(), lean.w.clone()), (full.t.clone(), full.w.clone()));
+        assert_eq!(lean.deviation, full.deviation);
+        assert_eq!(lean.saturated, full.saturated);
+        assert!(lean.x.is_empty() && lean.region.is_empty() && lean.w_ref.is_empty());
+        assert!(lean.to_csv_bytes().is_err(), "no pose columns to write");
+        lean.reset(1e-3, false).unwrap();
+        assert!(lean.is_empty() && !lean.has_all_columns());
     }
 
     #[test]

@@ -7,6 +7,8 @@
 //! tuning set, the next n_held_out the held-out set, so any index range can be
 //! evaluated on its own (e.g. one shard of a larger run).
 
+pub mod memo;
+
 use crate::batch::{self, Items};
 use crate::controller::Controller;
 use crate::plan::{Plan, PresetPlan, core_error};
@@ -95,8 +97,9 @@ pub enum Outcome {
 
 thread_local! {
     /// Each thread's last evaluation trace, whose memory the next evaluation records
-    /// into: a 40 s trace is ~9 MB, and fresh pages for it cost a fifth of a run.
-    static TRACE: Cell<Trace> = Cell::new(Trace::default());
+    /// into: a 40 s trace is ~9 MB, and fresh pages for it cost a fifth of a run. Only
+    /// the metrics' columns are recorded: an evaluation is scored, never written.
+    static TRACE: Cell<Trace> = Cell::new(Trace::metrics_only());
 }
 
 /// Tuning members whose noise tables an [`Ensemble`] keeps (terrain and wheel-speed
