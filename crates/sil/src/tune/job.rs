@@ -3,6 +3,7 @@
 //! held-out members, and the files written (`gains.toml`, `tune.json`, `pareto.svg`).
 
 use super::cost::{Constraints, Normaliser, score};
+use super::ensemble::memo::Memo;
 use super::ensemble::{Draw, Ensemble, Outcome};
 use super::figure;
 use super::optimise::{self, Settings};
@@ -105,6 +106,8 @@ fn metrics_of(outcomes: &[Outcome]) -> Vec<Option<Metrics>> {
 /// Everything one tuning needs while it runs.
 struct Context<'a> {
     ensemble: &'a Ensemble,
+    /// Every set run so far: a repeated run is read back.
+    memo: &'a Memo,
     space: &'a Space,
     constraints: Constraints,
     tuning: Normaliser,
@@ -118,7 +121,8 @@ impl Context<'_> {
         set: std::ops::Range<usize>,
         setting: &Setting,
     ) -> Result<Vec<Outcome>, VerdictError> {
-        self.ensemble.evaluate_set_with(
+        self.memo.evaluate_set_with(
+            self.ensemble,
             set,
             self.space.controller,
             &setting.law,
@@ -223,12 +227,21 @@ pub fn tune(request: &Request) -> Result<TuneOutcome, TuneError> {
         return Err(scenario.locate(e).into());
     }
     let spinner = progress::spinner("normaliser");
+    let memo = Memo::default();
     let norm = |set, name| -> Result<Normaliser, TuneError> {
-        let o = ensemble.evaluate_set(set, Controller::SmcNdo, &norm_law)?;
+        let estimator = ensemble.estimator();
+        let o = memo.evaluate_set_with(
+            &ensemble,
+            set,
+            Controller::SmcNdo,
+            &norm_law,
+            estimator.as_ref(),
+        )?;
         Normaliser::of(&o).ok_or(TuneError::Normaliser(name))
     };
     let ctx = Context {
         ensemble: &ensemble,
+        memo: &memo,
         space: &space,
         constraints: Constraints {
             t_conv_max_s: section.t_conv_max_s,

@@ -2,6 +2,7 @@
 //! determinism, and one small tuning end to end.
 
 use super::cost::{Constraints, INFEASIBLE, Normaliser, Violation, score};
+use super::ensemble::memo::Memo;
 use super::ensemble::{Ensemble, Outcome, draw, draws};
 use super::job::tune;
 use super::optimise::{Settings, best, minimise};
@@ -9,6 +10,9 @@ use super::space::{Space, gains_toml};
 use crate::controller::Controller;
 use crate::plan::Plan;
 use crate::scenario::{LawConfig, Scenario, TuneBounds, TuneSection};
+use crate::sim::closed_loop::simulate;
+use crate::sim::law::LawFactory;
+use crate::sim::path::Trajectory;
 use crate::test_util::{scratch_dir, zero_metrics};
 use crate::verdict::metrics::Metrics;
 
@@ -353,6 +357,57 @@ fn the_ensemble_evaluates_members_by_index_and_rejects_bad_gains() {
             .contains("boundary_layer")
     );
     assert!(e.evaluate(3, Controller::SmcNdo, &law).is_err());
+}
+
+#[test]
+fn an_evaluation_scores_the_bits_of_a_plain_full_run() {
+    let s = Scenario::from_toml_str(&small()).unwrap();
+    let e = Ensemble::new(&s, s.tune.as_ref().unwrap()).unwrap();
+    let law = e.scenario_law(Controller::SmcNdo);
+    // The member as a plain run: the path evaluated every period, the speed noise drawn,
+    // every trace column recorded.
+    let member = e.member(1).unwrap();
+    let mut plain = member.setup.clone();
+    plain.reference = Trajectory::new(&s.reference, None).unwrap();
+    plain.speed_noise = None;
+    let factory = LawFactory::new(
+        &law,
+        &member.model,
+        &s.outer_loop,
+        e.estimator().as_ref(),
+        s.run.period_s as f32,
+    )
+    .unwrap();
+    let trace = simulate(&plain, factory.instantiate().as_mut(), true).unwrap();
+    assert!(trace.has_all_columns());
+    let want = Metrics::compute(&trace, &e.metrics).unwrap();
+    // Twice: the second run records into the first one's (metrics-only) trace.
+    for _ in 0..2 {
+        match e.evaluate(1, Controller::SmcNdo, &law).unwrap() {
+            Outcome::Ran(got) => assert_eq!(format!("{got:?}"), format!("{want:?}")),
+            Outcome::Rejected => panic!("the scenario's gains build"),
+        }
+    }
+}
+
+#[test]
+fn the_memo_runs_each_set_and_law_once_and_gives_back_its_outcomes() {
+    let s = Scenario::from_toml_str(&small()).unwrap();
+    let e = Ensemble::new(&s, s.tune.as_ref().unwrap()).unwrap();
+    let memo = Memo::default();
+    let law = e.scenario_law(Controller::SmcNdo);
+    let mut other = law;
+    if let LawConfig::Ndo { gains, .. } = &mut other {
+        gains.smc.lambda *= 2.0;
+    }
+    let direct = e.evaluate_set(0..2, Controller::SmcNdo, &law).unwrap();
+    let run = |set, law| memo.evaluate_set_with(&e, set, Controller::SmcNdo, law, None);
+    assert_eq!(run(0..2, &law).unwrap(), direct);
+    assert_eq!(run(0..2, &law).unwrap(), direct, "read back");
+    assert_eq!(memo.len(), 1);
+    assert_ne!(run(0..2, &other).unwrap(), direct, "other gains run");
+    assert_eq!(run(1..2, &law).unwrap(), direct[1..], "another set runs");
+    assert_eq!(memo.len(), 3);
 }
 
 #[test]
