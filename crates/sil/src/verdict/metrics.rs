@@ -150,20 +150,14 @@ impl Metrics {
         let win = k0..n;
         let nw = n - k0;
 
-        let dev = &trace.deviation[win.clone()];
-        let dev_rms = rms(dev.iter().map(|d| d * d).sum(), nw);
-        let dev_max = dev.iter().copied().fold(0.0, f64::max);
-        let dev_max_all = trace.deviation.iter().copied().fold(0.0, f64::max);
+        // Every sum and extreme of the rows in two passes (`sums`), the FFT apart.
+        let w = sums::window(trace, k0);
+        let all = sums::whole(trace);
+        let pairs = WHEELS * nw;
+        let dev_rms = rms(w.dev_sq, nw);
+        let tv_u = w.tv / (nw as f64 * ts);
 
-        let iae = |e: &[f64]| e.iter().map(|v| v.abs()).sum::<f64>() * ts;
-
-        let tau = &trace.torque[win.clone()];
-        let tv_sum: f64 = tau
-            .windows(2)
-            .map(|p| (0..WHEELS).map(|i| (p[1][i] - p[0][i]).abs()).sum::<f64>())
-            .sum();
-        let tv_u = tv_sum / (nw as f64 * ts);
-
+        let tau = &trace.torque[win];
         let hf_u = {
             let power: f64 = (0..WHEELS)
                 .map(|i| power_above(tau.iter().map(|t| t[i]), ts, cfg.hf_cutoff_hz))
@@ -171,59 +165,37 @@ impl Metrics {
             (power / WHEELS as f64).sqrt()
         };
 
-        // Summed in row order, wheel 0 then wheel 1, straight from the columns: the sums
-        // of the pairs collected first, without the allocation.
-        let sum_sq = |pairs: &mut dyn Iterator<Item = [f64; WHEELS]>| {
-            pairs.flat_map(|p| p.into_iter()).map(|x| x * x).sum::<f64>()
-        };
-        let sum_sq_pairs = |v: &[[f64; WHEELS]]| sum_sq(&mut v.iter().copied());
-        let difference = |(a, b): (&[f64; WHEELS], &[f64; WHEELS])| [a[0] - b[0], a[1] - b[1]];
-        let s_rms = rms(sum_sq_pairs(&trace.s[win.clone()]), WHEELS * nw);
-
         let t_conv = convergence_time(trace, cfg);
 
         let ndo_rms = trace.has_observer().then(|| {
             let k1 = first_index_at(cfg.ndo_start_s, ts).min(n);
-            let mut err = trace.d[k1..].iter().zip(&trace.d_hat[k1..]).map(difference);
-            let len = err.len();
-            rms(sum_sq(&mut err), WHEELS * len)
+            let sum_sq = trace.d[k1..]
+                .iter()
+                .zip(&trace.d_hat[k1..])
+                .flat_map(|(d, h)| [d[0] - h[0], d[1] - h[1]])
+                .map(|x| x * x)
+                .sum::<f64>();
+            rms(sum_sq, WHEELS * (n - k1))
         });
 
-        let d_win = &trace.d[win.clone()];
-        let d_rms = rms(sum_sq_pairs(d_win), WHEELS * nw);
-        let d_peak = d_win
-            .iter()
-            .flat_map(|p| p.iter())
-            .map(|v| v.abs())
-            .fold(0.0, f64::max);
-
-        let energy_u2 = sum_sq_pairs(&trace.torque) * ts;
-        let sat_count = trace.saturated[win]
-            .iter()
-            .flat_map(|p| p.iter())
-            .filter(|&&b| b)
-            .count();
-        let sat_frac = sat_count as f64 / (WHEELS * nw) as f64;
-        let mut speed_err = trace.w[k0..].iter().zip(&trace.w_true[k0..]).map(difference);
-        let speed_err_rms = rms(sum_sq(&mut speed_err), WHEELS * nw);
-
+        let [iae_ex, iae_ey, iae_eth] = all.abs_error.map(|sum| sum * ts);
         Ok(Self {
             dev_rms,
-            dev_max,
-            dev_max_all,
-            iae_ex: iae(&trace.e_x),
-            iae_ey: iae(&trace.e_y),
-            iae_eth: iae(&trace.e_theta),
+            dev_max: w.dev_max,
+            dev_max_all: all.dev_max,
+            iae_ex,
+            iae_ey,
+            iae_eth,
             tv_u,
             hf_u,
-            s_rms,
+            s_rms: rms(w.s_sq, pairs),
             t_conv,
             ndo_rms,
-            d_rms,
-            d_peak,
-            energy_u2,
-            sat_frac,
-            speed_err_rms,
+            d_rms: rms(w.d_sq, pairs),
+            d_peak: w.d_peak,
+            energy_u2: all.torque_sq * ts,
+            sat_frac: w.saturated as f64 / pairs as f64,
+            speed_err_rms: rms(w.speed_err_sq, pairs),
         })
     }
 }
@@ -323,5 +295,6 @@ fn convergence_time(trace: &Trace, cfg: &MetricsConfig) -> Option<f64> {
     None
 }
 
+mod sums;
 #[cfg(test)]
 mod tests;
