@@ -9,6 +9,7 @@ mod map;
 mod motor;
 mod noise;
 mod plant;
+mod region_lookup;
 mod robot;
 mod sensor;
 mod speed_noise;

@@ -4,9 +4,9 @@ use crate::config::PlantConfig;
 use crate::dynamics::{Drive, Dynamics, Held, State, Symmetric2};
 use crate::encoder::{EdgeCapture, PeriodMotion};
 use crate::error::{ConfigError, finite, non_negative, positive};
-use crate::map::RegionMap;
 use crate::motor::Motor;
 use crate::noise::{NoiseTable, TerrainNoise};
+use crate::region_lookup::RegionLookup;
 use crate::robot::RobotConfig;
 use crate::sensor::Sensor;
 use crate::speed_noise::SpeedNoiseTable;
@@ -71,7 +71,7 @@ pub struct Plant {
     nominal_inverse: Symmetric2,
     viscous_friction: f64,
     regions: Vec<TerrainRegion>,
-    map: RegionMap,
+    map: RegionLookup,
     noise: NoiseTable,
     noise_tail: TerrainNoise,
     sensor: Sensor,
@@ -130,7 +130,7 @@ impl Plant {
             nominal_inverse: Symmetric2::inverse_of(robot.nominal_inertia()),
             viscous_friction: robot.viscous_friction,
             regions: config.terrain.regions.clone(),
-            map: config.terrain.map.clone(),
+            map: RegionLookup::new(&config.terrain.map),
             noise_tail: noise.tail(),
             noise,
             sensor: Sensor::new(&config.sensor, period_s, angles, config.seed),
