@@ -442,7 +442,10 @@ mod tests {
             lean.push(&row(k));
         }
         assert!(full.has_all_columns() && !lean.has_all_columns());
-        assert_eq!((lean.t.clone(), lean.w.clone()), (full.t.clone(), full.w.clone()));
+        assert_eq!(
+            (lean.t.clone(), lean.w.clone()),
+            (full.t.clone(), full.w.clone())
+        );
         assert_eq!(lean.deviation, full.deviation);
         assert_eq!(lean.saturated, full.saturated);
         assert!(lean.x.is_empty() && lean.region.is_empty() && lean.w_ref.is_empty());

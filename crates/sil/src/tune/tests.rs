@@ -368,7 +368,8 @@ fn an_evaluation_scores_the_bits_of_a_plain_full_run() {
     // every trace column recorded.
     let member = e.member(1).unwrap();
     let mut plain = member.setup.clone();
-    plain.reference = Trajectory::new(&s.reference, None).unwrap();
+    let path = &s.tune.as_ref().unwrap().paths[member.draw.path];
+    plain.reference = Trajectory::new(path, None).unwrap();
     plain.speed_noise = None;
     let factory = LawFactory::new(
         &law,

@@ -290,7 +290,10 @@ fn at_period_gives_the_points_of_at_and_their_f32_view() {
         [p.x, p.y, p.theta, p.v, p.omega, p.v_dot, p.omega_dot].map(f64::to_bits)
     };
     // Stored samples, samples past the table, and another period (never the table's).
-    for (k, period) in (0..600).map(|k| (k, period_s)).chain([(7, 2e-3), (3, 0.5e-3)]) {
+    for (k, period) in (0..600)
+        .map(|k| (k, period_s))
+        .chain([(7, 2e-3), (3, 0.5e-3)])
+    {
         let want = path.at(k as f64 * period);
         for p in [&path, &sampled] {
             let (point, state) = p.at_period(k, period);
