@@ -97,8 +97,9 @@ pub enum Outcome {
 
 thread_local! {
     /// Each thread's last evaluation trace, whose memory the next evaluation records
-    /// into: a 40 s trace is ~9 MB, and fresh pages for it cost a fifth of a run. Only
-    /// the metrics' columns are recorded: an evaluation is scored, never written.
+    /// into: the metrics' columns of a 40 s run are ~5.5 MB (all of them ~9 MB), and fresh
+    /// pages cost a fifth of a run. An evaluation is scored, never written, so only those
+    /// columns are recorded.
     static TRACE: Cell<Trace> = Cell::new(Trace::metrics_only());
 }
 
