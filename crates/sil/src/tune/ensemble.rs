@@ -7,6 +7,8 @@
 //! tuning set, the next n_held_out the held-out set, so any index range can be
 //! evaluated on its own (e.g. one shard of a larger run).
 
+pub mod memo;
+
 use crate::batch::{self, Items};
 use crate::controller::Controller;
 use crate::plan::{Plan, PresetPlan, core_error};
@@ -95,8 +97,10 @@ pub enum Outcome {
 
 thread_local! {
     /// Each thread's last evaluation trace, whose memory the next evaluation records
-    /// into: a 40 s trace is ~9 MB, and fresh pages for it cost a fifth of a run.
-    static TRACE: Cell<Trace> = Cell::new(Trace::default());
+    /// into: the metrics' columns of a 40 s run are ~5.5 MB (all of them ~9 MB), and fresh
+    /// pages cost a fifth of a run. An evaluation is scored, never written, so only those
+    /// columns are recorded.
+    static TRACE: Cell<Trace> = Cell::new(Trace::metrics_only());
 }
 
 /// Tuning members whose noise tables an [`Ensemble`] keeps (terrain and wheel-speed

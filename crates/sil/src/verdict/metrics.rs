@@ -150,85 +150,52 @@ impl Metrics {
         let win = k0..n;
         let nw = n - k0;
 
-        let dev = &trace.deviation[win.clone()];
-        let dev_rms = rms(dev.iter().map(|d| d * d).sum(), nw);
-        let dev_max = dev.iter().copied().fold(0.0, f64::max);
-        let dev_max_all = trace.deviation.iter().copied().fold(0.0, f64::max);
+        // Every sum and extreme of the rows in two passes (`sums`), the FFT apart.
+        let w = sums::window(trace, k0);
+        let all = sums::whole(trace);
+        let pairs = WHEELS * nw;
+        let dev_rms = rms(w.dev_sq, nw);
+        let tv_u = w.tv / (nw as f64 * ts);
 
-        let iae = |e: &[f64]| e.iter().map(|v| v.abs()).sum::<f64>() * ts;
-
-        let tau = &trace.torque[win.clone()];
-        let tv_sum: f64 = tau
-            .windows(2)
-            .map(|p| (0..WHEELS).map(|i| (p[1][i] - p[0][i]).abs()).sum::<f64>())
-            .sum();
-        let tv_u = tv_sum / (nw as f64 * ts);
-
+        let tau = &trace.torque[win];
         let hf_u = {
             let power: f64 = (0..WHEELS)
-                .map(|i| {
-                    let x: Vec<f64> = tau.iter().map(|t| t[i]).collect();
-                    power_above(&x, ts, cfg.hf_cutoff_hz)
-                })
+                .map(|i| power_above(tau.iter().map(|t| t[i]), ts, cfg.hf_cutoff_hz))
                 .sum();
             (power / WHEELS as f64).sqrt()
         };
-
-        let sum_sq_pairs =
-            |v: &[[f64; WHEELS]]| v.iter().flat_map(|p| p.iter()).map(|x| x * x).sum::<f64>();
-        let s_rms = rms(sum_sq_pairs(&trace.s[win.clone()]), WHEELS * nw);
 
         let t_conv = convergence_time(trace, cfg);
 
         let ndo_rms = trace.has_observer().then(|| {
             let k1 = first_index_at(cfg.ndo_start_s, ts).min(n);
-            let err: Vec<[f64; WHEELS]> = trace.d[k1..]
+            let sum_sq = trace.d[k1..]
                 .iter()
                 .zip(&trace.d_hat[k1..])
-                .map(|(d, h)| [d[0] - h[0], d[1] - h[1]])
-                .collect();
-            rms(sum_sq_pairs(&err), WHEELS * err.len())
+                .flat_map(|(d, h)| [d[0] - h[0], d[1] - h[1]])
+                .map(|x| x * x)
+                .sum::<f64>();
+            rms(sum_sq, WHEELS * (n - k1))
         });
 
-        let d_win = &trace.d[win.clone()];
-        let d_rms = rms(sum_sq_pairs(d_win), WHEELS * nw);
-        let d_peak = d_win
-            .iter()
-            .flat_map(|p| p.iter())
-            .map(|v| v.abs())
-            .fold(0.0, f64::max);
-
-        let energy_u2 = sum_sq_pairs(&trace.torque) * ts;
-        let sat_count = trace.saturated[win]
-            .iter()
-            .flat_map(|p| p.iter())
-            .filter(|&&b| b)
-            .count();
-        let sat_frac = sat_count as f64 / (WHEELS * nw) as f64;
-        let speed_err: Vec<[f64; WHEELS]> = trace.w[k0..]
-            .iter()
-            .zip(&trace.w_true[k0..])
-            .map(|(w, t)| [w[0] - t[0], w[1] - t[1]])
-            .collect();
-        let speed_err_rms = rms(sum_sq_pairs(&speed_err), WHEELS * nw);
-
+        let [iae_ex, iae_ey, iae_eth] = all.abs_error.map(|sum| sum * ts);
         Ok(Self {
             dev_rms,
-            dev_max,
-            dev_max_all,
-            iae_ex: iae(&trace.e_x),
-            iae_ey: iae(&trace.e_y),
-            iae_eth: iae(&trace.e_theta),
+            dev_max: w.dev_max,
+            dev_max_all: all.dev_max,
+            iae_ex,
+            iae_ey,
+            iae_eth,
             tv_u,
             hf_u,
-            s_rms,
+            s_rms: rms(w.s_sq, pairs),
             t_conv,
             ndo_rms,
-            d_rms,
-            d_peak,
-            energy_u2,
-            sat_frac,
-            speed_err_rms,
+            d_rms: rms(w.d_sq, pairs),
+            d_peak: w.d_peak,
+            energy_u2: all.torque_sq * ts,
+            sat_frac: w.saturated as f64 / pairs as f64,
+            speed_err_rms: rms(w.speed_err_sq, pairs),
         })
     }
 }
@@ -261,25 +228,50 @@ fn validate(cfg: &MetricsConfig) -> Result<(), MetricsError> {
 ///
 /// Parseval for the unnormalised DFT X of N samples: (1/N)·Σ x² = (1/N²)·Σ |X_j|²;
 /// bin j has frequency min(j, N − j)/(N·T_s), so both halves of the spectrum count.
-fn power_above(x: &[f64], period_s: f64, cutoff_hz: f64) -> f64 {
-    let n = x.len();
-    let mean = x.iter().sum::<f64>() / n as f64;
-    let mut buf: Vec<Complex<f64>> = x.iter().map(|&v| Complex::new(v - mean, 0.0)).collect();
-    // One planner per thread: it caches plans by length, and every run of a scenario has
-    // the same window length, so sweeps plan the FFT once per thread instead of per run.
-    thread_local! {
-        static PLANNER: std::cell::RefCell<FftPlanner<f64>> =
-            std::cell::RefCell::new(FftPlanner::new());
+fn power_above(
+    x: impl ExactSizeIterator<Item = f64> + Clone,
+    period_s: f64,
+    cutoff_hz: f64,
+) -> f64 {
+    /// One per thread: the planner caches plans by length (every run of a scenario has
+    /// the same window length, so sweeps plan the FFT once per thread), and the signal
+    /// and scratch buffers keep their memory from run to run.
+    struct Fft {
+        planner: FftPlanner<f64>,
+        buffer: Vec<Complex<f64>>,
+        scratch: Vec<Complex<f64>>,
     }
-    let fft = PLANNER.with(|p| p.borrow_mut().plan_fft_forward(n));
-    fft.process(&mut buf);
-    let df = 1.0 / (n as f64 * period_s);
-    let power: f64 = buf
-        .iter()
-        .enumerate()
-        .filter(|(j, _)| (*j).min(n - j) as f64 * df > cutoff_hz)
-        .map(|(_, c)| c.norm_sqr())
-        .sum();
+    thread_local! {
+        static FFT: std::cell::RefCell<Fft> = std::cell::RefCell::new(Fft {
+            planner: FftPlanner::new(),
+            buffer: Vec::new(),
+            scratch: Vec::new(),
+        });
+    }
+    let n = x.len();
+    let mean = x.clone().sum::<f64>() / n as f64;
+    let spectrum_power = |fft: &mut Fft| {
+        let Fft {
+            planner,
+            buffer,
+            scratch,
+        } = fft;
+        buffer.clear();
+        buffer.extend(x.map(|v| Complex::new(v - mean, 0.0)));
+        let plan = planner.plan_fft_forward(n);
+        // Zeroed, as `process` allocates it every call: the very same computation.
+        scratch.clear();
+        scratch.resize(plan.get_inplace_scratch_len(), Complex::default());
+        plan.process_with_scratch(buffer, scratch);
+        let df = 1.0 / (n as f64 * period_s);
+        buffer
+            .iter()
+            .enumerate()
+            .filter(|(j, _)| (*j).min(n - j) as f64 * df > cutoff_hz)
+            .map(|(_, c)| c.norm_sqr())
+            .sum::<f64>()
+    };
+    let power = FFT.with(|fft| spectrum_power(&mut fft.borrow_mut()));
     power / (n as f64 * n as f64)
 }
 
@@ -303,5 +295,6 @@ fn convergence_time(trace: &Trace, cfg: &MetricsConfig) -> Option<f64> {
     None
 }
 
+mod sums;
 #[cfg(test)]
 mod tests;
