@@ -42,7 +42,7 @@ impl<S: Scalar> Encoder<S> {
     /// The counter readings as the estimator takes them: mirrored encoders negated
     /// (still a wrapping 16-bit counter), so that forwards counts up on both wheels.
     pub(crate) fn forward(&self, counts: Wheels<u16>) -> Wheels<u16> {
-        counts.zip_with(self.params.invert, |c, invert| {
+        counts.zip_with(Wheels::from(self.params.invert), |c, invert| {
             if invert { c.wrapping_neg() } else { c }
         })
     }

@@ -311,7 +311,7 @@ fn a_confirmed_polarity_survives_save_and_reload_and_a_factory_reset_clears_it()
 
     let (mut s, mut store, _) = boot(store.flash_mut().clone());
     let e = &s.settings().params.encoder;
-    assert!(e.polarity_confirmed && e.invert == Wheels::new(true, true));
+    assert!(e.polarity_confirmed && e.invert == [true, true]);
     assert!(done(&s.handle(1, Request::Arm)));
     assert!(done(&s.handle(2, Request::Disarm)));
 

@@ -92,7 +92,7 @@ impl Wiring {
     pub fn of(params: &AppParams) -> Self {
         Self {
             motor_invert: params.motor.invert.into(),
-            encoder_invert: params.encoder.invert,
+            encoder_invert: params.encoder.invert.into(),
         }
     }
 }
@@ -283,7 +283,7 @@ mod tests {
         let params = AppParams::default();
         let mut robot = SimRobot::new(SimWorld::default(), &params, 1e-3).unwrap();
         let mut told_otherwise = params;
-        told_otherwise.encoder.invert = Wheels::new(true, true);
+        told_otherwise.encoder.invert = [true, true];
         told_otherwise.motor.invert = [true, true];
         robot.follow(&told_otherwise);
         assert_eq!(robot.wiring(), Wiring::of(&params));

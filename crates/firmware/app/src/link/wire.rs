@@ -1,12 +1,11 @@
-//! `AppParams` ↔ the protocol's parameter groups. The gains, motor and safety groups are
-//! the same types on both sides; the robot and observer convert through the protocol's
-//! conversions of the core's types (`ndo_smc_protocol::link`, `params/convert.rs`); the
-//! encoder group, the board's alone, converts here, beside nothing else that maps it.
+//! `AppParams` ↔ the protocol's parameter groups. The gains, motor, encoder and safety
+//! groups are the same types on both sides; the robot and observer convert through the
+//! protocol's conversions of the core's types (`ndo_smc_protocol::link`,
+//! `params/convert.rs`).
 
-use ndo_smc_protocol::link::{EncoderWire, ParamGroup, Params, TelemetryWire};
+use ndo_smc_protocol::link::{ParamGroup, Params, TelemetryWire};
 
 use super::Settings;
-use crate::EncoderParams;
 
 /// Group `group` of `settings` as sent on the wire.
 pub fn group_of(settings: &Settings, group: ParamGroup) -> Params {
@@ -14,7 +13,7 @@ pub fn group_of(settings: &Settings, group: ParamGroup) -> Params {
     match group {
         ParamGroup::Robot => Params::Robot(p.robot.into()),
         ParamGroup::Motor => Params::Motor(p.motor),
-        ParamGroup::Encoder => Params::Encoder(p.encoder.into()),
+        ParamGroup::Encoder => Params::Encoder(p.encoder),
         ParamGroup::Gains => Params::Gains(p.gains),
         ParamGroup::Observer => Params::Observer(p.observer.into()),
         ParamGroup::Safety => Params::Safety(p.safety),
@@ -31,7 +30,7 @@ pub fn apply_group(settings: &Settings, params: &Params) -> Settings {
     match *params {
         Params::Robot(r) => p.robot = r.into(),
         Params::Motor(m) => p.motor = m,
-        Params::Encoder(e) => p.encoder = e.into(),
+        Params::Encoder(e) => p.encoder = e,
         Params::Gains(g) => p.gains = g,
         Params::Observer(o) => p.observer = o.into(),
         Params::Safety(w) => p.safety = w,
@@ -39,12 +38,3 @@ pub fn apply_group(settings: &Settings, params: &Params) -> Settings {
     }
     s
 }
-
-ndo_smc_protocol::from_both_ways!(EncoderParams, EncoderWire {
-    counts_per_rev,
-    estimator,
-    bandwidth,
-    polarity_confirmed,
-} converted {
-    invert,
-});

@@ -44,7 +44,7 @@ impl SimDrive {
             period_us,
             period_s: params.period_s,
             counts_per_rad: counts / core::f32::consts::TAU,
-            encoder_sign: params.encoder.invert.map(sign),
+            encoder_sign: Wheels::from(params.encoder.invert).map(sign),
             motor_sign: Wheels::from(params.motor.invert).map(sign),
             output: DriveOutput::Brake,
         }

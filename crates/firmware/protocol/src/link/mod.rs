@@ -34,9 +34,9 @@ pub use codec::{
 pub use error::{LinkError, Rejection};
 pub use faults::{FaultReport, FirstFault, LATCHING, LATCHING_MASK, ResetCause};
 pub use params::{
-    EncoderWire, EstimatorWire, GainsWire, LawWire, LinkLoss, LinkLossWire, MotorParams, MotorWire,
-    ObserverWire, ParamGroup, Params, RobotWire, SafeOutput, SafeOutputWire, SafetyParams,
-    SafetyWire, TelemetryWire,
+    EDGE_TIMER_HZ, EncoderParams, EncoderWire, EstimatorWire, GainsWire, LawWire, LinkLoss,
+    LinkLossWire, MotorParams, MotorWire, ObserverWire, ParamGroup, Params, RobotWire, SafeOutput,
+    SafeOutputWire, SafetyParams, SafetyWire, TelemetryWire,
 };
 pub use reader::{BoardReader, HostReader};
 pub use reply::{Ack, BoardMessage, Identity, ParamsSource, Reason};

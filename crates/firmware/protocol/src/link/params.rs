@@ -7,20 +7,22 @@
 //! ([`GainsWire`] = `ndo_smc::SmcGains`): postcard encodes them field by field, so a gain
 //! added to the core is carried by the link, the store, `board.toml` and `ndo-smc-ctl
 //! load` without a second list, and the byte-exact test in `params/convert.rs` fails
-//! until [`super::PROTOCOL_VERSION`] is bumped. The motor and safety groups are one
-//! type each for the board and the wire ([`MotorParams`], [`SafetyParams`], in
-//! `params/motor.rs` and `params/safety.rs`, which the app re-exports). The encoder and
-//! telemetry groups are the board's alone (`ndo_smc_app`); their conversions live
-//! beside the app's types. Units as in
+//! until [`super::PROTOCOL_VERSION`] is bumped. The motor, encoder and safety groups
+//! are one type each for the board and the wire ([`MotorParams`], [`EncoderParams`],
+//! [`SafetyParams`], in `params/motor.rs`, `params/encoder.rs` and `params/safety.rs`,
+//! which the app re-exports). The telemetry group is the board's alone (`ndo_smc_app`);
+//! its conversion lives beside the app's type. Units as in
 //! `ndo_smc_app::AppParams`.
 
 use serde::{Deserialize, Serialize};
 
 mod convert;
+mod encoder;
 mod finite;
 mod motor;
 mod safety;
 
+pub use encoder::{EDGE_TIMER_HZ, EncoderParams, EncoderWire};
 pub use motor::{MotorParams, MotorWire};
 pub use safety::{LinkLoss, LinkLossWire, SafeOutput, SafeOutputWire, SafetyParams, SafetyWire};
 
@@ -124,25 +126,6 @@ pub struct RobotWire {
     pub torque_min: [f32; 2],
     /// `RobotParams::torque_max`, `[right, left]` [N m].
     pub torque_max: [f32; 2],
-}
-
-/// Quadrature encoders and the speed estimator that reads them.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[cfg_attr(feature = "defmt", derive(defmt::Format))]
-pub struct EncoderWire {
-    /// Counts per wheel revolution after quadrature decoding (4 × lines × the gear ratio
-    /// between encoder and wheel) [1/rev].
-    pub counts_per_rev: u32,
-    /// Mirrored encoders `[right, left]`.
-    pub invert: [bool; 2],
-    /// How the speed is estimated from the counts.
-    pub estimator: EstimatorWire,
-    /// The estimator's bandwidth ω₀ [rad/s] (unused by `difference`).
-    pub bandwidth: f32,
-    /// `true` once commissioning found that positive torque gives positive counts
-    /// with these `invert` settings and `motor.invert` (`Arm` is refused until then).
-    /// Appended in version 5.
-    pub polarity_confirmed: bool,
 }
 
 /// The wheel-speed estimator: the core's kind (named as `[speed_estimator] kind` names
